@@ -1,1 +1,16 @@
-fn main() {}
+//! `cosim`: the co-simulation command line. Errors are reported once, here, as one line.
+
+use clap::Parser;
+use orchestrator::cli::Cli;
+
+fn main() -> std::process::ExitCode {
+    let cli = Cli::parse();
+    match orchestrator::cli::run(cli) {
+        Ok(()) => std::process::ExitCode::SUCCESS,
+        Err(err) => {
+            // `{:#}` prints the whole context chain on one line: "what failed: why".
+            eprintln!("cosim: error: {err:#}");
+            std::process::ExitCode::FAILURE
+        }
+    }
+}

@@ -1,0 +1,40 @@
+//! The `cosim` command line: one module per subcommand, each with its clap `Args` and a `run`.
+
+use clap::{Parser, Subcommand};
+
+pub mod run;
+
+/// Robust-control co-simulation: controller FMUs against MuJoCo plants.
+#[derive(Debug, Parser)]
+#[command(
+    name = "cosim",
+    version,
+    about = "Robust-control co-simulation: FMI 2.0 controller FMUs against MuJoCo plants",
+    long_about = "Robust-control co-simulation: FMI 2.0 controller FMUs against MuJoCo plants.\n\n\
+        A scenario file (TOML) names a MuJoCo model, one or more controller FMUs, the references \
+        and disturbances, and how signals connect. `cosim run` steps everything at a fixed \
+        communication step, writes a CSV of every signal (with units), prints step-response \
+        metrics and publishes the signals over Zenoh while it runs.",
+    after_help = "Examples:\n  \
+        cargo fmu                                   # build target/fmu/*.fmu first\n  \
+        cosim run scenarios/crane_pi.toml           # run, write results/crane_pi/\n  \
+        cosim run scenarios/crane_pi.toml --no-telemetry\n  \
+        cosim run --help                            # scenario format and telemetry options"
+)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Run a scenario: FMUs + MuJoCo plant, write CSV and metrics, publish telemetry.
+    Run(run::Args),
+}
+
+/// Dispatches a parsed command line.
+pub fn run(cli: Cli) -> anyhow::Result<()> {
+    match cli.command {
+        Command::Run(args) => run::run(args),
+    }
+}

@@ -1,0 +1,436 @@
+//! The co-simulation loop: references → controller FMUs → plant, at a fixed communication step.
+//!
+//! All signals live on one bus (a `Vec<f64>`), addressed by indices resolved once before the
+//! loop, so the loop itself does no lookups and no allocation. Bus layout, which is also the CSV
+//! column order and the telemetry frame layout:
+//! `time`, `ref.<name>`…, `plant.<output>`…, `<controller>.<output>`…, `plant.<input>`….
+//!
+//! Order within a step k (t = k·h): references at t; plant outputs at t (end state of the
+//! previous step); each controller gets its inputs, steps from t to t + h and its outputs are
+//! read; plant inputs = sum of the controller outputs driving them + disturbances at t; the row
+//! is recorded; the plant steps to t + h with those inputs held (zero-order hold). A controller
+//! therefore acts on the measurement of the same instant, with no extra sample of delay.
+
+use std::path::Path;
+
+use anyhow::{Context, Result, anyhow, bail};
+use mujoco_plant::Plant;
+
+use crate::fmi::{Causality, Fmu, Instance};
+use crate::scenario::{Scenario, Waveform};
+
+/// A named signal with its unit.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct Signal {
+    pub name: String,
+    pub unit: String,
+    pub description: String,
+}
+
+struct Controller {
+    instance: Instance,
+    input_vrs: Vec<u32>,
+    input_sources: Vec<usize>,
+    input_buffer: Vec<f64>,
+    output_vrs: Vec<u32>,
+    output_slots: Vec<usize>,
+    output_buffer: Vec<f64>,
+}
+
+struct PlantInput {
+    index: usize,
+    slot: usize,
+    sources: Vec<usize>,
+    disturbances: Vec<Waveform>,
+}
+
+/// A scenario made ready to run: plant and FMUs loaded, connections resolved.
+pub struct Engine {
+    signals: Vec<Signal>,
+    bus: Vec<f64>,
+    references: Vec<(usize, Waveform)>,
+    plant: Plant,
+    plant_output_slots: Vec<usize>,
+    plant_inputs: Vec<PlantInput>,
+    controllers: Vec<Controller>,
+    step: f64,
+    steps: u64,
+    // FMUs after the instances (field order = drop order): instances are freed before their library.
+    _fmus: Vec<Fmu>,
+}
+
+impl std::fmt::Debug for Engine {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Engine")
+            .field("signals", &self.signals.len())
+            .field("steps", &self.steps)
+            .finish_non_exhaustive()
+    }
+}
+
+/// What a run recorded: row-major samples, one row per communication point.
+#[derive(Debug, Clone, Default)]
+pub struct Recording {
+    pub signals: Vec<Signal>,
+    pub data: Vec<f64>,
+}
+
+impl Recording {
+    pub fn rows(&self) -> usize {
+        self.data.len().checked_div(self.signals.len()).unwrap_or(0)
+    }
+
+    pub fn column(&self, name: &str) -> Option<Vec<f64>> {
+        let j = self.signals.iter().position(|s| s.name == name)?;
+        Some(
+            self.data
+                .chunks_exact(self.signals.len())
+                .map(|row| row[j])
+                .collect(),
+        )
+    }
+}
+
+impl Engine {
+    /// Loads the plant and the FMUs, instantiates and initialises the controllers.
+    pub fn new(scenario: &Scenario, debug_logging: bool) -> Result<Self> {
+        let h = scenario.run.step;
+        let plant = Plant::builder(&scenario.plant.model)
+            .comm_step(h)
+            .build()
+            .with_context(|| format!("plant '{}'", scenario.plant.model.display()))?;
+
+        let mut signals = vec![Signal {
+            name: "time".into(),
+            unit: "s".into(),
+            description: "simulation time".into(),
+        }];
+        let add = |signals: &mut Vec<Signal>, s: Signal| -> Result<usize> {
+            if signals.iter().any(|o| o.name == s.name) {
+                bail!("two signals are named '{}'", s.name);
+            }
+            signals.push(s);
+            Ok(signals.len() - 1)
+        };
+
+        let mut references = Vec::new();
+        for r in &scenario.references {
+            let slot = add(
+                &mut signals,
+                Signal {
+                    name: format!("ref.{}", r.name),
+                    unit: r.unit.clone(),
+                    description: "reference".into(),
+                },
+            )?;
+            references.push((slot, r.signal));
+        }
+        let mut plant_output_slots = Vec::new();
+        for o in plant.outputs() {
+            plant_output_slots.push(add(
+                &mut signals,
+                Signal {
+                    name: format!("plant.{}", o.name),
+                    unit: o.unit.clone(),
+                    description: o.description.clone(),
+                },
+            )?);
+        }
+
+        let mut fmus = Vec::new();
+        let mut controllers = Vec::new();
+        let mut pending_inputs = Vec::new();
+        for (i, c) in scenario.controllers.iter().enumerate() {
+            let fmu = Fmu::load(&c.fmu).with_context(|| format!("controller[{i}] '{}'", c.name))?;
+            let md = fmu.model_description().clone();
+            let mut instance = fmu
+                .instantiate(&c.name, debug_logging)
+                .with_context(|| format!("controller '{}'", c.name))?;
+            instance.setup_experiment(0.0, Some(scenario.run.stop_time))?;
+            instance.enter_initialization_mode()?;
+            for (name, value) in &c.parameters {
+                let var = md.variable(name).filter(|v| v.is_real()).ok_or_else(|| {
+                    anyhow!(
+                        "controller '{}': parameters.{name}: '{}' has no Real variable '{name}' (it has: {})",
+                        c.name,
+                        c.fmu.display(),
+                        md.with_causality(Causality::Parameter).map(|v| v.name.as_str()).collect::<Vec<_>>().join(", ")
+                    )
+                })?;
+                if var.causality != Causality::Parameter {
+                    bail!(
+                        "controller '{}': parameters.{name}: '{name}' is not a parameter of '{}'",
+                        c.name,
+                        c.fmu.display()
+                    );
+                }
+                instance
+                    .set_real(&[var.value_reference], &[*value])
+                    .with_context(|| {
+                        format!(
+                            "controller '{}': setting parameter {name} = {value}",
+                            c.name
+                        )
+                    })?;
+            }
+            let mut output_vrs = Vec::new();
+            let mut output_slots = Vec::new();
+            for var in md.with_causality(Causality::Output).filter(|v| v.is_real()) {
+                output_vrs.push(var.value_reference);
+                output_slots.push(add(
+                    &mut signals,
+                    Signal {
+                        name: format!("{}.{}", c.name, var.name),
+                        unit: var.unit().to_string(),
+                        description: var.description.clone(),
+                    },
+                )?);
+            }
+            for var_name in c.outputs.keys() {
+                if !md
+                    .with_causality(Causality::Output)
+                    .any(|v| &v.name == var_name)
+                {
+                    bail!(
+                        "controller '{}': outputs.{var_name}: '{}' has no output '{var_name}' (outputs: {})",
+                        c.name,
+                        c.fmu.display(),
+                        md.with_causality(Causality::Output)
+                            .map(|v| v.name.as_str())
+                            .collect::<Vec<_>>()
+                            .join(", ")
+                    );
+                }
+            }
+            let mut input_vrs = Vec::new();
+            let mut input_names = Vec::new();
+            for (var_name, source) in &c.inputs {
+                let var = md.variable(var_name).filter(|v| v.causality == Causality::Input && v.is_real()).ok_or_else(|| {
+                    anyhow!(
+                        "controller '{}': inputs.{var_name}: '{}' has no Real input '{var_name}' (inputs: {})",
+                        c.name,
+                        c.fmu.display(),
+                        md.with_causality(Causality::Input).map(|v| v.name.as_str()).collect::<Vec<_>>().join(", ")
+                    )
+                })?;
+                input_vrs.push(var.value_reference);
+                input_names.push((var_name.clone(), source.clone()));
+            }
+            pending_inputs.push(input_names);
+            controllers.push(Controller {
+                instance,
+                input_buffer: vec![0.0; input_vrs.len()],
+                input_vrs,
+                input_sources: Vec::new(),
+                output_buffer: vec![0.0; output_vrs.len()],
+                output_vrs,
+                output_slots,
+            });
+            fmus.push(fmu);
+        }
+
+        let mut plant_inputs = Vec::new();
+        for p in plant.inputs() {
+            let slot = add(
+                &mut signals,
+                Signal {
+                    name: format!("plant.{}", p.name),
+                    unit: p.unit.clone(),
+                    description: p.description.clone(),
+                },
+            )?;
+            let index = plant.input_index(&p.name)?;
+            plant_inputs.push(PlantInput {
+                index,
+                slot,
+                sources: Vec::new(),
+                disturbances: Vec::new(),
+            });
+        }
+        // `plant_inputs` holds every plant input in the plant's order, so its position is the
+        // plant's input index.
+        let plant_input_named = |target: &str, key: &str| -> Result<usize> {
+            let name = target.trim_start_matches("plant.");
+            plant
+                .input_index(name)
+                .with_context(|| format!("{key} = \"{target}\""))
+        };
+        for (i, c) in scenario.controllers.iter().enumerate() {
+            let md = fmus[i].model_description();
+            for (var_name, target) in &c.outputs {
+                let p = plant_input_named(
+                    target,
+                    &format!("controller '{}': outputs.{var_name}", c.name),
+                )?;
+                let out_pos = md
+                    .with_causality(Causality::Output)
+                    .filter(|v| v.is_real())
+                    .position(|v| &v.name == var_name)
+                    .ok_or_else(|| {
+                        anyhow!("controller '{}': output '{var_name}' is not Real", c.name)
+                    })?;
+                plant_inputs[p]
+                    .sources
+                    .push(controllers[i].output_slots[out_pos]);
+            }
+        }
+        for (i, d) in scenario.disturbances.iter().enumerate() {
+            let p = plant_input_named(&d.target, &format!("disturbance[{i}].target"))?;
+            plant_inputs[p].disturbances.push(d.signal);
+        }
+        for (i, inputs) in pending_inputs.into_iter().enumerate() {
+            for (var_name, source) in inputs {
+                let slot = signals.iter().position(|s| s.name == source).ok_or_else(|| {
+                    anyhow!(
+                        "controller '{}': inputs.{var_name} = \"{source}\": no such signal (signals: {})",
+                        scenario.controllers[i].name,
+                        signals.iter().map(|s| s.name.as_str()).collect::<Vec<_>>().join(", ")
+                    )
+                })?;
+                controllers[i].input_sources.push(slot);
+            }
+        }
+
+        let steps = (scenario.run.stop_time / h).round() as u64;
+        let mut engine = Self {
+            bus: vec![0.0; signals.len()],
+            signals,
+            references,
+            plant,
+            plant_output_slots,
+            plant_inputs,
+            controllers,
+            step: h,
+            steps,
+            _fmus: fmus,
+        };
+        // Inputs at t = 0 are set during initialisation, as FMI 2.0 intends.
+        engine.sample_sources(0.0);
+        for c in &mut engine.controllers {
+            gather(&engine.bus, &c.input_sources, &mut c.input_buffer);
+            c.instance.set_real(&c.input_vrs, &c.input_buffer)?;
+            c.instance.exit_initialization_mode()?;
+        }
+        Ok(engine)
+    }
+
+    pub fn signals(&self) -> &[Signal] {
+        &self.signals
+    }
+
+    /// Number of communication steps; the recording has one row more (t = 0 … stop_time).
+    pub fn steps(&self) -> u64 {
+        self.steps
+    }
+
+    pub fn step_size(&self) -> f64 {
+        self.step
+    }
+
+    pub fn plant(&self) -> &Plant {
+        &self.plant
+    }
+
+    fn sample_sources(&mut self, t: f64) {
+        self.bus[0] = t;
+        for (slot, w) in &self.references {
+            self.bus[*slot] = w.value(t);
+        }
+        for (slot, v) in self
+            .plant_output_slots
+            .iter()
+            .zip(self.plant.output_values())
+        {
+            self.bus[*slot] = *v;
+        }
+    }
+
+    /// Runs to the stop time. `observe(k, row)` sees every recorded row (telemetry, progress).
+    /// On an error the rows recorded so far stay in `recording`.
+    pub fn run(
+        &mut self,
+        recording: &mut Recording,
+        observe: &mut dyn FnMut(u64, &[f64]),
+    ) -> Result<()> {
+        recording.signals = self.signals.clone();
+        recording.data.clear();
+        recording
+            .data
+            .reserve((self.steps as usize + 1) * self.signals.len());
+        let h = self.step;
+        for k in 0..=self.steps {
+            let t = k as f64 * h;
+            self.sample_sources(t);
+            let last = k == self.steps;
+            if !last {
+                for c in &mut self.controllers {
+                    gather(&self.bus, &c.input_sources, &mut c.input_buffer);
+                    c.instance
+                        .set_real(&c.input_vrs, &c.input_buffer)
+                        .with_context(|| format!("t = {t} s"))?;
+                    c.instance
+                        .do_step_at(t, h)
+                        .with_context(|| format!("t = {t} s"))?;
+                    c.instance
+                        .get_real(&c.output_vrs, &mut c.output_buffer)
+                        .with_context(|| format!("t = {t} s"))?;
+                    for (slot, v) in c.output_slots.iter().zip(&c.output_buffer) {
+                        self.bus[*slot] = *v;
+                    }
+                }
+                for p in &self.plant_inputs {
+                    let mut u: f64 = p.sources.iter().map(|&s| self.bus[s]).sum();
+                    u += p.disturbances.iter().map(|d| d.value(t)).sum::<f64>();
+                    self.bus[p.slot] = u;
+                    self.plant.set_input(p.index, u);
+                }
+            }
+            recording.data.extend_from_slice(&self.bus);
+            observe(k, &self.bus);
+            if !last {
+                self.plant
+                    .step()
+                    .with_context(|| format!("plant step at t = {t} s"))?;
+            }
+        }
+        for c in &mut self.controllers {
+            c.instance.terminate()?;
+        }
+        Ok(())
+    }
+}
+
+fn gather(bus: &[f64], sources: &[usize], out: &mut [f64]) {
+    for (o, &s) in out.iter_mut().zip(sources) {
+        *o = bus[s];
+    }
+}
+
+/// Writes the recording as CSV: header `name [unit]`, one row per communication point, values
+/// in Rust's shortest round-trip form (parsing them gives back the exact f64).
+pub fn write_csv(recording: &Recording, path: &Path) -> Result<()> {
+    use std::io::Write;
+    let file = std::fs::File::create(path)
+        .with_context(|| format!("cannot create '{}'", path.display()))?;
+    let mut w = std::io::BufWriter::new(file);
+    let header: Vec<String> = recording
+        .signals
+        .iter()
+        .map(|s| format!("{} [{}]", s.name, s.unit))
+        .collect();
+    writeln!(w, "{}", header.join(","))?;
+    let mut line = String::new();
+    for row in recording.data.chunks_exact(recording.signals.len().max(1)) {
+        line.clear();
+        for (j, v) in row.iter().enumerate() {
+            if j > 0 {
+                line.push(',');
+            }
+            line.push_str(&v.to_string());
+        }
+        writeln!(w, "{line}")?;
+    }
+    w.flush()
+        .with_context(|| format!("writing '{}'", path.display()))?;
+    Ok(())
+}

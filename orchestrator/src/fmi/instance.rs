@@ -1,0 +1,338 @@
+//! One FMI 2.0 Co-Simulation instance driven through the standard's state machine.
+//!
+//! Every call checks the state it is legal in before touching the FMU (so a wrong call order in
+//! the orchestrator is our error message, not undefined behaviour in someone else's binary) and
+//! checks the returned status; an error carries what the FMU logged about it.
+
+use std::ffi::CString;
+use std::sync::Arc;
+
+use super::FmiError;
+use super::library::Library;
+use super::logger::{LogSink, cosim_fmi2_logger};
+use super::model_description::ModelDescription;
+use super::types::{self, *};
+
+/// The importer-side view of the FMI 2.0 CS state machine.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum State {
+    Instantiated,
+    InitializationMode,
+    StepComplete,
+    Terminated,
+    /// A call returned fmi2Error: only getters, Reset and FreeInstance remain meaningful.
+    Error,
+    /// A call returned fmi2Fatal: only FreeInstance.
+    Fatal,
+}
+
+/// An instantiated FMU. Dropping it calls fmi2Terminate (when legal) and fmi2FreeInstance.
+pub struct Instance {
+    library: Arc<Library>,
+    component: Component,
+    name: String,
+    state: State,
+    time: f64,
+    // Both must outlive the component: the FMU keeps pointers to them.
+    _callbacks: Box<CallbackFunctions>,
+    sink: Box<LogSink>,
+}
+
+impl std::fmt::Debug for Instance {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Instance")
+            .field("name", &self.name)
+            .field("state", &self.state)
+            .finish_non_exhaustive()
+    }
+}
+
+// SAFETY: an FMI 2.0 component may be used from any thread as long as calls on one instance are
+// not concurrent (FMI 2.0 §2.1.5); `&mut self` on every call guarantees that.
+unsafe impl Send for Instance {}
+
+unsafe extern "C" fn allocate(n: usize, size: usize) -> *mut std::ffi::c_void {
+    // SAFETY: calloc has no preconditions; FMI requires zeroed memory as calloc gives.
+    unsafe { libc_calloc(n, size) }
+}
+
+unsafe extern "C" fn free(ptr: *mut std::ffi::c_void) {
+    // SAFETY: the FMU frees only what `allocate` gave it.
+    unsafe { libc_free(ptr) }
+}
+
+unsafe extern "C" {
+    #[link_name = "calloc"]
+    fn libc_calloc(n: usize, size: usize) -> *mut std::ffi::c_void;
+    #[link_name = "free"]
+    fn libc_free(ptr: *mut std::ffi::c_void);
+}
+
+impl Instance {
+    pub(super) fn new(
+        library: Arc<Library>,
+        md: &ModelDescription,
+        name: &str,
+        resource_uri: &str,
+        debug_logging: bool,
+    ) -> Result<Self, FmiError> {
+        let c_name = CString::new(name)
+            .map_err(|_| FmiError::Usage(format!("instance name '{name}' contains a NUL byte")))?;
+        let c_guid = CString::new(md.guid.as_str())
+            .map_err(|_| FmiError::Usage("GUID contains a NUL byte".into()))?;
+        let c_uri = CString::new(resource_uri)
+            .map_err(|_| FmiError::Usage("resource URI contains a NUL byte".into()))?;
+        let sink = Box::new(LogSink::new(debug_logging));
+        let callbacks = Box::new(CallbackFunctions {
+            logger: Some(cosim_fmi2_logger),
+            allocate_memory: Some(allocate),
+            free_memory: Some(free),
+            step_finished: None,
+            component_environment: (&*sink as *const LogSink).cast_mut().cast(),
+        });
+        // SAFETY: every pointer is valid for the call; callbacks and sink outlive the component.
+        let component = unsafe {
+            (library.instantiate)(
+                c_name.as_ptr(),
+                CO_SIMULATION,
+                c_guid.as_ptr(),
+                c_uri.as_ptr(),
+                &*callbacks,
+                FALSE,
+                if debug_logging { TRUE } else { FALSE },
+            )
+        };
+        if component.is_null() {
+            return Err(FmiError::Call {
+                function: "fmi2Instantiate",
+                instance: name.to_string(),
+                status: "NULL",
+                log: log_suffix(&sink),
+            });
+        }
+        Ok(Self {
+            library,
+            component,
+            name: name.to_string(),
+            state: State::Instantiated,
+            time: 0.0,
+            _callbacks: callbacks,
+            sink,
+        })
+    }
+
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
+    pub fn state(&self) -> State {
+        self.state
+    }
+
+    /// The communication point the next DoStep starts from.
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+
+    fn expect_state(&self, function: &'static str, allowed: &[State]) -> Result<(), FmiError> {
+        if allowed.contains(&self.state) {
+            Ok(())
+        } else {
+            Err(FmiError::Usage(format!(
+                "{function} on instance '{}' is not allowed in state {:?} (allowed: {allowed:?})",
+                self.name, self.state
+            )))
+        }
+    }
+
+    /// Maps a returned status to the new state and a Result.
+    fn check(&mut self, function: &'static str, status: Status) -> Result<(), FmiError> {
+        match status {
+            types::OK => Ok(()),
+            types::WARNING => {
+                for m in self.sink.drain() {
+                    eprintln!("cosim: warning: {} ({function}): {}", self.name, m.message);
+                }
+                Ok(())
+            }
+            _ => {
+                self.state = if status == types::FATAL {
+                    State::Fatal
+                } else {
+                    State::Error
+                };
+                Err(FmiError::Call {
+                    function,
+                    instance: self.name.clone(),
+                    status: types::status_name(status),
+                    log: log_suffix(&self.sink),
+                })
+            }
+        }
+    }
+
+    pub fn set_debug_logging(&mut self, on: bool) -> Result<(), FmiError> {
+        self.sink.set_echo(on);
+        // SAFETY: component is live; no categories array (n = 0 means all).
+        let status = unsafe {
+            (self.library.set_debug_logging)(
+                self.component,
+                if on { TRUE } else { FALSE },
+                0,
+                std::ptr::null(),
+            )
+        };
+        self.check("fmi2SetDebugLogging", status)
+    }
+
+    pub fn setup_experiment(
+        &mut self,
+        start_time: f64,
+        stop_time: Option<f64>,
+    ) -> Result<(), FmiError> {
+        self.expect_state("fmi2SetupExperiment", &[State::Instantiated])?;
+        let (defined, stop) = match stop_time {
+            Some(t) => (TRUE, t),
+            None => (FALSE, 0.0),
+        };
+        // SAFETY: component is live.
+        let status = unsafe {
+            (self.library.setup_experiment)(self.component, FALSE, 0.0, start_time, defined, stop)
+        };
+        self.time = start_time;
+        self.check("fmi2SetupExperiment", status)
+    }
+
+    pub fn enter_initialization_mode(&mut self) -> Result<(), FmiError> {
+        self.expect_state("fmi2EnterInitializationMode", &[State::Instantiated])?;
+        // SAFETY: component is live.
+        let status = unsafe { (self.library.enter_initialization_mode)(self.component) };
+        self.check("fmi2EnterInitializationMode", status)?;
+        self.state = State::InitializationMode;
+        Ok(())
+    }
+
+    pub fn exit_initialization_mode(&mut self) -> Result<(), FmiError> {
+        self.expect_state("fmi2ExitInitializationMode", &[State::InitializationMode])?;
+        // SAFETY: component is live.
+        let status = unsafe { (self.library.exit_initialization_mode)(self.component) };
+        self.check("fmi2ExitInitializationMode", status)?;
+        self.state = State::StepComplete;
+        Ok(())
+    }
+
+    pub fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Result<(), FmiError> {
+        self.expect_state(
+            "fmi2SetReal",
+            &[
+                State::Instantiated,
+                State::InitializationMode,
+                State::StepComplete,
+            ],
+        )?;
+        if vrs.len() != values.len() {
+            return Err(FmiError::Usage(format!(
+                "fmi2SetReal: {} value references but {} values",
+                vrs.len(),
+                values.len()
+            )));
+        }
+        // SAFETY: both slices have vrs.len() elements.
+        let status = unsafe {
+            (self.library.set_real)(self.component, vrs.as_ptr(), vrs.len(), values.as_ptr())
+        };
+        self.check("fmi2SetReal", status)
+    }
+
+    pub fn get_real(&mut self, vrs: &[u32], values: &mut [f64]) -> Result<(), FmiError> {
+        self.expect_state(
+            "fmi2GetReal",
+            &[
+                State::InitializationMode,
+                State::StepComplete,
+                State::Terminated,
+                State::Error,
+            ],
+        )?;
+        if vrs.len() != values.len() {
+            return Err(FmiError::Usage(format!(
+                "fmi2GetReal: {} value references but {} values",
+                vrs.len(),
+                values.len()
+            )));
+        }
+        // SAFETY: both slices have vrs.len() elements.
+        let status = unsafe {
+            (self.library.get_real)(self.component, vrs.as_ptr(), vrs.len(), values.as_mut_ptr())
+        };
+        self.check("fmi2GetReal", status)
+    }
+
+    /// Advances from the current communication point by `h`.
+    pub fn do_step(&mut self, h: f64) -> Result<(), FmiError> {
+        self.expect_state("fmi2DoStep", &[State::StepComplete])?;
+        // SAFETY: component is live.
+        let status = unsafe { (self.library.do_step)(self.component, self.time, h, TRUE) };
+        self.check("fmi2DoStep", status)?;
+        self.time += h;
+        Ok(())
+    }
+
+    /// Sets the communication point explicitly (to avoid drift of `time += h` over long runs,
+    /// the engine passes `k·h`).
+    pub fn do_step_at(&mut self, current_point: f64, h: f64) -> Result<(), FmiError> {
+        self.time = current_point;
+        self.do_step(h)
+    }
+
+    pub fn terminate(&mut self) -> Result<(), FmiError> {
+        self.expect_state("fmi2Terminate", &[State::StepComplete])?;
+        // SAFETY: component is live.
+        let status = unsafe { (self.library.terminate)(self.component) };
+        self.check("fmi2Terminate", status)?;
+        self.state = State::Terminated;
+        Ok(())
+    }
+
+    /// Back to Instantiated with start values restored.
+    pub fn reset(&mut self) -> Result<(), FmiError> {
+        self.expect_state(
+            "fmi2Reset",
+            &[
+                State::Instantiated,
+                State::InitializationMode,
+                State::StepComplete,
+                State::Terminated,
+                State::Error,
+            ],
+        )?;
+        // SAFETY: component is live.
+        let status = unsafe { (self.library.reset)(self.component) };
+        self.check("fmi2Reset", status)?;
+        self.state = State::Instantiated;
+        Ok(())
+    }
+}
+
+impl Drop for Instance {
+    fn drop(&mut self) {
+        if self.state == State::StepComplete {
+            let _ = self.terminate();
+        }
+        // SAFETY: component came from fmi2Instantiate and is freed exactly once.
+        unsafe { (self.library.free_instance)(self.component) };
+    }
+}
+
+fn log_suffix(sink: &LogSink) -> String {
+    let messages = sink.drain();
+    if messages.is_empty() {
+        String::new()
+    } else {
+        let text: Vec<String> = messages
+            .into_iter()
+            .map(|m| format!("[{}] {}", m.category, m.message))
+            .collect();
+        format!(": {}", text.join("; "))
+    }
+}

@@ -1,0 +1,124 @@
+//! Receives the FMU's log messages. The C shim (csrc/fmi2_logger.c) formats the variadic call;
+//! [`cosim_fmi2_log_sink`] stores the message on the instance's [`LogSink`], so that a failing
+//! call can be reported together with what the FMU said about it.
+
+use std::ffi::{CStr, c_char};
+use std::sync::Mutex;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+use super::types::{self, ComponentEnvironment, FmiString, Status};
+
+/// One logged message.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LogMessage {
+    pub status: Status,
+    pub category: String,
+    pub message: String,
+}
+
+/// Per-instance message store, pointed to by `componentEnvironment`.
+#[derive(Debug, Default)]
+pub struct LogSink {
+    messages: Mutex<Vec<LogMessage>>,
+    /// Print every message to stderr as it arrives (debug logging of `cosim run -v`).
+    echo: AtomicBool,
+}
+
+impl LogSink {
+    pub fn new(echo: bool) -> Self {
+        Self {
+            messages: Mutex::default(),
+            echo: AtomicBool::new(echo),
+        }
+    }
+
+    pub fn set_echo(&self, echo: bool) {
+        self.echo.store(echo, Ordering::Relaxed);
+    }
+
+    /// Takes the messages logged since the last call.
+    pub fn drain(&self) -> Vec<LogMessage> {
+        match self.messages.lock() {
+            Ok(mut m) => std::mem::take(&mut *m),
+            Err(poisoned) => std::mem::take(&mut *poisoned.into_inner()),
+        }
+    }
+
+    fn push(&self, message: LogMessage) {
+        let mut guard = match self.messages.lock() {
+            Ok(g) => g,
+            Err(poisoned) => poisoned.into_inner(),
+        };
+        // Bounded: a chatty FMU must not grow memory without limit over a long run.
+        if guard.len() >= 1000 {
+            guard.remove(0);
+        }
+        guard.push(message);
+    }
+}
+
+unsafe extern "C" {
+    /// The variadic logger, implemented in C.
+    pub fn cosim_fmi2_logger(
+        env: ComponentEnvironment,
+        instance_name: FmiString,
+        status: Status,
+        category: FmiString,
+        message: FmiString,
+        ...
+    );
+}
+
+fn lossy(ptr: *const c_char) -> String {
+    if ptr.is_null() {
+        String::new()
+    } else {
+        // SAFETY: the FMU passes NUL-terminated strings; null was excluded above.
+        unsafe { CStr::from_ptr(ptr) }
+            .to_string_lossy()
+            .into_owned()
+    }
+}
+
+/// Called by the C shim with the formatted message.
+///
+/// # Safety
+/// `env` is null or the `LogSink` this crate registered as componentEnvironment.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn cosim_fmi2_log_sink(
+    env: ComponentEnvironment,
+    instance_name: FmiString,
+    status: Status,
+    category: FmiString,
+    message: *const c_char,
+) {
+    let _ = std::panic::catch_unwind(|| {
+        let entry = LogMessage {
+            status,
+            category: lossy(category),
+            message: lossy(message),
+        };
+        // SAFETY: see the function's contract.
+        let sink = unsafe { (env as *const LogSink).as_ref() };
+        match sink {
+            Some(sink) => {
+                if sink.echo.load(Ordering::Relaxed) {
+                    eprintln!(
+                        "[{}] {} {}: {}",
+                        lossy(instance_name),
+                        types::status_name(status),
+                        entry.category,
+                        entry.message
+                    );
+                }
+                sink.push(entry);
+            }
+            None => eprintln!(
+                "[{}] {}: {}",
+                lossy(instance_name),
+                entry.category,
+                entry.message
+            ),
+        }
+    });
+}

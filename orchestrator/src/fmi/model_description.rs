@@ -1,0 +1,280 @@
+//! The parts of an FMI 2.0 modelDescription.xml the importer uses.
+
+/// Causality of a variable (FMI 2.0 §2.2.7).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Causality {
+    Parameter,
+    CalculatedParameter,
+    Input,
+    Output,
+    Local,
+    Independent,
+}
+
+/// Variability of a variable.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Variability {
+    Constant,
+    Fixed,
+    Tunable,
+    Discrete,
+    Continuous,
+}
+
+/// The type of a scalar variable and its type-specific attributes.
+#[derive(Debug, Clone, PartialEq)]
+pub enum VariableType {
+    Real {
+        unit: Option<String>,
+        start: Option<f64>,
+        min: Option<f64>,
+        max: Option<f64>,
+    },
+    Integer {
+        start: Option<i64>,
+    },
+    Boolean {
+        start: Option<bool>,
+    },
+    String {
+        start: Option<String>,
+    },
+    Enumeration,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct ScalarVariable {
+    pub name: String,
+    pub value_reference: u32,
+    pub causality: Causality,
+    pub variability: Variability,
+    pub description: String,
+    pub kind: VariableType,
+}
+
+impl ScalarVariable {
+    /// The unit of a Real variable ("" when none is declared, or for other types).
+    pub fn unit(&self) -> &str {
+        match &self.kind {
+            VariableType::Real { unit: Some(u), .. } => u,
+            _ => "",
+        }
+    }
+
+    pub fn is_real(&self) -> bool {
+        matches!(self.kind, VariableType::Real { .. })
+    }
+}
+
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct DefaultExperiment {
+    pub start_time: Option<f64>,
+    pub stop_time: Option<f64>,
+    pub step_size: Option<f64>,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct ModelDescription {
+    pub fmi_version: String,
+    pub model_name: String,
+    pub guid: String,
+    pub model_identifier: String,
+    pub can_handle_variable_step: bool,
+    pub variables: Vec<ScalarVariable>,
+    pub default_experiment: DefaultExperiment,
+}
+
+impl ModelDescription {
+    /// Parses the XML; the error says which element or attribute is wrong.
+    pub fn parse(xml: &str) -> Result<Self, String> {
+        let doc = roxmltree::Document::parse(xml)
+            .map_err(|e| format!("modelDescription.xml is not well-formed XML: {e}"))?;
+        let root = doc.root_element();
+        if root.tag_name().name() != "fmiModelDescription" {
+            return Err(
+                "modelDescription.xml: the root element is not <fmiModelDescription>".into(),
+            );
+        }
+        let fmi_version = required(&root, "fmiVersion")?.to_string();
+        if fmi_version != "2.0" {
+            return Err(format!(
+                "fmiVersion is \"{fmi_version}\"; only FMI 2.0 FMUs are supported"
+            ));
+        }
+        let cs = child(&root, "CoSimulation").ok_or(
+            "is not a Co-Simulation FMU (no <CoSimulation> element); only FMI 2.0 CS is supported",
+        )?;
+        let mut variables = Vec::new();
+        if let Some(list) = child(&root, "ModelVariables") {
+            for sv in list.children().filter(|n| n.has_tag_name("ScalarVariable")) {
+                variables.push(parse_variable(&sv)?);
+            }
+        }
+        let default_experiment = child(&root, "DefaultExperiment")
+            .map(|de| -> Result<DefaultExperiment, String> {
+                Ok(DefaultExperiment {
+                    start_time: optional_f64(&de, "startTime")?,
+                    stop_time: optional_f64(&de, "stopTime")?,
+                    step_size: optional_f64(&de, "stepSize")?,
+                })
+            })
+            .transpose()?
+            .unwrap_or_default();
+        Ok(Self {
+            fmi_version,
+            model_name: required(&root, "modelName")?.to_string(),
+            guid: required(&root, "guid")?.to_string(),
+            model_identifier: required(&cs, "modelIdentifier")?.to_string(),
+            can_handle_variable_step: cs.attribute("canHandleVariableCommunicationStepSize")
+                == Some("true"),
+            variables,
+            default_experiment,
+        })
+    }
+
+    pub fn variable(&self, name: &str) -> Option<&ScalarVariable> {
+        self.variables.iter().find(|v| v.name == name)
+    }
+
+    pub fn with_causality(&self, causality: Causality) -> impl Iterator<Item = &ScalarVariable> {
+        self.variables
+            .iter()
+            .filter(move |v| v.causality == causality)
+    }
+}
+
+fn child<'a, 'i>(node: &roxmltree::Node<'a, 'i>, name: &str) -> Option<roxmltree::Node<'a, 'i>> {
+    node.children().find(|n| n.has_tag_name(name))
+}
+
+fn required<'a>(node: &roxmltree::Node<'a, '_>, attr: &str) -> Result<&'a str, String> {
+    node.attribute(attr).ok_or_else(|| {
+        format!(
+            "<{}> lacks the required attribute '{attr}'",
+            node.tag_name().name()
+        )
+    })
+}
+
+fn optional_f64(node: &roxmltree::Node<'_, '_>, attr: &str) -> Result<Option<f64>, String> {
+    node.attribute(attr)
+        .map(|s| {
+            s.trim().parse::<f64>().map_err(|_| {
+                format!(
+                    "<{}> attribute {attr}=\"{s}\" is not a number",
+                    node.tag_name().name()
+                )
+            })
+        })
+        .transpose()
+}
+
+fn parse_variable(sv: &roxmltree::Node<'_, '_>) -> Result<ScalarVariable, String> {
+    let name = required(sv, "name")?.to_string();
+    let vr_text = required(sv, "valueReference")?;
+    let value_reference = vr_text.parse::<u32>().map_err(|_| {
+        format!("variable '{name}': valueReference=\"{vr_text}\" is not an unsigned integer")
+    })?;
+    let causality = match sv.attribute("causality").unwrap_or("local") {
+        "parameter" => Causality::Parameter,
+        "calculatedParameter" => Causality::CalculatedParameter,
+        "input" => Causality::Input,
+        "output" => Causality::Output,
+        "local" => Causality::Local,
+        "independent" => Causality::Independent,
+        other => return Err(format!("variable '{name}': unknown causality \"{other}\"")),
+    };
+    let variability = match sv.attribute("variability").unwrap_or("continuous") {
+        "constant" => Variability::Constant,
+        "fixed" => Variability::Fixed,
+        "tunable" => Variability::Tunable,
+        "discrete" => Variability::Discrete,
+        "continuous" => Variability::Continuous,
+        other => {
+            return Err(format!(
+                "variable '{name}': unknown variability \"{other}\""
+            ));
+        }
+    };
+    let type_node = sv
+        .children()
+        .find(|n| n.is_element())
+        .ok_or_else(|| format!("variable '{name}' has no type element (<Real>, <Integer> …)"))?;
+    let kind = match type_node.tag_name().name() {
+        "Real" => VariableType::Real {
+            unit: type_node.attribute("unit").map(str::to_string),
+            start: optional_f64(&type_node, "start")
+                .map_err(|e| format!("variable '{name}': {e}"))?,
+            min: optional_f64(&type_node, "min").map_err(|e| format!("variable '{name}': {e}"))?,
+            max: optional_f64(&type_node, "max").map_err(|e| format!("variable '{name}': {e}"))?,
+        },
+        "Integer" => VariableType::Integer {
+            start: type_node.attribute("start").and_then(|s| s.parse().ok()),
+        },
+        "Boolean" => VariableType::Boolean {
+            start: type_node
+                .attribute("start")
+                .map(|s| s == "true" || s == "1"),
+        },
+        "String" => VariableType::String {
+            start: type_node.attribute("start").map(str::to_string),
+        },
+        "Enumeration" => VariableType::Enumeration,
+        other => return Err(format!("variable '{name}': unknown type element <{other}>")),
+    };
+    Ok(ScalarVariable {
+        name,
+        value_reference,
+        causality,
+        variability,
+        description: sv.attribute("description").unwrap_or_default().to_string(),
+        kind,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const XML: &str = r#"<?xml version="1.0" encoding="UTF-8"?>
+<fmiModelDescription fmiVersion="2.0" modelName="pi" guid="{abc}">
+  <CoSimulation modelIdentifier="pi" canHandleVariableCommunicationStepSize="true"/>
+  <DefaultExperiment startTime="0" stopTime="10" stepSize="0.01"/>
+  <ModelVariables>
+    <ScalarVariable name="Kp" valueReference="0" causality="parameter" variability="tunable"><Real start="25.32"/></ScalarVariable>
+    <ScalarVariable name="r" valueReference="2" causality="input"><Real unit="m" start="0"/></ScalarVariable>
+    <ScalarVariable name="u" valueReference="4" causality="output"><Real unit="1"/></ScalarVariable>
+  </ModelVariables>
+</fmiModelDescription>"#;
+
+    #[test]
+    fn parses_variables_and_units() {
+        let md = ModelDescription::parse(XML).unwrap();
+        assert_eq!(md.model_identifier, "pi");
+        assert!(md.can_handle_variable_step);
+        assert_eq!(md.default_experiment.step_size, Some(0.01));
+        let r = md.variable("r").unwrap();
+        assert_eq!(
+            (r.value_reference, r.causality, r.unit()),
+            (2, Causality::Input, "m")
+        );
+        assert_eq!(
+            md.variable("Kp").unwrap().kind,
+            VariableType::Real {
+                unit: None,
+                start: Some(25.32),
+                min: None,
+                max: None
+            }
+        );
+    }
+
+    #[test]
+    fn rejects_fmi3_and_model_exchange_only() {
+        let e = ModelDescription::parse(&XML.replace("fmiVersion=\"2.0\"", "fmiVersion=\"3.0\""))
+            .unwrap_err();
+        assert!(e.contains("only FMI 2.0"), "{e}");
+        let e = ModelDescription::parse(&XML.replace("CoSimulation", "ModelExchange")).unwrap_err();
+        assert!(e.contains("Co-Simulation"), "{e}");
+    }
+}

@@ -1,0 +1,129 @@
+//! Step-response metrics of a recorded signal against its reference.
+//!
+//! Definitions (python-control `step_info` conventions, relative to the step of size
+//! Δ = r_final − y(t_step) that starts at `t_step`):
+//! - overshoot: max(0, (peak − r_final)/Δ)·100 %, peak taken in the direction of the step;
+//! - rise time: from the first crossing of y0 + 10 %·Δ to the first crossing of y0 + 90 %·Δ;
+//! - settling time: from `t_step` to the first sample after which |y − r_final| ≤ 2 %·|Δ| holds
+//!   until the end of the record (`None` if it never settles within the record);
+//! - IAE = ∫|r − y|dt and ISE = ∫(r − y)²dt over the whole record, trapezoidal rule;
+//! - steady-state error: r_final − y at the last sample.
+
+use serde::Serialize;
+
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct StepMetrics {
+    pub signal: String,
+    pub reference: String,
+    pub unit: String,
+    pub step_time: f64,
+    pub final_reference: f64,
+    pub final_value: f64,
+    pub overshoot_percent: f64,
+    pub rise_time: Option<f64>,
+    pub settling_time: Option<f64>,
+    pub iae: f64,
+    pub ise: f64,
+    pub steady_state_error: f64,
+}
+
+/// Computes the metrics; `t`, `y`, `r` have equal lengths ≥ 2 and `t` increases.
+pub fn step_metrics(t: &[f64], y: &[f64], r: &[f64], step_time: f64) -> Option<StepMetrics> {
+    let n = t.len();
+    if n < 2 || y.len() != n || r.len() != n {
+        return None;
+    }
+    let k0 = t.iter().position(|&ti| ti >= step_time).unwrap_or(0);
+    let y0 = y[k0];
+    let r_final = r[n - 1];
+    let delta = r_final - y0;
+    let (mut iae, mut ise) = (0.0, 0.0);
+    for k in 1..n {
+        let dt = t[k] - t[k - 1];
+        let (e0, e1) = (r[k - 1] - y[k - 1], r[k] - y[k]);
+        iae += 0.5 * dt * (e0.abs() + e1.abs());
+        ise += 0.5 * dt * (e0 * e0 + e1 * e1);
+    }
+    let mut metrics = StepMetrics {
+        signal: String::new(),
+        reference: String::new(),
+        unit: String::new(),
+        step_time,
+        final_reference: r_final,
+        final_value: y[n - 1],
+        overshoot_percent: 0.0,
+        rise_time: None,
+        settling_time: None,
+        iae,
+        ise,
+        steady_state_error: r_final - y[n - 1],
+    };
+    if delta == 0.0 || !delta.is_finite() {
+        return Some(metrics);
+    }
+    // Normalised response: 0 at the step, 1 at the target.
+    let z = |k: usize| (y[k] - y0) / delta;
+    let peak = (k0..n).map(z).fold(f64::NEG_INFINITY, f64::max);
+    metrics.overshoot_percent = ((peak - 1.0) * 100.0).max(0.0);
+    let crossing = |level: f64| (k0..n).find(|&k| z(k) >= level);
+    if let (Some(a), Some(b)) = (crossing(0.1), crossing(0.9)) {
+        metrics.rise_time = Some(t[b] - t[a]);
+    }
+    let last_outside = (k0..n).rev().find(|&k| (z(k) - 1.0).abs() > 0.02);
+    metrics.settling_time = match last_outside {
+        None => Some(t[k0] - step_time),
+        Some(k) if k + 1 < n => Some(t[k + 1] - step_time),
+        Some(_) => None,
+    };
+    Some(metrics)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// First-order lag y = 1 − e^(−t/τ): rise time τ·ln 9, settling τ·ln 50, IAE = τ, no overshoot.
+    #[test]
+    fn first_order_lag_matches_analytic_values() {
+        let tau = 0.5;
+        let dt = 1e-4;
+        let t: Vec<f64> = (0..=100_000).map(|k| k as f64 * dt).collect();
+        let y: Vec<f64> = t.iter().map(|&ti| 1.0 - (-ti / tau).exp()).collect();
+        let r = vec![1.0; t.len()];
+        let m = step_metrics(&t, &y, &r, 0.0).unwrap();
+        assert!((m.rise_time.unwrap() - tau * 9f64.ln()).abs() < 2.0 * dt);
+        assert!((m.settling_time.unwrap() - tau * 50f64.ln()).abs() < 2.0 * dt);
+        assert!((m.iae - tau).abs() < 1e-6);
+        assert!((m.ise - tau / 2.0).abs() < 1e-6);
+        assert_eq!(m.overshoot_percent, 0.0);
+    }
+
+    /// Second-order underdamped: overshoot = exp(−πζ/√(1−ζ²)).
+    #[test]
+    fn underdamped_overshoot_matches_formula() {
+        let (zeta, wn) = (0.3f64, 2.0f64);
+        let wd = wn * (1.0 - zeta * zeta).sqrt();
+        let t: Vec<f64> = (0..=200_000).map(|k| k as f64 * 1e-4).collect();
+        let y: Vec<f64> = t
+            .iter()
+            .map(|&ti| {
+                1.0 - (-zeta * wn * ti).exp() * ((wd * ti).cos() + zeta * wn / wd * (wd * ti).sin())
+            })
+            .collect();
+        let m = step_metrics(&t, &y, &vec![1.0; t.len()], 0.0).unwrap();
+        let expected = 100.0 * (-std::f64::consts::PI * zeta / (1.0 - zeta * zeta).sqrt()).exp();
+        assert!(
+            (m.overshoot_percent - expected).abs() < 1e-3,
+            "{} vs {expected}",
+            m.overshoot_percent
+        );
+    }
+
+    #[test]
+    fn never_settling_is_none() {
+        let t: Vec<f64> = (0..100).map(|k| k as f64 * 0.1).collect();
+        let y: Vec<f64> = t.iter().map(|&ti| 0.5 * ti.sin()).collect();
+        let m = step_metrics(&t, &y, &vec![1.0; t.len()], 0.0).unwrap();
+        assert_eq!(m.settling_time, None);
+    }
+}

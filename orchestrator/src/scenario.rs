@@ -1,0 +1,487 @@
+//! Scenario files (TOML): what to simulate, how signals connect, where results go.
+//!
+//! Paths inside a scenario are relative to the scenario file, so a scenario runs the same from
+//! any working directory. Unknown keys are errors (a typo must not silently fall back to a
+//! default). See `cosim run --help` and scenarios/crane_pi.toml for the format.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use serde::Deserialize;
+
+/// A parsed scenario, with paths resolved against the scenario file's folder.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scenario {
+    /// Run name: used for the results folder and the telemetry key (`cosim/<name>/…`).
+    pub name: String,
+    #[serde(default)]
+    pub description: String,
+    pub run: RunSection,
+    pub plant: PlantSection,
+    #[serde(default, rename = "controller")]
+    pub controllers: Vec<ControllerSection>,
+    #[serde(default, rename = "reference")]
+    pub references: Vec<ReferenceSection>,
+    #[serde(default, rename = "disturbance")]
+    pub disturbances: Vec<DisturbanceSection>,
+    #[serde(default)]
+    pub metrics: Vec<MetricsSection>,
+    #[serde(default)]
+    pub telemetry: TelemetrySection,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RunSection {
+    /// End time [s].
+    pub stop_time: f64,
+    /// Communication step [s]: controllers and plant exchange values every `step`.
+    pub step: f64,
+    /// Results folder, relative to the scenario file (default: `results/<name>` in the
+    /// current directory).
+    pub output_dir: Option<PathBuf>,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PlantSection {
+    /// MJCF model file.
+    pub model: PathBuf,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ControllerSection {
+    /// Instance name; its outputs are the signals `<name>.<output>`.
+    pub name: String,
+    /// The `.fmu` file.
+    pub fmu: PathBuf,
+    /// Start values for parameters (by variable name).
+    #[serde(default)]
+    pub parameters: BTreeMap<String, f64>,
+    /// FMU input variable → signal feeding it (e.g. `y = "plant.x"`).
+    #[serde(default)]
+    pub inputs: BTreeMap<String, String>,
+    /// FMU output variable → plant input it drives (e.g. `u = "plant.ux"`).
+    #[serde(default)]
+    pub outputs: BTreeMap<String, String>,
+}
+
+/// A time function: the shape of references and disturbances.
+#[derive(Debug, Clone, Copy, Deserialize, PartialEq)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum Waveform {
+    /// `value` for all t.
+    Constant { value: f64 },
+    /// `initial` before `time`, `final` from `time` on.
+    Step {
+        time: f64,
+        #[serde(default)]
+        initial: f64,
+        #[serde(rename = "final")]
+        final_value: f64,
+    },
+    /// `amplitude` for `duration` seconds from `time` (an impulse of area amplitude·duration).
+    Pulse {
+        time: f64,
+        duration: f64,
+        amplitude: f64,
+    },
+    /// `offset + amplitude·sin(2π·frequency·(t − time) + phase)` from `time` on, `offset` before.
+    Sine {
+        #[serde(default)]
+        time: f64,
+        amplitude: f64,
+        /// [Hz]
+        frequency: f64,
+        #[serde(default)]
+        phase: f64,
+        #[serde(default)]
+        offset: f64,
+    },
+    /// From 0 at `time`, rising at `slope` per second, held at `final` if given.
+    Ramp {
+        time: f64,
+        slope: f64,
+        #[serde(default, rename = "final")]
+        final_value: Option<f64>,
+    },
+}
+
+impl Waveform {
+    pub fn value(&self, t: f64) -> f64 {
+        match *self {
+            Waveform::Constant { value } => value,
+            Waveform::Step {
+                time,
+                initial,
+                final_value,
+            } => {
+                if t >= time {
+                    final_value
+                } else {
+                    initial
+                }
+            }
+            Waveform::Pulse {
+                time,
+                duration,
+                amplitude,
+            } => {
+                if t >= time && t < time + duration {
+                    amplitude
+                } else {
+                    0.0
+                }
+            }
+            Waveform::Sine {
+                time,
+                amplitude,
+                frequency,
+                phase,
+                offset,
+            } => {
+                if t >= time {
+                    offset
+                        + amplitude
+                            * (2.0 * std::f64::consts::PI * frequency * (t - time) + phase).sin()
+                } else {
+                    offset
+                }
+            }
+            Waveform::Ramp {
+                time,
+                slope,
+                final_value,
+            } => {
+                let v = if t >= time { slope * (t - time) } else { 0.0 };
+                match final_value {
+                    Some(f) if (slope >= 0.0 && v > f) || (slope < 0.0 && v < f) => f,
+                    _ => v,
+                }
+            }
+        }
+    }
+
+    /// The value the waveform settles at (used as the target of step metrics).
+    pub fn final_value(&self) -> f64 {
+        match *self {
+            Waveform::Constant { value } => value,
+            Waveform::Step { final_value, .. } => final_value,
+            Waveform::Pulse { .. } => 0.0,
+            Waveform::Sine { offset, .. } => offset,
+            Waveform::Ramp { final_value, .. } => final_value.unwrap_or(f64::NAN),
+        }
+    }
+
+    /// When the waveform starts changing (the start of a step response).
+    pub fn start_time(&self) -> f64 {
+        match *self {
+            Waveform::Constant { .. } => 0.0,
+            Waveform::Step { time, .. }
+            | Waveform::Pulse { time, .. }
+            | Waveform::Ramp { time, .. } => time,
+            Waveform::Sine { time, .. } => time,
+        }
+    }
+}
+
+/// A reference signal `ref.<name>`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ReferenceSection {
+    pub name: String,
+    #[serde(default)]
+    pub unit: String,
+    pub signal: Waveform,
+}
+
+/// A signal added to a plant input (an input disturbance, paper 002's 0.3 at t = 3 s).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DisturbanceSection {
+    /// Plant input, `plant.<input>`.
+    pub target: String,
+    pub signal: Waveform,
+}
+
+/// Step-response metrics of a signal against a reference.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MetricsSection {
+    /// The measured signal, e.g. `plant.x`.
+    pub signal: String,
+    /// The reference signal, e.g. `ref.x`.
+    pub reference: String,
+}
+
+/// Zenoh telemetry. Defaults: peer mode, listen on `tcp/127.0.0.1:7447`, no multicast scouting.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct TelemetrySection {
+    pub enabled: bool,
+    /// `peer` or `client` (a client needs a router in `connect`).
+    pub mode: String,
+    pub listen: Vec<String>,
+    pub connect: Vec<String>,
+    pub multicast_scouting: bool,
+    /// Key-expression prefix (default `cosim`).
+    pub prefix: String,
+    /// Also publish each signal on its own key `…/signal/<name>`.
+    pub per_signal: bool,
+}
+
+impl Default for TelemetrySection {
+    fn default() -> Self {
+        Self {
+            enabled: true,
+            mode: "peer".into(),
+            listen: vec!["tcp/127.0.0.1:7447".into()],
+            connect: Vec::new(),
+            multicast_scouting: false,
+            prefix: "cosim".into(),
+            per_signal: false,
+        }
+    }
+}
+
+/// Errors reading a scenario; each names the file, and the key where one is at fault.
+#[derive(Debug, thiserror::Error)]
+pub enum ScenarioError {
+    #[error("scenario file '{path}' not found (check the path; examples are in scenarios/)")]
+    NotFound { path: PathBuf },
+    #[error("cannot read scenario file '{path}': {source}")]
+    Read {
+        path: PathBuf,
+        source: std::io::Error,
+    },
+    #[error("scenario file '{path}' is malformed: {message}")]
+    Parse { path: PathBuf, message: String },
+    #[error("scenario file '{path}': key '{key}' = {value}: {fix}")]
+    Invalid {
+        path: PathBuf,
+        key: String,
+        value: String,
+        fix: String,
+    },
+}
+
+impl Scenario {
+    /// Reads, parses and validates a scenario; paths are resolved against its folder.
+    pub fn load(path: impl AsRef<Path>) -> Result<Self, ScenarioError> {
+        let path = path.as_ref();
+        if !path.is_file() {
+            return Err(ScenarioError::NotFound {
+                path: path.to_path_buf(),
+            });
+        }
+        let text = std::fs::read_to_string(path).map_err(|source| ScenarioError::Read {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        let mut scenario = Self::parse(&text).map_err(|message| ScenarioError::Parse {
+            path: path.to_path_buf(),
+            message,
+        })?;
+        let base = path.parent().unwrap_or(Path::new("."));
+        scenario.resolve_paths(base);
+        scenario.validate(path)?;
+        Ok(scenario)
+    }
+
+    /// Parses TOML text (paths stay as written).
+    pub fn parse(text: &str) -> Result<Self, String> {
+        toml::from_str(text).map_err(|e| one_line(&e.to_string()))
+    }
+
+    fn resolve_paths(&mut self, base: &Path) {
+        let resolve = |p: &Path| {
+            if p.is_absolute() {
+                p.to_path_buf()
+            } else {
+                base.join(p)
+            }
+        };
+        self.plant.model = resolve(&self.plant.model);
+        for c in &mut self.controllers {
+            c.fmu = resolve(&c.fmu);
+        }
+        if let Some(dir) = &self.run.output_dir {
+            self.run.output_dir = Some(resolve(dir));
+        }
+    }
+
+    /// Checks what serde cannot: positive times, legal names, no duplicate signals.
+    pub fn validate(&self, path: &Path) -> Result<(), ScenarioError> {
+        let invalid = |key: &str, value: String, fix: &str| ScenarioError::Invalid {
+            path: path.to_path_buf(),
+            key: key.into(),
+            value,
+            fix: fix.into(),
+        };
+        if !valid_name(&self.name) {
+            return Err(invalid(
+                "name",
+                format!("{:?}", self.name),
+                "use letters, digits, '_' and '-' only (it becomes a folder and a Zenoh key)",
+            ));
+        }
+        if !(self.run.step.is_finite() && self.run.step > 0.0) {
+            return Err(invalid(
+                "run.step",
+                self.run.step.to_string(),
+                "the communication step must be a positive number of seconds",
+            ));
+        }
+        if !(self.run.stop_time.is_finite() && self.run.stop_time >= self.run.step) {
+            return Err(invalid(
+                "run.stop_time",
+                self.run.stop_time.to_string(),
+                "must be a number of seconds ≥ run.step",
+            ));
+        }
+        let mut names = std::collections::BTreeSet::new();
+        for (i, c) in self.controllers.iter().enumerate() {
+            if !valid_name(&c.name) || c.name == "plant" || c.name == "ref" || c.name == "time" {
+                return Err(invalid(
+                    &format!("controller[{i}].name"),
+                    format!("{:?}", c.name),
+                    "use letters, digits, '_' and '-', not 'plant', 'ref' or 'time'",
+                ));
+            }
+            if !names.insert(c.name.clone()) {
+                return Err(invalid(
+                    &format!("controller[{i}].name"),
+                    format!("{:?}", c.name),
+                    "controller names must be unique",
+                ));
+            }
+            for (var, target) in &c.outputs {
+                if !target.starts_with("plant.") {
+                    return Err(invalid(
+                        &format!("controller[{i}].outputs.{var}"),
+                        format!("{target:?}"),
+                        "an output drives a plant input: write \"plant.<input>\"",
+                    ));
+                }
+            }
+            for (var, value) in &c.parameters {
+                if !value.is_finite() {
+                    return Err(invalid(
+                        &format!("controller[{i}].parameters.{var}"),
+                        value.to_string(),
+                        "parameters must be finite numbers",
+                    ));
+                }
+            }
+        }
+        let mut refs = std::collections::BTreeSet::new();
+        for (i, r) in self.references.iter().enumerate() {
+            if !valid_name(&r.name) || !refs.insert(r.name.clone()) {
+                return Err(invalid(
+                    &format!("reference[{i}].name"),
+                    format!("{:?}", r.name),
+                    "reference names must be unique and use letters, digits, '_' and '-'",
+                ));
+            }
+        }
+        for (i, d) in self.disturbances.iter().enumerate() {
+            if !d.target.starts_with("plant.") {
+                return Err(invalid(
+                    &format!("disturbance[{i}].target"),
+                    format!("{:?}", d.target),
+                    "a disturbance is added to a plant input: write \"plant.<input>\"",
+                ));
+            }
+        }
+        if self.telemetry.mode != "peer" && self.telemetry.mode != "client" {
+            return Err(invalid(
+                "telemetry.mode",
+                format!("{:?}", self.telemetry.mode),
+                "use \"peer\" or \"client\"",
+            ));
+        }
+        Ok(())
+    }
+}
+
+fn valid_name(s: &str) -> bool {
+    !s.is_empty()
+        && s.chars()
+            .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-')
+}
+
+/// toml's messages span several lines (with a source excerpt); keep the first line and the
+/// "at line N" part so the CLI error stays on one line.
+fn one_line(message: &str) -> String {
+    let mut lines = message.lines().filter(|l| !l.trim().is_empty());
+    let first = lines.next().unwrap_or("").trim().to_string();
+    let detail = message.lines().last().map(str::trim).unwrap_or("");
+    if detail.is_empty() || detail == first {
+        first
+    } else {
+        format!("{first}: {detail}")
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const MINIMAL: &str = r#"
+        name = "t"
+        [run]
+        stop_time = 1.0
+        step = 0.01
+        [plant]
+        model = "m.xml"
+    "#;
+
+    #[test]
+    fn parses_minimal_with_defaults() {
+        let s = Scenario::parse(MINIMAL).unwrap();
+        assert!(s.telemetry.enabled);
+        assert_eq!(s.telemetry.listen, ["tcp/127.0.0.1:7447"]);
+        assert!(!s.telemetry.multicast_scouting);
+    }
+
+    #[test]
+    fn unknown_key_is_an_error_naming_it() {
+        let e =
+            Scenario::parse(&MINIMAL.replace("step = 0.01", "step = 0.01\nstpo = 3")).unwrap_err();
+        assert!(e.contains("stpo"), "{e}");
+    }
+
+    #[test]
+    fn waveforms() {
+        let s = Waveform::Step {
+            time: 1.0,
+            initial: 0.0,
+            final_value: 2.0,
+        };
+        assert_eq!((s.value(0.999), s.value(1.0)), (0.0, 2.0));
+        let p = Waveform::Pulse {
+            time: 1.0,
+            duration: 0.5,
+            amplitude: 3.0,
+        };
+        assert_eq!((p.value(0.9), p.value(1.2), p.value(1.5)), (0.0, 3.0, 0.0));
+        let r = Waveform::Ramp {
+            time: 1.0,
+            slope: 2.0,
+            final_value: Some(1.0),
+        };
+        assert_eq!((r.value(1.25), r.value(5.0)), (0.5, 1.0));
+    }
+
+    #[test]
+    fn validation_names_key_and_fix() {
+        let s = Scenario::parse(&MINIMAL.replace("step = 0.01", "step = -1")).unwrap();
+        let e = s.validate(Path::new("x.toml")).unwrap_err().to_string();
+        assert!(
+            e.contains("x.toml") && e.contains("run.step") && e.contains("positive"),
+            "{e}"
+        );
+    }
+}

@@ -1,0 +1,235 @@
+//! Zenoh telemetry of a running scenario.
+//!
+//! Key expressions (prefix `cosim` by default, `<run>` = the scenario name):
+//! - `cosim/<run>/meta`   — JSON: run metadata (scenario, step, signal names and units, frame
+//!   layout). Put once at start and answered by a queryable for late subscribers (`z_get`).
+//! - `cosim/<run>/frame`  — one sample per communication step, binary little-endian:
+//!   `u64 step index`, then one `f64` per signal in the order of `meta.signals` (the first
+//!   signal is `time` in s). Encoding `application/octet-stream;cosim-frame-v1`.
+//! - `cosim/<run>/signal/<name>` — with `per_signal = true`: two little-endian `f64`, time and
+//!   value.
+//! - `cosim/<run>/status` — JSON `{"state": "running" | "finished" | "failed", ...}`.
+//!
+//! Publishing is non-blocking (congestion control `Drop`): a slow subscriber never slows the
+//! co-simulation loop; frames carry their step index so a receiver can see any gap.
+
+use std::time::{Duration, Instant};
+
+use anyhow::{Context, Result};
+use zenoh::Wait;
+use zenoh::bytes::Encoding;
+use zenoh::qos::CongestionControl;
+
+use crate::scenario::TelemetrySection;
+
+/// Encoding schema of the frame payload; bump when the layout changes.
+pub const FRAME_SCHEMA: &str = "cosim-frame-v1";
+
+/// An open telemetry session for one run.
+pub struct Telemetry {
+    session: zenoh::Session,
+    frame: zenoh::pubsub::Publisher<'static>,
+    per_signal: Vec<zenoh::pubsub::Publisher<'static>>,
+    status_key: String,
+    buffer: Vec<u8>,
+    _meta: zenoh::query::Queryable<()>,
+}
+
+impl std::fmt::Debug for Telemetry {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Telemetry")
+            .field("status_key", &self.status_key)
+            .finish_non_exhaustive()
+    }
+}
+
+/// Builds the Zenoh configuration from the scenario's telemetry section.
+pub fn zenoh_config(cfg: &TelemetrySection) -> Result<zenoh::Config> {
+    let mut config = zenoh::Config::default();
+    let set = |config: &mut zenoh::Config, key: &str, value: String| {
+        config
+            .insert_json5(key, &value)
+            .map_err(|e| anyhow::anyhow!("telemetry: invalid Zenoh setting {key} = {value}: {e}"))
+    };
+    set(&mut config, "mode", format!("{:?}", cfg.mode))?;
+    set(
+        &mut config,
+        "listen/endpoints",
+        serde_json::to_string(&cfg.listen)?,
+    )?;
+    set(
+        &mut config,
+        "connect/endpoints",
+        serde_json::to_string(&cfg.connect)?,
+    )?;
+    set(
+        &mut config,
+        "scouting/multicast/enabled",
+        cfg.multicast_scouting.to_string(),
+    )?;
+    Ok(config)
+}
+
+impl Telemetry {
+    /// Opens the session, declares the publishers and the metadata queryable, and puts the
+    /// metadata once.
+    pub fn start(
+        cfg: &TelemetrySection,
+        run: &str,
+        signal_names: &[String],
+        meta_json: String,
+    ) -> Result<Self> {
+        let config = zenoh_config(cfg)?;
+        let session = zenoh::open(config).wait().map_err(|e| {
+            anyhow::anyhow!(
+                "telemetry: cannot open a Zenoh session (listen {:?}, connect {:?}): {e}; \
+                 pick another port with --listen or turn telemetry off with --no-telemetry",
+                cfg.listen,
+                cfg.connect
+            )
+        })?;
+        let base = format!("{}/{run}", cfg.prefix);
+        let frame = session
+            .declare_publisher(format!("{base}/frame"))
+            .encoding(Encoding::APPLICATION_OCTET_STREAM.with_schema(FRAME_SCHEMA))
+            .congestion_control(CongestionControl::Drop)
+            .wait()
+            .map_err(|e| anyhow::anyhow!("telemetry: cannot declare {base}/frame: {e}"))?;
+        let mut per_signal = Vec::new();
+        if cfg.per_signal {
+            for name in signal_names {
+                let publisher = session
+                    .declare_publisher(format!("{base}/signal/{name}"))
+                    .encoding(Encoding::APPLICATION_OCTET_STREAM)
+                    .congestion_control(CongestionControl::Drop)
+                    .wait()
+                    .map_err(|e| {
+                        anyhow::anyhow!("telemetry: cannot declare {base}/signal/{name}: {e}")
+                    })?;
+                per_signal.push(publisher);
+            }
+        }
+        let meta_key = format!("{base}/meta");
+        let reply_key = meta_key.clone();
+        let reply_json = meta_json.clone();
+        let meta = session
+            .declare_queryable(&meta_key)
+            .callback(move |query| {
+                let _ = query
+                    .reply(&reply_key, reply_json.clone())
+                    .encoding(Encoding::APPLICATION_JSON)
+                    .wait();
+            })
+            .wait()
+            .map_err(|e| {
+                anyhow::anyhow!("telemetry: cannot declare the queryable {meta_key}: {e}")
+            })?;
+        session
+            .put(&meta_key, meta_json)
+            .encoding(Encoding::APPLICATION_JSON)
+            .wait()
+            .map_err(|e| anyhow::anyhow!("telemetry: cannot put {meta_key}: {e}"))?;
+        let status_key = format!("{base}/status");
+        let telemetry = Self {
+            session,
+            frame,
+            per_signal,
+            status_key,
+            buffer: Vec::new(),
+            _meta: meta,
+        };
+        telemetry.status(&serde_json::json!({ "state": "running" }));
+        Ok(telemetry)
+    }
+
+    /// Waits until a subscriber matches the frame key, or `timeout` passes. Returns whether one did.
+    pub fn wait_for_subscriber(&self, timeout: Duration) -> bool {
+        let deadline = Instant::now() + timeout;
+        loop {
+            if self
+                .frame
+                .matching_status()
+                .wait()
+                .map(|s| s.matching())
+                .unwrap_or(false)
+            {
+                return true;
+            }
+            if Instant::now() >= deadline {
+                return false;
+            }
+            std::thread::sleep(Duration::from_millis(20));
+        }
+    }
+
+    /// Publishes one frame (and the per-signal samples when enabled).
+    pub fn publish(&mut self, step: u64, values: &[f64]) {
+        encode_frame(&mut self.buffer, step, values);
+        // Errors are not fatal to the run: telemetry is an observer.
+        let _ = self.frame.put(self.buffer.clone()).wait();
+        if !self.per_signal.is_empty() {
+            let t = values.first().copied().unwrap_or(0.0);
+            for (publisher, v) in self.per_signal.iter().zip(values) {
+                let mut b = [0u8; 16];
+                b[..8].copy_from_slice(&t.to_le_bytes());
+                b[8..].copy_from_slice(&v.to_le_bytes());
+                let _ = publisher.put(b.to_vec()).wait();
+            }
+        }
+    }
+
+    /// Puts a status JSON on `…/status`.
+    pub fn status(&self, status: &serde_json::Value) {
+        let _ = self
+            .session
+            .put(&self.status_key, status.to_string())
+            .encoding(Encoding::APPLICATION_JSON)
+            .wait();
+    }
+
+    /// Closes the session (flushing what was published).
+    pub fn close(self) -> Result<()> {
+        self.session
+            .close()
+            .wait()
+            .map_err(|e| anyhow::anyhow!("{e}"))
+            .context("telemetry: closing the Zenoh session")
+    }
+}
+
+/// Frame layout `cosim-frame-v1`: u64 LE step index, then f64 LE values.
+pub fn encode_frame(buffer: &mut Vec<u8>, step: u64, values: &[f64]) {
+    buffer.clear();
+    buffer.reserve(8 + 8 * values.len());
+    buffer.extend_from_slice(&step.to_le_bytes());
+    for v in values {
+        buffer.extend_from_slice(&v.to_le_bytes());
+    }
+}
+
+/// Inverse of [`encode_frame`]; `None` for a payload that is not a whole frame.
+pub fn decode_frame(bytes: &[u8]) -> Option<(u64, Vec<f64>)> {
+    if bytes.len() < 8 || !(bytes.len() - 8).is_multiple_of(8) {
+        return None;
+    }
+    let step = u64::from_le_bytes(bytes[..8].try_into().ok()?);
+    let values = bytes[8..]
+        .chunks_exact(8)
+        .map(|c| f64::from_le_bytes([c[0], c[1], c[2], c[3], c[4], c[5], c[6], c[7]]))
+        .collect();
+    Some((step, values))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn frame_round_trip() {
+        let mut b = Vec::new();
+        encode_frame(&mut b, 42, &[0.5, -1.25, f64::MAX]);
+        assert_eq!(b.len(), 32);
+        assert_eq!(decode_frame(&b), Some((42, vec![0.5, -1.25, f64::MAX])));
+        assert_eq!(decode_frame(&b[..31]), None);
+    }
+}

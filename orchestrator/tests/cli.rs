@@ -1,0 +1,155 @@
+//! The `cosim` command line as a user meets it: help texts and one-line errors for bad input.
+#![allow(clippy::unwrap_used)]
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn cosim() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_cosim"))
+}
+
+fn repo() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .unwrap()
+        .to_path_buf()
+}
+
+/// Runs cosim and returns (exit success, stderr).
+fn run(args: &[&str]) -> (bool, String) {
+    let out = cosim().args(args).output().unwrap();
+    (
+        out.status.success(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+fn assert_one_line_error(stderr: &str, must_contain: &[&str]) {
+    let lines: Vec<&str> = stderr.lines().filter(|l| !l.trim().is_empty()).collect();
+    assert_eq!(lines.len(), 1, "expected a one-line error, got:\n{stderr}");
+    assert!(lines[0].starts_with("cosim: error: "), "{stderr}");
+    for s in must_contain {
+        assert!(lines[0].contains(s), "error should mention {s:?}: {stderr}");
+    }
+}
+
+/// Writes a scenario next to the repo's models so relative paths resolve.
+fn scenario(dir: &Path, body: &str) -> PathBuf {
+    let path = dir.join("s.toml");
+    let model = repo().join("models/crane3d.xml");
+    std::fs::write(&path, body.replace("MODEL", &model.display().to_string())).unwrap();
+    path
+}
+
+const GOOD: &str = r#"
+name = "t"
+[run]
+stop_time = 0.1
+step = 0.01
+[plant]
+model = "MODEL"
+"#;
+
+#[test]
+fn help_explains_commands_and_scenario_format() {
+    let out = cosim().arg("--help").output().unwrap();
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(out.status.success());
+    assert!(text.contains("run") && text.contains("Examples"), "{text}");
+    let out = cosim().args(["run", "--help"]).output().unwrap();
+    let text = String::from_utf8_lossy(&out.stdout);
+    for s in [
+        "SCENARIO FORMAT",
+        "[[controller]]",
+        "cosim/<name>/frame",
+        "--no-telemetry",
+        "signals.csv",
+    ] {
+        assert!(text.contains(s), "run --help lacks {s:?}:\n{text}");
+    }
+}
+
+#[test]
+fn missing_scenario_file_is_a_one_line_error() {
+    let (ok, err) = run(&["run", "no/such/scenario.toml", "--no-telemetry"]);
+    assert!(!ok);
+    assert_one_line_error(&err, &["no/such/scenario.toml", "not found"]);
+}
+
+#[test]
+fn malformed_scenario_names_file_and_problem() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = scenario(dir.path(), "name = \"t\"\n[run\nstop_time = 1");
+    let (ok, err) = run(&["run", path.to_str().unwrap(), "--no-telemetry"]);
+    assert!(!ok);
+    assert_one_line_error(&err, &["s.toml", "malformed"]);
+}
+
+#[test]
+fn unknown_key_is_named() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = scenario(
+        dir.path(),
+        &GOOD.replace("step = 0.01", "step = 0.01\nstop_tim = 3"),
+    );
+    let (ok, err) = run(&["run", path.to_str().unwrap(), "--no-telemetry"]);
+    assert!(!ok);
+    assert_one_line_error(&err, &["s.toml", "stop_tim"]);
+}
+
+#[test]
+fn invalid_value_names_key_and_fix() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = scenario(dir.path(), &GOOD.replace("step = 0.01", "step = 0"));
+    let (ok, err) = run(&["run", path.to_str().unwrap(), "--no-telemetry"]);
+    assert!(!ok);
+    assert_one_line_error(&err, &["s.toml", "run.step", "positive"]);
+}
+
+#[test]
+fn missing_fmu_is_a_one_line_error_with_the_fix() {
+    let dir = tempfile::tempdir().unwrap();
+    let body = format!(
+        "{GOOD}\n[[controller]]\nname = \"c\"\nfmu = \"{}\"\n",
+        dir.path().join("absent.fmu").display()
+    );
+    let path = scenario(dir.path(), &body);
+    let (ok, err) = run(&["run", path.to_str().unwrap(), "--no-telemetry"]);
+    assert!(!ok);
+    assert_one_line_error(&err, &["absent.fmu", "not found", "cargo fmu"]);
+}
+
+#[test]
+fn unknown_plant_signal_lists_the_valid_ones() {
+    let dir = tempfile::tempdir().unwrap();
+    let body = format!(
+        "{GOOD}\n[[disturbance]]\ntarget = \"plant.nope\"\nsignal = {{ kind = \"constant\", value = 1.0 }}\n"
+    );
+    let path = scenario(dir.path(), &body);
+    let (ok, err) = run(&["run", path.to_str().unwrap(), "--no-telemetry"]);
+    assert!(!ok);
+    assert_one_line_error(&err, &["nope", "ux"]);
+}
+
+#[test]
+fn plant_only_run_writes_results() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = scenario(dir.path(), GOOD);
+    let out = dir.path().join("out");
+    let (ok, err) = run(&[
+        "run",
+        path.to_str().unwrap(),
+        "--no-telemetry",
+        "--quiet",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(ok, "{err}");
+    let csv = std::fs::read_to_string(out.join("signals.csv")).unwrap();
+    assert!(csv.starts_with("time [s],"), "{csv}");
+    assert_eq!(
+        csv.lines().count(),
+        1 + 11,
+        "header + t = 0 … 0.1 s at 10 ms"
+    );
+}

@@ -1,0 +1,30 @@
+"""Shared fixtures: repository paths and the built artifacts the tests check."""
+import pathlib
+import socket
+
+import pytest
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+FMU_DIR = ROOT / "target" / "fmu"
+
+
+def built(path: pathlib.Path, how: str) -> pathlib.Path:
+    if not path.exists():
+        pytest.fail(f"{path.relative_to(ROOT)} is missing: run `{how}` first (scripts/test.sh does)")
+    return path
+
+
+@pytest.fixture(scope="session")
+def root():
+    return ROOT
+
+
+@pytest.fixture(scope="session")
+def cosim_bin():
+    return built(ROOT / "target" / "release" / "cosim", "cargo build --release -p orchestrator")
+
+
+def free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]

@@ -1,0 +1,117 @@
+"""End-to-end: `cosim run scenarios/crane_pi.toml` with the PI FMU against the MuJoCo crane,
+watched by an eclipse-zenoh subscriber (code no one here wrote) that must decode the published
+frames to exactly the values of the CSV."""
+import csv
+import json
+import struct
+import subprocess
+import sys
+import threading
+import time
+
+import zenoh
+
+from conftest import FMU_DIR, ROOT, built, free_port
+
+sys.path.insert(0, str(ROOT / "clients" / "python"))
+import cosim_watch  # noqa: E402  (the README's client: its decoder is exercised here)
+
+
+def read_csv(path):
+    with open(path, newline="") as f:
+        rows = list(csv.reader(f))
+    header = rows[0]
+    return header, [[float(v) for v in r] for r in rows[1:]]
+
+
+def test_crane_pi_run_csv_metrics_and_zenoh(tmp_path, cosim_bin):
+    built(FMU_DIR / "pi.fmu", "cargo fmu")
+    sub_port, cosim_port = free_port(), free_port()
+    session = cosim_watch.open_session(listen=[f"tcp/127.0.0.1:{sub_port}"])
+    frames, metas, statuses = [], [], []
+    lock = threading.Lock()
+
+    def on_frame(sample):
+        # Decode independently of our client: the documented layout, with struct.
+        payload = sample.payload.to_bytes()
+        n = (len(payload) - 8) // 8
+        step, *values = struct.unpack(f"<Q{n}d", payload)
+        assert str(sample.encoding).startswith("application/octet-stream")
+        with lock:
+            frames.append((step, values))
+
+    subs = [
+        session.declare_subscriber("cosim/crane_pi/frame", on_frame),
+        session.declare_subscriber("cosim/crane_pi/meta", lambda s: metas.append(json.loads(s.payload.to_bytes()))),
+        session.declare_subscriber("cosim/crane_pi/status", lambda s: statuses.append(json.loads(s.payload.to_bytes()))),
+    ]
+    out = tmp_path / "run"
+    proc = subprocess.run(
+        [str(cosim_bin), "run", str(ROOT / "scenarios" / "crane_pi.toml"), "--out", str(out),
+         "--listen", f"tcp/127.0.0.1:{cosim_port}", "--connect", f"tcp/127.0.0.1:{sub_port}",
+         "--wait-for-subscriber", "20", "--quiet"],
+        capture_output=True, text=True, timeout=120,
+    )
+    assert proc.returncode == 0, proc.stderr
+    header, rows = read_csv(out / "signals.csv")
+    deadline = time.time() + 10
+    while time.time() < deadline and (len(frames) < len(rows) or not any(s["state"] == "finished" for s in statuses)):
+        time.sleep(0.05)
+    for s in subs:
+        s.undeclare()
+
+    # The CSV: time plus every signal, units in the header, 10 s at 10 ms.
+    assert header[0] == "time [s]"
+    assert "plant.x [m]" in header and "ref.x [m]" in header
+    assert any(h.startswith("pi_x.u [") for h in header) and any(h.startswith("plant.ux [") for h in header)
+    assert len(rows) == 1001
+    ix, ir = header.index("plant.x [m]"), header.index("ref.x [m]")
+    final_x = rows[-1][ix]
+    assert abs(final_x - 0.27) < 0.27 * 0.02, f"final x {final_x} m does not reach the 0.27 m reference"
+
+    # Metrics in run.json agree with the CSV.
+    run = json.loads((out / "run.json").read_text())
+    m = run["metrics"][0]
+    assert m["signal"] == "plant.x" and abs(m["final_value"] - final_x) == 0.0
+    t = [r[0] for r in rows]
+    e = [abs(r[ir] - r[ix]) for r in rows]
+    iae = sum(0.5 * (t[k] - t[k - 1]) * (e[k] + e[k - 1]) for k in range(1, len(t)))
+    assert abs(m["iae"] - iae) < 1e-9 * max(1.0, iae)
+    assert (out / "plot.svg").stat().st_size > 1000
+
+    # Zenoh: every frame arrived, decodes to exactly the CSV values, in the meta's signal order.
+    assert metas, "no metadata received"
+    names = [f"{s['name']} [{s['unit']}]" for s in metas[0]["signals"]]
+    assert names == header
+    by_step = dict(frames)
+    assert sorted(by_step) == list(range(len(rows))), f"received {len(by_step)} of {len(rows)} frames"
+    for k, row in enumerate(rows):
+        assert by_step[k] == row, f"frame {k} differs from CSV row {k}"
+    assert statuses[-1]["state"] == "finished"
+    # The client's decoder agrees with the documented layout.
+    payload = struct.pack("<Q3d", 7, 1.0, -2.5, 3.25)
+    assert cosim_watch.decode_frame(payload) == (7, [1.0, -2.5, 3.25])
+    session.close()
+
+
+def test_late_subscriber_can_query_metadata(tmp_path, cosim_bin):
+    built(FMU_DIR / "pi.fmu", "cargo fmu")
+    port = free_port()
+    # A long run so the query happens while it is still going.
+    proc = subprocess.Popen(
+        [str(cosim_bin), "run", str(ROOT / "scenarios" / "crane_pi.toml"), "--out", str(tmp_path / "r"),
+         "--listen", f"tcp/127.0.0.1:{port}", "--stop-time", "60", "--realtime", "1", "--quiet"],
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+    )
+    try:
+        session = cosim_watch.open_session(connect=[f"tcp/127.0.0.1:{port}"])
+        meta = None
+        deadline = time.time() + 20
+        while meta is None and time.time() < deadline and proc.poll() is None:
+            meta = cosim_watch.query_meta(session, "cosim", "crane_pi", timeout=1.0)
+        session.close()
+        assert meta is not None, "no reply to cosim/crane_pi/meta"
+        assert meta["name"] == "crane_pi" and meta["signals"][0] == {"name": "time", "unit": "s", "description": "simulation time"}
+    finally:
+        proc.kill()
+        proc.wait()
