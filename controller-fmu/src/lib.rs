@@ -1,1 +1,26 @@
-//! placeholder
+//! FMI 2.0 Co-Simulation export layer and the papers' controllers.
+//!
+//! A controller is a [`controller::Controller`] plus a static [`controller::ControllerInfo`]
+//! holding its variable table; [`registry::CONTROLLERS`] lists them. From that one declaration
+//! come the C API ([`capi`]), `modelDescription.xml` and the GUID ([`description`]) and the
+//! `.fmu` archive ([`package`]). The shared library exports the `fmi2*` symbols once and serves
+//! every controller, choosing by GUID at `fmi2Instantiate`.
+
+#![cfg_attr(
+    not(test),
+    deny(clippy::unwrap_used, clippy::expect_used, clippy::panic, clippy::todo)
+)]
+
+pub mod capi;
+pub mod controller;
+pub mod controllers;
+pub mod description;
+pub mod fmi2;
+pub mod instance;
+pub mod logging;
+pub mod package;
+pub mod registry;
+pub mod resources;
+pub mod snapshot;
+pub mod units;
+pub mod variables;

@@ -1,0 +1,978 @@
+//! The exported `fmi2*` functions: pointer checks, panic containment, logging, dispatch.
+//!
+//! One shared library serves every registered controller: `fmi2Instantiate` picks the controller
+//! whose GUID equals `fmuGUID`. Each function body runs inside `catch_unwind`; a panic is logged
+//! under `logStatusFatal`, the instance is poisoned (phase Fatal: only `fmi2FreeInstance` is
+//! accepted afterwards) and fmi2Fatal is returned, so the importing process never unwinds through
+//! C. Pointers from the master are checked for null before any dereference; `n == 0` with null
+//! arrays is accepted.
+
+use std::ffi::{CStr, CString, c_char};
+use std::panic::{AssertUnwindSafe, catch_unwind};
+
+use crate::description;
+use crate::fmi2::*;
+use crate::instance::{self, Failure, Instance, Outcome, Phase, fail};
+use crate::logging::{self, Logger};
+use crate::registry;
+use crate::resources;
+use crate::snapshot::Snapshot;
+use crate::variables::Kind;
+
+/// Text of a panic payload.
+fn panic_text(payload: &(dyn std::any::Any + Send)) -> String {
+    if let Some(s) = payload.downcast_ref::<&str>() {
+        (*s).to_string()
+    } else if let Some(s) = payload.downcast_ref::<String>() {
+        s.clone()
+    } else {
+        "unknown panic payload".to_string()
+    }
+}
+
+/// Runs `body` on the instance behind `c` with every FMI guarantee applied.
+///
+/// # Safety
+/// `c` must be null or a pointer returned by `fmi2Instantiate` and not yet freed, not used
+/// concurrently from another thread (FMI 2.0 forbids that).
+unsafe fn with_instance(
+    c: fmi2Component,
+    function: &str,
+    body: impl FnOnce(&mut Instance) -> Outcome,
+) -> fmi2Status {
+    if c.is_null() {
+        return FMI2_ERROR;
+    }
+    let p = c.cast::<Instance>();
+    // SAFETY: per the contract above, `p` points to a live Instance used by this thread only.
+    let phase = unsafe { (*p).phase() };
+    if phase == Phase::Fatal {
+        // SAFETY: as above.
+        let inst = unsafe { &*p };
+        inst.logger.log(
+            logging::FATAL,
+            &format!("{function}: the instance is unusable after a fatal error; only fmi2FreeInstance is allowed."),
+        );
+        return FMI2_FATAL;
+    }
+    // SAFETY: as above; the reference does not outlive this call.
+    let result = catch_unwind(AssertUnwindSafe(|| body(unsafe { &mut *p })));
+    // SAFETY: as above; the closure's borrow has ended.
+    let inst = unsafe { &mut *p };
+    let status = match result {
+        Ok(Ok(status)) => status,
+        Ok(Err(Failure { status, message })) => {
+            let category = if status == FMI2_FATAL {
+                logging::FATAL
+            } else {
+                logging::ERROR
+            };
+            inst.logger.log(category, &format!("{function}: {message}"));
+            inst.set_phase(if status == FMI2_FATAL {
+                Phase::Fatal
+            } else {
+                Phase::Error
+            });
+            status
+        }
+        Err(payload) => {
+            inst.set_phase(Phase::Fatal);
+            inst.logger.log(
+                logging::FATAL,
+                &format!(
+                    "{function}: internal error (panic contained): {}",
+                    panic_text(&*payload)
+                ),
+            );
+            FMI2_FATAL
+        }
+    };
+    if inst.logger.enabled(logging::CALLS) {
+        inst.logger.log(
+            logging::CALLS,
+            &format!("{function} -> {}", status_name(status)),
+        );
+    }
+    status
+}
+
+/// The C name of a status.
+fn status_name(status: fmi2Status) -> &'static str {
+    match status {
+        FMI2_OK => "fmi2OK",
+        FMI2_WARNING => "fmi2Warning",
+        FMI2_DISCARD => "fmi2Discard",
+        FMI2_ERROR => "fmi2Error",
+        FMI2_FATAL => "fmi2Fatal",
+        FMI2_PENDING => "fmi2Pending",
+        _ => "invalid status",
+    }
+}
+
+/// A slice from a C array; `n == 0` accepts null; a null pointer with `n > 0` is an error.
+///
+/// # Safety
+/// A non-null `p` must point to `n` valid elements.
+unsafe fn slice<'a, T>(p: *const T, n: usize, what: &str) -> Result<&'a [T], Failure> {
+    if n == 0 {
+        Ok(&[])
+    } else if p.is_null() {
+        fail(format!("{what} is NULL but n = {n}"))
+    } else {
+        // SAFETY: non-null and, per the caller's contract, n valid elements.
+        Ok(unsafe { std::slice::from_raw_parts(p, n) })
+    }
+}
+
+/// Mutable counterpart of [`slice`].
+///
+/// # Safety
+/// A non-null `p` must point to `n` writable elements.
+unsafe fn slice_mut<'a, T>(p: *mut T, n: usize, what: &str) -> Result<&'a mut [T], Failure> {
+    if n == 0 {
+        Ok(&mut [])
+    } else if p.is_null() {
+        fail(format!("{what} is NULL but n = {n}"))
+    } else {
+        // SAFETY: non-null and, per the caller's contract, n writable elements.
+        Ok(unsafe { std::slice::from_raw_parts_mut(p, n) })
+    }
+}
+
+/// A C string argument as UTF-8, `None` for null.
+///
+/// # Safety
+/// A non-null `s` must be NUL-terminated.
+unsafe fn text<'a>(s: fmi2String) -> Option<&'a str> {
+    if s.is_null() {
+        None
+    } else {
+        // SAFETY: non-null and NUL-terminated per the caller's contract.
+        unsafe { CStr::from_ptr(s) }.to_str().ok()
+    }
+}
+
+/// `fmi2GetTypesPlatform`.
+#[unsafe(no_mangle)]
+pub extern "C" fn fmi2GetTypesPlatform() -> *const c_char {
+    c"default".as_ptr()
+}
+
+/// `fmi2GetVersion`.
+#[unsafe(no_mangle)]
+pub extern "C" fn fmi2GetVersion() -> *const c_char {
+    c"2.0".as_ptr()
+}
+
+/// `fmi2Instantiate`: selects the controller by GUID; NULL (after logging) on any mismatch.
+///
+/// # Safety
+/// String arguments must be null or NUL-terminated; `functions` null or valid for the instance's
+/// lifetime.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2Instantiate(
+    instance_name: fmi2String,
+    fmu_type: fmi2Type,
+    fmu_guid: fmi2String,
+    fmu_resource_location: fmi2String,
+    functions: *const fmi2CallbackFunctions,
+    _visible: fmi2Boolean,
+    logging_on: fmi2Boolean,
+) -> fmi2Component {
+    catch_unwind(|| {
+        if functions.is_null() {
+            return std::ptr::null_mut();
+        }
+        // SAFETY: non-null, and the master keeps it valid (we copy it anyway).
+        let callbacks = unsafe { *functions };
+        // SAFETY: null or NUL-terminated per the contract.
+        let name = unsafe { text(instance_name) }.unwrap_or("");
+        let c_name = CString::new(name).unwrap_or_default();
+        let error = |msg: &str| {
+            logging::emit(Some(&callbacks), &c_name, FMI2_ERROR, "logStatusError", &format!("fmi2Instantiate: {msg}"));
+            std::ptr::null_mut()
+        };
+        if name.is_empty() {
+            return error("instanceName must be a non-empty UTF-8 string");
+        }
+        if fmu_type != FMI2_CO_SIMULATION {
+            let kind = if fmu_type == FMI2_MODEL_EXCHANGE { "fmi2ModelExchange".to_string() } else { format!("{fmu_type}") };
+            return error(&format!("fmuType = {kind}: this FMU implements Co-Simulation only"));
+        }
+        // SAFETY: as above.
+        let Some(guid) = (unsafe { text(fmu_guid) }) else {
+            return error("fmuGUID is NULL or not UTF-8");
+        };
+        // SAFETY: as above.
+        let location = unsafe { text(fmu_resource_location) };
+        let overrides = match resources::read_start_values(location) {
+            Ok(o) => o,
+            Err(e) => {
+                logging::emit(Some(&callbacks), &c_name, FMI2_WARNING, "logStatusWarning", &format!("fmi2Instantiate: ignoring resources: {e}"));
+                Vec::new()
+            }
+        };
+        let Some((info, starts)) = registry::match_guid(guid, &overrides) else {
+            let known: Vec<String> = registry::CONTROLLERS
+                .iter()
+                .map(|i| format!("{} {}", i.model_identifier, description::default_guid(i)))
+                .collect();
+            return error(&format!(
+                "fmuGUID {guid} matches no controller in this binary (it provides {}{}). \
+                 The modelDescription and binary come from different builds: rebuild the FMU with `cargo fmu`.",
+                known.join(", "),
+                if overrides.is_empty() { "" } else { ", with the start values from resources/" },
+            ));
+        };
+        let logger = Logger::new(Some(callbacks), c_name, logging_on != 0);
+        let inst = Instance::new(info, logger, starts);
+        inst.logger.log(logging::EVENTS, &format!("instantiated `{}` (GUID {guid})", info.model_identifier));
+        Box::into_raw(Box::new(inst)).cast()
+    })
+    .unwrap_or(std::ptr::null_mut())
+}
+
+/// `fmi2FreeInstance`: also frees the instance's FMU states.
+///
+/// # Safety
+/// `c` null or from `fmi2Instantiate`, not freed before.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2FreeInstance(c: fmi2Component) {
+    if c.is_null() {
+        return;
+    }
+    // SAFETY: `c` came from Box::into_raw in fmi2Instantiate and is freed exactly once.
+    let inst = unsafe { Box::from_raw(c.cast::<Instance>()) };
+    let _ = catch_unwind(AssertUnwindSafe(move || drop(inst)));
+}
+
+/// `fmi2SetDebugLogging`: n = 0 switches every category; an unknown category is an error.
+///
+/// # Safety
+/// Standard FMI pointer contract.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2SetDebugLogging(
+    c: fmi2Component,
+    logging_on: fmi2Boolean,
+    n: usize,
+    categories: *const fmi2String,
+) -> fmi2Status {
+    // SAFETY: pointer contract forwarded.
+    unsafe {
+        with_instance(c, "fmi2SetDebugLogging", |inst| {
+            inst.require(instance::ANY)?;
+            let names = slice(categories, n, "categories")?;
+            let mut indices = Vec::with_capacity(n);
+            for &p in names {
+                let Some(name) = text(p) else {
+                    return fail("a category name is NULL");
+                };
+                let Some(i) = logging::category_index(name) else {
+                    let known: Vec<&str> = logging::CATEGORIES.iter().map(|c| c.name).collect();
+                    return fail(format!(
+                        "unknown log category `{name}` (declared: {})",
+                        known.join(", ")
+                    ));
+                };
+                indices.push(i);
+            }
+            if indices.is_empty() {
+                inst.logger.set(None, logging_on != 0);
+            }
+            for i in indices {
+                inst.logger.set(Some(i), logging_on != 0);
+            }
+            Ok(FMI2_OK)
+        })
+    }
+}
+
+/// `fmi2SetupExperiment`: stores start and stop time; the tolerance is not used.
+///
+/// # Safety
+/// Standard FMI pointer contract.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2SetupExperiment(
+    c: fmi2Component,
+    _tolerance_defined: fmi2Boolean,
+    _tolerance: fmi2Real,
+    start_time: fmi2Real,
+    stop_time_defined: fmi2Boolean,
+    stop_time: fmi2Real,
+) -> fmi2Status {
+    // SAFETY: pointer contract forwarded.
+    unsafe {
+        with_instance(c, "fmi2SetupExperiment", |inst| {
+            inst.setup_experiment(start_time, (stop_time_defined != 0).then_some(stop_time))
+        })
+    }
+}
+
+macro_rules! simple {
+    ($(#[$doc:meta])* $name:ident, $method:ident) => {
+        $(#[$doc])*
+        ///
+        /// # Safety
+        /// Standard FMI pointer contract.
+        #[unsafe(no_mangle)]
+        pub unsafe extern "C" fn $name(c: fmi2Component) -> fmi2Status {
+            // SAFETY: pointer contract forwarded.
+            unsafe { with_instance(c, stringify!($name), |inst| inst.$method()) }
+        }
+    };
+}
+
+simple!(
+    /// `fmi2EnterInitializationMode`.
+    fmi2EnterInitializationMode,
+    enter_initialization
+);
+simple!(
+    /// `fmi2ExitInitializationMode`.
+    fmi2ExitInitializationMode,
+    exit_initialization
+);
+simple!(
+    /// `fmi2Terminate`.
+    fmi2Terminate,
+    terminate
+);
+simple!(
+    /// `fmi2Reset`: start values back, phase Instantiated.
+    fmi2Reset,
+    reset
+);
+
+/// `fmi2GetReal`.
+///
+/// # Safety
+/// Standard FMI pointer contract: `vr` and `value` hold `nvr` elements.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2GetReal(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *mut fmi2Real,
+) -> fmi2Status {
+    // SAFETY: pointer contract forwarded.
+    unsafe {
+        with_instance(c, "fmi2GetReal", |inst| {
+            let vrs = slice(vr, nvr, "vr")?;
+            let out = slice_mut(value, nvr, "value")?;
+            inst.get(Kind::Real, vrs, out)
+        })
+    }
+}
+
+/// Gets non-Real values through an f64 buffer and converts them.
+fn get_converted<T>(
+    inst: &mut Instance,
+    kind: Kind,
+    vrs: &[u32],
+    out: &mut [T],
+    conv: fn(f64) -> T,
+) -> Outcome {
+    let mut buf = vec![0.0; vrs.len()];
+    let status = inst.get(kind, vrs, &mut buf)?;
+    for (o, x) in out.iter_mut().zip(buf) {
+        *o = conv(x);
+    }
+    Ok(status)
+}
+
+/// `fmi2GetInteger`.
+///
+/// # Safety
+/// Standard FMI pointer contract.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2GetInteger(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *mut fmi2Integer,
+) -> fmi2Status {
+    // SAFETY: pointer contract forwarded.
+    unsafe {
+        with_instance(c, "fmi2GetInteger", |inst| {
+            let vrs = slice(vr, nvr, "vr")?;
+            let out = slice_mut(value, nvr, "value")?;
+            get_converted(inst, Kind::Integer, vrs, out, |x| x as fmi2Integer)
+        })
+    }
+}
+
+/// `fmi2GetBoolean`: always 0 or 1.
+///
+/// # Safety
+/// Standard FMI pointer contract.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2GetBoolean(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *mut fmi2Boolean,
+) -> fmi2Status {
+    // SAFETY: pointer contract forwarded.
+    unsafe {
+        with_instance(c, "fmi2GetBoolean", |inst| {
+            let vrs = slice(vr, nvr, "vr")?;
+            let out = slice_mut(value, nvr, "value")?;
+            get_converted(inst, Kind::Boolean, vrs, out, |x| {
+                if x != 0.0 { FMI2_TRUE } else { FMI2_FALSE }
+            })
+        })
+    }
+}
+
+/// `fmi2GetString`: the controllers have no String variables, so any VR is unknown.
+///
+/// # Safety
+/// Standard FMI pointer contract.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2GetString(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *mut fmi2String,
+) -> fmi2Status {
+    // SAFETY: pointer contract forwarded.
+    unsafe {
+        with_instance(c, "fmi2GetString", |inst| {
+            inst.require(instance::GETTABLE)?;
+            let vrs = slice(vr, nvr, "vr")?;
+            slice_mut(value, nvr, "value")?;
+            match vrs.first() {
+                Some(vr) => fail(format!(
+                    "value reference {vr} is not a String variable (there are none)"
+                )),
+                None => Ok(FMI2_OK),
+            }
+        })
+    }
+}
+
+/// `fmi2SetReal`.
+///
+/// # Safety
+/// Standard FMI pointer contract.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2SetReal(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *const fmi2Real,
+) -> fmi2Status {
+    // SAFETY: pointer contract forwarded.
+    unsafe {
+        with_instance(c, "fmi2SetReal", |inst| {
+            let vrs = slice(vr, nvr, "vr")?;
+            let vals = slice(value, nvr, "value")?;
+            inst.set(Kind::Real, vrs, vals)
+        })
+    }
+}
+
+/// `fmi2SetInteger`.
+///
+/// # Safety
+/// Standard FMI pointer contract.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2SetInteger(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *const fmi2Integer,
+) -> fmi2Status {
+    // SAFETY: pointer contract forwarded.
+    unsafe {
+        with_instance(c, "fmi2SetInteger", |inst| {
+            let vrs = slice(vr, nvr, "vr")?;
+            let vals: Vec<f64> = slice(value, nvr, "value")?
+                .iter()
+                .map(|&x| f64::from(x))
+                .collect();
+            inst.set(Kind::Integer, vrs, &vals)
+        })
+    }
+}
+
+/// `fmi2SetBoolean`: any non-zero value is true.
+///
+/// # Safety
+/// Standard FMI pointer contract.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2SetBoolean(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *const fmi2Boolean,
+) -> fmi2Status {
+    // SAFETY: pointer contract forwarded.
+    unsafe {
+        with_instance(c, "fmi2SetBoolean", |inst| {
+            let vrs = slice(vr, nvr, "vr")?;
+            let vals: Vec<f64> = slice(value, nvr, "value")?
+                .iter()
+                .map(|&x| if x != 0 { 1.0 } else { 0.0 })
+                .collect();
+            inst.set(Kind::Boolean, vrs, &vals)
+        })
+    }
+}
+
+/// `fmi2SetString`: no String variables.
+///
+/// # Safety
+/// Standard FMI pointer contract.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2SetString(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *const fmi2String,
+) -> fmi2Status {
+    // SAFETY: pointer contract forwarded.
+    unsafe {
+        with_instance(c, "fmi2SetString", |inst| {
+            inst.require(instance::SETTABLE)?;
+            let vrs = slice(vr, nvr, "vr")?;
+            slice(value, nvr, "value")?;
+            match vrs.first() {
+                Some(vr) => fail(format!(
+                    "value reference {vr} is not a String variable (there are none)"
+                )),
+                None => Ok(FMI2_OK),
+            }
+        })
+    }
+}
+
+/// `fmi2GetFMUstate`: a new snapshot, or an update of `*state` if it is one of ours.
+///
+/// # Safety
+/// Standard FMI pointer contract; `state` points to a writable handle.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2GetFMUstate(c: fmi2Component, state: *mut fmi2FMUstate) -> fmi2Status {
+    // SAFETY: pointer contract forwarded.
+    unsafe {
+        with_instance(c, "fmi2GetFMUstate", |inst| {
+            inst.require(instance::ANY)?;
+            if state.is_null() {
+                return fail("FMUstate is NULL");
+            }
+            let snap = inst.snapshot();
+            let existing = (*state).cast::<Snapshot>();
+            if !existing.is_null()
+                && let Some(slot) = inst.owned_snapshot(existing)
+            {
+                *slot = snap;
+                return Ok(FMI2_OK);
+            }
+            *state = inst.keep_snapshot(snap).cast();
+            Ok(FMI2_OK)
+        })
+    }
+}
+
+/// `fmi2SetFMUstate`.
+///
+/// # Safety
+/// Standard FMI pointer contract.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2SetFMUstate(c: fmi2Component, state: fmi2FMUstate) -> fmi2Status {
+    // SAFETY: pointer contract forwarded.
+    unsafe {
+        with_instance(c, "fmi2SetFMUstate", |inst| {
+            inst.require(instance::ANY)?;
+            let Some(snap) = inst.owned_snapshot(state.cast()).map(|s| s.clone()) else {
+                return fail("FMUstate is NULL or was not created by this instance");
+            };
+            inst.restore(&snap)
+        })
+    }
+}
+
+/// `fmi2FreeFMUstate`: sets `*state` to NULL.
+///
+/// # Safety
+/// Standard FMI pointer contract.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2FreeFMUstate(
+    c: fmi2Component,
+    state: *mut fmi2FMUstate,
+) -> fmi2Status {
+    // SAFETY: pointer contract forwarded.
+    unsafe {
+        with_instance(c, "fmi2FreeFMUstate", |inst| {
+            inst.require(instance::ANY)?;
+            if state.is_null() {
+                return fail("FMUstate is NULL");
+            }
+            if (*state).is_null() {
+                return Ok(FMI2_OK);
+            }
+            if !inst.drop_snapshot((*state).cast()) {
+                return fail("FMUstate was not created by this instance");
+            }
+            *state = std::ptr::null_mut();
+            Ok(FMI2_OK)
+        })
+    }
+}
+
+/// `fmi2SerializedFMUstateSize`.
+///
+/// # Safety
+/// Standard FMI pointer contract.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
+    c: fmi2Component,
+    state: fmi2FMUstate,
+    size: *mut usize,
+) -> fmi2Status {
+    // SAFETY: pointer contract forwarded.
+    unsafe {
+        with_instance(c, "fmi2SerializedFMUstateSize", |inst| {
+            inst.require(instance::ANY)?;
+            if size.is_null() {
+                return fail("size is NULL");
+            }
+            let guid = inst.guid().to_string();
+            let Some(snap) = inst.owned_snapshot(state.cast()) else {
+                return fail("FMUstate is NULL or was not created by this instance");
+            };
+            *size = snap.to_bytes(&guid).len();
+            Ok(FMI2_OK)
+        })
+    }
+}
+
+/// `fmi2SerializeFMUstate`: `size` must be exactly what SerializedFMUstateSize reported.
+///
+/// # Safety
+/// Standard FMI pointer contract; `bytes` holds `size` writable bytes.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2SerializeFMUstate(
+    c: fmi2Component,
+    state: fmi2FMUstate,
+    bytes: *mut fmi2Byte,
+    size: usize,
+) -> fmi2Status {
+    // SAFETY: pointer contract forwarded.
+    unsafe {
+        with_instance(c, "fmi2SerializeFMUstate", |inst| {
+            inst.require(instance::ANY)?;
+            let guid = inst.guid().to_string();
+            let Some(snap) = inst.owned_snapshot(state.cast()) else {
+                return fail("FMUstate is NULL or was not created by this instance");
+            };
+            let data = snap.to_bytes(&guid);
+            if size != data.len() {
+                return fail(format!(
+                    "size = {size}, but the state needs {} bytes",
+                    data.len()
+                ));
+            }
+            let out = slice_mut(bytes.cast::<u8>(), size, "serializedState")?;
+            out.copy_from_slice(&data);
+            Ok(FMI2_OK)
+        })
+    }
+}
+
+/// `fmi2DeSerializeFMUstate`: rejects foreign, corrupt and truncated bytes.
+///
+/// # Safety
+/// Standard FMI pointer contract; `bytes` holds `size` bytes.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
+    c: fmi2Component,
+    bytes: *const fmi2Byte,
+    size: usize,
+    state: *mut fmi2FMUstate,
+) -> fmi2Status {
+    // SAFETY: pointer contract forwarded.
+    unsafe {
+        with_instance(c, "fmi2DeSerializeFMUstate", |inst| {
+            inst.require(instance::ANY)?;
+            if state.is_null() {
+                return fail("FMUstate is NULL");
+            }
+            let data = slice(bytes.cast::<u8>(), size, "serializedState")?;
+            let snap = match Snapshot::from_bytes(data, inst.guid()) {
+                Ok(s) => s,
+                Err(e) => return fail(e),
+            };
+            if snap.values.len() != inst.info.variables.len() {
+                return fail("the serialized state has the wrong number of values");
+            }
+            *state = inst.keep_snapshot(snap).cast();
+            Ok(FMI2_OK)
+        })
+    }
+}
+
+/// `fmi2GetDirectionalDerivative`: not provided (`providesDirectionalDerivative="false"`).
+///
+/// # Safety
+/// Standard FMI pointer contract.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
+    c: fmi2Component,
+    _unknown: *const fmi2ValueReference,
+    _n_unknown: usize,
+    _known: *const fmi2ValueReference,
+    _n_known: usize,
+    _dv_known: *const fmi2Real,
+    _dv_unknown: *mut fmi2Real,
+) -> fmi2Status {
+    // SAFETY: pointer contract forwarded.
+    unsafe {
+        with_instance(c, "fmi2GetDirectionalDerivative", |inst| {
+            inst.require(instance::GETTABLE)?;
+            fail(
+                "directional derivatives are not provided (providesDirectionalDerivative=\"false\")",
+            )
+        })
+    }
+}
+
+/// `fmi2SetRealInputDerivatives`: not supported (`canInterpolateInputs="false"`).
+///
+/// # Safety
+/// Standard FMI pointer contract.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2SetRealInputDerivatives(
+    c: fmi2Component,
+    _vr: *const fmi2ValueReference,
+    _nvr: usize,
+    _order: *const fmi2Integer,
+    _value: *const fmi2Real,
+) -> fmi2Status {
+    // SAFETY: pointer contract forwarded.
+    unsafe {
+        with_instance(c, "fmi2SetRealInputDerivatives", |inst| {
+            inst.require(instance::SETTABLE)?;
+            fail("input derivatives are not supported (canInterpolateInputs=\"false\")")
+        })
+    }
+}
+
+/// `fmi2GetRealOutputDerivatives`: not supported (`maxOutputDerivativeOrder="0"`).
+///
+/// # Safety
+/// Standard FMI pointer contract.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(
+    c: fmi2Component,
+    _vr: *const fmi2ValueReference,
+    _nvr: usize,
+    _order: *const fmi2Integer,
+    _value: *mut fmi2Real,
+) -> fmi2Status {
+    // SAFETY: pointer contract forwarded.
+    unsafe {
+        with_instance(c, "fmi2GetRealOutputDerivatives", |inst| {
+            inst.require(instance::OUTPUT_DERIVATIVES)?;
+            fail("output derivatives are not provided (maxOutputDerivativeOrder=\"0\")")
+        })
+    }
+}
+
+/// `fmi2DoStep`: synchronous; exact for inputs held over the step.
+///
+/// # Safety
+/// Standard FMI pointer contract.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2DoStep(
+    c: fmi2Component,
+    current_communication_point: fmi2Real,
+    communication_step_size: fmi2Real,
+    _no_set_fmu_state_prior_to_current_point: fmi2Boolean,
+) -> fmi2Status {
+    // SAFETY: pointer contract forwarded.
+    unsafe {
+        with_instance(c, "fmi2DoStep", |inst| {
+            inst.do_step(current_communication_point, communication_step_size)
+        })
+    }
+}
+
+/// `fmi2CancelStep`: steps are synchronous, so there is never one to cancel.
+///
+/// # Safety
+/// Standard FMI pointer contract.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2CancelStep(c: fmi2Component) -> fmi2Status {
+    // SAFETY: pointer contract forwarded.
+    unsafe {
+        with_instance(c, "fmi2CancelStep", |inst| {
+            inst.require(&[]).map(|_| FMI2_OK)
+        })
+    }
+}
+
+/// `fmi2GetStatus`: fmi2DoStepStatus only (always fmi2OK after a completed step).
+///
+/// # Safety
+/// Standard FMI pointer contract.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2GetStatus(
+    c: fmi2Component,
+    kind: fmi2StatusKind,
+    value: *mut fmi2Status,
+) -> fmi2Status {
+    // SAFETY: pointer contract forwarded.
+    unsafe {
+        with_instance(c, "fmi2GetStatus", |inst| {
+            inst.require(instance::STATUS)?;
+            if value.is_null() {
+                return fail("value is NULL");
+            }
+            match kind {
+                FMI2_DO_STEP_STATUS => {
+                    *value = FMI2_OK;
+                    Ok(FMI2_OK)
+                }
+                _ => fail(format!(
+                    "status kind {kind} is not available as fmi2Status (no asynchronous steps)"
+                )),
+            }
+        })
+    }
+}
+
+/// `fmi2GetRealStatus`: fmi2LastSuccessfulTime.
+///
+/// # Safety
+/// Standard FMI pointer contract.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2GetRealStatus(
+    c: fmi2Component,
+    kind: fmi2StatusKind,
+    value: *mut fmi2Real,
+) -> fmi2Status {
+    // SAFETY: pointer contract forwarded.
+    unsafe {
+        with_instance(c, "fmi2GetRealStatus", |inst| {
+            inst.require(instance::STATUS)?;
+            if value.is_null() {
+                return fail("value is NULL");
+            }
+            match kind {
+                FMI2_LAST_SUCCESSFUL_TIME => {
+                    *value = inst.time();
+                    Ok(FMI2_OK)
+                }
+                _ => fail(format!("status kind {kind} is not available as fmi2Real")),
+            }
+        })
+    }
+}
+
+/// `fmi2GetIntegerStatus`: no Integer status exists in FMI 2.0 CS.
+///
+/// # Safety
+/// Standard FMI pointer contract.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2GetIntegerStatus(
+    c: fmi2Component,
+    kind: fmi2StatusKind,
+    _value: *mut fmi2Integer,
+) -> fmi2Status {
+    // SAFETY: pointer contract forwarded.
+    unsafe {
+        with_instance(c, "fmi2GetIntegerStatus", |inst| {
+            inst.require(instance::STATUS)?;
+            fail(format!(
+                "status kind {kind} is not available as fmi2Integer"
+            ))
+        })
+    }
+}
+
+/// `fmi2GetBooleanStatus`: fmi2Terminated (the FMU never asks to stop: always false).
+///
+/// # Safety
+/// Standard FMI pointer contract.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2GetBooleanStatus(
+    c: fmi2Component,
+    kind: fmi2StatusKind,
+    value: *mut fmi2Boolean,
+) -> fmi2Status {
+    // SAFETY: pointer contract forwarded.
+    unsafe {
+        with_instance(c, "fmi2GetBooleanStatus", |inst| {
+            inst.require(instance::STATUS)?;
+            if value.is_null() {
+                return fail("value is NULL");
+            }
+            match kind {
+                FMI2_TERMINATED => {
+                    *value = FMI2_FALSE;
+                    Ok(FMI2_OK)
+                }
+                _ => fail(format!(
+                    "status kind {kind} is not available as fmi2Boolean"
+                )),
+            }
+        })
+    }
+}
+
+/// `fmi2GetStringStatus`: fmi2PendingStatus has no meaning without asynchronous steps.
+///
+/// # Safety
+/// Standard FMI pointer contract.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2GetStringStatus(
+    c: fmi2Component,
+    kind: fmi2StatusKind,
+    _value: *mut fmi2String,
+) -> fmi2Status {
+    // SAFETY: pointer contract forwarded.
+    unsafe {
+        with_instance(c, "fmi2GetStringStatus", |inst| {
+            inst.require(instance::STATUS)?;
+            fail(format!(
+                "status kind {kind} is not available as fmi2String (no asynchronous steps)"
+            ))
+        })
+    }
+}
+
+macro_rules! model_exchange_only {
+    ($name:ident ( $($arg:ident : $ty:ty),* )) => {
+        /// Model Exchange function: this FMU is Co-Simulation only, so it always fails with a
+        /// logged reason (FMPy requires the symbol to exist).
+        ///
+        /// # Safety
+        /// Standard FMI pointer contract.
+        #[unsafe(no_mangle)]
+        pub unsafe extern "C" fn $name(c: fmi2Component $(, $arg: $ty)*) -> fmi2Status {
+            $(let _ = $arg;)*
+            // SAFETY: pointer contract forwarded.
+            unsafe {
+                with_instance(c, stringify!($name), |_| {
+                    fail("this FMU implements Co-Simulation only; Model Exchange functions are not available")
+                })
+            }
+        }
+    };
+}
+
+model_exchange_only!(fmi2EnterEventMode());
+model_exchange_only!(fmi2NewDiscreteStates(event_info: *mut std::ffi::c_void));
+model_exchange_only!(fmi2EnterContinuousTimeMode());
+model_exchange_only!(fmi2CompletedIntegratorStep(
+    no_set_prior: fmi2Boolean,
+    enter_event_mode: *mut fmi2Boolean,
+    terminate_simulation: *mut fmi2Boolean
+));
+model_exchange_only!(fmi2SetTime(time: fmi2Real));
+model_exchange_only!(fmi2SetContinuousStates(x: *const fmi2Real, nx: usize));
+model_exchange_only!(fmi2GetDerivatives(dx: *mut fmi2Real, nx: usize));
+model_exchange_only!(fmi2GetEventIndicators(indicators: *mut fmi2Real, ni: usize));
+model_exchange_only!(fmi2GetContinuousStates(x: *mut fmi2Real, nx: usize));
+model_exchange_only!(fmi2GetNominalsOfContinuousStates(x_nominal: *mut fmi2Real, nx: usize));

@@ -1,0 +1,4 @@
+//! The papers' controllers, one file each.
+
+pub mod limits;
+pub mod pi;

@@ -1,0 +1,146 @@
+//! PI controller `u = Kp·e + Ki·∫e dt`, `e = r − y` (paper 002, optimal PI; Table 3, x axis:
+//! Kp = 25.32, Ki = 31.1, for the crane's cart position in m and the normalized drive input).
+//!
+//! Discretization: with e held over [t, t+h] the integrator advances by exactly h·e, so the
+//! discrete law equals the continuous one at every sample instant for any h; variable steps need
+//! no recomputation.
+
+use std::sync::OnceLock;
+
+use crate::controller::{Controller, ControllerInfo};
+use crate::controllers::limits::Limits;
+use crate::variables::Variable;
+
+const R: usize = 0;
+const Y: usize = 1;
+const U: usize = 2;
+const KP: usize = 3;
+const KI: usize = 4;
+const LIMIT: usize = 5;
+const U_MIN: usize = 6;
+const U_MAX: usize = 7;
+
+/// The interface; position = value reference.
+pub static VARIABLES: [Variable; 8] = [
+    Variable::input("r", R as u32, "m", "Reference r"),
+    Variable::input("y", Y as u32, "m", "Measurement y"),
+    Variable::output(
+        "u",
+        U as u32,
+        "1",
+        "Control u = Kp*e + Ki*integral(e), e = r - y",
+    ),
+    Variable::tunable(
+        "Kp",
+        KP as u32,
+        25.32,
+        "1/m",
+        "Proportional gain (paper 002, Table 3, x axis)",
+    ),
+    Variable::tunable(
+        "Ki",
+        KI as u32,
+        31.1,
+        "1/(m.s)",
+        "Integral gain (paper 002, Table 3, x axis)",
+    ),
+    Variable::boolean(
+        "limit",
+        LIMIT as u32,
+        false,
+        true,
+        "Clamp u to [u_min, u_max] with conditional-integration anti-windup (off: the paper's linear PI)",
+    ),
+    Variable::tunable(
+        "u_min",
+        U_MIN as u32,
+        -1.0,
+        "1",
+        "Lower output limit when limit is on (normalized PWM)",
+    ),
+    Variable::tunable(
+        "u_max",
+        U_MAX as u32,
+        1.0,
+        "1",
+        "Upper output limit when limit is on (normalized PWM)",
+    ),
+];
+
+/// Registry entry.
+pub static INFO: ControllerInfo = ControllerInfo {
+    model_identifier: "pi",
+    description: "PI controller Kp + Ki/s (Buljevic et al., Examples of robust controller design, Table 3)",
+    variables: &VARIABLES,
+    feedthrough: &[&[R as u32, Y as u32]],
+    default_step: 0.01,
+    default_stop: 10.0,
+    variable_step: true,
+    new: || Box::new(Pi::default()),
+    guid_cache: OnceLock::new(),
+};
+
+/// Run-time state.
+#[derive(Debug, Default, Clone)]
+pub struct Pi {
+    kp: f64,
+    ki: f64,
+    limits: Option<Limits>,
+    /// ∫e dt since the start time.
+    integral: f64,
+}
+
+impl Pi {
+    fn unclamped(&self, e: f64) -> f64 {
+        self.kp * e + self.ki * self.integral
+    }
+}
+
+impl Controller for Pi {
+    fn configure(&mut self, v: &mut [f64]) -> Result<(), String> {
+        let limits = Limits {
+            on: v[LIMIT] != 0.0,
+            min: v[U_MIN],
+            max: v[U_MAX],
+        };
+        limits.validate()?;
+        self.kp = v[KP];
+        self.ki = v[KI];
+        self.limits = Some(limits);
+        Ok(())
+    }
+
+    fn initialize(&mut self, _v: &[f64]) {
+        self.integral = 0.0;
+    }
+
+    fn outputs(&self, v: &mut [f64]) {
+        let u = self.unclamped(v[R] - v[Y]);
+        v[U] = self.limits.map_or(u, |l| l.clamp(u));
+    }
+
+    fn step(&mut self, v: &[f64], h: f64) -> Result<(), String> {
+        let e = v[R] - v[Y];
+        let hold = self
+            .limits
+            .is_some_and(|l| l.hold_integrator(self.unclamped(e), self.ki * e));
+        if !hold {
+            self.integral += h * e;
+        }
+        Ok(())
+    }
+
+    fn state(&self) -> Vec<f64> {
+        vec![self.integral]
+    }
+
+    fn set_state(&mut self, s: &[f64]) -> Result<(), String> {
+        match s {
+            [x] => {
+                self.integral = *x;
+                Ok(())
+            }
+            _ => Err(format!("PI state has 1 value, got {}", s.len())),
+        }
+    }
+}

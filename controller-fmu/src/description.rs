@@ -1,0 +1,214 @@
+//! `modelDescription.xml` and the GUID, generated from the variable table.
+//!
+//! The GUID is the SHA-256 of the description written with an empty `guid` attribute, so it
+//! changes exactly when something an importer can see changes (a variable, a start value, a
+//! capability flag) and is identical on every rebuild. No date or version goes into the text for
+//! that reason. The binary recomputes it from the same code at `fmi2Instantiate`, which is how one
+//! shared library can serve every controller and still reject a foreign modelDescription.
+
+use std::fmt::Write as _;
+
+use sha2::{Digest, Sha256};
+
+use crate::controller::ControllerInfo;
+use crate::logging::CATEGORIES;
+use crate::units;
+use crate::variables::{Causality, Initial, Kind, Variable};
+
+/// Escapes text for an XML attribute value.
+fn esc(text: &str) -> String {
+    let mut out = String::with_capacity(text.len());
+    for ch in text.chars() {
+        match ch {
+            '&' => out.push_str("&amp;"),
+            '<' => out.push_str("&lt;"),
+            '>' => out.push_str("&gt;"),
+            '"' => out.push_str("&quot;"),
+            '\n' => out.push_str("&#10;"),
+            c => out.push(c),
+        }
+    }
+    out
+}
+
+/// Formats a number so that it parses back to the same `f64` (Rust's shortest round-trip form,
+/// which is also a valid `xs:double`).
+pub fn num(value: f64) -> String {
+    format!("{value}")
+}
+
+/// One `<ScalarVariable>` element.
+fn scalar_variable(v: &Variable, start: f64) -> String {
+    let mut s = format!(
+        "    <ScalarVariable name=\"{}\" valueReference=\"{}\" description=\"{}\" causality=\"{}\" variability=\"{}\"",
+        esc(v.name),
+        v.vr,
+        esc(v.description),
+        v.causality.xml(),
+        v.variability.xml()
+    );
+    match v.initial() {
+        Some(Initial::Exact) => s.push_str(" initial=\"exact\""),
+        Some(Initial::Calculated) => s.push_str(" initial=\"calculated\""),
+        None => {}
+    }
+    s.push_str(">\n      <");
+    s.push_str(v.kind.xml());
+    if let Some(unit) = v.unit
+        && v.kind == Kind::Real
+    {
+        let _ = write!(s, " unit=\"{}\"", esc(unit));
+    }
+    if let Some(min) = v.min {
+        let _ = write!(s, " min=\"{}\"", num(min));
+    }
+    if let Some(max) = v.max {
+        let _ = write!(s, " max=\"{}\"", num(max));
+    }
+    let has_start = v.initial() != Some(Initial::Calculated) && v.start.is_some();
+    if has_start {
+        match v.kind {
+            Kind::Real => {
+                let _ = write!(s, " start=\"{}\"", num(start));
+            }
+            Kind::Integer => {
+                let _ = write!(s, " start=\"{}\"", start as i64);
+            }
+            Kind::Boolean => {
+                let _ = write!(s, " start=\"{}\"", start != 0.0);
+            }
+        }
+    }
+    s.push_str("/>\n    </ScalarVariable>\n");
+    s
+}
+
+/// The whole description, with `starts` (indexed by value reference) as start values and `guid`
+/// in the header.
+fn render(info: &ControllerInfo, starts: &[f64], guid: &str) -> String {
+    let id = info.model_identifier;
+    let mut x = String::with_capacity(8192);
+    x.push_str("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n");
+    let _ = writeln!(
+        x,
+        "<fmiModelDescription fmiVersion=\"2.0\" modelName=\"{id}\" guid=\"{guid}\" description=\"{}\" \
+         generationTool=\"controller-fmu\" variableNamingConvention=\"structured\">",
+        esc(info.description)
+    );
+    let _ = writeln!(
+        x,
+        "  <CoSimulation modelIdentifier=\"{id}\" needsExecutionTool=\"false\" \
+         canHandleVariableCommunicationStepSize=\"{}\" canInterpolateInputs=\"false\" \
+         maxOutputDerivativeOrder=\"0\" canRunAsynchronuously=\"false\" \
+         canBeInstantiatedOnlyOncePerProcess=\"false\" canNotUseMemoryManagementFunctions=\"true\" \
+         canGetAndSetFMUstate=\"true\" canSerializeFMUstate=\"true\" \
+         providesDirectionalDerivative=\"false\"/>",
+        info.variable_step
+    );
+
+    let mut used: Vec<&units::Unit> = Vec::new();
+    for v in info.variables {
+        if let Some(name) = v.unit
+            && v.kind == Kind::Real
+            && let Some(unit) = units::find(name)
+            && !used.iter().any(|u| u.name == unit.name)
+        {
+            used.push(unit);
+        }
+    }
+    if !used.is_empty() {
+        x.push_str("  <UnitDefinitions>\n");
+        for unit in &used {
+            x.push_str(&units::xml(unit));
+        }
+        x.push_str("  </UnitDefinitions>\n");
+    }
+
+    x.push_str("  <LogCategories>\n");
+    for cat in CATEGORIES {
+        let _ = writeln!(
+            x,
+            "    <Category name=\"{}\" description=\"{}\"/>",
+            cat.name,
+            esc(cat.description)
+        );
+    }
+    x.push_str("  </LogCategories>\n");
+    let _ = writeln!(
+        x,
+        "  <DefaultExperiment startTime=\"0\" stopTime=\"{}\" stepSize=\"{}\"/>",
+        num(info.default_stop),
+        num(info.default_step)
+    );
+
+    x.push_str("  <ModelVariables>\n");
+    for (i, v) in info.variables.iter().enumerate() {
+        let _ = writeln!(x, "    <!-- index=\"{}\" -->", i + 1);
+        x.push_str(&scalar_variable(v, starts.get(i).copied().unwrap_or(0.0)));
+    }
+    x.push_str("  </ModelVariables>\n");
+
+    // ModelStructure refers to variables by 1-based position in ModelVariables.
+    let index = |vr: u32| {
+        info.variables
+            .iter()
+            .position(|v| v.vr == vr)
+            .map(|p| p + 1)
+            .unwrap_or(0)
+    };
+    x.push_str("  <ModelStructure>\n    <Outputs>\n");
+    for (k, out) in info.outputs().enumerate() {
+        let deps: Vec<String> = info
+            .feedthrough
+            .get(k)
+            .copied()
+            .unwrap_or(&[])
+            .iter()
+            .map(|vr| index(*vr).to_string())
+            .collect();
+        let _ = writeln!(
+            x,
+            "      <Unknown index=\"{}\" dependencies=\"{}\"/>",
+            index(out.vr),
+            deps.join(" ")
+        );
+    }
+    x.push_str("    </Outputs>\n    <InitialUnknowns>\n");
+    for v in info.variables {
+        let initial_unknown = match v.causality {
+            Causality::Output => v.initial() == Some(Initial::Calculated),
+            Causality::CalculatedParameter => true,
+            _ => false,
+        };
+        if initial_unknown {
+            let _ = writeln!(x, "      <Unknown index=\"{}\"/>", index(v.vr));
+        }
+    }
+    x.push_str("    </InitialUnknowns>\n  </ModelStructure>\n</fmiModelDescription>\n");
+    x
+}
+
+/// The GUID for a description with the given start values: `{8-4-4-4-12}` hex of SHA-256.
+pub fn guid_for(info: &ControllerInfo, starts: &[f64]) -> String {
+    let digest = Sha256::digest(render(info, starts, "").as_bytes());
+    let h: String = digest.iter().take(16).map(|b| format!("{b:02x}")).collect();
+    format!(
+        "{{{}-{}-{}-{}-{}}}",
+        &h[0..8],
+        &h[8..12],
+        &h[12..16],
+        &h[16..20],
+        &h[20..32]
+    )
+}
+
+/// The GUID for the declared start values (cached).
+pub fn default_guid(info: &ControllerInfo) -> &str {
+    info.guid_cache
+        .get_or_init(|| guid_for(info, &info.start_values()))
+}
+
+/// The complete `modelDescription.xml` for the given start values.
+pub fn model_description(info: &ControllerInfo, starts: &[f64]) -> String {
+    render(info, starts, &guid_for(info, starts))
+}
