@@ -1,1 +1,31 @@
-//! placeholder
+//! Plant API over MuJoCo for co-simulation.
+//!
+//! A [`Plant`] wraps one MJCF model: its actuators are the named inputs, its sensors the named
+//! outputs, each with a unit declared in the model file (see [`SignalInfo`] and the
+//! `models/README.md` of the repository). A plant advances by communication steps of a whole
+//! number of MuJoCo steps, and its outputs always describe the state at the end of the step.
+//!
+//! ```no_run
+//! # fn main() -> Result<(), mujoco_plant::PlantError> {
+//! let mut crane = mujoco_plant::Plant::builder("models/crane3d.xml").comm_step(0.01).build()?;
+//! let ux = crane.input_index("ux")?;
+//! let x = crane.output_index("x")?;
+//! crane.set_input(ux, 0.5);
+//! for _ in 0..100 {
+//!     crane.step()?;
+//! }
+//! println!("x after 1 s: {} {}", crane.output_values()[x], crane.outputs()[x].unit);
+//! # Ok(())
+//! # }
+//! ```
+
+mod builder;
+mod error;
+mod names;
+mod plant;
+mod signals;
+
+pub use builder::PlantBuilder;
+pub use error::PlantError;
+pub use plant::Plant;
+pub use signals::SignalInfo;

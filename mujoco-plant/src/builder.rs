@@ -1,0 +1,101 @@
+//! Building a [`Plant`] from a model file: loading, communication step, metadata checks.
+
+use std::path::{Path, PathBuf};
+
+use mujoco_rs::prelude::{MjData, MjModel};
+
+use crate::PlantError;
+use crate::plant::Plant;
+use crate::signals::{self, Custom};
+
+/// Relative tolerance for "the communication step is a whole number of timesteps": loose enough
+/// for decimal step sizes such as 0.01 / 0.001 that are not exact in binary, tight enough that a
+/// real mismatch (0.0105 s at 1 ms) is caught.
+const COMM_STEP_REL_TOL: f64 = 1e-9;
+
+/// Configures and builds a [`Plant`]. Obtained from [`Plant::builder`].
+#[derive(Debug, Clone)]
+pub struct PlantBuilder {
+    path: PathBuf,
+    comm_step: Option<f64>,
+}
+
+impl PlantBuilder {
+    pub(crate) fn new(path: &Path) -> Self {
+        Self {
+            path: path.to_owned(),
+            comm_step: None,
+        }
+    }
+
+    /// Sets the communication step `h` in seconds: each [`Plant::step`] advances the simulation
+    /// by `h`, in `h / timestep` MuJoCo steps with the inputs held. Without this call the model's
+    /// `plant:comm_step` custom numeric is used, or one timestep if it has none.
+    /// [`build`](Self::build) fails if `h` is not an integer multiple of the model timestep.
+    pub fn comm_step(mut self, h: f64) -> Self {
+        self.comm_step = Some(h);
+        self
+    }
+
+    /// Loads the model by path (so `<include>` and asset files resolve relative to it), reads the
+    /// signal metadata and computes the initial outputs.
+    ///
+    /// # Errors
+    /// [`PlantError::Load`] naming the path when MuJoCo cannot load it, [`PlantError::MissingUnit`]
+    /// / [`PlantError::UnnamedSignal`] when the signal metadata is incomplete,
+    /// [`PlantError::CommStep`] when the communication step does not fit the timestep.
+    pub fn build(self) -> Result<Plant, PlantError> {
+        let model = MjModel::from_xml(&self.path).map_err(|e| PlantError::Load {
+            path: self.path.clone(),
+            message: e.to_string(),
+        })?;
+        let custom = Custom::read(&model);
+        let inputs = signals::inputs(&model, &custom, &self.path)?;
+        let (outputs, output_adr) = signals::outputs(&model, &custom, &self.path)?;
+        let timestep = model.opt().timestep;
+        let requested = self
+            .comm_step
+            .or_else(|| custom.numeric("plant:comm_step"))
+            .unwrap_or(timestep);
+        let substeps = substeps_for(&self.path, requested, timestep)?;
+        let data = MjData::new(Box::new(model));
+        Ok(Plant::assemble(
+            self.path, data, inputs, outputs, output_adr, substeps,
+        ))
+    }
+}
+
+/// `h / timestep` as a whole number, or the error that explains why it is not one.
+fn substeps_for(path: &Path, h: f64, timestep: f64) -> Result<usize, PlantError> {
+    let err = || PlantError::CommStep {
+        path: path.to_owned(),
+        comm_step: h,
+        timestep,
+    };
+    if !(h.is_finite() && h > 0.0 && timestep > 0.0) {
+        return Err(err());
+    }
+    let ratio = h / timestep;
+    let n = ratio.round();
+    if n < 1.0 || (ratio - n).abs() > COMM_STEP_REL_TOL * ratio || n > u32::MAX as f64 {
+        return Err(err());
+    }
+    Ok(n as usize)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn decimal_steps_fit_but_fractions_do_not() {
+        let p = Path::new("m.xml");
+        assert_eq!(substeps_for(p, 0.01, 0.001).ok(), Some(10));
+        assert_eq!(substeps_for(p, 0.001, 0.0001).ok(), Some(10));
+        assert_eq!(substeps_for(p, 0.001, 0.001).ok(), Some(1));
+        assert!(substeps_for(p, 0.0105, 0.001).is_err());
+        assert!(substeps_for(p, 0.0004, 0.001).is_err());
+        assert!(substeps_for(p, -0.01, 0.001).is_err());
+        assert!(substeps_for(p, f64::NAN, 0.001).is_err());
+    }
+}

@@ -1,0 +1,386 @@
+//! The plant: a MuJoCo model stepped at a communication step with named inputs and outputs.
+
+use std::path::{Path, PathBuf};
+
+use mujoco_rs::mujoco_c::{mjtIntegrator, mjtJoint, mjtStage, mjtWarning};
+use mujoco_rs::prelude::MjtObjBase as mjtObj;
+use mujoco_rs::prelude::{MjData, MjModel};
+
+use crate::PlantError;
+use crate::builder::PlantBuilder;
+use crate::signals::{self, SignalInfo};
+
+/// Number of MuJoCo warning kinds watched after every step.
+const NWARNING: usize = mjtWarning::mjNWARNING as usize;
+
+/// MuJoCo's names for the warning kinds, in `mjtWarning` order, for error messages.
+const WARNING_NAMES: [&str; NWARNING] = [
+    "mjWARN_INERTIA",
+    "mjWARN_CONTACTFULL",
+    "mjWARN_CNSTRFULL",
+    "mjWARN_BADQPOS",
+    "mjWARN_BADQVEL",
+    "mjWARN_BADQACC",
+    "mjWARN_BADCTRL",
+];
+
+/// A MuJoCo model behind named, unit-carrying inputs (actuators) and outputs (sensors).
+///
+/// One [`step`](Self::step) is one communication step: the inputs are held for
+/// [`substeps`](Self::substeps) MuJoCo steps, after which the outputs describe the state at the
+/// *end* of the step. (A bare `mj_step` leaves `sensordata` describing the state at the start of
+/// the step, which would put a hidden one-step delay into every control loop.)
+///
+/// Inputs outside an actuator's `ctrlrange` are clamped by MuJoCo (the models set
+/// `ctrllimited`), exactly as a saturating amplifier would; [`input_values`](Self::input_values)
+/// still reports what was asked for.
+///
+/// A failed step (MuJoCo warning, NaN) leaves the plant failed: MuJoCo has already reset or
+/// corrupted the state, so every later step returns the same error until
+/// [`reset`](Self::reset).
+#[derive(Debug)]
+pub struct Plant {
+    path: PathBuf,
+    data: MjData<Box<MjModel>>,
+    inputs: Vec<SignalInfo>,
+    outputs: Vec<SignalInfo>,
+    output_adr: Vec<usize>,
+    output_values: Vec<f64>,
+    input_values: Vec<f64>,
+    substeps: usize,
+    timestep: f64,
+    /// The model allows `mj_step1` / `mj_step2` splitting (Euler or implicit integrator and no
+    /// acceleration-stage sensor), so the end-of-step outputs cost no extra `mj_forward`.
+    split: bool,
+    /// `mj_step1` has run on the current state: the next substep may start at `mj_step2`.
+    primed: bool,
+    warnings_seen: [i32; NWARNING],
+    pending: Option<PlantError>,
+    failed: Option<PlantError>,
+}
+
+impl Plant {
+    /// Starts building a plant from the MJCF file at `path`.
+    pub fn builder(path: impl AsRef<Path>) -> PlantBuilder {
+        PlantBuilder::new(path.as_ref())
+    }
+
+    pub(crate) fn assemble(
+        path: PathBuf,
+        data: MjData<Box<MjModel>>,
+        inputs: Vec<SignalInfo>,
+        outputs: Vec<SignalInfo>,
+        output_adr: Vec<usize>,
+        substeps: usize,
+    ) -> Self {
+        let model = data.model();
+        let integrator = model.opt().integrator;
+        let splittable_integrator = integrator == mjtIntegrator::mjINT_EULER as i32
+            || integrator == mjtIntegrator::mjINT_IMPLICIT as i32
+            || integrator == mjtIntegrator::mjINT_IMPLICITFAST as i32;
+        let acc_sensor = model.sensor_needstage().contains(&mjtStage::mjSTAGE_ACC);
+        let timestep = model.opt().timestep;
+        let nu = inputs.len();
+        let nout = outputs.len();
+        let mut plant = Self {
+            path,
+            data,
+            inputs,
+            outputs,
+            output_adr,
+            output_values: vec![0.0; nout],
+            input_values: vec![0.0; nu],
+            substeps,
+            timestep,
+            split: splittable_integrator && !acc_sensor,
+            primed: false,
+            warnings_seen: [0; NWARNING],
+            pending: None,
+            failed: None,
+        };
+        plant.refresh();
+        plant
+    }
+
+    /// The inputs (one per actuator, model order).
+    pub fn inputs(&self) -> &[SignalInfo] {
+        &self.inputs
+    }
+
+    /// The outputs (one per scalar sensor value, model order).
+    pub fn outputs(&self) -> &[SignalInfo] {
+        &self.outputs
+    }
+
+    /// Index of the input called `name`.
+    ///
+    /// # Errors
+    /// [`PlantError::UnknownInput`] listing the valid names.
+    pub fn input_index(&self, name: &str) -> Result<usize, PlantError> {
+        signals::index_of(&self.inputs, name).ok_or_else(|| PlantError::UnknownInput {
+            name: name.to_owned(),
+            valid: signals::names(&self.inputs),
+        })
+    }
+
+    /// Index of the output called `name`.
+    ///
+    /// # Errors
+    /// [`PlantError::UnknownOutput`] listing the valid names.
+    pub fn output_index(&self, name: &str) -> Result<usize, PlantError> {
+        signals::index_of(&self.outputs, name).ok_or_else(|| PlantError::UnknownOutput {
+            name: name.to_owned(),
+            valid: signals::names(&self.outputs),
+        })
+    }
+
+    /// Sets input `index` for the following steps (held until set again).
+    ///
+    /// This is infallible so the hot loop stays branch-free; a bad index or a non-finite value
+    /// is reported by the next [`step`](Self::step). Use [`try_set_input`](Self::try_set_input)
+    /// to get the index error at once.
+    pub fn set_input(&mut self, index: usize, value: f64) {
+        if let Err(e) = self.try_set_input(index, value) {
+            self.pending.get_or_insert(e);
+        }
+    }
+
+    /// Like [`set_input`](Self::set_input) but reports a bad index immediately.
+    ///
+    /// # Errors
+    /// [`PlantError::InputIndex`] when `index >= inputs().len()`.
+    pub fn try_set_input(&mut self, index: usize, value: f64) -> Result<(), PlantError> {
+        let count = self.input_values.len();
+        let slot = self
+            .input_values
+            .get_mut(index)
+            .ok_or(PlantError::InputIndex { index, count })?;
+        *slot = value;
+        Ok(())
+    }
+
+    /// The input values as last set (before MuJoCo's ctrlrange clamping).
+    pub fn input_values(&self) -> &[f64] {
+        &self.input_values
+    }
+
+    /// Advances one communication step: `substeps()` MuJoCo steps with the inputs held, then
+    /// brings the outputs to the end state.
+    ///
+    /// # Errors
+    /// A bad index or non-finite value given to [`set_input`](Self::set_input), a MuJoCo
+    /// warning during the step (instability: `mjWARN_BADQACC`, bad state, full contact
+    /// buffers), or a non-finite state or output. After a simulation error the plant stays
+    /// failed until [`reset`](Self::reset).
+    pub fn step(&mut self) -> Result<(), PlantError> {
+        if let Some(e) = &self.failed {
+            return Err(e.clone());
+        }
+        if let Some(e) = self.pending.take() {
+            return Err(e);
+        }
+        self.check_inputs()?;
+        self.data.ctrl_mut().copy_from_slice(&self.input_values);
+        let result = self.advance();
+        if let Err(e) = &result {
+            self.failed = Some(e.clone());
+        }
+        result
+    }
+
+    fn advance(&mut self) -> Result<(), PlantError> {
+        for i in 0..self.substeps {
+            if i == 0 && self.primed {
+                self.data.step2();
+            } else {
+                self.data.step();
+            }
+            self.check_warnings()?;
+        }
+        self.primed = false;
+        self.refresh();
+        self.check_warnings()?;
+        self.check_finite()
+    }
+
+    /// Recomputes the derived quantities of the current state and copies the outputs.
+    fn refresh(&mut self) {
+        if self.split {
+            self.data.step1();
+            self.primed = true;
+        } else {
+            self.data.forward();
+            self.primed = false;
+        }
+        let sensordata = self.data.sensordata();
+        for (value, &adr) in self.output_values.iter_mut().zip(&self.output_adr) {
+            *value = sensordata.get(adr).copied().unwrap_or(f64::NAN);
+        }
+    }
+
+    fn check_inputs(&self) -> Result<(), PlantError> {
+        match self.input_values.iter().position(|v| !v.is_finite()) {
+            None => Ok(()),
+            Some(i) => Err(PlantError::NonFiniteInput {
+                name: self.inputs[i].name.clone(),
+                value: self.input_values[i],
+                time: self.time(),
+            }),
+        }
+    }
+
+    fn check_warnings(&mut self) -> Result<(), PlantError> {
+        let warnings = self.data.warning();
+        for (k, (seen, w)) in self.warnings_seen.iter_mut().zip(warnings).enumerate() {
+            if w.number > *seen {
+                *seen = w.number;
+                return Err(PlantError::Simulation {
+                    path: self.path.clone(),
+                    time: self.data.time(),
+                    warning: WARNING_NAMES[k],
+                    info: w.lastinfo,
+                });
+            }
+        }
+        Ok(())
+    }
+
+    fn check_finite(&self) -> Result<(), PlantError> {
+        let diverged = |what: String| PlantError::Diverged {
+            path: self.path.clone(),
+            time: self.data.time(),
+            what,
+        };
+        if let Some(i) = self.data.qpos().iter().position(|v| !v.is_finite()) {
+            return Err(diverged(format!("qpos[{i}]")));
+        }
+        if let Some(i) = self.data.qvel().iter().position(|v| !v.is_finite()) {
+            return Err(diverged(format!("qvel[{i}]")));
+        }
+        if let Some(i) = self.output_values.iter().position(|v| !v.is_finite()) {
+            return Err(diverged(format!("output `{}`", self.outputs[i].name)));
+        }
+        Ok(())
+    }
+
+    /// The outputs at the end of the last step (or the initial state), in `outputs()` order.
+    pub fn output_values(&self) -> &[f64] {
+        &self.output_values
+    }
+
+    /// Simulation time in seconds.
+    pub fn time(&self) -> f64 {
+        self.data.time()
+    }
+
+    /// The communication step in seconds: `substeps() * timestep()`.
+    pub fn comm_step(&self) -> f64 {
+        self.substeps as f64 * self.timestep
+    }
+
+    /// MuJoCo steps per communication step.
+    pub fn substeps(&self) -> usize {
+        self.substeps
+    }
+
+    /// The model's integration timestep in seconds.
+    pub fn timestep(&self) -> f64 {
+        self.timestep
+    }
+
+    /// The model file this plant was built from.
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    /// Returns to the model's initial state (time 0, inputs 0) and clears a failure.
+    pub fn reset(&mut self) {
+        self.data.reset();
+        self.input_values.iter_mut().for_each(|v| *v = 0.0);
+        self.warnings_seen = [0; NWARNING];
+        self.pending = None;
+        self.failed = None;
+        self.refresh();
+    }
+
+    /// Sets the position of the scalar (hinge or slide) joint `joint` and recomputes the outputs,
+    /// e.g. an initial swing angle or the initial arm configuration of a scenario. Velocities
+    /// are left as they are.
+    ///
+    /// # Errors
+    /// [`PlantError::UnknownObject`] when the model has no such hinge or slide joint,
+    /// [`PlantError::InvalidParameter`] for a non-finite value.
+    pub fn set_joint_position(&mut self, joint: &str, value: f64) -> Result<(), PlantError> {
+        let adr = self.scalar_joint(joint)?.0;
+        finite("joint position", value)?;
+        self.data.qpos_mut()[adr] = value;
+        self.refresh();
+        Ok(())
+    }
+
+    /// Sets the velocity of the scalar joint `joint` and recomputes the outputs.
+    ///
+    /// # Errors
+    /// As [`set_joint_position`](Self::set_joint_position).
+    pub fn set_joint_velocity(&mut self, joint: &str, value: f64) -> Result<(), PlantError> {
+        let adr = self.scalar_joint(joint)?.1;
+        finite("joint velocity", value)?;
+        self.data.qvel_mut()[adr] = value;
+        self.refresh();
+        Ok(())
+    }
+
+    /// Position of the scalar joint `joint` at the current state.
+    ///
+    /// # Errors
+    /// As [`set_joint_position`](Self::set_joint_position).
+    pub fn joint_position(&self, joint: &str) -> Result<f64, PlantError> {
+        let adr = self.scalar_joint(joint)?.0;
+        Ok(self.data.qpos()[adr])
+    }
+
+    /// (qpos address, dof address) of a hinge or slide joint.
+    pub(crate) fn scalar_joint(&self, joint: &str) -> Result<(usize, usize), PlantError> {
+        let model = self.data.model();
+        let found = crate::names::id(model, mjtObj::mjOBJ_JOINT, joint).filter(|&id| {
+            let t = model.jnt_type()[id];
+            t == mjtJoint::mjJNT_HINGE || t == mjtJoint::mjJNT_SLIDE
+        });
+        match found {
+            Some(id) => Ok((
+                model.jnt_qposadr()[id] as usize,
+                model.jnt_dofadr()[id] as usize,
+            )),
+            None => Err(PlantError::UnknownObject {
+                path: self.path.clone(),
+                kind: "hinge or slide joint",
+                name: joint.to_owned(),
+                valid: crate::names::all(model, mjtObj::mjOBJ_JOINT),
+            }),
+        }
+    }
+
+    /// The underlying MuJoCo model, for analyses the plant API does not cover
+    /// (read-only: changing it behind the plant's back would invalidate its bookkeeping).
+    pub fn model(&self) -> &MjModel {
+        self.data.model()
+    }
+
+    /// The underlying MuJoCo data (read-only), e.g. `qpos`, `qfrc_bias` after a step.
+    pub fn data(&self) -> &MjData<Box<MjModel>> {
+        &self.data
+    }
+}
+
+/// `Ok` for a finite value, the error naming `what` otherwise.
+pub(crate) fn finite(what: &str, value: f64) -> Result<(), PlantError> {
+    if value.is_finite() {
+        Ok(())
+    } else {
+        Err(PlantError::InvalidParameter {
+            what: what.to_owned(),
+            value,
+            fix: "give a finite number",
+        })
+    }
+}
