@@ -7,10 +7,10 @@ cd "$root"
 bash scripts/setup-mujoco.sh
 bash scripts/setup-system.sh
 bash scripts/setup-python.sh
-echo "test: building the FMUs and cosim ..." >&2
+echo "test: building the FMUs ..." >&2
 cargo fmu --quiet
-cargo build --release --quiet -p orchestrator --bin cosim
 echo "test: Rust tests ..." >&2
+# Also builds target/debug/cosim, which the Python tests drive.
 cargo test --workspace --quiet
 echo "test: Python cross-checks (FMPy, libcosimpy, fmutool, MuJoCo Python, eclipse-zenoh) ..." >&2
 .venv/bin/python -m pytest -q tests/python

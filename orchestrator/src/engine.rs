@@ -16,8 +16,9 @@ use std::path::Path;
 use anyhow::{Context, Result, anyhow, bail};
 use mujoco_plant::Plant;
 
-use crate::fmi::{Causality, Fmu, Instance};
-use crate::scenario::{Scenario, Waveform};
+use crate::fmi::model_description::VariableType;
+use crate::fmi::{Causality, Fmu, Instance, ModelDescription};
+use crate::scenario::{ParameterValue, Scenario, Waveform};
 
 /// A named signal with its unit.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
@@ -149,29 +150,13 @@ impl Engine {
             instance.setup_experiment(0.0, Some(scenario.run.stop_time))?;
             instance.enter_initialization_mode()?;
             for (name, value) in &c.parameters {
-                let var = md.variable(name).filter(|v| v.is_real()).ok_or_else(|| {
-                    anyhow!(
-                        "controller '{}': parameters.{name}: '{}' has no Real variable '{name}' (it has: {})",
-                        c.name,
-                        c.fmu.display(),
-                        md.with_causality(Causality::Parameter).map(|v| v.name.as_str()).collect::<Vec<_>>().join(", ")
-                    )
-                })?;
-                if var.causality != Causality::Parameter {
-                    bail!(
-                        "controller '{}': parameters.{name}: '{name}' is not a parameter of '{}'",
+                set_parameter(&mut instance, &md, name, *value).with_context(|| {
+                    format!(
+                        "controller '{}' ('{}'): parameters.{name} = {value}",
                         c.name,
                         c.fmu.display()
-                    );
-                }
-                instance
-                    .set_real(&[var.value_reference], &[*value])
-                    .with_context(|| {
-                        format!(
-                            "controller '{}': setting parameter {name} = {value}",
-                            c.name
-                        )
-                    })?;
+                    )
+                })?;
             }
             let mut output_vrs = Vec::new();
             let mut output_slots = Vec::new();
@@ -379,7 +364,7 @@ impl Engine {
                     }
                 }
                 for p in &self.plant_inputs {
-                    let mut u: f64 = p.sources.iter().map(|&s| self.bus[s]).sum();
+                    let mut u = p.sources.iter().fold(0.0, |acc, &s| acc + self.bus[s]);
                     u += p.disturbances.iter().map(|d| d.value(t)).sum::<f64>();
                     self.bus[p.slot] = u;
                     self.plant.set_input(p.index, u);
@@ -397,6 +382,64 @@ impl Engine {
             c.instance.terminate()?;
         }
         Ok(())
+    }
+}
+
+/// Sets a parameter's start value, checking that the FMU has a parameter of that name and a
+/// type the value fits.
+fn set_parameter(
+    instance: &mut Instance,
+    md: &ModelDescription,
+    name: &str,
+    value: ParameterValue,
+) -> Result<()> {
+    let var = md
+        .variable(name)
+        .filter(|v| v.causality == Causality::Parameter)
+        .ok_or_else(|| {
+            anyhow!(
+                "the FMU has no parameter '{name}' (its parameters: {})",
+                md.with_causality(Causality::Parameter)
+                    .map(|v| v.name.as_str())
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            )
+        })?;
+    let vr = [var.value_reference];
+    match (&var.kind, value) {
+        (VariableType::Real { .. }, ParameterValue::Real(x)) => instance.set_real(&vr, &[x])?,
+        (VariableType::Real { .. }, ParameterValue::Integer(i)) => {
+            instance.set_real(&vr, &[i as f64])?
+        }
+        (VariableType::Integer { .. }, ParameterValue::Integer(i)) => {
+            let i =
+                i32::try_from(i).map_err(|_| anyhow!("{i} does not fit a 32-bit FMI Integer"))?;
+            instance.set_integer(&vr, &[i])?
+        }
+        (VariableType::Boolean { .. }, ParameterValue::Bool(b)) => {
+            instance.set_boolean(&vr, &[b])?
+        }
+        (kind, _) => bail!("'{name}' is {}; write {}", type_name(kind), example(kind)),
+    }
+    Ok(())
+}
+
+fn type_name(kind: &VariableType) -> &'static str {
+    match kind {
+        VariableType::Real { .. } => "a Real",
+        VariableType::Integer { .. } => "an Integer",
+        VariableType::Boolean { .. } => "a Boolean",
+        VariableType::String { .. } => "a String (not settable from a scenario)",
+        VariableType::Enumeration => "an Enumeration (not settable from a scenario)",
+    }
+}
+
+fn example(kind: &VariableType) -> &'static str {
+    match kind {
+        VariableType::Real { .. } => "a number such as 1.5",
+        VariableType::Integer { .. } => "a whole number such as 4",
+        VariableType::Boolean { .. } => "true or false",
+        _ => "another parameter",
     }
 }
 

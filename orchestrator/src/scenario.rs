@@ -57,15 +57,35 @@ pub struct ControllerSection {
     pub name: String,
     /// The `.fmu` file.
     pub fmu: PathBuf,
-    /// Start values for parameters (by variable name).
+    /// Start values for parameters (by variable name): numbers for Real and Integer
+    /// parameters, `true`/`false` for Boolean ones.
     #[serde(default)]
-    pub parameters: BTreeMap<String, f64>,
+    pub parameters: BTreeMap<String, ParameterValue>,
     /// FMU input variable → signal feeding it (e.g. `y = "plant.x"`).
     #[serde(default)]
     pub inputs: BTreeMap<String, String>,
     /// FMU output variable → plant input it drives (e.g. `u = "plant.ux"`).
     #[serde(default)]
     pub outputs: BTreeMap<String, String>,
+}
+
+/// A parameter value as written in the scenario.
+#[derive(Debug, Clone, Copy, Deserialize, serde::Serialize, PartialEq)]
+#[serde(untagged)]
+pub enum ParameterValue {
+    Bool(bool),
+    Integer(i64),
+    Real(f64),
+}
+
+impl std::fmt::Display for ParameterValue {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            ParameterValue::Bool(b) => write!(f, "{b}"),
+            ParameterValue::Integer(i) => write!(f, "{i}"),
+            ParameterValue::Real(x) => write!(f, "{x}"),
+        }
+    }
 }
 
 /// A time function: the shape of references and disturbances.
@@ -367,7 +387,7 @@ impl Scenario {
                 }
             }
             for (var, value) in &c.parameters {
-                if !value.is_finite() {
+                if matches!(value, ParameterValue::Real(x) if !x.is_finite()) {
                     return Err(invalid(
                         &format!("controller[{i}].parameters.{var}"),
                         value.to_string(),

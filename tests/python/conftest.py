@@ -1,4 +1,5 @@
 """Shared fixtures: repository paths and the built artifacts the tests check."""
+import os
 import pathlib
 import socket
 
@@ -21,7 +22,10 @@ def root():
 
 @pytest.fixture(scope="session")
 def cosim_bin():
-    return built(ROOT / "target" / "release" / "cosim", "cargo build --release -p orchestrator")
+    """The `cosim` binary: $COSIM_BIN, else the debug build `cargo test` makes."""
+    env = os.environ.get("COSIM_BIN")
+    path = pathlib.Path(env) if env else ROOT / "target" / "debug" / "cosim"
+    return built(path, "cargo build -p orchestrator")
 
 
 def free_port() -> int:

@@ -29,6 +29,7 @@ pub struct Cli {
 #[derive(Debug, Subcommand)]
 pub enum Command {
     /// Run a scenario: FMUs + MuJoCo plant, write CSV and metrics, publish telemetry.
+    #[command(long_about = run::LONG_ABOUT)]
     Run(run::Args),
 }
 

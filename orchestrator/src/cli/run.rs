@@ -12,7 +12,7 @@ use crate::plot::{Panel, plot_svg};
 use crate::scenario::Scenario;
 use crate::telemetry::Telemetry;
 
-const LONG_ABOUT: &str = "\
+pub const LONG_ABOUT: &str = "\
 Runs a scenario: loads the MuJoCo plant and the controller FMUs it names, steps them together at
 the communication step, and writes to the results folder:
   signals.csv   every signal per communication point; header `name [unit]`
@@ -44,13 +44,10 @@ TELEMETRY (Zenoh, while the run goes on; see README \"Watching telemetry\"):
 
 /// Arguments of `cosim run`.
 #[derive(Debug, clap::Args)]
-#[command(
-    long_about = LONG_ABOUT,
-    after_help = "Examples:\n  \
+#[command(after_help = "Examples:\n  \
         cosim run scenarios/crane_pi.toml\n  \
         cosim run scenarios/crane_pi.toml --out /tmp/r --stop-time 5 --no-telemetry\n  \
-        cosim run scenarios/crane_pi.toml --listen tcp/127.0.0.1:7500 --wait-for-subscriber 5"
-)]
+        cosim run scenarios/crane_pi.toml --listen tcp/127.0.0.1:7500 --wait-for-subscriber 5")]
 pub struct Args {
     /// The scenario file (TOML).
     pub scenario: PathBuf,

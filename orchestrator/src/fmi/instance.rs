@@ -244,6 +244,56 @@ impl Instance {
         self.check("fmi2SetReal", status)
     }
 
+    pub fn set_integer(&mut self, vrs: &[u32], values: &[i32]) -> Result<(), FmiError> {
+        self.expect_state(
+            "fmi2SetInteger",
+            &[
+                State::Instantiated,
+                State::InitializationMode,
+                State::StepComplete,
+            ],
+        )?;
+        if vrs.len() != values.len() {
+            return Err(FmiError::Usage(format!(
+                "fmi2SetInteger: {} value references but {} values",
+                vrs.len(),
+                values.len()
+            )));
+        }
+        // SAFETY: both slices have vrs.len() elements.
+        let status = unsafe {
+            (self.library.set_integer)(self.component, vrs.as_ptr(), vrs.len(), values.as_ptr())
+        };
+        self.check("fmi2SetInteger", status)
+    }
+
+    pub fn set_boolean(&mut self, vrs: &[u32], values: &[bool]) -> Result<(), FmiError> {
+        self.expect_state(
+            "fmi2SetBoolean",
+            &[
+                State::Instantiated,
+                State::InitializationMode,
+                State::StepComplete,
+            ],
+        )?;
+        if vrs.len() != values.len() {
+            return Err(FmiError::Usage(format!(
+                "fmi2SetBoolean: {} value references but {} values",
+                vrs.len(),
+                values.len()
+            )));
+        }
+        let ints: Vec<Boolean> = values
+            .iter()
+            .map(|&b| if b { TRUE } else { FALSE })
+            .collect();
+        // SAFETY: both slices have vrs.len() elements.
+        let status = unsafe {
+            (self.library.set_boolean)(self.component, vrs.as_ptr(), vrs.len(), ints.as_ptr())
+        };
+        self.check("fmi2SetBoolean", status)
+    }
+
     pub fn get_real(&mut self, vrs: &[u32], values: &mut [f64]) -> Result<(), FmiError> {
         self.expect_state(
             "fmi2GetReal",

@@ -58,6 +58,10 @@ pub type GetRealFn =
     unsafe extern "C" fn(Component, *const ValueReference, usize, *mut Real) -> Status;
 pub type SetRealFn =
     unsafe extern "C" fn(Component, *const ValueReference, usize, *const Real) -> Status;
+pub type SetIntegerFn =
+    unsafe extern "C" fn(Component, *const ValueReference, usize, *const Integer) -> Status;
+pub type SetBooleanFn =
+    unsafe extern "C" fn(Component, *const ValueReference, usize, *const Boolean) -> Status;
 pub type DoStepFn = unsafe extern "C" fn(Component, Real, Real, Boolean) -> Status;
 pub type SetDebugLoggingFn =
     unsafe extern "C" fn(Component, Boolean, usize, *const FmiString) -> Status;
