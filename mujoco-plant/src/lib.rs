@@ -20,12 +20,19 @@
 //! ```
 
 mod builder;
+mod delay;
+mod disturbance;
 mod error;
 mod names;
+mod perturb;
 mod plant;
 mod signals;
+mod state;
 
 pub use builder::PlantBuilder;
+pub use disturbance::Disturbance;
 pub use error::PlantError;
+pub use perturb::Perturbation;
 pub use plant::Plant;
 pub use signals::SignalInfo;
+pub use state::PlantState;

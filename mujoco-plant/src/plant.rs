@@ -6,9 +6,11 @@ use mujoco_rs::mujoco_c::{mjtIntegrator, mjtJoint, mjtStage, mjtWarning};
 use mujoco_rs::prelude::MjtObjBase as mjtObj;
 use mujoco_rs::prelude::{MjData, MjModel};
 
-use crate::PlantError;
 use crate::builder::PlantBuilder;
+use crate::delay::InputDelay;
+use crate::disturbance::{self, Resolved};
 use crate::signals::{self, SignalInfo};
+use crate::{Disturbance, PlantError};
 
 /// Number of MuJoCo warning kinds watched after every step.
 const NWARNING: usize = mjtWarning::mjNWARNING as usize;
@@ -47,6 +49,11 @@ pub struct Plant {
     output_adr: Vec<usize>,
     output_values: Vec<f64>,
     input_values: Vec<f64>,
+    /// What reaches the actuators this step (the inputs after the delay line).
+    applied: Vec<f64>,
+    delay: InputDelay,
+    delay_steps: Vec<usize>,
+    disturbances: Vec<Resolved>,
     substeps: usize,
     timestep: f64,
     /// The model allows `mj_step1` / `mj_step2` splitting (Euler or implicit integrator and no
@@ -65,14 +72,17 @@ impl Plant {
         PlantBuilder::new(path.as_ref())
     }
 
-    pub(crate) fn assemble(
-        path: PathBuf,
-        data: MjData<Box<MjModel>>,
-        inputs: Vec<SignalInfo>,
-        outputs: Vec<SignalInfo>,
-        output_adr: Vec<usize>,
-        substeps: usize,
-    ) -> Self {
+    pub(crate) fn assemble(parts: Parts) -> Self {
+        let Parts {
+            path,
+            data,
+            inputs,
+            outputs,
+            output_adr,
+            substeps,
+            delay_steps,
+            disturbances,
+        } = parts;
         let model = data.model();
         let integrator = model.opt().integrator;
         let splittable_integrator = integrator == mjtIntegrator::mjINT_EULER as i32
@@ -90,6 +100,10 @@ impl Plant {
             output_adr,
             output_values: vec![0.0; nout],
             input_values: vec![0.0; nu],
+            applied: vec![0.0; nu],
+            delay: InputDelay::new(&delay_steps),
+            delay_steps,
+            disturbances,
             substeps,
             timestep,
             split: splittable_integrator && !acc_sensor,
@@ -180,7 +194,8 @@ impl Plant {
             return Err(e);
         }
         self.check_inputs()?;
-        self.data.ctrl_mut().copy_from_slice(&self.input_values);
+        self.delay.shift(&self.input_values, &mut self.applied);
+        self.data.ctrl_mut().copy_from_slice(&self.applied);
         let result = self.advance();
         if let Err(e) = &result {
             self.failed = Some(e.clone());
@@ -190,6 +205,10 @@ impl Plant {
 
     fn advance(&mut self) -> Result<(), PlantError> {
         for i in 0..self.substeps {
+            if !self.disturbances.is_empty() {
+                let t = self.data.time();
+                disturbance::apply(&self.disturbances, &mut self.data, t, self.timestep);
+            }
             if i == 0 && self.primed {
                 self.data.step2();
             } else {
@@ -297,10 +316,73 @@ impl Plant {
     pub fn reset(&mut self) {
         self.data.reset();
         self.input_values.iter_mut().for_each(|v| *v = 0.0);
+        self.applied.iter_mut().for_each(|v| *v = 0.0);
+        self.delay.clear();
         self.warnings_seen = [0; NWARNING];
         self.pending = None;
         self.failed = None;
         self.refresh();
+    }
+
+    /// Schedules another [`Disturbance`].
+    ///
+    /// # Errors
+    /// [`PlantError::UnknownObject`] when its joint or body does not exist,
+    /// [`PlantError::InvalidParameter`] for a non-finite time or load.
+    pub fn add_disturbance(&mut self, disturbance: &Disturbance) -> Result<(), PlantError> {
+        let resolved = disturbance.resolve(&self.path, self.data.model())?;
+        self.disturbances.push(resolved);
+        Ok(())
+    }
+
+    /// Removes every scheduled disturbance (loads stop from the next step on).
+    pub fn clear_disturbances(&mut self) {
+        disturbance::apply(&self.disturbances, &mut self.data, f64::NEG_INFINITY, 1.0);
+        self.disturbances.clear();
+    }
+
+    pub(crate) fn delay_line(&self) -> &InputDelay {
+        &self.delay
+    }
+
+    pub(crate) fn restore_parts(
+        &mut self,
+        mujoco: &[f64],
+        spec: u32,
+        inputs: &[f64],
+        delay: &InputDelay,
+    ) -> Result<(), mujoco_rs::prelude::MjDataError> {
+        self.data.set_state(mujoco, spec)?;
+        self.input_values.copy_from_slice(inputs);
+        self.delay = delay.clone();
+        self.pending = None;
+        self.failed = None;
+        self.refresh();
+        Ok(())
+    }
+
+    /// The joint-space inertia matrix M(q) at the current state, `nv x nv` row-major
+    /// (`mj_fullM`): what a computed-torque controller calls A(q). Includes armature.
+    pub fn mass_matrix(&self) -> Vec<f64> {
+        let nv = self.data.model().ffi().nv.max(0) as usize;
+        let mut m = vec![0.0; nv * nv];
+        // full_m only fails on a wrong buffer length, which nv * nv is not.
+        if self.data.full_m(&mut m).is_err() {
+            m.iter_mut().for_each(|v| *v = f64::NAN);
+        }
+        m
+    }
+
+    /// MuJoCo's bias force `qfrc_bias` = C(q, q̇) q̇ + gravity term at the current state: the
+    /// joint torques that hold the arm still against gravity and Coriolis/centrifugal effects
+    /// (i.e. C q̇ − Q^g in paper 001's notation). Computed at the end of every step.
+    pub fn bias_forces(&self) -> &[f64] {
+        self.data.qfrc_bias()
+    }
+
+    /// The input delay of each input, in communication steps.
+    pub fn input_delays(&self) -> &[usize] {
+        &self.delay_steps
     }
 
     /// Sets the position of the scalar (hinge or slide) joint `joint` and recomputes the outputs,
@@ -370,6 +452,18 @@ impl Plant {
     pub fn data(&self) -> &MjData<Box<MjModel>> {
         &self.data
     }
+}
+
+/// Everything [`PlantBuilder::build`] hands over.
+pub(crate) struct Parts {
+    pub(crate) path: PathBuf,
+    pub(crate) data: MjData<Box<MjModel>>,
+    pub(crate) inputs: Vec<SignalInfo>,
+    pub(crate) outputs: Vec<SignalInfo>,
+    pub(crate) output_adr: Vec<usize>,
+    pub(crate) substeps: usize,
+    pub(crate) delay_steps: Vec<usize>,
+    pub(crate) disturbances: Vec<Resolved>,
 }
 
 /// `Ok` for a finite value, the error naming `what` otherwise.
