@@ -3,6 +3,7 @@
 use clap::{Parser, Subcommand};
 
 pub mod run;
+pub mod watch;
 
 /// Robust-control co-simulation: controller FMUs against MuJoCo plants.
 #[derive(Debug, Parser)]
@@ -31,11 +32,14 @@ pub enum Command {
     /// Run a scenario: FMUs + MuJoCo plant, write CSV and metrics, publish telemetry.
     #[command(long_about = run::LONG_ABOUT)]
     Run(run::Args),
+    /// Watch a running scenario's signals over Zenoh.
+    Watch(watch::Args),
 }
 
 /// Dispatches a parsed command line.
 pub fn run(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
         Command::Run(args) => run::run(args),
+        Command::Watch(args) => watch::run(args),
     }
 }

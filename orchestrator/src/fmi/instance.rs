@@ -221,77 +221,48 @@ impl Instance {
         Ok(())
     }
 
-    pub fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Result<(), FmiError> {
-        self.expect_state(
-            "fmi2SetReal",
-            &[
-                State::Instantiated,
-                State::InitializationMode,
-                State::StepComplete,
-            ],
-        )?;
+    /// States in which inputs and parameters may be set.
+    const SETTABLE: [State; 3] = [
+        State::Instantiated,
+        State::InitializationMode,
+        State::StepComplete,
+    ];
+
+    /// One checked `fmi2SetXxx` call: the state, equal lengths, the status.
+    fn set_values<T>(
+        &mut self,
+        function: &'static str,
+        setter: unsafe extern "C" fn(Component, *const ValueReference, usize, *const T) -> Status,
+        vrs: &[u32],
+        values: &[T],
+    ) -> Result<(), FmiError> {
+        self.expect_state(function, &Self::SETTABLE)?;
         if vrs.len() != values.len() {
             return Err(FmiError::Usage(format!(
-                "fmi2SetReal: {} value references but {} values",
+                "{function}: {} value references but {} values",
                 vrs.len(),
                 values.len()
             )));
         }
-        // SAFETY: both slices have vrs.len() elements.
-        let status = unsafe {
-            (self.library.set_real)(self.component, vrs.as_ptr(), vrs.len(), values.as_ptr())
-        };
-        self.check("fmi2SetReal", status)
+        // SAFETY: both slices have vrs.len() elements; the component is live.
+        let status = unsafe { setter(self.component, vrs.as_ptr(), vrs.len(), values.as_ptr()) };
+        self.check(function, status)
+    }
+
+    pub fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Result<(), FmiError> {
+        self.set_values("fmi2SetReal", self.library.set_real, vrs, values)
     }
 
     pub fn set_integer(&mut self, vrs: &[u32], values: &[i32]) -> Result<(), FmiError> {
-        self.expect_state(
-            "fmi2SetInteger",
-            &[
-                State::Instantiated,
-                State::InitializationMode,
-                State::StepComplete,
-            ],
-        )?;
-        if vrs.len() != values.len() {
-            return Err(FmiError::Usage(format!(
-                "fmi2SetInteger: {} value references but {} values",
-                vrs.len(),
-                values.len()
-            )));
-        }
-        // SAFETY: both slices have vrs.len() elements.
-        let status = unsafe {
-            (self.library.set_integer)(self.component, vrs.as_ptr(), vrs.len(), values.as_ptr())
-        };
-        self.check("fmi2SetInteger", status)
+        self.set_values("fmi2SetInteger", self.library.set_integer, vrs, values)
     }
 
     pub fn set_boolean(&mut self, vrs: &[u32], values: &[bool]) -> Result<(), FmiError> {
-        self.expect_state(
-            "fmi2SetBoolean",
-            &[
-                State::Instantiated,
-                State::InitializationMode,
-                State::StepComplete,
-            ],
-        )?;
-        if vrs.len() != values.len() {
-            return Err(FmiError::Usage(format!(
-                "fmi2SetBoolean: {} value references but {} values",
-                vrs.len(),
-                values.len()
-            )));
-        }
         let ints: Vec<Boolean> = values
             .iter()
             .map(|&b| if b { TRUE } else { FALSE })
             .collect();
-        // SAFETY: both slices have vrs.len() elements.
-        let status = unsafe {
-            (self.library.set_boolean)(self.component, vrs.as_ptr(), vrs.len(), ints.as_ptr())
-        };
-        self.check("fmi2SetBoolean", status)
+        self.set_values("fmi2SetBoolean", self.library.set_boolean, vrs, &ints)
     }
 
     pub fn get_real(&mut self, vrs: &[u32], values: &mut [f64]) -> Result<(), FmiError> {
