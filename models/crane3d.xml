@@ -119,11 +119,16 @@
          coefficients (100 and 82 N s/m); a: calibrated (K = a/b). -->
     <general name="ux" joint="x" ctrlrange="-1 1" biastype="affine" gainprm="30.7505" biasprm="0 0 -100"/>
     <general name="uy" joint="y" ctrlrange="-1 1" biastype="affine" gainprm="26.0437" biasprm="0 0 -82"/>
-    <!-- Lift: integrated-velocity servo. act integrates uz; gear 10 makes uz = 1 a line speed of
-         0.1 m/s; kp = 1000 gives a joint stiffness kp*gear^2 = 1e5 N/m (0.1 mm sag under 1 kg),
-         kv gives 2000 N s/m of damping (over-critical). -->
-    <intvelocity name="uz" joint="lift" gear="10" ctrlrange="-1 1" kp="1000" kv="20"
-                 actrange="-4 4"/>
+    <!-- Lift: integrated-velocity servo, written out as a general actuator so it can carry the
+         payload's weight: act integrates uz (dyntype integrator); gear 10 makes uz = 1 a line
+         speed of 0.1 m/s; gainprm kp = 1000 and biasprm[1] = -kp give a joint stiffness
+         kp*gear^2 = 1e5 N/m about the integrated target, biasprm[2] = -20 gives 2000 N s/m of
+         damping (over-critical), and biasprm[0] = -0.981 holds the nominal 1 kg payload's
+         9.81 N exactly (force on the joint = gear * bias), so the crane starts in equilibrium.
+         A heavier payload sags by its extra weight / 1e5 N/m. -->
+    <general name="uz" joint="lift" gear="10" ctrlrange="-1 1" dyntype="integrator"
+             gaintype="fixed" gainprm="1000" biastype="affine" biasprm="-0.981 -1000 -20"
+             actrange="-4 4"/>
   </actuator>
 
   <sensor>

@@ -96,7 +96,13 @@ impl Disturbance {
                 let id = crate::names::id(model, mjtObj::mjOBJ_JOINT, name)
                     .filter(|&id| model.jnt_type()[id] as u32 >= 2)
                     .ok_or_else(|| {
-                        unknown(path, model, "hinge or slide joint", mjtObj::mjOBJ_JOINT, name)
+                        unknown(
+                            path,
+                            model,
+                            "hinge or slide joint",
+                            mjtObj::mjOBJ_JOINT,
+                            name,
+                        )
                     })?;
                 Slot::Dof(model.jnt_dofadr()[id] as usize)
             }

@@ -6,8 +6,8 @@ use std::path::Path;
 
 use mujoco_rs::prelude::{MjData, MjModel, MjSpec, MjtObjBase as mjtObj};
 
-use crate::names;
 use crate::PlantError;
+use crate::names;
 
 /// One deviation from the nominal model.
 #[derive(Debug, Clone, PartialEq)]
@@ -82,9 +82,12 @@ pub(crate) fn load(path: &Path, perturbations: &[Perturbation]) -> Result<MjMode
             };
             // A tiny sphere's inertia: a point mass for dynamics, but positive as MuJoCo wants.
             let i = 0.4 * mass * 1e-6;
+            // The inertial frame is set explicitly: a new spec body's `ipos` is not at its
+            // origin by default.
             parent
                 .add_body()
                 .with_pos(*pos)
+                .with_ipos([0.0; 3])
                 .with_mass(*mass)
                 .with_inertia([i, i, i])
                 .with_explicitinertial(true);
@@ -139,13 +142,16 @@ pub(crate) fn apply(
     Ok(())
 }
 
-/// Recomputes the model constants that depend on masses (`mj_setConst`).
+/// Recomputes the model constants that depend on masses (`mj_setConst`), then returns the data
+/// to the initial state: `mj_setConst` leaves `qpos` at zero rather than at `qpos0`, which for
+/// joints with a `ref` (the crane's alpha = pi/2) is a different configuration.
 pub(crate) fn finish(data: &mut MjData<Box<MjModel>>, perturbations: &[Perturbation]) {
     if perturbations
         .iter()
         .any(|p| matches!(p, Perturbation::ScaleBodyMass { .. }))
     {
         data.set_const();
+        data.reset();
     }
 }
 

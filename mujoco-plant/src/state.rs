@@ -4,9 +4,9 @@
 
 use mujoco_rs::mujoco_c::mjtState;
 
+use crate::PlantError;
 use crate::delay::InputDelay;
 use crate::plant::Plant;
-use crate::PlantError;
 
 /// Everything MuJoCo needs to continue a simulation exactly (`mjSTATE_INTEGRATION`: time,
 /// positions, velocities, activations, warm start, controls and applied forces).
@@ -37,8 +37,7 @@ impl Plant {
     /// # Errors
     /// [`PlantError::StateMismatch`] when the snapshot comes from a different model.
     pub fn restore_state(&mut self, state: &PlantState) -> Result<(), PlantError> {
-        if state.signature != self.model().signature()
-            || state.inputs.len() != self.inputs().len()
+        if state.signature != self.model().signature() || state.inputs.len() != self.inputs().len()
         {
             return Err(PlantError::StateMismatch {
                 reason: "the model signature or the number of inputs differs".to_owned(),

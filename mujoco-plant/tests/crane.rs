@@ -131,8 +131,9 @@ fn free_swing_matches_pendulum_formula() {
     }
 }
 
-/// The lift is held still at uz = 0 (only the servo's static sag, mg/k = 0.1 mm) even while the
-/// rail accelerates, and uz = 1 pays out line at 0.1 m/s.
+/// The lift is held still at uz = 0 (the servo carries the payload's weight; only the swing's
+/// centripetal load moves it, by far less than 0.1 mm) while the rail accelerates, and uz = 1
+/// pays out line at 0.1 m/s.
 #[test]
 fn lift_holds_at_zero_and_moves_at_rated_speed() {
     let mut crane = Plant::builder(model("crane3d.xml")).build().unwrap();
@@ -141,7 +142,7 @@ fn lift_holds_at_zero_and_moves_at_rated_speed() {
     crane.set_input(crane.input_index("ux").unwrap(), 1.0);
     for _ in 0..200 {
         crane.step().unwrap();
-        assert!((crane.output_values()[l] - 0.5).abs() < 3e-4);
+        assert!((crane.output_values()[l] - 0.5).abs() < 1e-4);
     }
     crane.set_input(crane.input_index("ux").unwrap(), 0.0);
     crane.set_input(crane.input_index("uz").unwrap(), 1.0);

@@ -34,22 +34,27 @@ fn prbs(n: usize, amp: f64, seed: u16) -> Vec<f64> {
 fn identify(builder: mujoco_plant::PlantBuilder) -> Vec<(f64, f64)> {
     let mut arm = builder.build().unwrap();
     let n = 1000;
-    let inputs: Vec<Vec<f64>> = (0..3).map(|j| prbs(n, 6.0, 0xACE1 + 977 * j as u16)).collect();
-    let outs: Vec<usize> = (1..=3).map(|j| arm.output_index(&format!("theta_m{j}")).unwrap()).collect();
-    let mut y = vec![vec![]; 3];
-    for j in 0..3 {
-        y[j].push(arm.output_values()[outs[j]]);
-    }
+    let inputs: Vec<Vec<f64>> = (0..3)
+        .map(|j| prbs(n, 6.0, 0xACE1 + 977 * j as u16))
+        .collect();
+    let outs: Vec<usize> = (1..=3)
+        .map(|j| arm.output_index(&format!("theta_m{j}")).unwrap())
+        .collect();
+    let sample =
+        |arm: &Plant| -> Vec<f64> { outs.iter().map(|&o| arm.output_values()[o]).collect() };
+    let mut y: Vec<Vec<f64>> = sample(&arm).into_iter().map(|v| vec![v]).collect();
     for k in 0..n {
-        for j in 0..3 {
-            arm.set_input(j, inputs[j][k]);
+        for (j, input) in inputs.iter().enumerate() {
+            arm.set_input(j, input[k]);
         }
         arm.step().unwrap();
-        for j in 0..3 {
-            y[j].push(arm.output_values()[outs[j]]);
+        for (record, v) in y.iter_mut().zip(sample(&arm)) {
+            record.push(v);
         }
     }
-    (0..3).map(|j| fit_integrator_lag(&inputs[j], &y[j], arm.comm_step())).collect()
+    (0..3)
+        .map(|j| fit_integrator_lag(&inputs[j], &y[j], arm.comm_step()))
+        .collect()
 }
 
 const LINKS: [&str; 4] = ["link1", "link2", "link3", "wrist"];
@@ -68,20 +73,34 @@ fn voltage_to_motor_angle_identifies_as_eq13() {
         bare = bare.scale_body_mass(link, 1e-9);
     }
     for (j, (k, t)) in identify(bare).into_iter().enumerate() {
-        println!("bare motor {}: K = {k:.4} (eq. 13: {K_EQ13}), T = {:.4} ms (eq. 13: {:.4})", j + 1, t * 1e3, T_EQ13 * 1e3);
+        println!(
+            "bare motor {}: K = {k:.4} (eq. 13: {K_EQ13}), T = {:.4} ms (eq. 13: {:.4})",
+            j + 1,
+            t * 1e3,
+            T_EQ13 * 1e3
+        );
         assert!(rel(k, K_EQ13) < 0.01, "K = {k}");
         assert!(rel(t, T_EQ13) < 0.01, "T = {t}");
     }
     // Link inertia on, gravity off: the load inertia adds to the reflected rotor inertia
     // N² jm = 0.344908 kg·m², so T grows to T (N² jm + M_jj) / (N² jm), K stays 1/ke.
     let reflected = 230.0f64.powi(2) * 6.52e-6;
-    let arm = Plant::builder(model("neuroarm.xml")).perturb(Perturbation::NoGravity).build().unwrap();
+    let arm = Plant::builder(model("neuroarm.xml"))
+        .perturb(Perturbation::NoGravity)
+        .build()
+        .unwrap();
     let m0 = arm.mass_matrix();
     let linked = Plant::builder(model("neuroarm.xml")).perturb(Perturbation::NoGravity);
     for (j, (k, t)) in identify(linked).into_iter().enumerate() {
         let predicted = T_EQ13 * m0[4 * j] / reflected;
-        println!("with link inertia, motor {}: K = {k:.4} ({:+.2} %), T = {:.4} ms ({:+.1} % vs eq. 13; rigid-load prediction {:.4} ms)",
-            j + 1, (k / K_EQ13 - 1.0) * 100.0, t * 1e3, (t / T_EQ13 - 1.0) * 100.0, predicted * 1e3);
+        println!(
+            "with link inertia, motor {}: K = {k:.4} ({:+.2} %), T = {:.4} ms ({:+.1} % vs eq. 13; rigid-load prediction {:.4} ms)",
+            j + 1,
+            (k / K_EQ13 - 1.0) * 100.0,
+            t * 1e3,
+            (t / T_EQ13 - 1.0) * 100.0,
+            predicted * 1e3
+        );
         assert!(rel(k, K_EQ13) < 0.01, "K = {k}");
         // 5 %: the coupling between shoulder and elbow (M23) and the configuration drift during
         // the record make the load inertia differ from the diagonal at q = 0.
@@ -110,7 +129,8 @@ impl Nominal {
         let cos = q3.cos();
         let m33 = i3 + i4 + m3 * c3 * c3 + m4 * c4 * c4;
         let m23 = m33 + (m3 * c3 + m4 * c4) * l2 * cos;
-        let m22 = i2 + m2 * c2 * c2 + (m3 + m4) * l2 * l2 + 2.0 * (m3 * c3 + m4 * c4) * l2 * cos + m33;
+        let m22 =
+            i2 + m2 * c2 * c2 + (m3 + m4) * l2 * l2 + 2.0 * (m3 * c3 + m4 * c4) * l2 * cos + m33;
         [[m22, m23], [m23, m33]]
     }
 
@@ -129,9 +149,12 @@ impl Nominal {
             Self::I_T[k] * angle.cos().powi(2) + Self::I_A[k] * angle.sin().powi(2)
         };
         Self::I1_ZZ
-            + rod(0, q2) + m2 * r2 * r2
-            + rod(1, q2 + q3) + m3 * r3 * r3
-            + rod(2, q2 + q3) + m4 * r4 * r4
+            + rod(0, q2)
+            + m2 * r2 * r2
+            + rod(1, q2 + q3)
+            + m3 * r3 * r3
+            + rod(2, q2 + q3)
+            + m4 * r4 * r4
     }
 
     /// Holding torques against gravity (= qfrc_bias at zero velocity).
@@ -151,11 +174,16 @@ impl Nominal {
 /// Run with --nocapture to print them.
 #[test]
 fn torque_model_inertia_and_gravity_match_the_nominal_table() {
-    let mut arm = Plant::builder(model("neuroarm_torque.xml")).build().unwrap();
+    let mut arm = Plant::builder(model("neuroarm_torque.xml"))
+        .build()
+        .unwrap();
     let mut seed = 12345u64;
     let mut uniform = || {
-        seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-        ((seed >> 11) as f64 / (1u64 << 53) as f64) * 2.0 * std::f64::consts::PI - std::f64::consts::PI
+        seed = seed
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        ((seed >> 11) as f64 / (1u64 << 53) as f64) * 2.0 * std::f64::consts::PI
+            - std::f64::consts::PI
     };
     for _ in 0..20 {
         let q = [uniform(), uniform(), uniform()];
@@ -166,8 +194,18 @@ fn torque_model_inertia_and_gravity_match_the_nominal_table() {
         let bias = arm.bias_forces().to_vec();
         println!("q = {q:.4?}\n  M = {m:.6?}\n  qfrc_bias = {bias:.6?}");
         let p = Nominal::pitch_block(q[2]);
-        assert!((m[4] - p[0][0]).abs() < 1e-9 && (m[5] - p[0][1]).abs() < 1e-9 && (m[8] - p[1][1]).abs() < 1e-9, "{m:?} vs {p:?}");
-        assert!((m[0] - Nominal::m11(q[1], q[2])).abs() < 1e-9, "M11 {} vs {}", m[0], Nominal::m11(q[1], q[2]));
+        assert!(
+            (m[4] - p[0][0]).abs() < 1e-9
+                && (m[5] - p[0][1]).abs() < 1e-9
+                && (m[8] - p[1][1]).abs() < 1e-9,
+            "{m:?} vs {p:?}"
+        );
+        assert!(
+            (m[0] - Nominal::m11(q[1], q[2])).abs() < 1e-9,
+            "M11 {} vs {}",
+            m[0],
+            Nominal::m11(q[1], q[2])
+        );
         assert!((m[5] - m[7]).abs() < 1e-15);
         let g = Nominal::gravity(q[1], q[2]);
         for j in 0..3 {
@@ -197,7 +235,11 @@ fn load_step_on_joint1_accelerates_as_newton_says() {
     let m11 = Nominal::m11(0.0, 0.0);
     assert!(rel(m11, 0.27483) < 1e-4);
     let expected = 0.5 / m11 * 0.1f64.powi(2);
-    assert!(rel(arm.output_values()[q1], expected) < 1e-6, "{} vs {expected}", arm.output_values()[q1]);
+    assert!(
+        rel(arm.output_values()[q1], expected) < 1e-6,
+        "{} vs {expected}",
+        arm.output_values()[q1]
+    );
 }
 
 /// Paper 001's uncertain plant: links 1.1 / 1.2 / 1.3 x heavier scale the gravity torques
@@ -220,7 +262,10 @@ fn mass_scaling_scales_gravity_torque() {
     let [c2, c3, c4] = Nominal::C;
     let g3 = 9.81 * (1.2 * m3 * c3 + 1.3 * m4 * c4) * (q.0 + q.1).cos();
     let g2 = 9.81 * (1.1 * m2 * c2 + (1.2 * m3 + 1.3 * m4) * Nominal::L2) * q.0.cos() + g3;
-    assert!((scaled[1] - g2).abs() < 1e-9 && (scaled[2] - g3).abs() < 1e-9, "{scaled:?}");
+    assert!(
+        (scaled[1] - g2).abs() < 1e-9 && (scaled[2] - g3).abs() < 1e-9,
+        "{scaled:?}"
+    );
     let nominal = bias([1.0, 1.0, 1.0]);
     assert!(scaled[1] > nominal[1] * 1.1);
 }
