@@ -14,11 +14,11 @@
 use std::path::Path;
 
 use anyhow::{Context, Result, anyhow, bail};
-use mujoco_plant::Plant;
+use mujoco_plant::{Disturbance, Plant};
 
 use crate::fmi::model_description::VariableType;
 use crate::fmi::{Causality, Fmu, Instance, ModelDescription};
-use crate::scenario::{ParameterValue, Scenario, Waveform};
+use crate::scenario::{Load, ParameterValue, PlantSection, Scenario, Waveform};
 
 /// A named signal with its unit.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
@@ -96,9 +96,7 @@ impl Engine {
     /// Loads the plant and the FMUs, instantiates and initialises the controllers.
     pub fn new(scenario: &Scenario, debug_logging: bool) -> Result<Self> {
         let h = scenario.run.step;
-        let plant = Plant::builder(&scenario.plant.model)
-            .comm_step(h)
-            .build()
+        let plant = build_plant(&scenario.plant, h)
             .with_context(|| format!("plant '{}'", scenario.plant.model.display()))?;
 
         let mut signals = vec![Signal {
@@ -383,6 +381,50 @@ impl Engine {
         }
         Ok(())
     }
+}
+
+/// Loads the plant with the scenario's perturbations and loads.
+fn build_plant(section: &PlantSection, h: f64) -> Result<Plant> {
+    let mut builder = Plant::builder(&section.model).comm_step(h);
+    for (body, factor) in &section.mass_scale {
+        builder = builder.scale_body_mass(body, *factor);
+    }
+    for (actuator, factor) in &section.gain_scale {
+        builder = builder.scale_actuator_gain(actuator, *factor);
+    }
+    for (input, steps) in &section.input_delay {
+        builder = if input == "*" {
+            builder.input_delay_all(*steps)
+        } else {
+            builder.input_delay(input, *steps)
+        };
+    }
+    for m in &section.point_mass {
+        builder = builder.add_point_mass(&m.body, m.mass, m.pos);
+    }
+    for load in &section.load {
+        builder = builder.disturbance(match load.clone() {
+            Load::JointStep { joint, time, value } => Disturbance::joint_step(joint, time, value),
+            Load::JointImpulse {
+                joint,
+                time,
+                impulse,
+            } => Disturbance::joint_impulse(joint, time, impulse),
+            Load::BodyStep {
+                body,
+                time,
+                force,
+                torque,
+            } => Disturbance::body_step(body, time, force, torque),
+            Load::BodyImpulse {
+                body,
+                time,
+                impulse,
+                angular_impulse,
+            } => Disturbance::body_impulse(body, time, impulse, angular_impulse),
+        });
+    }
+    Ok(builder.build()?)
 }
 
 /// Sets a parameter's start value, checking that the FMU has a parameter of that name and a

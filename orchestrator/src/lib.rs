@@ -5,6 +5,8 @@ pub mod cli;
 pub mod engine;
 pub mod fmi;
 pub mod metrics;
+pub mod overrides;
 pub mod plot;
+pub mod runner;
 pub mod scenario;
 pub mod telemetry;

@@ -9,6 +9,8 @@ use std::path::{Path, PathBuf};
 
 use serde::Deserialize;
 
+use crate::overrides::{self, Override};
+
 /// A parsed scenario, with paths resolved against the scenario file's folder.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -43,11 +45,74 @@ pub struct RunSection {
     pub output_dir: Option<PathBuf>,
 }
 
+/// The plant and the perturbations of a robustness study, applied without editing the MJCF.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct PlantSection {
     /// MJCF model file.
     pub model: PathBuf,
+    /// Body name → factor on its mass and inertia (paper 001's +10/20/30 % links).
+    #[serde(default)]
+    pub mass_scale: BTreeMap<String, f64>,
+    /// Actuator name → factor on its gain (paper 002's gain errors ×2/×4/×8).
+    #[serde(default)]
+    pub gain_scale: BTreeMap<String, f64>,
+    /// Plant input → delay in communication steps (`"*"` for every input).
+    #[serde(default)]
+    pub input_delay: BTreeMap<String, usize>,
+    /// Point masses attached to bodies (paper 003's 2 g tip mass).
+    #[serde(default)]
+    pub point_mass: Vec<PointMass>,
+    /// Loads on joints or bodies: steps and impulses (paper 001's load step, paper 003's hit).
+    #[serde(default)]
+    pub load: Vec<Load>,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PointMass {
+    pub body: String,
+    /// [kg]
+    pub mass: f64,
+    /// Position in the body frame [m].
+    #[serde(default)]
+    pub pos: [f64; 3],
+}
+
+/// A load acting on the plant as a physical force (not through an actuator).
+#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum Load {
+    /// Generalized force `value` (N or N·m) on `joint` from `time` on.
+    JointStep {
+        joint: String,
+        time: f64,
+        value: f64,
+    },
+    /// Generalized impulse (N·s or N·m·s) on `joint` at `time`.
+    JointImpulse {
+        joint: String,
+        time: f64,
+        impulse: f64,
+    },
+    /// Force (N) and torque (N·m), world frame, on `body` from `time` on.
+    BodyStep {
+        body: String,
+        time: f64,
+        #[serde(default)]
+        force: [f64; 3],
+        #[serde(default)]
+        torque: [f64; 3],
+    },
+    /// Impulse (N·s) and angular impulse (N·m·s), world frame, on `body` at `time`.
+    BodyImpulse {
+        body: String,
+        time: f64,
+        #[serde(default)]
+        impulse: [f64; 3],
+        #[serde(default)]
+        angular_impulse: [f64; 3],
+    },
 }
 
 #[derive(Debug, Clone, Deserialize)]
@@ -266,6 +331,16 @@ impl Default for TelemetrySection {
     }
 }
 
+/// The keys that are arrays of tables (`[[controller]]` …), for `--set` paths.
+pub const ARRAY_TABLES: &[&str] = &[
+    "controller",
+    "reference",
+    "disturbance",
+    "metrics",
+    "plant.point_mass",
+    "plant.load",
+];
+
 /// Errors reading a scenario; each names the file, and the key where one is at fault.
 #[derive(Debug, thiserror::Error)]
 pub enum ScenarioError {
@@ -290,6 +365,14 @@ pub enum ScenarioError {
 impl Scenario {
     /// Reads, parses and validates a scenario; paths are resolved against its folder.
     pub fn load(path: impl AsRef<Path>) -> Result<Self, ScenarioError> {
+        Self::load_with(path, &[])
+    }
+
+    /// Like [`load`](Self::load), with `--set` overrides applied to the document first.
+    pub fn load_with(
+        path: impl AsRef<Path>,
+        overrides: &[Override],
+    ) -> Result<Self, ScenarioError> {
         let path = path.as_ref();
         if !path.is_file() {
             return Err(ScenarioError::NotFound {
@@ -300,10 +383,21 @@ impl Scenario {
             path: path.to_path_buf(),
             source,
         })?;
-        let mut scenario = Self::parse(&text).map_err(|message| ScenarioError::Parse {
+        let parse_error = |message: String| ScenarioError::Parse {
             path: path.to_path_buf(),
             message,
-        })?;
+        };
+        let mut scenario = if overrides.is_empty() {
+            Self::parse(&text).map_err(parse_error)?
+        } else {
+            let mut doc: toml::Table =
+                toml::from_str(&text).map_err(|e| parse_error(one_line(&e.to_string())))?;
+            overrides::apply(&mut doc, overrides, ARRAY_TABLES)
+                .map_err(|e| parse_error(format!("{e:#}")))?;
+            toml::Value::Table(doc)
+                .try_into()
+                .map_err(|e: toml::de::Error| parse_error(one_line(&e.to_string())))?
+        };
         let base = path.parent().unwrap_or(Path::new("."));
         scenario.resolve_paths(base);
         scenario.validate(path)?;
@@ -412,6 +506,33 @@ impl Scenario {
                     &format!("disturbance[{i}].target"),
                     format!("{:?}", d.target),
                     "a disturbance is added to a plant input: write \"plant.<input>\"",
+                ));
+            }
+        }
+        for (body, f) in &self.plant.mass_scale {
+            if !(f.is_finite() && *f > 0.0) {
+                return Err(invalid(
+                    &format!("plant.mass_scale.{body}"),
+                    f.to_string(),
+                    "a mass factor must be a positive number (1.1 = +10 %)",
+                ));
+            }
+        }
+        for (actuator, f) in &self.plant.gain_scale {
+            if !f.is_finite() {
+                return Err(invalid(
+                    &format!("plant.gain_scale.{actuator}"),
+                    f.to_string(),
+                    "a gain factor must be a finite number",
+                ));
+            }
+        }
+        for (i, m) in self.plant.point_mass.iter().enumerate() {
+            if !(m.mass.is_finite() && m.mass > 0.0) {
+                return Err(invalid(
+                    &format!("plant.point_mass[{i}].mass"),
+                    m.mass.to_string(),
+                    "a point mass must be positive, in kg",
                 ));
             }
         }

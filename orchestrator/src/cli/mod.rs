@@ -2,7 +2,11 @@
 
 use clap::{Parser, Subcommand};
 
+pub mod analyze;
+pub mod design;
+pub mod reproduce;
 pub mod run;
+pub mod sweep;
 pub mod watch;
 
 /// Robust-control co-simulation: controller FMUs against MuJoCo plants.
@@ -20,6 +24,8 @@ pub mod watch;
         cargo fmu                                   # build target/fmu/*.fmu first\n  \
         cosim run scenarios/crane_pi.toml           # run, write results/crane_pi/\n  \
         cosim run scenarios/crane_pi.toml --no-telemetry\n  \
+        cosim sweep scenarios/crane_pi.toml --set plant.gain_scale.ux=1,2,4,8\n  \
+        cosim watch crane_pi                        # live signals of a running scenario\n  \
         cosim run --help                            # scenario format and telemetry options"
 )]
 pub struct Cli {
@@ -32,14 +38,26 @@ pub enum Command {
     /// Run a scenario: FMUs + MuJoCo plant, write CSV and metrics, publish telemetry.
     #[command(long_about = run::LONG_ABOUT)]
     Run(run::Args),
+    /// Run a scenario over a grid of parameter values, in parallel, and compare the metrics.
+    Sweep(sweep::Args),
     /// Watch a running scenario's signals over Zenoh.
     Watch(watch::Args),
+    /// Design a controller by one of the papers' methods: parameters, margins, Bode plot, FMU.
+    Design(design::Args),
+    /// Margins and sensitivities of a controller–plant pair (nominal, with delay or gain error).
+    Analyze(analyze::Args),
+    /// Recompute the papers' figures and write the reproduction report.
+    Reproduce(reproduce::Args),
 }
 
 /// Dispatches a parsed command line.
 pub fn run(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
         Command::Run(args) => run::run(args),
+        Command::Sweep(args) => sweep::run(args),
         Command::Watch(args) => watch::run(args),
+        Command::Design(args) => design::run(args),
+        Command::Analyze(args) => analyze::run(args),
+        Command::Reproduce(args) => reproduce::run(args),
     }
 }
