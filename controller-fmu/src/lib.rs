@@ -18,6 +18,7 @@ pub mod description;
 pub mod fmi2;
 pub mod instance;
 pub mod logging;
+pub mod math;
 pub mod package;
 pub mod registry;
 pub mod resources;

@@ -21,7 +21,7 @@ VENV_BIN = Path(sys.executable).parent
 XSD = Path(fmpy.__file__).parent / "schema" / "fmi2" / "fmi2ModelDescription.xsd"
 
 #: Every controller FMU the project ships (modelIdentifier).
-ALL_FMUS = ["pi"]
+ALL_FMUS = ["pid", "computed_torque", "fo_lag", "pi", "fopi", "pd", "fopd"]
 
 
 def fmu_dir() -> Path:

@@ -1,0 +1,190 @@
+//! Fractional PI, paper 002 eq. (5): `u = Kp(1 + 1/(Ti s)^α) e = (Kp + Ki s^{−α}) e`,
+//! `Ki = Kp / Ti^α`; Table 4, x axis: Kp = 6.0389, Ki = 11.9823, α = 0.7.
+//!
+//! `s^{−α}` is Oustaloup's approximation, paper 002 eq. (6), with N zero/pole pairs on
+//! [w_low, w_high] (defaults N = 4, [0.1, 100] rad/s as in the paper) and the gain chosen so the
+//! magnitude is exact at √(w_low·w_high) (see [`crate::math::fractional::oustaloup`]). The
+//! rational controller is discretized exactly (ZOH) at each step size. Outside the band the
+//! approximation is a plain gain: at DC `Ki s^{−α}` becomes finite, so the loop keeps a small
+//! steady-state error the true fractional integrator would remove.
+//!
+//! With `limit` on, the Oustaloup states (the fractional integral) are frozen while the output
+//! is saturated and would be driven further out.
+
+use std::sync::OnceLock;
+
+use crate::controller::{Controller, ControllerInfo};
+use crate::controllers::limits::Limits;
+use crate::controllers::linear::{Linear, error_driven};
+use crate::math::fractional::oustaloup;
+use crate::math::lti::StateSpace;
+use crate::variables::Variable;
+
+const R: usize = 0;
+const Y: usize = 1;
+const U: usize = 2;
+const KP: usize = 3;
+const KI: usize = 4;
+const ALPHA: usize = 5;
+const N: usize = 6;
+const W_LOW: usize = 7;
+const W_HIGH: usize = 8;
+const TI: usize = 9;
+const LIMIT: usize = 10;
+const U_MIN: usize = 11;
+const U_MAX: usize = 12;
+
+/// The interface; position = value reference.
+pub static VARIABLES: [Variable; 13] = [
+    Variable::input("r", R as u32, "m", "Reference r"),
+    Variable::input("y", Y as u32, "m", "Measurement y"),
+    Variable::output(
+        "u",
+        U as u32,
+        "1",
+        "Control u = (Kp + Ki s^-alpha) e, e = r - y",
+    ),
+    Variable::tunable(
+        "Kp",
+        KP as u32,
+        6.0389,
+        "1/m",
+        "Proportional gain (paper 002, Table 4, x axis)",
+    ),
+    Variable {
+        unit: None,
+        ..Variable::tunable(
+            "Ki",
+            KI as u32,
+            11.9823,
+            "1",
+            "Fractional integral gain Kp/Ti^alpha, unit 1/(m s^alpha) (Table 4, x axis)",
+        )
+    },
+    Variable::fixed(
+        "alpha",
+        ALPHA as u32,
+        0.7,
+        "1",
+        "Integration order, 0 < alpha < 1 (paper 002, section 4)",
+    ),
+    Variable::fixed_integer("N", N as u32, 4, "Oustaloup order: zero/pole pairs (eq. 6)")
+        .range(Some(1.0), Some(30.0)),
+    Variable::fixed(
+        "w_low",
+        W_LOW as u32,
+        0.1,
+        "rad/s",
+        "Lower edge of the Oustaloup band",
+    ),
+    Variable::fixed(
+        "w_high",
+        W_HIGH as u32,
+        100.0,
+        "rad/s",
+        "Upper edge of the Oustaloup band",
+    ),
+    Variable::calculated(
+        "Ti",
+        TI as u32,
+        "s",
+        "Integral time (Kp/Ki)^(1/alpha) of eq. 5 (0 when Kp/Ki is not positive)",
+    ),
+    Variable::boolean(
+        "limit",
+        LIMIT as u32,
+        false,
+        true,
+        "Clamp u to [u_min, u_max], freezing the integral states while saturated",
+    ),
+    Variable::tunable(
+        "u_min",
+        U_MIN as u32,
+        -1.0,
+        "1",
+        "Lower output limit when limit is on (normalized PWM)",
+    ),
+    Variable::tunable(
+        "u_max",
+        U_MAX as u32,
+        1.0,
+        "1",
+        "Upper output limit when limit is on (normalized PWM)",
+    ),
+];
+
+/// Registry entry.
+pub static INFO: ControllerInfo = ControllerInfo {
+    model_identifier: "fopi",
+    description: "Fractional PI Kp(1 + 1/(Ti s)^alpha) with Oustaloup's approximation (Buljevic et al., Examples of robust controller design, eq. 5, Table 4)",
+    variables: &VARIABLES,
+    feedthrough: &[&[R as u32, Y as u32]],
+    default_step: 0.01,
+    default_stop: 10.0,
+    variable_step: true,
+    new: || Box::new(Fopi::default()),
+    guid_cache: OnceLock::new(),
+};
+
+/// Run-time state.
+#[derive(Debug, Default, Clone)]
+pub struct Fopi {
+    law: Linear,
+}
+
+/// `Kp + Ki · ORA(s^{−α})` as a SISO system; the Oustaloup states come first.
+pub fn transfer(
+    kp: f64,
+    ki: f64,
+    alpha: f64,
+    n: usize,
+    wl: f64,
+    wh: f64,
+) -> Result<StateSpace, String> {
+    let ora = oustaloup(-alpha, wl, wh, n)?;
+    let integral = StateSpace::from_zpk(ki * ora.k, &ora.zeros, &ora.poles)?;
+    Ok(integral.parallel(&StateSpace::gain(kp)))
+}
+
+impl Controller for Fopi {
+    fn configure(&mut self, v: &mut [f64]) -> Result<(), String> {
+        let alpha = v[ALPHA];
+        if !(alpha > 0.0 && alpha < 1.0) {
+            return Err(format!("alpha = {alpha} must be in (0, 1)"));
+        }
+        let n = v[N] as usize;
+        let sys = error_driven(&transfer(v[KP], v[KI], alpha, n, v[W_LOW], v[W_HIGH])?);
+        let ratio = v[KP] / v[KI];
+        v[TI] = if ratio > 0.0 && ratio.is_finite() {
+            ratio.powf(1.0 / alpha)
+        } else {
+            0.0
+        };
+        let limits = Limits {
+            on: v[LIMIT] != 0.0,
+            min: v[U_MIN],
+            max: v[U_MAX],
+        };
+        self.law.configure(sys, limits, 0..n, 0.0)
+    }
+
+    fn initialize(&mut self, _v: &[f64]) {
+        self.law.reset();
+    }
+
+    fn outputs(&self, v: &mut [f64]) {
+        v[U] = self.law.output(v[R], v[Y]);
+    }
+
+    fn step(&mut self, v: &[f64], h: f64) -> Result<(), String> {
+        self.law.step(v[R], v[Y], h)
+    }
+
+    fn state(&self) -> Vec<f64> {
+        self.law.state()
+    }
+
+    fn set_state(&mut self, s: &[f64]) -> Result<(), String> {
+        self.law.set_state(s)
+    }
+}

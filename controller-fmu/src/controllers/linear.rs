@@ -1,0 +1,173 @@
+//! The run-time core shared by the rational controllers: a two-input (r, y) state-space law,
+//! discretized exactly at the communication step, with optional output limits and
+//! conditional-integration anti-windup on the states that form the integral action.
+
+use std::ops::Range;
+
+use crate::controllers::limits::Limits;
+use crate::math::lti::{Block, StateSpace};
+use crate::math::matrix::Matrix;
+
+/// A SISO law `C(s)` acting on the error: inputs `[r, y]`, `u = C(s)(r − y)`.
+pub fn error_driven(c: &StateSpace) -> StateSpace {
+    let n = c.order();
+    let mut b = Matrix::zeros(n, 2);
+    for i in 0..n {
+        *b.at_mut(i, 0) = c.b.at(i, 0);
+        *b.at_mut(i, 1) = -c.b.at(i, 0);
+    }
+    let d0 = c.d.at(0, 0);
+    StateSpace {
+        a: c.a.clone(),
+        b,
+        c: c.c.clone(),
+        d: Matrix {
+            rows: 1,
+            cols: 2,
+            data: vec![d0, -d0],
+        },
+    }
+}
+
+/// `u = C(s)(F(s) r − y)` with the reference prefilter `F(s) = 1/(tau s + 1)`; the prefilter's
+/// state comes first. `tau = 0` means no prefilter.
+pub fn with_prefilter(c: &StateSpace, tau: f64) -> StateSpace {
+    if tau == 0.0 {
+        return error_driven(c);
+    }
+    let nc = c.order();
+    let n = nc + 1;
+    let mut a = Matrix::zeros(n, n);
+    let mut b = Matrix::zeros(n, 2);
+    let mut cc = Matrix::zeros(1, n);
+    *a.at_mut(0, 0) = -1.0 / tau;
+    *b.at_mut(0, 0) = 1.0 / tau;
+    for i in 0..nc {
+        // e = x_f − y drives C.
+        *a.at_mut(1 + i, 0) = c.b.at(i, 0);
+        for j in 0..nc {
+            *a.at_mut(1 + i, 1 + j) = c.a.at(i, j);
+        }
+        *b.at_mut(1 + i, 1) = -c.b.at(i, 0);
+        *cc.at_mut(0, 1 + i) = c.c.at(0, i);
+    }
+    let d0 = c.d.at(0, 0);
+    *cc.at_mut(0, 0) = d0;
+    StateSpace {
+        a,
+        b,
+        c: cc,
+        d: Matrix {
+            rows: 1,
+            cols: 2,
+            data: vec![0.0, -d0],
+        },
+    }
+}
+
+/// A configured linear law with limits.
+#[derive(Debug, Clone)]
+pub struct Linear {
+    block: Option<Block>,
+    limits: Limits,
+    hold: Range<usize>,
+    bias: f64,
+}
+
+impl Default for Linear {
+    fn default() -> Self {
+        Linear {
+            block: None,
+            limits: Limits {
+                on: false,
+                min: 0.0,
+                max: 0.0,
+            },
+            hold: 0..0,
+            bias: 0.0,
+        }
+    }
+}
+
+impl Linear {
+    /// Installs a (new) realization; keeps the state when the order is unchanged. `hold` are the
+    /// states frozen by anti-windup; `bias` is added to the output before limiting.
+    pub fn configure(
+        &mut self,
+        sys: StateSpace,
+        limits: Limits,
+        hold: Range<usize>,
+        bias: f64,
+    ) -> Result<(), String> {
+        limits.validate()?;
+        if hold.end > sys.order() {
+            return Err("internal: anti-windup states out of range".into());
+        }
+        match &mut self.block {
+            Some(b) => b.set_system(sys),
+            None => self.block = Some(Block::new(sys)),
+        }
+        self.limits = limits;
+        self.hold = hold;
+        self.bias = bias;
+        Ok(())
+    }
+
+    fn unclamped(&self, r: f64, y: f64) -> f64 {
+        self.bias + self.block.as_ref().map_or(0.0, |b| b.output(0, &[r, y]))
+    }
+
+    /// The output for the current state and inputs.
+    pub fn output(&self, r: f64, y: f64) -> f64 {
+        self.limits.clamp(self.unclamped(r, y))
+    }
+
+    /// Sets the state (e.g. the prefilter or noise filter at the initial measurement).
+    pub fn set_state(&mut self, x: &[f64]) -> Result<(), String> {
+        self.block.as_mut().ok_or("not configured")?.set_state(x)
+    }
+
+    /// Zeroes the state.
+    pub fn reset(&mut self) {
+        if let Some(b) = self.block.as_mut() {
+            let n = b.state().len();
+            let _ = b.set_state(&vec![0.0; n]);
+        }
+    }
+
+    /// The state.
+    pub fn state(&self) -> Vec<f64> {
+        self.block
+            .as_ref()
+            .map_or_else(Vec::new, |b| b.state().to_vec())
+    }
+
+    /// One exact ZOH step; with limits on, the `hold` states keep their values if the output is
+    /// saturated and their change would push it further out.
+    pub fn step(&mut self, r: f64, y: f64, h: f64) -> Result<(), String> {
+        if !self.limits.on || self.hold.is_empty() {
+            return self
+                .block
+                .as_mut()
+                .ok_or("not configured")?
+                .step(&[r, y], h);
+        }
+        let u0 = self.unclamped(r, y);
+        let block = self.block.as_mut().ok_or("not configured")?;
+        let before: Vec<f64> = block.state()[self.hold.clone()].to_vec();
+        block.step(&[r, y], h)?;
+        let sys = block.system();
+        let du: f64 = self
+            .hold
+            .clone()
+            .zip(&before)
+            .map(|(i, old)| sys.c.at(0, i) * (block.state()[i] - old))
+            .sum();
+        if self.limits.hold_integrator(u0, du) {
+            let mut x = block.state().to_vec();
+            x[self.hold.clone()].copy_from_slice(&before);
+            block.set_state(&x)?;
+        }
+        Ok(())
+    }
+}
