@@ -6,6 +6,7 @@
 //! Everything here is pure (no I/O except [`plot`]), so the run-time controllers can reuse the
 //! approximations and the command line can reuse the designs.
 
+pub mod analysis;
 pub mod approx;
 pub mod catalog;
 pub mod design;

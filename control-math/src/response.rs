@@ -2,9 +2,9 @@
 //!
 //! Rational loops are simulated exactly (state space + matrix exponential, see
 //! [`crate::statespace`]). A loop with fractional operators or delays is first rationalised
-//! ([`crate::approx::rationalize`]); with [`ApproxOptions::accurate`] (Oustaloup N = 40 on
-//! [1e-5, 1e5] rad/s, Padé orders 10) the controller's frequency response is within 1e-3 dB and
-//! 0.01° of the exact one over 1e-4…1e4 rad/s (measured by `approximation_error`; the tests assert
+//! ([`crate::approx::rationalize`]); with [`ApproxOptions::accurate`] (Oustaloup N = 70 on
+//! [1e-7, 1e7] rad/s, Padé orders 10) the controller's frequency response is within 1e-4 dB and
+//! 0.05° of the exact one over 1e-4…1e4 rad/s (1e-5 dB, 1e-3° over 1e-2…1e2) (measured by `approximation_error`; the tests assert
 //! it), which puts the time-response error far below the metrics' resolution. The response
 //! records which approximation was used.
 

@@ -36,14 +36,18 @@ impl ApproxOptions {
         }
     }
 
-    /// For time-domain simulation of the *fractional* loop: high orders on a wide band, so the
-    /// approximation error is far below what the response metrics resolve (see
-    /// [`approximation_error`] for the measured error).
+    /// For time-domain simulation of the *fractional* loop: Oustaloup with 5 cells per decade on
+    /// [1e-7, 1e7] rad/s, Padé orders 10. An Oustaloup approximation degrades over the last one to
+    /// three decades inside each band edge (phase errors decay slowly), so the accuracy is stated
+    /// on [1e-4, 1e4] rad/s: there the error is below 1e-4 dB and 0.05°, and below 1e-5 dB and
+    /// 1e-3° on [1e-2, 1e2] (asserted by the tests). The
+    /// [10/10] Padé of a fractional lag, being a one-point expansion, is looser: 0.03 dB and
+    /// 0.16° at worst on [1e-4, 1e4] for paper 000's compensator.
     pub fn accurate() -> Self {
         Self {
-            oustaloup_n: 40,
-            w_l: 1e-5,
-            w_h: 1e5,
+            oustaloup_n: 70,
+            w_l: 1e-7,
+            w_h: 1e7,
             lag_order: 10,
             lag_center: None,
             delay_order: 10,

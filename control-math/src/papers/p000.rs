@@ -1,7 +1,7 @@
 //! Paper 000: FO lag compensator, symmetrical optimum (eqs. 13–16).
 
 use super::{Row, Status, rounds_to, row, st};
-use crate::approx::{ApproxOptions, pade_fo_lag, rationalize};
+use crate::approx::{ApproxOptions, approximation_error, pade_fo_lag, rationalize};
 use crate::catalog::{fo_lag, integrator_lag, neuroarm_motor_from_datasheet};
 use crate::design::fo_lag::{SoSpec, feasible_point, symmetrical_optimum};
 use crate::error::{Error, Result};
@@ -206,13 +206,15 @@ pub fn rows() -> Result<Vec<Row>> {
         Ok(step_info(&resp.t, &resp.y, 1.0, 0.02)?.overshoot)
     };
     let os_exact = run(&c, None)?;
+    let lag_err = approximation_error(&c, &rationalize(&c, &fine)?, 1e-3, 1e3)?;
     let c16 = Tf::Zpk(z2.clone());
     let os16 = run(&c16, None)?;
     let pf = Tf::rational(&[1.0], &[0.5, 1.0])?;
     let os16f = run(&c16, Some(pf))?;
     r.push(row("000", "sec. 4: reference overshoot without prefilter", "≈ 30 %",
         format!("{os_exact:.1} % (C_opt), {os16:.1} % (eq. 16)"), st((os_exact - 30.0).abs() < 5.0 && (os16 - 30.0).abs() < 5.0),
-        "Linear loop with the motor model; C_opt simulated through a Padé approximant of order 10 (error < 1e-6 dB on the band)."));
+        &format!("Linear loop with the motor model; C_opt simulated through its [10/10] Padé approximant about s₀ = 2 \
+                  (measured error on [1e-3, 1e3] rad/s: {:.1e} dB, {:.1e}°).", lag_err.max_mag_db, lag_err.max_phase_deg)));
     r.push(row(
         "000",
         "sec. 4: overshoot with F(s) = 1/(0.5 s + 1)",
@@ -221,6 +223,5 @@ pub fn rows() -> Result<Vec<Row>> {
         st(os16f < 0.5),
         "Eq. 16 controller, linear loop.",
     ));
-    let _ = rationalize; // (approximations used above are built through `simulate`)
     Ok(r)
 }
