@@ -976,3 +976,90 @@ model_exchange_only!(fmi2GetDerivatives(dx: *mut fmi2Real, nx: usize));
 model_exchange_only!(fmi2GetEventIndicators(indicators: *mut fmi2Real, ni: usize));
 model_exchange_only!(fmi2GetContinuousStates(x: *mut fmi2Real, nx: usize));
 model_exchange_only!(fmi2GetNominalsOfContinuousStates(x_nominal: *mut fmi2Real, nx: usize));
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::sync::Mutex;
+
+    static SEEN: Mutex<Vec<(fmi2Status, String)>> = Mutex::new(Vec::new());
+
+    unsafe extern "C" fn record(
+        _env: fmi2ComponentEnvironment,
+        _name: fmi2String,
+        status: fmi2Status,
+        _category: fmi2String,
+        _format: fmi2String,
+        message: *const c_char,
+    ) {
+        // SAFETY: the FMU passes a NUL-terminated message as the argument of "%s".
+        let m = unsafe { CStr::from_ptr(message) }
+            .to_string_lossy()
+            .into_owned();
+        SEEN.lock().unwrap().push((status, m));
+    }
+
+    #[test]
+    fn a_panic_is_contained_logged_and_poisons_the_instance() {
+        type Fixed = unsafe extern "C" fn(
+            fmi2ComponentEnvironment,
+            fmi2String,
+            fmi2Status,
+            fmi2String,
+            fmi2String,
+            *const c_char,
+        );
+        // SAFETY: on x86-64 System V the variadic call passes the message in the sixth integer
+        // register, exactly where this fixed-argument function reads it.
+        let logger = unsafe {
+            std::mem::transmute::<
+                Fixed,
+                unsafe extern "C" fn(
+                    fmi2ComponentEnvironment,
+                    fmi2String,
+                    fmi2Status,
+                    fmi2String,
+                    fmi2String,
+                    ...
+                ),
+            >(record)
+        };
+        let cb = fmi2CallbackFunctions {
+            logger: Some(logger),
+            allocate_memory: None,
+            free_memory: None,
+            step_finished: None,
+            component_environment: std::ptr::null_mut(),
+        };
+        let info = registry::find("pi").unwrap();
+        let guid = CString::new(description::default_guid(info)).unwrap();
+        let c = unsafe {
+            fmi2Instantiate(
+                c"p".as_ptr(),
+                FMI2_CO_SIMULATION,
+                guid.as_ptr(),
+                std::ptr::null(),
+                &cb,
+                0,
+                0,
+            )
+        };
+        assert!(!c.is_null());
+        let status = unsafe {
+            with_instance(c, "fmi2DoStep", |_| -> Outcome {
+                let v: Vec<u32> = Vec::new();
+                Ok(v[3] as fmi2Status) // index out of bounds: a stand-in for any bug
+            })
+        };
+        assert_eq!(status, FMI2_FATAL);
+        assert_eq!(unsafe { fmi2EnterInitializationMode(c) }, FMI2_FATAL);
+        let seen = SEEN.lock().unwrap().clone();
+        assert!(seen.iter().any(|(s, m)| *s == FMI2_FATAL
+            && m.starts_with("fmi2DoStep: internal error (panic contained)")));
+        assert!(
+            seen.iter()
+                .any(|(_, m)| m.contains("only fmi2FreeInstance is allowed"))
+        );
+        unsafe { fmi2FreeInstance(c) };
+    }
+}
