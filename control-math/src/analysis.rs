@@ -43,7 +43,7 @@ pub fn analyze(
         ct = rationalize(&ct, o)?;
         gt = rationalize(&gt, o)?;
     }
-    let l = ct.clone().mul(gt.clone());
+    let l = ct.clone().series(gt.clone());
     let m = margins(&l, band)?;
     let slope = m.gain_crossover.map(|w| phase_slope(&l, w).0);
     let q = match c.integral_gain() {

@@ -11,7 +11,7 @@ use serde::Serialize;
 
 /// `K_c((a s + 1)/(b s + 1))^α`.
 pub fn fo_lag(kc: f64, a: f64, b: f64, alpha: f64) -> Tf {
-    Tf::gain(kc).mul(
+    Tf::gain(kc).series(
         Tf::Rational {
             num: vec![a, 1.0],
             den: vec![b, 1.0],
@@ -104,12 +104,12 @@ impl Controller {
             Controller::Pid { kp, ki, kd, tf } => Tf::rational(&[*kd, *kp, *ki], &[*tf, 1.0, 0.0])?,
             Controller::Pi { kp, ki } => Tf::rational(&[*kp, *ki], &[1.0, 0.0])?,
             Controller::Fopi { kp, ki, alpha } => {
-                Tf::gain(*kp).add(Tf::gain(*ki).mul(Tf::s_pow(-alpha)))
+                Tf::gain(*kp).parallel(Tf::gain(*ki).series(Tf::s_pow(-alpha)))
             }
             Controller::FoLag { kc, a, b, alpha } => fo_lag(*kc, *a, *b, *alpha),
             Controller::Pd { kp, td, tn } => Tf::rational(&[kp * td, *kp], &[*tn, 1.0])?,
             Controller::Fopd { kp, kd, mu } => {
-                Tf::gain(*kp).mul(Tf::gain(1.0).add(Tf::gain(*kd).mul(Tf::s_pow(*mu))))
+                Tf::gain(*kp).series(Tf::gain(1.0).parallel(Tf::gain(*kd).series(Tf::s_pow(*mu))))
             }
             Controller::Tf { num, den } => Tf::rational(num, den)?,
         })
@@ -165,13 +165,13 @@ fn numbers(s: &str, n: Option<usize>, what: &str) -> Result<Vec<f64>> {
                 .map_err(|_| Error::InvalidArgument(format!("{what}: '{t}' is not a number")))
         })
         .collect::<Result<_>>()?;
-    if let Some(n) = n {
-        if v.len() != n {
-            return Err(Error::InvalidArgument(format!(
-                "{what} takes {n} numbers, got {}",
-                v.len()
-            )));
-        }
+    if let Some(n) = n
+        && v.len() != n
+    {
+        return Err(Error::InvalidArgument(format!(
+            "{what} takes {n} numbers, got {}",
+            v.len()
+        )));
     }
     if v.iter().any(|x| !x.is_finite()) {
         return Err(Error::InvalidArgument(format!(

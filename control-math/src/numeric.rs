@@ -60,10 +60,13 @@ pub fn all_roots(f: &dyn Fn(f64) -> f64, xs: &[f64]) -> Vec<f64> {
         let (a, b) = (vals[i], vals[i + 1]);
         if a == 0.0 {
             out.push(xs[i]);
-        } else if a.is_finite() && b.is_finite() && a.signum() != b.signum() && b != 0.0 {
-            if let Ok(r) = find_root(f, xs[i], xs[i + 1]) {
-                out.push(r);
-            }
+        } else if a.is_finite()
+            && b.is_finite()
+            && a.signum() != b.signum()
+            && b != 0.0
+            && let Ok(r) = find_root(f, xs[i], xs[i + 1])
+        {
+            out.push(r);
         }
     }
     out

@@ -312,7 +312,7 @@ pub fn error_feedback(c: &Ss, prefilter: Option<&Ss>) -> TwoInputController {
 /// Paper 001 eq. 13: `u = −k_p q_f − k_d q̇_f + k_i ∫(r − q_f)dt`, `q_f = y/(T_f s + 1)`. P and D act
 /// on the filtered measurement, I on the error; the loop transfer is still eq. 15.
 pub fn pid_filtered_measurement(kp: f64, ki: f64, kd: f64, tf: f64) -> Result<TwoInputController> {
-    if !(tf > 0.0) {
+    if tf.is_nan() || tf <= 0.0 {
         return Err(Error::InvalidArgument(
             "filter time constant T_f must be > 0".into(),
         ));

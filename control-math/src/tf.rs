@@ -79,8 +79,8 @@ impl Tf {
         Tf::Power(Box::new(self), alpha)
     }
 
-    /// `self · other`.
-    pub fn mul(self, other: Tf) -> Self {
+    /// Series connection `self · other`.
+    pub fn series(self, other: Tf) -> Self {
         match (self, other) {
             (Tf::Product(mut a), Tf::Product(b)) => {
                 a.extend(b);
@@ -94,8 +94,8 @@ impl Tf {
         }
     }
 
-    /// `self + other`.
-    pub fn add(self, other: Tf) -> Self {
+    /// Parallel connection `self + other`.
+    pub fn parallel(self, other: Tf) -> Self {
         match (self, other) {
             (Tf::Sum(mut a), b) => {
                 a.push(b);

@@ -1,6 +1,8 @@
 //! Accuracy of the rational approximations, measured against the exact fractional frequency
 //! response (analytic: |(jω)^α| = ω^α, arg = απ/2).
 
+#![allow(clippy::unwrap_used)] // helpers outside #[test] fns panic on failure, as a test should
+
 use control_math::Tf;
 use control_math::approx::{ApproxOptions, approximation_error, oustaloup, rationalize};
 use control_math::catalog::Controller;

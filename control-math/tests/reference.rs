@@ -2,6 +2,8 @@
 //! tests/python/reference/control_math_reference.py (python-control 0.10.2, scipy 1.17.1); each
 //! tolerance says what limits the agreement.
 
+#![allow(clippy::unwrap_used)] // helpers outside #[test] fns panic on failure, as a test should
+
 use control_math::Tf;
 use control_math::approx::{pade_delay, pade_fo_lag};
 use control_math::margins::{Band, margins, ms};

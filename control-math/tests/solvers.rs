@@ -1,6 +1,8 @@
 //! Design solvers: each meets its own specification (checked through the independent margin
 //! code), and each fails with the right error where there is no answer.
 
+#![allow(clippy::unwrap_used)] // helpers outside #[test] fns panic on failure, as a test should
+
 use control_math::catalog::{Controller, integrator_lag};
 use control_math::design::fo_lag::{SoSpec, symmetrical_optimum};
 use control_math::design::fopd::fopd_design;
@@ -17,7 +19,7 @@ fn beam() -> Tf {
 }
 
 fn check_spec(c: &Controller, g: &Tf, w: f64, pm: f64) {
-    let l = c.tf().unwrap().mul(g.clone());
+    let l = c.tf().unwrap().series(g.clone());
     let m = margins(
         &l,
         Band {
@@ -104,7 +106,7 @@ fn symmetrical_optimum_has_no_finite_minimiser_and_meets_constraints_on_a_bound(
         b: d.lag.b,
         alpha: d.lag.alpha,
     };
-    let l = c.tf().unwrap().mul(g.clone());
+    let l = c.tf().unwrap().series(g.clone());
     assert!((l.freq(10.0).norm() - 1.0).abs() < 1e-12);
     assert!((180.0 + l.freq(10.0).arg().to_degrees() - 45.0).abs() < 1e-9);
     assert!(phase_derivatives(&l, 10.0)[1].abs() < 1e-12);
@@ -140,7 +142,7 @@ fn lambda_and_maione_validate_and_fail() {
 }
 
 fn check_pm(c: &Controller, g: &Tf, w: f64, pm: f64) {
-    let m = margins(&c.tf().unwrap().mul(g.clone()), Band::default()).unwrap();
+    let m = margins(&c.tf().unwrap().series(g.clone()), Band::default()).unwrap();
     assert!((m.gain_crossover.unwrap() - w).abs() < 1e-9 * w);
     assert!((m.phase_margin_deg - pm).abs() < 1e-9);
 }

@@ -39,7 +39,7 @@ pub fn fopd_design(g: &Tf, wcg: f64, pm_deg: f64) -> Result<Vec<Fopd>> {
 /// Eqs. 8–9 and the magnitude condition for given plant data at ω_cg: the phase lead θ to add
 /// (rad), `x = −d∠G/dω` and `|G(jω_cg)|`.
 pub fn fopd_solve(wcg: f64, theta: f64, x: f64, mag: f64, pm_deg: f64) -> Result<Vec<Fopd>> {
-    if !(theta > 0.0) {
+    if theta.is_nan() || theta <= 0.0 {
         return Err(Error::NoSolution(format!(
             "the controller would have to add {:.2}° (phase lag); a PD^μ only adds lead",
             theta.to_degrees()

@@ -96,13 +96,13 @@ pub fn evaluate_pi(
     let cl = close_loop(plant_ss, &error_feedback(&Ss::from_tf(&c)?, None))?;
     let poles = cl.poles();
     let slowest = poles.iter().map(|p| -p.re).fold(f64::INFINITY, f64::min);
-    if !(slowest > 0.0) {
+    if slowest.is_nan() || slowest <= 0.0 {
         return Err(Error::Unstable(format!("PI K_p = {kp}, K_i = {ki}")));
     }
     let t_end = (12.0 / slowest).clamp(1e-3, 1e5);
     let (t, y) = cl.simulate(t_end, t_end / 4000.0, &|_| vec![0.0, 1.0])?;
     let iae_v = iae(&t, &y[0]);
-    let l = c.clone().mul(plant.clone());
+    let l = c.clone().series(plant.clone());
     let q = q_measure(&c, plant, ki, band)?.value;
     let ms_v = ms(&l, band)?.value;
     let mp_v = mp(&l, band)?.value;

@@ -79,7 +79,7 @@ pub fn rows() -> Result<Vec<Row>> {
     ));
     let g = plant();
     let c = fo_lag(KC, A, B, ALPHA);
-    let l = c.clone().mul(g.clone());
+    let l = c.clone().series(g.clone());
     let w = 10.0;
     let mag = l.freq(w).norm();
     let pm = 180.0 + l.freq(w).arg().to_degrees();

@@ -46,7 +46,7 @@ pub fn rows() -> Result<Vec<Row>> {
         r.push(row("001", &format!("eq. 26, λ = {lam}: Mn ≈ k_d/T_f"), &format!("≈ {}", p.kd / p.tf),
             format!("{mn:.6}"), st((mn - p.kd / p.tf).abs() < 1e-9 * mn),
             "Exact limit of |C/(1 + CG)| from leading coefficients; equals k_d/T_f = 6/λ² exactly since G is strictly proper."));
-        let l = c.clone().mul(g.clone());
+        let l = c.clone().series(g.clone());
         let m = ms(&l, Band::default())?;
         let mg = margins(&l, Band::default())?;
         r.push(row(

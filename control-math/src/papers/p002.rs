@@ -220,7 +220,7 @@ pub fn rows() -> Result<Vec<Row>> {
         integrator_lag(TABLE1[0].0, TABLE1[0].1),
         integrator_lag(kx2, tx2),
     );
-    let mf = |c: &Tf, g: &Tf| margins(&c.clone().mul(g.clone()), band);
+    let mf = |c: &Tf, g: &Tf| margins(&c.clone().series(g.clone()), band);
     let (f_x, f_i, f_ex, f_ex1) = (
         mf(&fopi_ora, &gx)?,
         mf(&fopi_ora, &gi)?,

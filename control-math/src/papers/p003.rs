@@ -15,7 +15,7 @@ pub fn plant() -> Result<Tf> {
 }
 
 fn spec_check(name: &str, c: &Controller, g: &Tf) -> Result<Vec<Row>> {
-    let l = c.tf()?.mul(g.clone());
+    let l = c.tf()?.series(g.clone());
     let m = margins(
         &l,
         Band {
