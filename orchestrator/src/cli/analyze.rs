@@ -104,9 +104,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         if !(k.is_finite() && k > 0.0) {
             anyhow::bail!("--gain factors must be > 0, got {k}");
         }
-        let mut g = Tf::gain(k).mul(plant.tf.clone());
+        let mut g = Tf::gain(k).series(plant.tf.clone());
         if d != 0.0 {
-            g = g.mul(Tf::delay(d)?);
+            g = g.series(Tf::delay(d)?);
         }
         let report = analyze(&c, &g, band, o.as_ref())
             .with_context(|| format!("case delay {d} s, gain ×{k}"))?;

@@ -211,7 +211,7 @@ pub(crate) fn write_bode(path: &Path, title: &str, c: &Tf, g: &Tf, w: f64) -> an
         std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
     }
     let grid = log_grid(w * 1e-3, w * 1e3, 100)?;
-    let l = c.clone().mul(g.clone());
+    let l = c.clone().series(g.clone());
     let curves = vec![
         ("C (controller)".to_string(), bode(c, &grid)),
         ("G (plant)".to_string(), bode(g, &grid)),
