@@ -25,7 +25,11 @@ fn main() -> Result<(), Box<dyn Error>> {
         .map(|i| {
             let limited = plant.model().actuator_ctrllimited()[i];
             let [lo, hi] = plant.model().actuator_ctrlrange()[i];
-            if limited { (0.5 * (lo + hi), 0.5 * (hi - lo)) } else { (0.0, 1.0) }
+            if limited {
+                (0.5 * (lo + hi), 0.5 * (hi - lo))
+            } else {
+                (0.0, 1.0)
+            }
         })
         .collect();
     let mut file = std::io::BufWriter::new(std::fs::File::create(out)?);

@@ -59,6 +59,9 @@ pub struct Plant {
     /// The model allows `mj_step1` / `mj_step2` splitting (Euler or implicit integrator and no
     /// acceleration-stage sensor), so the end-of-step outputs cost no extra `mj_forward`.
     split: bool,
+    /// Some sensor needs the acceleration stage, so the end-of-step refresh is a full
+    /// `mj_forward`; otherwise `mj_step1` (positions and velocities) is enough.
+    acc_sensor: bool,
     /// `mj_step1` has run on the current state: the next substep may start at `mj_step2`.
     primed: bool,
     warnings_seen: [i32; NWARNING],
@@ -107,6 +110,7 @@ impl Plant {
             substeps,
             timestep,
             split: splittable_integrator && !acc_sensor,
+            acc_sensor,
             primed: false,
             warnings_seen: [0; NWARNING],
             pending: None,
@@ -224,13 +228,14 @@ impl Plant {
 
     /// Recomputes the derived quantities of the current state and copies the outputs.
     fn refresh(&mut self) {
-        if self.split {
-            self.data.step1();
-            self.primed = true;
-        } else {
+        if self.acc_sensor {
             self.data.forward();
-            self.primed = false;
+        } else {
+            self.data.step1();
         }
+        // After mj_step1 the next substep may start at mj_step2 (Euler / implicit only: RK4
+        // has no split form).
+        self.primed = self.split;
         let sensordata = self.data.sensordata();
         for (value, &adr) in self.output_values.iter_mut().zip(&self.output_adr) {
             *value = sensordata.get(adr).copied().unwrap_or(f64::NAN);
