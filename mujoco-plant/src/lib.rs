@@ -5,6 +5,13 @@
 //! `models/README.md` of the repository). A plant advances by communication steps of a whole
 //! number of MuJoCo steps, and its outputs always describe the state at the end of the step.
 //!
+//! Robustness studies need no edited copies of the model files: the builder applies
+//! [`Perturbation`]s (link mass scaling, added point masses, actuator gain errors, Coulomb
+//! friction, gravity off) and input delays, and [`Disturbance`]s (step or impulse loads on a
+//! joint or body at a given time) act as physical forces. [`PlantState`] snapshots restore a
+//! plant bit-identically. A step that MuJoCo flags (instability, bad state) is an error, never a
+//! silent reset.
+//!
 //! ```no_run
 //! # fn main() -> Result<(), mujoco_plant::PlantError> {
 //! let mut crane = mujoco_plant::Plant::builder("models/crane3d.xml").comm_step(0.01).build()?;
