@@ -14,6 +14,10 @@ use mujoco_plant::Plant;
 use mujoco_rs::prelude::{MjData, MjModel};
 use orchestrator::engine::{Engine, Recording};
 use orchestrator::scenario::Scenario;
+use orchestrator::telemetry::{Telemetry, zenoh_config};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicU64, Ordering};
+use zenoh::Wait;
 
 const STOP_TIME: f64 = 60.0;
 const REPEATS: usize = 5;
@@ -25,16 +29,17 @@ fn repo() -> PathBuf {
         .unwrap_or_default()
 }
 
-/// Best of `REPEATS` wall times of `f`.
-fn best(mut f: impl FnMut()) -> Duration {
-    (0..REPEATS)
-        .map(|_| {
-            let t = Instant::now();
-            f();
-            t.elapsed()
-        })
-        .min()
-        .unwrap_or_default()
+/// Best time of each variant over `REPEATS` rounds; the variants take turns within a round,
+/// so a slow spell of the machine does not favour one of them. Each variant times its own
+/// stepping loop only (loading a model or unpacking an FMU is not part of the loop).
+fn best_of_rounds(variants: &mut [&mut dyn FnMut() -> Duration]) -> Vec<Duration> {
+    let mut best = vec![Duration::MAX; variants.len()];
+    for _ in 0..REPEATS {
+        for (b, f) in best.iter_mut().zip(variants.iter_mut()) {
+            *b = (*b).min(f());
+        }
+    }
+    best
 }
 
 fn scenario(telemetry: bool, port: u16) -> Scenario {
@@ -46,14 +51,16 @@ fn scenario(telemetry: bool, port: u16) -> Scenario {
     s
 }
 
-fn run_engine(s: &Scenario, telemetry: Option<&mut orchestrator::telemetry::Telemetry>) {
+fn run_engine(s: &Scenario, telemetry: Option<&mut Telemetry>) -> Duration {
     let mut engine = Engine::new(s, false).unwrap_or_else(|e| panic!("{e:#}"));
     let mut rec = Recording::default();
+    let t = Instant::now();
     match telemetry {
         Some(t) => engine.run(&mut rec, &mut |k, row| t.publish(k, row)),
         None => engine.run(&mut rec, &mut |_, _| {}),
     }
     .unwrap_or_else(|e| panic!("{e:#}"));
+    t.elapsed()
 }
 
 fn main() {
@@ -67,90 +74,104 @@ fn main() {
     let model_path = s.plant.model.clone();
     let step = s.run.step;
     let steps = (STOP_TIME / step).round() as usize;
-
-    let plant = Plant::builder(&model_path)
+    let substeps = Plant::builder(&model_path)
         .comm_step(step)
         .build()
-        .unwrap_or_else(|e| panic!("{e}"));
-    let substeps = plant.substeps();
-    drop(plant);
+        .unwrap_or_else(|e| panic!("{e}"))
+        .substeps();
 
-    let raw = best(|| {
+    let mut raw = || {
         let model = MjModel::from_xml(&model_path).unwrap_or_else(|e| panic!("{e}"));
         let mut data = MjData::new(&model);
+        let t = Instant::now();
         for k in 0..steps {
             data.ctrl_mut()[0] = if k % 200 < 100 { 0.5 } else { -0.5 };
             for _ in 0..substeps {
                 data.step();
             }
         }
-    });
-    let plant_api = best(|| {
+        t.elapsed()
+    };
+    let mut plant_api = || {
         let mut plant = Plant::builder(&model_path)
             .comm_step(step)
             .build()
             .unwrap_or_else(|e| panic!("{e}"));
         let ux = plant.input_index("ux").unwrap_or_else(|e| panic!("{e}"));
+        let t = Instant::now();
         for k in 0..steps {
             plant.set_input(ux, if k % 200 < 100 { 0.5 } else { -0.5 });
             plant.step().unwrap_or_else(|e| panic!("{e}"));
         }
-    });
-    let engine = best(|| run_engine(&s, None));
+        t.elapsed()
+    };
+    let mut engine = || run_engine(&s, None);
 
+    // Two telemetry sessions for the whole benchmark: one nobody subscribes to, one watched by
+    // a subscriber in this process over loopback TCP (its own session).
     let port = 17_447;
     let st = scenario(true, port);
-    let names: Vec<String> = {
-        let e = Engine::new(&st, false).unwrap_or_else(|e| panic!("{e:#}"));
-        e.signals().iter().map(|x| x.name.clone()).collect()
-    };
-    let mut telemetry =
-        orchestrator::telemetry::Telemetry::start(&st.telemetry, "bench", &names, "{}".into())
-            .unwrap_or_else(|e| panic!("{e:#}"));
-    let with_telemetry = best(|| run_engine(&st, Some(&mut telemetry)));
-    // A subscriber in the same process, over loopback TCP, on its own session.
+    let names: Vec<String> = Engine::new(&st, false)
+        .unwrap_or_else(|e| panic!("{e:#}"))
+        .signals()
+        .iter()
+        .map(|x| x.name.clone())
+        .collect();
+    let mut watched = Telemetry::start(&st.telemetry, "bench", &names, "{}".into())
+        .unwrap_or_else(|e| panic!("{e:#}"));
+    let mut quiet_cfg = st.telemetry.clone();
+    quiet_cfg.listen = vec![format!("tcp/127.0.0.1:{}", port + 1)];
+    let mut unwatched = Telemetry::start(&quiet_cfg, "bench-unwatched", &names, "{}".into())
+        .unwrap_or_else(|e| panic!("{e:#}"));
     let mut sub_cfg = st.telemetry.clone();
     sub_cfg.listen = vec![];
     sub_cfg.connect = vec![format!("tcp/127.0.0.1:{port}")];
-    let sub_session = zenoh::Wait::wait(zenoh::open(
-        orchestrator::telemetry::zenoh_config(&sub_cfg).unwrap_or_else(|e| panic!("{e:#}")),
-    ))
-    .unwrap_or_else(|e| panic!("{e}"));
-    let received = std::sync::Arc::new(std::sync::atomic::AtomicU64::new(0));
+    let sub_session = zenoh::open(zenoh_config(&sub_cfg).unwrap_or_else(|e| panic!("{e:#}")))
+        .wait()
+        .unwrap_or_else(|e| panic!("{e}"));
+    let received = Arc::new(AtomicU64::new(0));
     let counter = received.clone();
-    let _sub = zenoh::Wait::wait(
-        sub_session
-            .declare_subscriber("cosim/bench/frame")
-            .callback(move |_| {
-                counter.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-            }),
-    )
-    .unwrap_or_else(|e| panic!("{e}"));
-    let matched = telemetry.wait_for_subscriber(Duration::from_secs(10));
-    let with_subscriber = best(|| run_engine(&st, Some(&mut telemetry)));
-    std::thread::sleep(Duration::from_millis(300));
+    let _sub = sub_session
+        .declare_subscriber("cosim/bench/frame")
+        .callback(move |_| {
+            counter.fetch_add(1, Ordering::Relaxed);
+        })
+        .wait()
+        .unwrap_or_else(|e| panic!("{e}"));
+    let matched = watched.wait_for_subscriber(Duration::from_secs(10));
+    let mut with_unwatched = || run_engine(&st, Some(&mut unwatched));
+    let mut with_watched = || run_engine(&st, Some(&mut watched));
 
+    let times = best_of_rounds(&mut [
+        &mut raw,
+        &mut plant_api,
+        &mut engine,
+        &mut with_unwatched,
+        &mut with_watched,
+    ]);
+    std::thread::sleep(Duration::from_millis(300));
     let rate = |d: Duration| steps as f64 / d.as_secs_f64();
     println!(
-        "loop_speed: crane3d.xml, {steps} communication steps of {step} s × {substeps} MuJoCo substeps, best of {REPEATS}"
+        "loop_speed: crane3d.xml, {steps} communication steps of {step} s × {substeps} MuJoCo substeps, best of {REPEATS} rounds"
     );
     println!("{:<44} {:>12} {:>8}", "variant", "steps/s", "ratio");
-    for (name, d) in [
-        ("raw mujoco-rs (baseline)", raw),
-        ("plant API", plant_api),
-        ("engine: PI FMU + recording", engine),
-        ("engine + Zenoh telemetry, no subscriber", with_telemetry),
-        ("engine + Zenoh telemetry, 1 subscriber", with_subscriber),
-    ] {
+    let names = [
+        "raw mujoco-rs (baseline)",
+        "plant API",
+        "engine: PI FMU + recording",
+        "engine + Zenoh telemetry, no subscriber",
+        "engine + Zenoh telemetry, 1 subscriber",
+    ];
+    for (name, d) in names.iter().zip(&times) {
         println!(
             "{name:<44} {:>12.0} {:>8.3}",
-            rate(d),
-            raw.as_secs_f64() / d.as_secs_f64()
+            rate(*d),
+            times[0].as_secs_f64() / d.as_secs_f64()
         );
     }
     println!(
         "subscriber matched: {matched}; frames received: {} of {}",
-        received.load(std::sync::atomic::Ordering::Relaxed),
+        received.load(Ordering::Relaxed),
         (steps + 1) * REPEATS
     );
 }
