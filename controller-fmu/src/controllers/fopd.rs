@@ -164,41 +164,86 @@ pub static INFO: ControllerInfo = ControllerInfo {
     guid_cache: OnceLock::new(),
 };
 
-/// Grünwald–Letnikov state: the last inputs in a ring buffer.
+/// Grünwald–Letnikov state: the last L − 1 inputs.
+///
+/// The history is a ring buffer stored twice (`buf[i]` and `buf[i + m]` hold the same sample), so
+/// the last m samples are always the contiguous slice `buf[head..head + m]`, oldest first. The
+/// weights are stored in the matching order, which turns the convolution into one dot product
+/// over two slices that the compiler vectorizes (four partial sums).
 #[derive(Debug, Clone, Default)]
 struct Gl {
-    /// w_j h^{−μ}, recomputed when h is first known.
-    weights: Vec<f64>,
+    /// h^{−μ} w_0 (for the current sample).
+    w0: f64,
+    /// h^{−μ} w_j for j = m..1 (oldest sample first), m = history length.
+    w_rev: Vec<f64>,
     mu: f64,
-    /// e(t_{k−1}), e(t_{k−2}), … stored circularly; `head` is where the newest goes next.
-    history: Vec<f64>,
+    /// Number of past samples kept (L − 1).
+    m: usize,
+    buf: Vec<f64>,
+    /// Index of the oldest sample in `buf[..m]`; the next sample overwrites it.
     head: usize,
 }
 
 impl Gl {
+    fn new(mu: f64, m: usize) -> Self {
+        Gl {
+            w0: 0.0,
+            w_rev: Vec::new(),
+            mu,
+            m,
+            buf: vec![0.0; 2 * m],
+            head: 0,
+        }
+    }
+
+    fn has_weights(&self) -> bool {
+        !self.w_rev.is_empty() || (self.m == 0 && self.w0 != 0.0)
+    }
+
+    fn set_weights(&mut self, h: f64) {
+        let scale = h.powf(-self.mu);
+        let w = gl_weights(self.mu, self.m + 1);
+        self.w0 = w[0] * scale;
+        self.w_rev = w[1..].iter().rev().map(|x| x * scale).collect();
+    }
+
+    /// The ring buffer as stored (`head` marks the oldest sample), for snapshots.
+    fn window_in_storage_order(&self) -> &[f64] {
+        &self.buf[..self.m]
+    }
+
+    fn clear_weights(&mut self) {
+        self.w0 = 0.0;
+        self.w_rev.clear();
+    }
+
+    /// Samples oldest first.
+    fn window(&self) -> &[f64] {
+        &self.buf[self.head..self.head + self.m]
+    }
+
     /// h^{−μ} Σ w_j e_{k−j} with e_k = `current`.
     fn derivative(&self, current: f64) -> f64 {
-        let Some((w0, rest)) = self.weights.split_first() else {
-            return 0.0;
-        };
-        let mut acc = w0 * current;
-        // The newest sample is at head − 1, then downwards, then wrapping from the end.
-        let (newest, oldest) = self.history.split_at(self.head);
-        for (wj, e) in rest
-            .iter()
-            .zip(newest.iter().rev().chain(oldest.iter().rev()))
-        {
-            acc += wj * e;
+        let (w, x) = (&self.w_rev, self.window());
+        let mut acc = [0.0; 4];
+        let (wc, xc) = (w.chunks_exact(4), x.chunks_exact(4));
+        let (wr, xr) = (wc.remainder(), xc.remainder());
+        for (a, b) in wc.zip(xc) {
+            for k in 0..4 {
+                acc[k] += a[k] * b[k];
+            }
         }
-        acc
+        let tail: f64 = wr.iter().zip(xr).map(|(a, b)| a * b).sum();
+        self.w0 * current + (acc[0] + acc[1]) + (acc[2] + acc[3]) + tail
     }
 
     fn push(&mut self, e: f64) {
-        if self.history.is_empty() {
+        if self.m == 0 {
             return;
         }
-        self.history[self.head] = e;
-        self.head = (self.head + 1) % self.history.len();
+        self.buf[self.head] = e;
+        self.buf[self.head + self.m] = e;
+        self.head = (self.head + 1) % self.m;
     }
 }
 
@@ -232,11 +277,7 @@ pub fn oustaloup_transfer(
 
 impl Fopd {
     fn set_weights(&mut self, h: f64) {
-        let scale = h.powf(-self.gl.mu);
-        self.gl.weights = gl_weights(self.gl.mu, self.gl.history.len() + 1)
-            .into_iter()
-            .map(|w| w * scale)
-            .collect();
+        self.gl.set_weights(h);
     }
 }
 
@@ -269,13 +310,8 @@ impl Controller for Fopd {
             return Err(format!("mu = {mu} must be in (0, 2]"));
         }
         let memory = (v[MEMORY] as usize).saturating_sub(1);
-        if self.gl.history.len() != memory || self.gl.mu != mu {
-            self.gl = Gl {
-                weights: Vec::new(),
-                mu,
-                history: vec![0.0; memory],
-                head: 0,
-            };
+        if self.gl.m != memory || self.gl.mu != mu {
+            self.gl = Gl::new(mu, memory);
         }
         if let Some(h) = self.h {
             self.set_weights(h);
@@ -285,9 +321,9 @@ impl Controller for Fopd {
 
     fn initialize(&mut self, _v: &[f64]) {
         self.h = None;
-        self.gl.history.iter_mut().for_each(|e| *e = 0.0);
+        self.gl.buf.iter_mut().for_each(|e| *e = 0.0);
         self.gl.head = 0;
-        self.gl.weights.clear();
+        self.gl.clear_weights();
         self.law.reset();
     }
 
@@ -299,10 +335,10 @@ impl Controller for Fopd {
         let e = v[R] - v[Y];
         // Before the first step h is unknown: the output is the proportional part (the
         // derivative of a signal that starts now is not defined until a sample interval exists).
-        let d = if self.gl.weights.is_empty() {
-            0.0
-        } else {
+        let d = if self.gl.has_weights() {
             self.gl.derivative(e)
+        } else {
+            0.0
         };
         let u = self.bias + self.kp * (e + self.kd * d);
         v[U] = self.limits.map_or(u, |l| l.clamp(u));
@@ -337,7 +373,7 @@ impl Controller for Fopd {
             s.extend(self.law.state());
         } else {
             s.push(self.gl.head as f64);
-            s.extend(&self.gl.history);
+            s.extend(self.gl.window_in_storage_order());
         }
         s
     }
@@ -352,20 +388,19 @@ impl Controller for Fopd {
         let (&head, hist) = rest
             .split_first()
             .ok_or("FOPD state lacks the history head")?;
-        if hist.len() != self.gl.history.len()
-            || !(head >= 0.0 && (head as usize) < hist.len().max(1))
-        {
+        let m = self.gl.m;
+        if hist.len() != m || !(head >= 0.0 && head.fract() == 0.0 && (head as usize) < m.max(1)) {
             return Err(format!(
-                "FOPD history has {} samples, expected {}",
-                hist.len(),
-                self.gl.history.len()
+                "FOPD history has {} samples, expected {m}",
+                hist.len()
             ));
         }
-        self.gl.history.copy_from_slice(hist);
+        self.gl.buf[..m].copy_from_slice(hist);
+        self.gl.buf[m..].copy_from_slice(hist);
         self.gl.head = head as usize;
         match self.h {
             Some(h) => self.set_weights(h),
-            None => self.gl.weights.clear(),
+            None => self.gl.clear_weights(),
         }
         Ok(())
     }
