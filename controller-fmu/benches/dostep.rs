@@ -3,6 +3,9 @@
 //!
 //! `cargo bench -p controller-fmu --bench dostep`
 
+// Benchmark set-up code: a failed unwrap is a broken benchmark, reported at once.
+#![allow(clippy::unwrap_used)]
+
 use std::ffi::CString;
 use std::hint::black_box;
 
