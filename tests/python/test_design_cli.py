@@ -36,6 +36,15 @@ def margins_fr(f):
     return pm, wgc, [1 / abs(f(np.array([w]))[0]) for w in wpc], wpc
 
 
+def same_crossovers(ours, pm, wgc):
+    """Our crossover list equals the reference one, and our reported PM is the smallest |PM|."""
+    assert len(ours["gain_crossovers"]) == len(wgc), (ours["gain_crossovers"], wgc)
+    for a, b in zip(sorted(ours["gain_crossovers"]), sorted(wgc)):
+        assert abs(a - b) < 1e-7 * b
+    k = int(np.argmin(np.abs(pm)))
+    assert abs(ours["phase_margin_deg"] - pm[k]) < 1e-6 and abs(ours["gain_crossover"] - wgc[k]) < 1e-7 * wgc[k]
+
+
 def test_pd_design_meets_its_spec_per_python_control(cosim_bin, tmp_path):
     out = cosim(cosim_bin, "design", "pd", "--plant", "beam", "--wcg", "250", "--pm", "65", "--json", "--out-dir", str(tmp_path))
     p = out["parameters"]
@@ -56,7 +65,10 @@ def test_fopd_design_exact_fractional_response(cosim_bin, tmp_path):
     p = out["parameters"]
     f = lambda w: p["kp"] * (1 + p["kd"] * (1j * w) ** p["mu"]) * 1.245 / ((1j * w) ** 2 + 1.14j * w + 9025)
     pm, wgc, _, _ = margins_fr(f)
-    assert abs(wgc[0] - 250) < 1e-6 and abs(pm[0] - 65) < 1e-6
+    # the beam's resonance gives a second crossover below it; the specified one is at 250 rad/s
+    k = int(np.argmin(np.abs(np.array(wgc) - 250)))
+    assert abs(wgc[k] - 250) < 1e-6 and abs(pm[k] - 65) < 1e-6
+    same_crossovers(out["achieved"]["margins"], pm, wgc)
 
 
 def test_lambda_design_ms_and_noise_gain(cosim_bin, tmp_path):
@@ -109,19 +121,18 @@ def test_analyze_fopi_exact_and_oustaloup(cosim_bin, tmp_path):
     assert abs(m["phase_margin_deg"] - pm[0]) < 1e-6 and abs(m["gain_crossover"] - wgc[0]) < 1e-7 * wgc[0]
     assert abs(m["gain_margin"] - gms[0]) < 1e-6 * gms[0]
     # Oustaloup N = 4 on [0.1, 100] (paper 002 eq. 6, k_f exact at the centre), built here
-    r = 1000.0
-    g, e = r ** (-al / 4), r ** ((1 - al) / 4)
+    r, a = 1000.0, -al  # s^a with a = -alpha
+    g, e = r ** (a / 4), r ** ((1 - a) / 4)
     mu, zs, ps = 0.1 * np.sqrt(e), [], []
     for _ in range(4):
         zs.append(mu); ps.append(mu * g); mu = mu * g * e
     shape = lambda w: np.prod([(1 + 1j * w / z) / (1 + 1j * w / p) for z, p in zip(zs, ps)], axis=0)
-    kf = np.sqrt(10.0) ** -al / abs(shape(np.array([np.sqrt(10.0)]))[0])
+    kf = np.sqrt(10.0) ** a / abs(shape(np.array([np.sqrt(10.0)]))[0])
     fo = lambda w: (kp + ki * kf * shape(w)) * K / (1j * w * (T * 1j * w + 1))
     out = cosim(cosim_bin, "analyze", "--controller", f"fopi:{kp},{ki},{al}", "--plant", f"integrator-lag:{K},{T}",
                 "--oustaloup", "4,0.1,100", "--json", "--bode", str(tmp_path / "b.svg"))
     pm, wgc, _, _ = margins_fr(fo)
-    m = out["cases"][0]["report"]["margins"]
-    assert abs(m["phase_margin_deg"] - pm[0]) < 1e-6
+    same_crossovers(out["cases"][0]["report"]["margins"], pm, wgc)
 
 
 def test_optimal_pi_meets_constraints_per_python_control(cosim_bin, tmp_path):
@@ -147,7 +158,7 @@ def test_optimal_pi_meets_constraints_per_python_control(cosim_bin, tmp_path):
     (["design", "fopi", "--plant", "crane-y", "--pm", "80"], "no solution"),
     (["design", "pd", "--plant", "beam", "--wcg", "10", "--pm", "65"], "no solution"),
     (["design", "optimal-pi", "--ms", "0.5,0.9", "--particles", "4", "--iterations", "3"], "constraint not met"),
-    (["design", "lambda", "--lambda", "-1"], "λ must be"),
+    (["design", "lambda", "--lambda=-1"], "λ must be"),
     (["analyze", "--controller", "pi:1", "--plant", "crane-x"], "takes 2 numbers"),
 ])
 def test_solver_failures_exit_nonzero_with_reason(cosim_bin, args, msg, tmp_path):
@@ -159,3 +170,16 @@ def test_design_help_has_an_example_per_method(cosim_bin):
     h = subprocess.run([str(cosim_bin), "design", "--help"], capture_output=True, text=True).stdout
     for m in ("lambda", "fo-lag", "fopi", "optimal-pi", "fopd", "pd"):
         assert f"cosim design {m} " in h, m
+
+
+def test_maione_fopi_meets_its_phase_margin_exactly(cosim_bin, tmp_path):
+    out = cosim(cosim_bin, "design", "fopi", "--plant", "crane-y", "--alpha", "0.7", "--pm", "43", "--json",
+                "--out-dir", str(tmp_path))
+    p = out["parameters"]
+    K, T = 0.3176, 0.1066
+    f = lambda w: (p["Kp"] + p["Ki"] * (1j * w) ** -p["alpha"]) * K / (1j * w * (T * 1j * w + 1))
+    pm, wgc, _, _ = margins_fr(f)
+    assert abs(pm[0] - 43) < 1e-6
+    assert abs(wgc[0] - out["details"]["wgc"]) < 1e-7 * wgc[0]
+    # paper 002 Table 4, y row, at its printed precision
+    assert abs(p["Kp"] - 4.9848) < 5e-5 and abs(p["Ki"] - 9.7343) < 5e-5

@@ -188,10 +188,20 @@ pub fn symmetrical_optimum(g: &Tf, spec: &SoSpec) -> Result<SoDesign> {
                 at_bound: true,
                 mu3_limit,
             }),
-            None => Err(Error::NoFiniteMinimum(format!(
-                "μ₃² decreases monotonically along the feasible curve as b → ∞ (μ₃ → {mu3_limit:.4e}, \
-                 never attained); bound b (b_max) to make problem (12) well posed"
-            ))),
+            None => {
+                let monotone = pts.windows(2).all(|w| w[1].1 <= w[0].1);
+                let how = if monotone {
+                    "decreases monotonically"
+                } else {
+                    "reaches its smallest values"
+                };
+                Err(Error::NoFiniteMinimum(format!(
+                    "μ₃² {how} along the feasible curve as b → ∞ (scanned b ∈ [{:.3e}, {:.3e}] s; \
+                     μ₃ → {mu3_limit:.4e}, never attained); bound b (b_max) to make problem (12) well posed",
+                    pts[0].0,
+                    pts[pts.len() - 1].0
+                )))
+            }
         };
     }
     let lo = pts[i.saturating_sub(1)].0.ln();
