@@ -2,8 +2,10 @@
 
 An MJCF with the FMU's nominal parameters (written here from the modelDescription's start
 values) gives M(q) qacc + qfrc_bias = A v + C q̇ − Q^g through `mj_inverse`: an independent
-implementation of the same rigid-body model. When the project's NeuroArm torque model exists,
-its structure is checked too.
+implementation of the same rigid-body model. The project's plant model
+`models/neuroarm_torque.xml` is then the reference itself: with the link data read from it (the
+rigid wrist lumped into the forearm) the FMU must reproduce its inverse dynamics, and the FMU's
+defaults must be that model's nominal links.
 """
 
 from __future__ import annotations
@@ -14,6 +16,8 @@ import mujoco
 import numpy as np
 from fmpy import extract, read_model_description
 from fmpy.fmi2 import FMU2Slave
+
+import pytest
 
 from test_fmu_common import ROOT, fmu_path
 
@@ -32,11 +36,11 @@ def mjcf(p):
       <joint name="j1" type="hinge" axis="0 0 1"/>
       <inertial pos="0 0 0" mass="1" diaginertia="{p['I1']} {p['I1']} {p['I1']}"/>
       <body name="link2" pos="0 0 {p['h0']}">
-        <joint name="j2" type="hinge" axis="0 1 0"/>
-        <inertial pos="0 0 {p['lc2']}" mass="{p['m2']}" diaginertia="{p['I2t']} {p['I2t']} {p['I2a']}"/>
-        <body name="link3" pos="0 0 {p['L2']}">
-          <joint name="j3" type="hinge" axis="0 1 0"/>
-          <inertial pos="0 0 {p['lc3']}" mass="{p['m3']}" diaginertia="{p['I3t']} {p['I3t']} {p['I3a']}"/>
+        <joint name="j2" type="hinge" axis="0 -1 0"/>
+        <inertial pos="{p['lc2']} 0 0" mass="{p['m2']}" diaginertia="{p['I2a']} {p['I2t']} {p['I2t']}"/>
+        <body name="link3" pos="{p['L2']} 0 0">
+          <joint name="j3" type="hinge" axis="0 -1 0"/>
+          <inertial pos="{p['lc3']} 0 0" mass="{p['m3']}" diaginertia="{p['I3a']} {p['I3t']} {p['I3t']}"/>
         </body>
       </body>
     </body>
@@ -54,28 +58,82 @@ def slave(md, tmp_path, name="ct"):
     return fmu
 
 
+def compare(fmu, vr, model, data, joints, n=200, seed=21, rtol=1e-10):
+    rng = np.random.default_rng(seed)
+    ins = [f"{x}{i}" for x in ("q", "qdot", "v") for i in (1, 2, 3)]
+    dofs = [model.jnt_dofadr[model.joint(j).id] for j in joints]
+    worst = 0.0
+    for _ in range(n):
+        q, qd, v = rng.uniform(-3, 3, 3), rng.normal(0, 2, 3), rng.normal(0, 5, 3)
+        fmu.setReal([vr[k] for k in ins], list(np.r_[q, qd, v]))
+        tau = np.array(fmu.getReal([vr["tau1"], vr["tau2"], vr["tau3"]]))
+        data.qpos[:] = 0
+        data.qvel[:] = 0
+        data.qacc[:] = 0
+        data.qpos[dofs], data.qvel[dofs], data.qacc[dofs] = q, qd, v
+        mujoco.mj_inverse(model, data)
+        ref = data.qfrc_inverse[dofs]
+        np.testing.assert_allclose(tau, ref, rtol=rtol, atol=1e-12 + rtol * np.abs(ref).max())
+        worst = max(worst, np.max(np.abs(tau - ref)) / np.abs(ref).max())
+    return worst
+
+
 def test_torques_equal_mujoco_inverse_dynamics(tmp_path):
     md, p = starts()
     vr = {v.name: v.valueReference for v in md.modelVariables}
     model = mujoco.MjModel.from_xml_string(mjcf(p))
-    data = mujoco.MjData(model)
     fmu = slave(md, tmp_path)
-    rng = np.random.default_rng(21)
-    ins = [f"{x}{i}" for x in ("q", "qdot", "v") for i in (1, 2, 3)]
-    for _ in range(200):
-        q, qd, v = rng.uniform(-3, 3, 3), rng.normal(0, 2, 3), rng.normal(0, 5, 3)
-        fmu.setReal([vr[n] for n in ins], list(np.r_[q, qd, v]))
-        tau = np.array(fmu.getReal([vr["tau1"], vr["tau2"], vr["tau3"]]))
-        data.qpos[:], data.qvel[:], data.qacc[:] = q, qd, v
-        mujoco.mj_inverse(model, data)
-        np.testing.assert_allclose(tau, data.qfrc_inverse, rtol=1e-10, atol=1e-12)
+    compare(fmu, vr, model, mujoco.MjData(model), ["j1", "j2", "j3"])
     fmu.terminate()
     fmu.freeInstance()
 
 
-def test_project_neuroarm_torque_model_if_present():
+def lumped_links(model):
+    """The FMU's parameters read off the project's MJCF, wrist and gripper lumped into link 3."""
+    b = {name: model.body(name).id for name in ("link1", "link2", "link3", "wrist")}
+    for name in ("link2", "link3", "wrist"):
+        assert np.allclose(model.body_iquat[b[name]], [1, 0, 0, 0]), f"{name}: inertia axes must be the body axes"
+        assert np.allclose(model.body_ipos[b[name]][1:], 0), f"{name}: centre of mass must lie on the link axis"
+    m3, mw = model.body_mass[b["link3"]], model.body_mass[b["wrist"]]
+    x3 = model.body_ipos[b["link3"]][0]
+    xw = model.body_pos[b["wrist"]][0] + model.body_ipos[b["wrist"]][0]
+    lc3 = (m3 * x3 + mw * xw) / (m3 + mw)
+    i3t = model.body_inertia[b["link3"]][1] + m3 * (x3 - lc3) ** 2 + model.body_inertia[b["wrist"]][1] + mw * (xw - lc3) ** 2
+    return {
+        "g": -model.opt.gravity[2],
+        "I1": model.body_inertia[b["link1"]][2],
+        "h0": model.body_pos[b["link1"]][2] + model.body_pos[b["link2"]][2],
+        "L2": model.body_pos[b["link3"]][0],
+        "m2": model.body_mass[b["link2"]],
+        "lc2": model.body_ipos[b["link2"]][0],
+        "I2t": model.body_inertia[b["link2"]][1],
+        "I2a": model.body_inertia[b["link2"]][0],
+        "m3": m3 + mw,
+        "lc3": lc3,
+        "I3t": i3t,
+        "I3a": model.body_inertia[b["link3"]][0] + model.body_inertia[b["wrist"]][0],
+    }
+
+
+def test_project_neuroarm_torque_model():
     path = ROOT / "models" / "neuroarm_torque.xml"
-    if not path.exists():
-        return  # the plant model is added separately; this check activates with it
+    assert path.exists(), f"{path} is missing"
     model = mujoco.MjModel.from_xml_path(str(Path(path)))
-    assert model.nv >= 3, "the NeuroArm torque model must have at least the three positioning joints"
+    # Eq. 10 is the rigid-body law without contacts; the link geoms of the plant model can touch
+    # each other when the arm folds back over the base, which would add contact forces here.
+    model.opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_CONTACT
+    data = mujoco.MjData(model)
+    md, defaults = starts()
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    links = lumped_links(model)
+    # The FMU's defaults are this model's nominal links.
+    for name, value in links.items():
+        assert defaults[name] == pytest.approx(value, rel=1e-12, abs=1e-15), name
+    import tempfile
+
+    with tempfile.TemporaryDirectory() as tmp:
+        fmu = slave(md, Path(tmp))
+        fmu.setReal([vr[k] for k in links], list(links.values()))
+        compare(fmu, vr, model, data, ["q1", "q2", "q3"], rtol=1e-9)
+        fmu.terminate()
+        fmu.freeInstance()

@@ -10,18 +10,19 @@
 //! the finite-differenced A, gravity equal to the gradient of the potential energy, and the
 //! closed-form planar two-link inertia matrix.
 //!
-//! Kinematics (NeuroArm positioning joints; z up, gravity −z):
+//! Kinematics, as in the project's MuJoCo model `models/neuroarm_links.xml` (z up, gravity −z):
 //! - joint 1: base yaw about the vertical z axis; link 1 contributes only its inertia `I1` about z;
-//! - joint 2: shoulder pitch about the yawed frame's y axis, at height `h0` (no dynamic effect);
-//! - joint 3: elbow pitch about y, at distance `L2` along the upper arm.
+//! - joint 2: shoulder pitch about the yawed frame's −y axis, at height `h0` (no dynamic effect);
+//! - joint 3: elbow pitch about −y, at distance `L2` along the upper arm.
 //!
-//! At q = 0 the arm points straight up; positive q2, q3 tilt it towards the yawed frame's +x.
-//! Links 2 and 3 have their centre of mass on the link axis at `lc2`, `lc3` from their joint and
-//! a principal inertia `I2t`/`I3t` about transverse axes through it and `I2a`/`I3a` about the
-//! link axis. The defaults are assumptions (no public NeuroArm link data exists): upper arm
-//! 0.25 m, 1.2 kg as a uniform rod; forearm 0.22 m, 0.8 kg plus wrist and gripper 0.12 m,
-//! 0.5 kg as colinear uniform rods lumped into one link (m3 = 1.3 kg, lc3 = 0.17538 m,
-//! I3t = 0.012719 kg·m²); rod radius 20 mm for the axial inertias; base yaw inertia 0.005 kg·m².
+//! At q = 0 the upper arm and forearm point horizontally along the yawed frame's +x; positive
+//! q2, q3 lift them. Links 2 and 3 have their centre of mass on the link axis at `lc2`, `lc3`
+//! from their joint, a principal inertia `I2t`/`I3t` about transverse axes through it and
+//! `I2a`/`I3a` about the link axis. The defaults are that model's nominal links (assumptions
+//! documented in `models/README.md`: no public NeuroArm link data exists): upper arm 0.25 m,
+//! 1.2 kg; forearm 0.22 m, 0.8 kg with the rigid wrist and gripper 0.12 m, 0.5 kg lumped into
+//! one link 3 (m3 = 1.3 kg, lc3 = 0.1753846 m, I3t = 0.0127190 kg·m², I3a = 0.00026 kg·m²);
+//! turntable yaw inertia 0.001875 kg·m².
 
 use std::sync::OnceLock;
 
@@ -56,7 +57,7 @@ pub static VARIABLES: [Variable; 24] = [
         "q2",
         1,
         "rad",
-        "Joint 2 (shoulder pitch) angle, 0 = upper arm vertical",
+        "Joint 2 (shoulder pitch) angle, 0 = upper arm horizontal, + lifts",
     ),
     Variable::input(
         "q3",
@@ -93,14 +94,14 @@ pub static VARIABLES: [Variable; 24] = [
     nonneg(Variable::tunable(
         "I1",
         I1 as u32,
-        0.005,
+        0.001875,
         "kg.m2",
         "Link 1 inertia about the yaw axis (assumed)",
     )),
     Variable::tunable(
         "h0",
         H0 as u32,
-        0.30,
+        0.34,
         "m",
         "Shoulder axis height above the base (no effect on the dynamics)",
     ),
@@ -149,14 +150,14 @@ pub static VARIABLES: [Variable; 24] = [
     Variable::tunable(
         "lc3",
         LC3 as u32,
-        0.17538,
+        0.1753846153846154,
         "m",
         "Forearm centre of mass from the elbow axis",
     ),
     nonneg(Variable::tunable(
         "I3t",
         I3T as u32,
-        0.012719,
+        0.012719007692307695,
         "kg.m2",
         "Forearm inertia about a transverse axis through its centre of mass",
     )),
@@ -269,10 +270,11 @@ impl Arm {
     pub fn inverse_dynamics(&self, q: V3, qd: V3, qdd: V3) -> V3 {
         // World-frame orientations and joint axes.
         let r1 = rot_z(q[0]);
-        let r2 = mat_mul(&r1, &rot_y(q[1]));
-        let r3 = mat_mul(&r2, &rot_y(q[2]));
+        // Joints 2 and 3 turn about −y: a rotation about +y by −q.
+        let r2 = mat_mul(&r1, &rot_y(-q[1]));
+        let r3 = mat_mul(&r2, &rot_y(-q[2]));
         let z1 = [0.0, 0.0, 1.0];
-        let y_axis = mat_vec(&r1, [0.0, 1.0, 0.0]); // joints 2 and 3 share this axis
+        let y_axis = mat_vec(&r1, [0.0, -1.0, 0.0]); // joints 2 and 3 share this axis
         let axes = [z1, y_axis, y_axis];
         // Angular velocity / acceleration of each link.
         let mut w = [[0.0; 3]; 3];
@@ -288,7 +290,7 @@ impl Arm {
         }
         // Joint origins: joint 2 at (0, 0, h0), joint 3 at L2 along the upper arm.
         let o2 = [0.0, 0.0, self.h0];
-        let d23 = mat_vec(&r2, [0.0, 0.0, self.l2]);
+        let d23 = mat_vec(&r2, [self.l2, 0.0, 0.0]);
         // Linear acceleration of joint origins; the base "accelerates" upwards at g.
         let a1 = [0.0, 0.0, self.g];
         let a2 = a1; // o2 lies on the yaw axis: no tangential or centripetal term
@@ -301,7 +303,7 @@ impl Arm {
         let mut com = [[0.0; 3]; 2];
         for k in 0..2 {
             let i = k + 1;
-            let c = mat_vec(&rots[k], [0.0, 0.0, self.lc[k]]);
+            let c = mat_vec(&rots[k], [self.lc[k], 0.0, 0.0]);
             com[k] = c;
             let ac = add(
                 add(origin_acc[k], cross(dw[i], c)),
@@ -312,7 +314,7 @@ impl Arm {
             let inertia = |x: V3| {
                 let col = |j: usize| [rots[k][0][j], rots[k][1][j], rots[k][2][j]];
                 let lx = [dot(col(0), x), dot(col(1), x), dot(col(2), x)];
-                let scaled = [self.it[k] * lx[0], self.it[k] * lx[1], self.ia[k] * lx[2]];
+                let scaled = [self.ia[k] * lx[0], self.it[k] * lx[1], self.it[k] * lx[2]];
                 add(
                     add(scale(scaled[0], col(0)), scale(scaled[1], col(1))),
                     scale(scaled[2], col(2)),
@@ -401,8 +403,9 @@ mod tests {
 
     /// Potential energy, from forward kinematics written independently of the RNEA.
     fn potential(arm: &Arm, q: V3) -> f64 {
-        let z2 = arm.h0 + arm.lc[0] * q[1].cos();
-        let z3 = arm.h0 + arm.l2 * q[1].cos() + arm.lc[1] * (q[1] + q[2]).cos();
+        // q = 0 horizontal, positive angles lift.
+        let z2 = arm.h0 + arm.lc[0] * q[1].sin();
+        let z3 = arm.h0 + arm.l2 * q[1].sin() + arm.lc[1] * (q[1] + q[2]).sin();
         arm.g * (arm.m[0] * z2 + arm.m[1] * z3)
     }
 
