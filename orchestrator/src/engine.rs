@@ -424,7 +424,18 @@ fn build_plant(section: &PlantSection, h: f64) -> Result<Plant> {
             } => Disturbance::body_impulse(body, time, impulse, angular_impulse),
         });
     }
-    Ok(builder.build()?)
+    let mut plant = builder.build()?;
+    for (joint, q) in &section.initial_position {
+        plant
+            .set_joint_position(joint, *q)
+            .with_context(|| format!("plant.initial_position.{joint}"))?;
+    }
+    for (joint, v) in &section.initial_velocity {
+        plant
+            .set_joint_velocity(joint, *v)
+            .with_context(|| format!("plant.initial_velocity.{joint}"))?;
+    }
+    Ok(plant)
 }
 
 /// Sets a parameter's start value, checking that the FMU has a parameter of that name and a

@@ -6,8 +6,14 @@
 //! - rise time: from the first crossing of y0 + 10 %·Δ to the first crossing of y0 + 90 %·Δ;
 //! - settling time: from `t_step` to the first sample after which |y − r_final| ≤ 2 %·|Δ| holds
 //!   until the end of the record (`None` if it never settles within the record);
-//! - IAE = ∫|r − y|dt and ISE = ∫(r − y)²dt over the whole record, trapezoidal rule;
-//! - steady-state error: r_final − y at the last sample.
+//! - IAE = ∫|r − y|dt and ISE = ∫(r − y)²dt from `t_step` to the end, trapezoidal rule;
+//! - steady-state error: r_final − y at the last sample;
+//! - peak deviation: max |y − y(t_step)| from `t_step` on, and the deviation settling time: from
+//!   `t_step` to the first sample after which |y − y(t_step)| ≤ 2 % of the peak deviation holds
+//!   to the end. These judge disturbance rejection (a constant reference, a disturbance at
+//!   `t_step`, the loop at rest before it), where the reference does not move and overshoot,
+//!   rise and settling do not apply; a static offset the controller leaves (a PD's) does not
+//!   count against it.
 
 use serde::Serialize;
 
@@ -25,6 +31,8 @@ pub struct StepMetrics {
     pub iae: f64,
     pub ise: f64,
     pub steady_state_error: f64,
+    pub peak_deviation: f64,
+    pub deviation_settling_time: Option<f64>,
 }
 
 /// Computes the metrics; `t`, `y`, `r` have equal lengths ≥ 2 and `t` increases.
@@ -36,9 +44,12 @@ pub fn step_metrics(t: &[f64], y: &[f64], r: &[f64], step_time: f64) -> Option<S
     let k0 = t.iter().position(|&ti| ti >= step_time).unwrap_or(0);
     let y0 = y[k0];
     let r_final = r[n - 1];
-    let delta = r_final - y0;
+    // Step metrics only where the reference moves; a constant reference is a regulation
+    // (disturbance-rejection) problem, judged by the peak error and its settling.
+    let reference_moves = r.iter().any(|&v| v != r[0]);
+    let delta = if reference_moves { r_final - y0 } else { 0.0 };
     let (mut iae, mut ise) = (0.0, 0.0);
-    for k in 1..n {
+    for k in (k0 + 1)..n {
         let dt = t[k] - t[k - 1];
         let (e0, e1) = (r[k - 1] - y[k - 1], r[k] - y[k]);
         iae += 0.5 * dt * (e0.abs() + e1.abs());
@@ -57,7 +68,14 @@ pub fn step_metrics(t: &[f64], y: &[f64], r: &[f64], step_time: f64) -> Option<S
         iae,
         ise,
         steady_state_error: r_final - y[n - 1],
+        peak_deviation: 0.0,
+        deviation_settling_time: None,
     };
+    let deviation = |k: usize| (y[k] - y0).abs();
+    metrics.peak_deviation = (k0..n).map(deviation).fold(0.0, f64::max);
+    metrics.deviation_settling_time = settle(t, k0, step_time, |k| {
+        deviation(k) > 0.02 * metrics.peak_deviation
+    });
     if delta == 0.0 || !delta.is_finite() {
         return Some(metrics);
     }
@@ -69,13 +87,19 @@ pub fn step_metrics(t: &[f64], y: &[f64], r: &[f64], step_time: f64) -> Option<S
     if let (Some(a), Some(b)) = (crossing(0.1), crossing(0.9)) {
         metrics.rise_time = Some(t[b] - t[a]);
     }
-    let last_outside = (k0..n).rev().find(|&k| (z(k) - 1.0).abs() > 0.02);
-    metrics.settling_time = match last_outside {
+    metrics.settling_time = settle(t, k0, step_time, |k| (z(k) - 1.0).abs() > 0.02);
+    Some(metrics)
+}
+
+/// Time from `step_time` to the first sample after which `outside` is false to the end of the
+/// record; `None` when the last sample is still outside.
+fn settle(t: &[f64], k0: usize, step_time: f64, outside: impl Fn(usize) -> bool) -> Option<f64> {
+    let n = t.len();
+    match (k0..n).rev().find(|&k| outside(k)) {
         None => Some(t[k0] - step_time),
         Some(k) if k + 1 < n => Some(t[k + 1] - step_time),
         Some(_) => None,
-    };
-    Some(metrics)
+    }
 }
 
 #[cfg(test)]
@@ -117,6 +141,34 @@ mod tests {
             "{} vs {expected}",
             m.overshoot_percent
         );
+    }
+
+    /// A decaying oscillation after a disturbance at t = 1 s: e = A·e^(−σ(t−1))·cos(ω(t−1)).
+    #[test]
+    fn disturbance_peak_and_error_settling() {
+        let (a, sigma, w) = (0.5, 2.0, 20.0);
+        let t: Vec<f64> = (0..=60_000).map(|k| k as f64 * 1e-4).collect();
+        let y: Vec<f64> = t
+            .iter()
+            .map(|&ti| {
+                if ti < 1.0 {
+                    0.0
+                } else {
+                    a * (-sigma * (ti - 1.0)).exp() * (w * (ti - 1.0)).cos()
+                }
+            })
+            .collect();
+        let m = step_metrics(&t, &y, &vec![0.0; t.len()], 1.0).unwrap();
+        assert!((m.peak_deviation - a).abs() < 1e-12);
+        // The envelope reaches 2 % of the peak at ln(50)/σ; the last excursion beyond the band
+        // is at most one half-period earlier.
+        let settle = m.deviation_settling_time.unwrap();
+        let envelope = 50f64.ln() / sigma;
+        assert!(
+            settle <= envelope + 1e-3 && settle > envelope - std::f64::consts::PI / w,
+            "{settle} vs {envelope}"
+        );
+        assert_eq!(m.rise_time, None);
     }
 
     #[test]

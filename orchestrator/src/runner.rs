@@ -198,12 +198,14 @@ pub fn compute_metrics(scenario: &Scenario, recording: &Recording) -> Vec<StepMe
         .filter_map(|m| {
             let y = recording.column(&m.signal)?;
             let r = recording.column(&m.reference)?;
-            let step_time = scenario
-                .references
-                .iter()
-                .find(|rf| format!("ref.{}", rf.name) == m.reference)
-                .map(|rf| rf.signal.start_time())
-                .unwrap_or(0.0);
+            let step_time = m.from.unwrap_or_else(|| {
+                scenario
+                    .references
+                    .iter()
+                    .find(|rf| format!("ref.{}", rf.name) == m.reference)
+                    .map(|rf| rf.signal.start_time())
+                    .unwrap_or(0.0)
+            });
             let mut s = step_metrics(&t, &y, &r, step_time)?;
             s.signal = m.signal.clone();
             s.reference = m.reference.clone();

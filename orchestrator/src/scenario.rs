@@ -66,6 +66,12 @@ pub struct PlantSection {
     /// Loads on joints or bodies: steps and impulses (paper 001's load step, paper 003's hit).
     #[serde(default)]
     pub load: Vec<Load>,
+    /// Joint name → initial position [rad or m] (paper 001's q0 = (0, 0, π/4)).
+    #[serde(default)]
+    pub initial_position: BTreeMap<String, f64>,
+    /// Joint name → initial velocity [rad/s or m/s].
+    #[serde(default)]
+    pub initial_velocity: BTreeMap<String, f64>,
 }
 
 #[derive(Debug, Clone, Deserialize)]
@@ -299,6 +305,9 @@ pub struct MetricsSection {
     pub signal: String,
     /// The reference signal, e.g. `ref.x`.
     pub reference: String,
+    /// Start of the measured window [s] (default: when the reference starts to change). Set it
+    /// to a disturbance's time to measure its rejection.
+    pub from: Option<f64>,
 }
 
 /// Zenoh telemetry. Defaults: peer mode, listen on `tcp/127.0.0.1:7447`, no multicast scouting.

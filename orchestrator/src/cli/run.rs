@@ -22,6 +22,12 @@ SCENARIO FORMAT (TOML; paths relative to the scenario file):
   name = \"crane_pi\"
   [run]          stop_time = 10.0, step = 0.01, output_dir = \"../results/crane_pi\"
   [plant]        model = \"../models/crane3d.xml\"
+                 mass_scale = { link2 = 1.1 }, gain_scale = { ux = 2.0 }, input_delay = { ux = 5 }
+                 initial_position = { q3 = 0.785 }, initial_velocity = { q1 = 0.0 }
+  [[plant.point_mass]] body = \"magnet2\", mass = 0.002, pos = [0, 0, 0]
+  [[plant.load]] kind = \"joint_step\", joint = \"q1\", time = 10, value = 1.0
+                 (also joint_impulse {impulse}, body_step {force, torque},
+                  body_impulse {impulse, angular_impulse})
   [[controller]] name = \"pi_x\", fmu = \"../target/fmu/pi.fmu\"
                  parameters = { Kp = 25.32, Ki = 31.1 }
                  inputs  = { r = \"ref.x\", y = \"plant.x\" }   # FMU input  = signal
@@ -139,23 +145,38 @@ pub fn run(args: Args) -> Result<()> {
     Ok(())
 }
 
-/// One line of step-response metrics.
+/// One line of response metrics: step metrics when the reference steps, the peak error and its
+/// settling when it is constant (disturbance rejection).
 pub fn print_metrics(m: &StepMetrics) {
-    let fmt_opt = |v: Option<f64>| {
+    let secs = |v: Option<f64>| {
         v.map(|x| format!("{x:.3} s"))
             .unwrap_or_else(|| "not reached".into())
     };
-    println!(
-        "  {} vs {}: final {:.4} {} (target {:.4}), overshoot {:.1} %, rise {}, settling (2 %) {}, IAE {:.4} {}·s",
-        m.signal,
-        m.reference,
-        m.final_value,
-        m.unit,
-        m.final_reference,
-        m.overshoot_percent,
-        fmt_opt(m.rise_time),
-        fmt_opt(m.settling_time),
-        m.iae,
-        m.unit
-    );
+    let u = &m.unit;
+    if (m.final_reference - m.final_value).abs() <= f64::EPSILON && m.peak_deviation == 0.0 {
+        println!("  {} vs {}: no error", m.signal, m.reference);
+    } else if m.rise_time.is_some() || m.overshoot_percent > 0.0 {
+        println!(
+            "  {} vs {}: final {:.4} {u} (target {:.4}), overshoot {:.1} %, rise {}, settling (2 %) {}, IAE {:.4} {u}·s",
+            m.signal,
+            m.reference,
+            m.final_value,
+            m.final_reference,
+            m.overshoot_percent,
+            secs(m.rise_time),
+            secs(m.settling_time),
+            m.iae
+        );
+    } else {
+        println!(
+            "  {} vs {} from {} s: peak deviation {:.4e} {u}, back within 2 % of it after {}, final error {:.4e} {u}, IAE {:.4e} {u}·s",
+            m.signal,
+            m.reference,
+            m.step_time,
+            m.peak_deviation,
+            secs(m.deviation_settling_time),
+            m.steady_state_error,
+            m.iae
+        );
+    }
 }

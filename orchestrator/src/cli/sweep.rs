@@ -276,8 +276,10 @@ fn write_summary(
                     opt(m.settling_time),
                     m.iae.to_string(),
                     m.ise.to_string(),
+                    m.peak_deviation.to_string(),
+                    opt(m.deviation_settling_time),
                 ]),
-                None => row.extend(std::iter::repeat_n(String::new(), 6)),
+                None => row.extend(std::iter::repeat_n(String::new(), 8)),
             }
         }
         text += &(row.join(",") + "\n");
