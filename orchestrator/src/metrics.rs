@@ -36,7 +36,15 @@ pub struct StepMetrics {
 }
 
 /// Computes the metrics; `t`, `y`, `r` have equal lengths ≥ 2 and `t` increases.
-pub fn step_metrics(t: &[f64], y: &[f64], r: &[f64], step_time: f64) -> Option<StepMetrics> {
+/// `reference_steps` is false for a regulation problem (a constant reference): then only the
+/// integral errors and the deviation figures are computed.
+pub fn step_metrics(
+    t: &[f64],
+    y: &[f64],
+    r: &[f64],
+    step_time: f64,
+    reference_steps: bool,
+) -> Option<StepMetrics> {
     let n = t.len();
     if n < 2 || y.len() != n || r.len() != n {
         return None;
@@ -44,10 +52,7 @@ pub fn step_metrics(t: &[f64], y: &[f64], r: &[f64], step_time: f64) -> Option<S
     let k0 = t.iter().position(|&ti| ti >= step_time).unwrap_or(0);
     let y0 = y[k0];
     let r_final = r[n - 1];
-    // Step metrics only where the reference moves; a constant reference is a regulation
-    // (disturbance-rejection) problem, judged by the peak error and its settling.
-    let reference_moves = r.iter().any(|&v| v != r[0]);
-    let delta = if reference_moves { r_final - y0 } else { 0.0 };
+    let delta = if reference_steps { r_final - y0 } else { 0.0 };
     let (mut iae, mut ise) = (0.0, 0.0);
     for k in (k0 + 1)..n {
         let dt = t[k] - t[k - 1];
@@ -114,7 +119,7 @@ mod tests {
         let t: Vec<f64> = (0..=100_000).map(|k| k as f64 * dt).collect();
         let y: Vec<f64> = t.iter().map(|&ti| 1.0 - (-ti / tau).exp()).collect();
         let r = vec![1.0; t.len()];
-        let m = step_metrics(&t, &y, &r, 0.0).unwrap();
+        let m = step_metrics(&t, &y, &r, 0.0, true).unwrap();
         assert!((m.rise_time.unwrap() - tau * 9f64.ln()).abs() < 2.0 * dt);
         assert!((m.settling_time.unwrap() - tau * 50f64.ln()).abs() < 2.0 * dt);
         assert!((m.iae - tau).abs() < 1e-6);
@@ -134,7 +139,7 @@ mod tests {
                 1.0 - (-zeta * wn * ti).exp() * ((wd * ti).cos() + zeta * wn / wd * (wd * ti).sin())
             })
             .collect();
-        let m = step_metrics(&t, &y, &vec![1.0; t.len()], 0.0).unwrap();
+        let m = step_metrics(&t, &y, &vec![1.0; t.len()], 0.0, true).unwrap();
         let expected = 100.0 * (-std::f64::consts::PI * zeta / (1.0 - zeta * zeta).sqrt()).exp();
         assert!(
             (m.overshoot_percent - expected).abs() < 1e-3,
@@ -143,39 +148,43 @@ mod tests {
         );
     }
 
-    /// A decaying oscillation after a disturbance at t = 1 s: e = A·e^(−σ(t−1))·cos(ω(t−1)).
+    /// A decaying oscillation after a disturbance at t = 1 s: y = A·e^(−σx)·sin(ωx), x = t − 1,
+    /// whose peak is at x* = atan(ω/σ)/ω.
     #[test]
-    fn disturbance_peak_and_error_settling() {
+    fn disturbance_peak_and_deviation_settling() {
         let (a, sigma, w) = (0.5, 2.0, 20.0);
         let t: Vec<f64> = (0..=60_000).map(|k| k as f64 * 1e-4).collect();
         let y: Vec<f64> = t
             .iter()
             .map(|&ti| {
-                if ti < 1.0 {
-                    0.0
-                } else {
-                    a * (-sigma * (ti - 1.0)).exp() * (w * (ti - 1.0)).cos()
-                }
+                let x = (ti - 1.0).max(0.0);
+                a * (-sigma * x).exp() * (w * x).sin()
             })
             .collect();
-        let m = step_metrics(&t, &y, &vec![0.0; t.len()], 1.0).unwrap();
-        assert!((m.peak_deviation - a).abs() < 1e-12);
-        // The envelope reaches 2 % of the peak at ln(50)/σ; the last excursion beyond the band
-        // is at most one half-period earlier.
+        let m = step_metrics(&t, &y, &vec![0.0; t.len()], 1.0, false).unwrap();
+        let x_peak = (w / sigma).atan() / w;
+        let peak = a * (-sigma * x_peak).exp() * (w * x_peak).sin();
+        assert!(
+            (m.peak_deviation - peak).abs() < 1e-6,
+            "{} vs {peak}",
+            m.peak_deviation
+        );
+        // The envelope falls to 2 % of the peak at ln(A/(0.02·peak))/σ; the last excursion
+        // beyond the band is at most one half-period earlier.
         let settle = m.deviation_settling_time.unwrap();
-        let envelope = 50f64.ln() / sigma;
+        let envelope = (a / (0.02 * peak)).ln() / sigma;
         assert!(
             settle <= envelope + 1e-3 && settle > envelope - std::f64::consts::PI / w,
             "{settle} vs {envelope}"
         );
-        assert_eq!(m.rise_time, None);
+        assert_eq!((m.rise_time, m.overshoot_percent), (None, 0.0));
     }
 
     #[test]
     fn never_settling_is_none() {
         let t: Vec<f64> = (0..100).map(|k| k as f64 * 0.1).collect();
         let y: Vec<f64> = t.iter().map(|&ti| 0.5 * ti.sin()).collect();
-        let m = step_metrics(&t, &y, &vec![1.0; t.len()], 0.0).unwrap();
+        let m = step_metrics(&t, &y, &vec![1.0; t.len()], 0.0, true).unwrap();
         assert_eq!(m.settling_time, None);
     }
 }

@@ -10,7 +10,7 @@ use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use crate::engine::{Engine, Recording, write_csv};
 use crate::metrics::{StepMetrics, step_metrics};
 use crate::plot::{Panel, plot_svg};
-use crate::scenario::Scenario;
+use crate::scenario::{Scenario, Waveform};
 use crate::telemetry::Telemetry;
 
 /// How to run (what the scenario file does not say).
@@ -198,15 +198,15 @@ pub fn compute_metrics(scenario: &Scenario, recording: &Recording) -> Vec<StepMe
         .filter_map(|m| {
             let y = recording.column(&m.signal)?;
             let r = recording.column(&m.reference)?;
-            let step_time = m.from.unwrap_or_else(|| {
-                scenario
-                    .references
-                    .iter()
-                    .find(|rf| format!("ref.{}", rf.name) == m.reference)
-                    .map(|rf| rf.signal.start_time())
-                    .unwrap_or(0.0)
-            });
-            let mut s = step_metrics(&t, &y, &r, step_time)?;
+            let reference = scenario
+                .references
+                .iter()
+                .find(|rf| format!("ref.{}", rf.name) == m.reference);
+            let step_time = m
+                .from
+                .unwrap_or_else(|| reference.map(|rf| rf.signal.start_time()).unwrap_or(0.0));
+            let steps = reference.is_some_and(|rf| !matches!(rf.signal, Waveform::Constant { .. }));
+            let mut s = step_metrics(&t, &y, &r, step_time, steps)?;
             s.signal = m.signal.clone();
             s.reference = m.reference.clone();
             s.unit = recording

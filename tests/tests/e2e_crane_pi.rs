@@ -30,9 +30,15 @@ fn crane_pi_reaches_reference_and_is_deterministic() {
     assert!(x[..50].iter().all(|v| v.abs() < 1e-9));
     let tail = &x[x.len() - 201..];
     let mean = tail.iter().sum::<f64>() / tail.len() as f64;
-    assert!((mean - 0.27).abs() < 0.01 * 0.27, "mean x over the last 2 s = {mean} m");
+    assert!(
+        (mean - 0.27).abs() < 0.01 * 0.27,
+        "mean x over the last 2 s = {mean} m"
+    );
     let final_x = *x.last().unwrap();
-    assert!((final_x - 0.27).abs() < 0.03 * 0.27, "final x = {final_x} m");
+    assert!(
+        (final_x - 0.27).abs() < 0.03 * 0.27,
+        "final x = {final_x} m"
+    );
     assert_eq!(*r.last().unwrap(), 0.27);
     // The disturbance really acts: the applied input is the controller output + 0.3 after 5 s.
     let u = a.column("pi_x.u").unwrap();
@@ -41,5 +47,11 @@ fn crane_pi_reaches_reference_and_is_deterministic() {
     assert!((applied[800] - (u[800] + 0.3)).abs() < 1e-12);
     let b = run_once();
     assert_eq!(a.data.len(), b.data.len());
-    assert!(a.data.iter().zip(&b.data).all(|(p, q)| p.to_bits() == q.to_bits()), "runs differ");
+    assert!(
+        a.data
+            .iter()
+            .zip(&b.data)
+            .all(|(p, q)| p.to_bits() == q.to_bits()),
+        "runs differ"
+    );
 }
