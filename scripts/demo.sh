@@ -6,7 +6,7 @@ root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 cd "$root"
 bash scripts/setup-mujoco.sh
 echo "demo: building the controller FMUs (target/fmu/*.fmu) and cosim ..." >&2
-cargo fmu --quiet
+cargo fmu
 cargo build --release --quiet -p orchestrator --bin cosim
 ./target/release/cosim run scenarios/crane_pi.toml --out results/crane_pi "$@"
 echo "demo: done. Open results/crane_pi/plot.svg for the plot; signals.csv and run.json hold the data."

@@ -8,7 +8,7 @@ bash scripts/setup-mujoco.sh
 bash scripts/setup-system.sh
 bash scripts/setup-python.sh
 echo "test: building the FMUs ..." >&2
-cargo fmu --quiet
+cargo fmu
 echo "test: Rust tests ..." >&2
 # Also builds target/debug/cosim, which the Python tests drive.
 cargo test --workspace --quiet
