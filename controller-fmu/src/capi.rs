@@ -98,15 +98,7 @@ unsafe fn with_instance(
 
 /// The C name of a status.
 fn status_name(status: fmi2Status) -> &'static str {
-    match status {
-        FMI2_OK => "fmi2OK",
-        FMI2_WARNING => "fmi2Warning",
-        FMI2_DISCARD => "fmi2Discard",
-        FMI2_ERROR => "fmi2Error",
-        FMI2_FATAL => "fmi2Fatal",
-        FMI2_PENDING => "fmi2Pending",
-        _ => "invalid status",
-    }
+    fmi2_abi::status_name(status).unwrap_or("invalid status")
 }
 
 /// A slice from a C array; `n == 0` accepts null; a null pointer with `n > 0` is an error.
@@ -963,7 +955,7 @@ macro_rules! model_exchange_only {
 }
 
 model_exchange_only!(fmi2EnterEventMode());
-model_exchange_only!(fmi2NewDiscreteStates(event_info: *mut std::ffi::c_void));
+model_exchange_only!(fmi2NewDiscreteStates(event_info: *mut fmi2EventInfo));
 model_exchange_only!(fmi2EnterContinuousTimeMode());
 model_exchange_only!(fmi2CompletedIntegratorStep(
     no_set_prior: fmi2Boolean,
@@ -976,6 +968,9 @@ model_exchange_only!(fmi2GetDerivatives(dx: *mut fmi2Real, nx: usize));
 model_exchange_only!(fmi2GetEventIndicators(indicators: *mut fmi2Real, ni: usize));
 model_exchange_only!(fmi2GetContinuousStates(x: *mut fmi2Real, nx: usize));
 model_exchange_only!(fmi2GetNominalsOfContinuousStates(x_nominal: *mut fmi2Real, nx: usize));
+
+// Every function of the standard is defined above, with the signature the importer calls it by.
+fmi2_abi::assert_exports!();
 
 #[cfg(test)]
 mod tests {
@@ -1011,19 +1006,7 @@ mod tests {
         );
         // SAFETY: on x86-64 System V the variadic call passes the message in the sixth integer
         // register, exactly where this fixed-argument function reads it.
-        let logger = unsafe {
-            std::mem::transmute::<
-                Fixed,
-                unsafe extern "C" fn(
-                    fmi2ComponentEnvironment,
-                    fmi2String,
-                    fmi2Status,
-                    fmi2String,
-                    fmi2String,
-                    ...
-                ),
-            >(record)
-        };
+        let logger = unsafe { std::mem::transmute::<Fixed, fmi2CallbackLogger>(record) };
         let cb = fmi2CallbackFunctions {
             logger: Some(logger),
             allocate_memory: None,

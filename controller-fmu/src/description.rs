@@ -13,7 +13,7 @@ use sha2::{Digest, Sha256};
 use crate::controller::ControllerInfo;
 use crate::logging::CATEGORIES;
 use crate::units;
-use crate::variables::{Causality, Initial, Kind, Variable};
+use crate::variables::{Causality, Initial, Kind, Variable, XmlName};
 
 /// Escapes text for an XML attribute value.
 fn esc(text: &str) -> String {
@@ -47,10 +47,8 @@ fn scalar_variable(v: &Variable, start: f64) -> String {
         v.causality.xml(),
         v.variability.xml()
     );
-    match v.initial() {
-        Some(Initial::Exact) => s.push_str(" initial=\"exact\""),
-        Some(Initial::Calculated) => s.push_str(" initial=\"calculated\""),
-        None => {}
+    if let Some(initial) = v.initial() {
+        let _ = write!(s, " initial=\"{}\"", initial.xml());
     }
     s.push_str(">\n      <");
     s.push_str(v.kind.xml());

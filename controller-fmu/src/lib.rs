@@ -15,7 +15,6 @@ pub mod capi;
 pub mod controller;
 pub mod controllers;
 pub mod description;
-pub mod fmi2;
 pub mod instance;
 pub mod logging;
 pub mod math;
@@ -25,3 +24,8 @@ pub mod resources;
 pub mod snapshot;
 pub mod units;
 pub mod variables;
+
+/// The FMI 2.0 C types, from the crate the importer uses too, so both sides of the C API are
+/// written against one set of declarations; re-exported so that Rust code driving this crate's
+/// C API (tests, benchmarks, design tools) needs no second dependency.
+pub use fmi2_abi as fmi2;

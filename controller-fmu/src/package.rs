@@ -17,6 +17,7 @@ use crate::controller::ControllerInfo;
 use crate::description::{self, num};
 use crate::registry;
 use crate::resources::{self, START_VALUES_FILE};
+use crate::variables::XmlName;
 
 /// Why packaging failed.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -80,27 +81,17 @@ pub fn locate_cdylib() -> Result<PathBuf, PackageError> {
 /// A stale library is the classic way to ship an FMU that every importer rejects.
 pub fn verify_library(library: &Path, info: &ControllerInfo) -> Result<(), PackageError> {
     use crate::fmi2::{
-        FMI2_CO_SIMULATION, fmi2Boolean, fmi2CallbackFunctions, fmi2Component, fmi2String, fmi2Type,
+        FMI2_CO_SIMULATION, fmi2CallbackFunctions, fmi2FreeInstanceTYPE, fmi2InstantiateTYPE,
     };
-    type Instantiate = unsafe extern "C" fn(
-        fmi2String,
-        fmi2Type,
-        fmi2String,
-        fmi2String,
-        *const fmi2CallbackFunctions,
-        fmi2Boolean,
-        fmi2Boolean,
-    ) -> fmi2Component;
-    type Free = unsafe extern "C" fn(fmi2Component);
     let fail = |what: String| err(format!("{}: {what}", library.display()));
     // SAFETY: the library is our own cdylib; loading it runs no initializers besides Rust's.
     let lib = unsafe { libloading::Library::new(library) }.map_err(|e| fail(e.to_string()))?;
     // SAFETY: the symbol types match the definitions in `capi`.
     let (instantiate, free) = unsafe {
         (
-            lib.get::<Instantiate>(b"fmi2Instantiate\0")
+            lib.get::<fmi2InstantiateTYPE>(b"fmi2Instantiate\0")
                 .map_err(|e| fail(e.to_string()))?,
-            lib.get::<Free>(b"fmi2FreeInstance\0")
+            lib.get::<fmi2FreeInstanceTYPE>(b"fmi2FreeInstance\0")
                 .map_err(|e| fail(e.to_string()))?,
         )
     };

@@ -5,6 +5,8 @@
 //! variable twice (once in code, once in XML) is how exporters drift out of sync; here there is no
 //! second place to forget.
 
+pub use fmi2_abi::{Causality, Initial, Variability, XmlName};
+
 /// The FMI base type of a variable.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Kind {
@@ -25,69 +27,6 @@ impl Kind {
             Kind::Boolean => "Boolean",
         }
     }
-}
-
-/// FMI 2.0 causality (only those a controller needs).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Causality {
-    /// Set by the user before or (if tunable) during the simulation.
-    Parameter,
-    /// Derived from parameters by the FMU; read-only.
-    CalculatedParameter,
-    /// Set by the master at each communication point.
-    Input,
-    /// Computed by the FMU.
-    Output,
-    /// Internal, exposed for inspection; read-only.
-    Local,
-}
-
-impl Causality {
-    /// The XML attribute value.
-    pub fn xml(self) -> &'static str {
-        match self {
-            Causality::Parameter => "parameter",
-            Causality::CalculatedParameter => "calculatedParameter",
-            Causality::Input => "input",
-            Causality::Output => "output",
-            Causality::Local => "local",
-        }
-    }
-}
-
-/// FMI 2.0 variability.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Variability {
-    /// Changes only before initialization ends.
-    Fixed,
-    /// May also change between steps (the FMU re-derives its internals).
-    Tunable,
-    /// Changes only at communication points (non-Real inputs/outputs).
-    Discrete,
-    /// Real signals.
-    Continuous,
-}
-
-impl Variability {
-    /// The XML attribute value.
-    pub fn xml(self) -> &'static str {
-        match self {
-            Variability::Fixed => "fixed",
-            Variability::Tunable => "tunable",
-            Variability::Discrete => "discrete",
-            Variability::Continuous => "continuous",
-        }
-    }
-}
-
-/// FMI 2.0 `initial`. Derived from causality, never declared by hand, so that every variable
-/// lands on a legal combination of the standard's table.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Initial {
-    /// The start value is the value.
-    Exact,
-    /// The FMU computes the value during initialization.
-    Calculated,
 }
 
 /// One scalar variable. The position in the controller's table is its value reference (checked
@@ -268,10 +207,12 @@ impl Variable {
         Variable { min, max, ..self }
     }
 
-    /// `initial` per the FMI 2.0 table (none for inputs).
+    /// `initial`, derived from causality rather than declared by hand, so that every variable
+    /// lands on a legal combination of the FMI 2.0 table (none for inputs and the independent
+    /// variable).
     pub fn initial(&self) -> Option<Initial> {
         match self.causality {
-            Causality::Input => None,
+            Causality::Input | Causality::Independent => None,
             Causality::Parameter => Some(Initial::Exact),
             Causality::CalculatedParameter | Causality::Output | Causality::Local => {
                 Some(Initial::Calculated)

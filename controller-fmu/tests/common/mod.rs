@@ -63,19 +63,7 @@ pub fn callbacks(log: &Log) -> fmi2CallbackFunctions {
         *const c_char,
     );
     // SAFETY: see `record`.
-    let logger = unsafe {
-        std::mem::transmute::<
-            Fixed,
-            unsafe extern "C" fn(
-                fmi2ComponentEnvironment,
-                fmi2String,
-                fmi2Status,
-                fmi2String,
-                fmi2String,
-                ...
-            ),
-        >(record)
-    };
+    let logger = unsafe { std::mem::transmute::<Fixed, fmi2CallbackLogger>(record) };
     fmi2CallbackFunctions {
         logger: Some(logger),
         allocate_memory: None,

@@ -11,7 +11,11 @@ use super::FmiError;
 use super::library::Library;
 use super::logger::{LogSink, cosim_fmi2_logger};
 use super::model_description::ModelDescription;
-use super::types::{self, *};
+use super::status_name;
+use fmi2_abi::{
+    FMI2_CO_SIMULATION, FMI2_FALSE, FMI2_FATAL, FMI2_OK, FMI2_TRUE, FMI2_WARNING, fmi2Boolean,
+    fmi2CallbackFunctions, fmi2Component, fmi2Status, fmi2ValueReference,
+};
 
 /// The importer-side view of the FMI 2.0 CS state machine.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -29,12 +33,12 @@ pub enum State {
 /// An instantiated FMU. Dropping it calls fmi2Terminate (when legal) and fmi2FreeInstance.
 pub struct Instance {
     library: Arc<Library>,
-    component: Component,
+    component: fmi2Component,
     name: String,
     state: State,
     time: f64,
     // Both must outlive the component: the FMU keeps pointers to them.
-    _callbacks: Box<CallbackFunctions>,
+    _callbacks: Box<fmi2CallbackFunctions>,
     sink: Box<LogSink>,
 }
 
@@ -83,7 +87,7 @@ impl Instance {
         let c_uri = CString::new(resource_uri)
             .map_err(|_| FmiError::Usage("resource URI contains a NUL byte".into()))?;
         let sink = Box::new(LogSink::new(debug_logging));
-        let callbacks = Box::new(CallbackFunctions {
+        let callbacks = Box::new(fmi2CallbackFunctions {
             logger: Some(cosim_fmi2_logger),
             allocate_memory: Some(allocate),
             free_memory: Some(free),
@@ -94,12 +98,12 @@ impl Instance {
         let component = unsafe {
             (library.instantiate)(
                 c_name.as_ptr(),
-                CO_SIMULATION,
+                FMI2_CO_SIMULATION,
                 c_guid.as_ptr(),
                 c_uri.as_ptr(),
                 &*callbacks,
-                FALSE,
-                if debug_logging { TRUE } else { FALSE },
+                FMI2_FALSE,
+                if debug_logging { FMI2_TRUE } else { FMI2_FALSE },
             )
         };
         if component.is_null() {
@@ -146,17 +150,17 @@ impl Instance {
     }
 
     /// Maps a returned status to the new state and a Result.
-    fn check(&mut self, function: &'static str, status: Status) -> Result<(), FmiError> {
+    fn check(&mut self, function: &'static str, status: fmi2Status) -> Result<(), FmiError> {
         match status {
-            types::OK => Ok(()),
-            types::WARNING => {
+            FMI2_OK => Ok(()),
+            FMI2_WARNING => {
                 for m in self.sink.drain() {
                     eprintln!("cosim: warning: {} ({function}): {}", self.name, m.message);
                 }
                 Ok(())
             }
             _ => {
-                self.state = if status == types::FATAL {
+                self.state = if status == FMI2_FATAL {
                     State::Fatal
                 } else {
                     State::Error
@@ -164,7 +168,7 @@ impl Instance {
                 Err(FmiError::Call {
                     function,
                     instance: self.name.clone(),
-                    status: types::status_name(status),
+                    status: status_name(status),
                     log: log_suffix(&self.sink),
                 })
             }
@@ -177,7 +181,7 @@ impl Instance {
         let status = unsafe {
             (self.library.set_debug_logging)(
                 self.component,
-                if on { TRUE } else { FALSE },
+                if on { FMI2_TRUE } else { FMI2_FALSE },
                 0,
                 std::ptr::null(),
             )
@@ -192,12 +196,19 @@ impl Instance {
     ) -> Result<(), FmiError> {
         self.expect_state("fmi2SetupExperiment", &[State::Instantiated])?;
         let (defined, stop) = match stop_time {
-            Some(t) => (TRUE, t),
-            None => (FALSE, 0.0),
+            Some(t) => (FMI2_TRUE, t),
+            None => (FMI2_FALSE, 0.0),
         };
         // SAFETY: component is live.
         let status = unsafe {
-            (self.library.setup_experiment)(self.component, FALSE, 0.0, start_time, defined, stop)
+            (self.library.setup_experiment)(
+                self.component,
+                FMI2_FALSE,
+                0.0,
+                start_time,
+                defined,
+                stop,
+            )
         };
         self.time = start_time;
         self.check("fmi2SetupExperiment", status)
@@ -232,7 +243,12 @@ impl Instance {
     fn set_values<T>(
         &mut self,
         function: &'static str,
-        setter: unsafe extern "C" fn(Component, *const ValueReference, usize, *const T) -> Status,
+        setter: unsafe extern "C" fn(
+            fmi2Component,
+            *const fmi2ValueReference,
+            usize,
+            *const T,
+        ) -> fmi2Status,
         vrs: &[u32],
         values: &[T],
     ) -> Result<(), FmiError> {
@@ -258,9 +274,9 @@ impl Instance {
     }
 
     pub fn set_boolean(&mut self, vrs: &[u32], values: &[bool]) -> Result<(), FmiError> {
-        let ints: Vec<Boolean> = values
+        let ints: Vec<fmi2Boolean> = values
             .iter()
-            .map(|&b| if b { TRUE } else { FALSE })
+            .map(|&b| if b { FMI2_TRUE } else { FMI2_FALSE })
             .collect();
         self.set_values("fmi2SetBoolean", self.library.set_boolean, vrs, &ints)
     }
@@ -293,7 +309,7 @@ impl Instance {
     pub fn do_step(&mut self, h: f64) -> Result<(), FmiError> {
         self.expect_state("fmi2DoStep", &[State::StepComplete])?;
         // SAFETY: component is live.
-        let status = unsafe { (self.library.do_step)(self.component, self.time, h, TRUE) };
+        let status = unsafe { (self.library.do_step)(self.component, self.time, h, FMI2_TRUE) };
         self.check("fmi2DoStep", status)?;
         self.time += h;
         Ok(())

@@ -2,23 +2,28 @@
 
 use std::path::Path;
 
-use super::types::*;
+use fmi2_abi::{
+    fmi2DoStepTYPE, fmi2EnterInitializationModeTYPE, fmi2ExitInitializationModeTYPE,
+    fmi2FreeInstanceTYPE, fmi2GetRealTYPE, fmi2GetVersionTYPE, fmi2InstantiateTYPE, fmi2ResetTYPE,
+    fmi2SetBooleanTYPE, fmi2SetDebugLoggingTYPE, fmi2SetIntegerTYPE, fmi2SetRealTYPE,
+    fmi2SetupExperimentTYPE, fmi2TerminateTYPE,
+};
 
 /// The resolved entry points. The `libloading::Library` is kept so the pointers stay valid.
 pub struct Library {
-    pub(crate) instantiate: InstantiateFn,
-    pub(crate) free_instance: FreeInstanceFn,
-    pub(crate) set_debug_logging: SetDebugLoggingFn,
-    pub(crate) setup_experiment: SetupExperimentFn,
-    pub(crate) enter_initialization_mode: ComponentFn,
-    pub(crate) exit_initialization_mode: ComponentFn,
-    pub(crate) terminate: ComponentFn,
-    pub(crate) reset: ComponentFn,
-    pub(crate) get_real: GetRealFn,
-    pub(crate) set_real: SetRealFn,
-    pub(crate) set_integer: SetIntegerFn,
-    pub(crate) set_boolean: SetBooleanFn,
-    pub(crate) do_step: DoStepFn,
+    pub(crate) instantiate: fmi2InstantiateTYPE,
+    pub(crate) free_instance: fmi2FreeInstanceTYPE,
+    pub(crate) set_debug_logging: fmi2SetDebugLoggingTYPE,
+    pub(crate) setup_experiment: fmi2SetupExperimentTYPE,
+    pub(crate) enter_initialization_mode: fmi2EnterInitializationModeTYPE,
+    pub(crate) exit_initialization_mode: fmi2ExitInitializationModeTYPE,
+    pub(crate) terminate: fmi2TerminateTYPE,
+    pub(crate) reset: fmi2ResetTYPE,
+    pub(crate) get_real: fmi2GetRealTYPE,
+    pub(crate) set_real: fmi2SetRealTYPE,
+    pub(crate) set_integer: fmi2SetIntegerTYPE,
+    pub(crate) set_boolean: fmi2SetBooleanTYPE,
+    pub(crate) do_step: fmi2DoStepTYPE,
     pub(crate) version: String,
     _library: libloading::Library,
 }
@@ -37,9 +42,10 @@ impl Library {
     pub fn load(binary: &Path) -> Result<Self, libloading::Error> {
         // SAFETY: loading an FMU runs its initialisers; that is inherent to importing an FMU.
         let library = unsafe { libloading::Library::new(binary)? };
-        // SAFETY: each symbol is cast to the type fmi2FunctionTypes.h gives it.
+        // SAFETY: each symbol is read as its fmi2FunctionTypes.h type, from the declarations the
+        // exporter's signatures are checked against.
         unsafe {
-            let get_version: GetVersionFn = *library.get(b"fmi2GetVersion\0")?;
+            let get_version: fmi2GetVersionTYPE = *library.get(b"fmi2GetVersion\0")?;
             let version_ptr = get_version();
             let version = if version_ptr.is_null() {
                 String::new()

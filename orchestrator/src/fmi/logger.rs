@@ -6,12 +6,14 @@ use std::ffi::{CStr, c_char};
 use std::sync::Mutex;
 use std::sync::atomic::{AtomicBool, Ordering};
 
-use super::types::{self, ComponentEnvironment, FmiString, Status};
+use fmi2_abi::{fmi2ComponentEnvironment, fmi2Status, fmi2String};
+
+use super::status_name;
 
 /// One logged message.
 #[derive(Debug, Clone, PartialEq)]
 pub struct LogMessage {
-    pub status: Status,
+    pub status: fmi2Status,
     pub category: String,
     pub message: String,
 }
@@ -60,11 +62,11 @@ impl LogSink {
 unsafe extern "C" {
     /// The variadic logger, implemented in C.
     pub fn cosim_fmi2_logger(
-        env: ComponentEnvironment,
-        instance_name: FmiString,
-        status: Status,
-        category: FmiString,
-        message: FmiString,
+        env: fmi2ComponentEnvironment,
+        instance_name: fmi2String,
+        status: fmi2Status,
+        category: fmi2String,
+        message: fmi2String,
         ...
     );
 }
@@ -86,10 +88,10 @@ fn lossy(ptr: *const c_char) -> String {
 /// `env` is null or the `LogSink` this crate registered as componentEnvironment.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn cosim_fmi2_log_sink(
-    env: ComponentEnvironment,
-    instance_name: FmiString,
-    status: Status,
-    category: FmiString,
+    env: fmi2ComponentEnvironment,
+    instance_name: fmi2String,
+    status: fmi2Status,
+    category: fmi2String,
     message: *const c_char,
 ) {
     let _ = std::panic::catch_unwind(|| {
@@ -106,7 +108,7 @@ pub unsafe extern "C" fn cosim_fmi2_log_sink(
                     eprintln!(
                         "[{}] {} {}: {}",
                         lossy(instance_name),
-                        types::status_name(status),
+                        status_name(status),
                         entry.category,
                         entry.message
                     );

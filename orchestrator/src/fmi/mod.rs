@@ -1,15 +1,15 @@
 //! FMI 2.0 Co-Simulation importer: unpacks an `.fmu`, reads its modelDescription.xml, loads
 //! the binary with libloading and drives instances through the full FMI state machine.
 //!
-//! Layering: [`types`] are the C ABI, [`library`] resolves every symbol once, [`instance`]
-//! wraps one `fmi2Component` with checked calls and the state machine, [`logger`] turns the
-//! FMU's variadic log calls into Rust strings, [`model_description`] is the XML view.
+//! Layering: the C ABI and the XML vocabulary come from `fmi2_abi` (shared with the exporter in
+//! `controller-fmu`), [`library`] resolves every symbol once, [`instance`] wraps one
+//! `fmi2Component` with checked calls and the state machine, [`logger`] turns the FMU's variadic
+//! log calls into Rust strings, [`model_description`] is the XML view.
 
 pub mod instance;
 pub mod library;
 pub mod logger;
 pub mod model_description;
-pub mod types;
 
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -17,6 +17,12 @@ use std::sync::Arc;
 pub use instance::Instance;
 pub use library::Library;
 pub use model_description::{Causality, ModelDescription, ScalarVariable, Variability};
+
+/// The C name of a status an FMU returned, for messages; a value outside the enum is possible
+/// from a broken FMU and is named as such.
+pub(crate) fn status_name(status: fmi2_abi::fmi2Status) -> &'static str {
+    fmi2_abi::status_name(status).unwrap_or("an unknown fmi2Status")
+}
 
 /// Errors of the FMI importer. Each names the FMU file and what to do about it.
 #[derive(Debug, thiserror::Error)]

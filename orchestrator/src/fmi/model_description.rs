@@ -1,25 +1,7 @@
 //! The parts of an FMI 2.0 modelDescription.xml the importer uses.
 
-/// Causality of a variable (FMI 2.0 §2.2.7).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Causality {
-    Parameter,
-    CalculatedParameter,
-    Input,
-    Output,
-    Local,
-    Independent,
-}
-
-/// Variability of a variable.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Variability {
-    Constant,
-    Fixed,
-    Tunable,
-    Discrete,
-    Continuous,
-}
+use fmi2_abi::XmlName;
+pub use fmi2_abi::{Causality, Variability};
 
 /// The type of a scalar variable and its type-specific attributes.
 #[derive(Debug, Clone, PartialEq)]
@@ -169,33 +151,29 @@ fn optional_f64(node: &roxmltree::Node<'_, '_>, attr: &str) -> Result<Option<f64
         .transpose()
 }
 
+/// An enumerated attribute of `<ScalarVariable>`: the XSD default when absent, an error naming
+/// the variable for a value the standard does not define.
+fn vocabulary<T: XmlName + Default>(
+    sv: &roxmltree::Node<'_, '_>,
+    attr: &str,
+    name: &str,
+) -> Result<T, String> {
+    match sv.attribute(attr) {
+        None => Ok(T::default()),
+        Some(text) => {
+            T::from_xml(text).ok_or_else(|| format!("variable '{name}': unknown {attr} \"{text}\""))
+        }
+    }
+}
+
 fn parse_variable(sv: &roxmltree::Node<'_, '_>) -> Result<ScalarVariable, String> {
     let name = required(sv, "name")?.to_string();
     let vr_text = required(sv, "valueReference")?;
     let value_reference = vr_text.parse::<u32>().map_err(|_| {
         format!("variable '{name}': valueReference=\"{vr_text}\" is not an unsigned integer")
     })?;
-    let causality = match sv.attribute("causality").unwrap_or("local") {
-        "parameter" => Causality::Parameter,
-        "calculatedParameter" => Causality::CalculatedParameter,
-        "input" => Causality::Input,
-        "output" => Causality::Output,
-        "local" => Causality::Local,
-        "independent" => Causality::Independent,
-        other => return Err(format!("variable '{name}': unknown causality \"{other}\"")),
-    };
-    let variability = match sv.attribute("variability").unwrap_or("continuous") {
-        "constant" => Variability::Constant,
-        "fixed" => Variability::Fixed,
-        "tunable" => Variability::Tunable,
-        "discrete" => Variability::Discrete,
-        "continuous" => Variability::Continuous,
-        other => {
-            return Err(format!(
-                "variable '{name}': unknown variability \"{other}\""
-            ));
-        }
-    };
+    let causality: Causality = vocabulary(sv, "causality", &name)?;
+    let variability: Variability = vocabulary(sv, "variability", &name)?;
     let type_node = sv
         .children()
         .find(|n| n.is_element())
@@ -267,6 +245,21 @@ mod tests {
                 max: None
             }
         );
+    }
+
+    #[test]
+    fn absent_attributes_take_the_schema_defaults_and_unknown_ones_are_named() {
+        let md = ModelDescription::parse(&XML.replace(" causality=\"output\"", "")).unwrap();
+        let u = md.variable("u").unwrap();
+        assert_eq!(
+            (u.causality, u.variability),
+            (Causality::Local, Variability::Continuous)
+        );
+        assert_eq!(md.variable("Kp").unwrap().variability, Variability::Tunable);
+        let e = ModelDescription::parse(&XML.replace("\"tunable\"", "\"Tunable\"")).unwrap_err();
+        assert_eq!(e, "variable 'Kp': unknown variability \"Tunable\"");
+        let e = ModelDescription::parse(&XML.replace("\"input\"", "\"in\"")).unwrap_err();
+        assert_eq!(e, "variable 'r': unknown causality \"in\"");
     }
 
     #[test]
