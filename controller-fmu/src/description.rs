@@ -37,6 +37,19 @@ pub fn num(value: f64) -> String {
     format!("{value}")
 }
 
+/// The `start` attribute as written for `v` with value `start`, or `None` where the description
+/// has none (calculated variables, and variables declared without a start value).
+pub fn start_text(v: &Variable, start: f64) -> Option<String> {
+    if v.initial() == Some(Initial::Calculated) || v.start.is_none() {
+        return None;
+    }
+    Some(match v.kind {
+        Kind::Real => num(start),
+        Kind::Integer => (start as i64).to_string(),
+        Kind::Boolean => (start != 0.0).to_string(),
+    })
+}
+
 /// One `<ScalarVariable>` element.
 fn scalar_variable(v: &Variable, start: f64) -> String {
     let mut s = format!(
@@ -63,19 +76,8 @@ fn scalar_variable(v: &Variable, start: f64) -> String {
     if let Some(max) = v.max {
         let _ = write!(s, " max=\"{}\"", num(max));
     }
-    let has_start = v.initial() != Some(Initial::Calculated) && v.start.is_some();
-    if has_start {
-        match v.kind {
-            Kind::Real => {
-                let _ = write!(s, " start=\"{}\"", num(start));
-            }
-            Kind::Integer => {
-                let _ = write!(s, " start=\"{}\"", start as i64);
-            }
-            Kind::Boolean => {
-                let _ = write!(s, " start=\"{}\"", start != 0.0);
-            }
-        }
+    if let Some(text) = start_text(v, start) {
+        let _ = write!(s, " start=\"{text}\"");
     }
     s.push_str("/>\n    </ScalarVariable>\n");
     s

@@ -19,6 +19,7 @@ pub mod instance;
 pub mod logging;
 pub mod math;
 pub mod package;
+pub mod reference;
 pub mod registry;
 pub mod resources;
 pub mod snapshot;

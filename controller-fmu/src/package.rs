@@ -6,7 +6,6 @@
 //! parameters were overridden, `resources/start_values.txt` (see [`crate::resources`]). Entries use
 //! forward slashes and a fixed timestamp, so the same inputs give the same bytes.
 
-use std::fmt::Write as _;
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
 
@@ -14,10 +13,10 @@ use zip::CompressionMethod;
 use zip::write::SimpleFileOptions;
 
 use crate::controller::ControllerInfo;
-use crate::description::{self, num};
+use crate::description;
+use crate::reference;
 use crate::registry;
 use crate::resources::{self, START_VALUES_FILE};
-use crate::variables::XmlName;
 
 /// Why packaging failed.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -127,43 +126,6 @@ pub fn verify_library(library: &Path, info: &ControllerInfo) -> Result<(), Packa
     Ok(())
 }
 
-fn html_escape(s: &str) -> String {
-    s.replace('&', "&amp;")
-        .replace('<', "&lt;")
-        .replace('>', "&gt;")
-}
-
-/// `documentation/index.html`: the variable table with the start values actually packaged.
-fn documentation(info: &ControllerInfo, starts: &[f64]) -> String {
-    let mut h = format!(
-        "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>{id}</title></head><body>\n\
-         <h1>{id}</h1>\n<p>{}</p>\n<table border=\"1\">\n\
-         <tr><th>name</th><th>vr</th><th>causality</th><th>variability</th><th>start</th>\
-         <th>unit</th><th>description</th></tr>\n",
-        html_escape(info.description),
-        id = info.model_identifier
-    );
-    for v in info.variables {
-        let start = if v.start.is_some() {
-            num(starts[v.vr as usize])
-        } else {
-            String::new()
-        };
-        let _ = writeln!(
-            h,
-            "<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{start}</td><td>{}</td><td>{}</td></tr>",
-            v.name,
-            v.vr,
-            v.causality.xml(),
-            v.variability.xml(),
-            v.unit.unwrap_or(""),
-            html_escape(v.description)
-        );
-    }
-    h.push_str("</table>\n</body></html>\n");
-    h
-}
-
 /// Writes `<out_dir>/<modelIdentifier>.fmu` for `info` with parameter `overrides` (name, value),
 /// using the shared library at `library`. Returns the archive's path.
 pub fn write_fmu(
@@ -189,7 +151,7 @@ pub fn write_fmu(
         (format!("binaries/linux64/{id}.so"), so, 0o755),
         (
             "documentation/index.html".into(),
-            documentation(info, &starts).into_bytes(),
+            reference::html(info, &starts).into_bytes(),
             0o644,
         ),
     ];

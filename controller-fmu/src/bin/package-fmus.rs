@@ -1,5 +1,8 @@
 //! `cargo fmu [MODEL_IDENTIFIER ...] [--out DIR] [--lib PATH]`: writes `<id>.fmu` for every
 //! registered controller (or the ones named) into `target/fmu/` (or DIR).
+//! `cargo fmu --markdown PATH` writes the Markdown variable reference instead (see
+//! [`controller_fmu::reference`]); it needs no shared library, so it is also the way to refresh
+//! `controller-fmu/VARIABLES.md` after changing a variable.
 //!
 //! The shared library is the release cdylib that cargo built alongside this binary, so the
 //! archives always carry a binary from the same sources as their modelDescription.
@@ -8,29 +11,32 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use controller_fmu::package::{self, PackageError};
-use controller_fmu::registry;
+use controller_fmu::{reference, registry};
 
 const USAGE: &str = "usage: cargo fmu [MODEL_IDENTIFIER ...] [--out DIR] [--lib PATH]\n\
+       cargo fmu [MODEL_IDENTIFIER ...] --markdown PATH\n\
   Writes DIR/<MODEL_IDENTIFIER>.fmu (default DIR: <target dir>/fmu) for the named controllers\n\
   (default: all). --lib overrides the shared library (default: libcontroller_fmu.so next to\n\
-  this executable).";
+  this executable). --markdown writes their variable reference to PATH instead of packaging.";
 
 fn run() -> Result<(), PackageError> {
     let mut ids = Vec::new();
     let mut out: Option<PathBuf> = None;
     let mut lib: Option<PathBuf> = None;
+    let mut markdown: Option<PathBuf> = None;
     let mut args = std::env::args().skip(1);
     while let Some(arg) = args.next() {
         match arg.as_str() {
-            "--out" | "--lib" => {
+            "--out" | "--lib" | "--markdown" => {
                 let value = args
                     .next()
                     .ok_or_else(|| PackageError(format!("{arg} needs a value\n{USAGE}")))?;
-                if arg == "--out" {
-                    out = Some(value.into());
-                } else {
-                    lib = Some(value.into());
-                }
+                let slot = match arg.as_str() {
+                    "--out" => &mut out,
+                    "--lib" => &mut lib,
+                    _ => &mut markdown,
+                };
+                *slot = Some(value.into());
             }
             "-h" | "--help" => {
                 println!("{USAGE}");
@@ -47,6 +53,25 @@ fn run() -> Result<(), PackageError> {
             s => ids.push(s.to_string()),
         }
     }
+    if ids.is_empty() {
+        ids = registry::CONTROLLERS
+            .iter()
+            .map(|c| c.model_identifier.to_string())
+            .collect();
+    }
+    if let Some(path) = markdown {
+        let infos = ids
+            .iter()
+            .map(|id| {
+                registry::find(id)
+                    .ok_or_else(|| PackageError(format!("no controller `{id}`\n{USAGE}")))
+            })
+            .collect::<Result<Vec<_>, _>>()?;
+        std::fs::write(&path, reference::markdown(&infos))
+            .map_err(|e| PackageError(format!("{}: {e}", path.display())))?;
+        println!("{}", path.display());
+        return Ok(());
+    }
     let lib = match lib {
         Some(p) => p,
         None => package::locate_cdylib()?,
@@ -61,12 +86,6 @@ fn run() -> Result<(), PackageError> {
                 PackageError("cannot locate the target directory; pass --out DIR".into())
             })?,
     };
-    if ids.is_empty() {
-        ids = registry::CONTROLLERS
-            .iter()
-            .map(|c| c.model_identifier.to_string())
-            .collect();
-    }
     for id in &ids {
         let path = package::package_controller(id, &[], Some(&lib), &out)?;
         println!("{}", path.display());
