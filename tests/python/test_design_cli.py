@@ -183,3 +183,15 @@ def test_maione_fopi_meets_its_phase_margin_exactly(cosim_bin, tmp_path):
     assert abs(wgc[0] - out["details"]["wgc"]) < 1e-7 * wgc[0]
     # paper 002 Table 4, y row, at its printed precision
     assert abs(p["Kp"] - 4.9848) < 5e-5 and abs(p["Ki"] - 9.7343) < 5e-5
+
+
+def test_design_packages_the_controller_as_fmu(cosim_bin, tmp_path):
+    import zipfile
+    out = cosim(cosim_bin, "design", "fopi", "--plant", "crane-y", "--pm", "43", "--json",
+                "--out-dir", str(tmp_path), "--fmu", str(tmp_path / "fmu"))
+    with zipfile.ZipFile(out["fmu"]) as z:
+        md = z.read("modelDescription.xml").decode()
+        starts = z.read("resources/start_values.txt").decode()
+    kp = out["parameters"]["Kp"]
+    assert f"Kp = {kp!r}" in starts or f"Kp = {kp}" in starts, starts
+    assert 'modelIdentifier="fopi"' in md

@@ -64,6 +64,13 @@ pub(crate) fn rounds_to(ours: f64, printed: f64, decimals: i32) -> bool {
     (ours - printed).abs() <= 0.5 * 10f64.powi(-decimals) * (1.0 + 1e-9)
 }
 
+/// Up to 10 significant digits, without float noise (`99.99999999999999` prints as `100`).
+pub(crate) fn num(x: f64) -> String {
+    let s = format!("{:.10e}", x);
+    let v: f64 = s.parse().unwrap_or(x);
+    format!("{v}")
+}
+
 pub(crate) fn st(ok: bool) -> Status {
     if ok { Status::Match } else { Status::Mismatch }
 }

@@ -91,7 +91,10 @@ pub fn rows() -> Result<Vec<Row>> {
         "1",
         format!("{mag:.5} ({:+.4} dB)", 20.0 * mag.log10()),
         st(rounds_to(mag, 1.0, 3)),
-        "Printed parameters evaluated exactly (fractional operator on jω, no approximation).",
+        "Printed parameters evaluated exactly (fractional operator on jω, no approximation). The magnitude \
+             constraint of (12) holds only to 0.08 %: the printed (K_c, a, α) lie slightly off the feasible curve \
+             (see the μ₁ row and the point recomputed at the printed b below), i.e. the optimizer stopped within a \
+             loose tolerance.",
     ));
     r.push(row(
         "000",

@@ -1,6 +1,6 @@
 //! Paper 001: λ-tuning (eqs. 25–27).
 
-use super::{Row, Status, row, st};
+use super::{Row, Status, num, row, st};
 use crate::approx::ApproxOptions;
 use crate::catalog::Controller;
 use crate::design::lambda::lambda_tuning;
@@ -31,7 +31,13 @@ pub fn rows() -> Result<Vec<Row>> {
                 "{}, {}, {}, {}",
                 printed[0], printed[1], printed[2], printed[3]
             ),
-            format!("{}, {}, {}, {}", ours[0], ours[1], ours[2], ours[3]),
+            format!(
+                "{}, {}, {}, {}",
+                num(ours[0]),
+                num(ours[1]),
+                num(ours[2]),
+                num(ours[3])
+            ),
             st(ok),
             "Eq. 25 evaluated.",
         ));

@@ -126,10 +126,17 @@ pub fn rows() -> Result<Vec<Row>> {
             note
         };
         let printed_iae = evaluate_pi(&g, &Ss::from_tf(&g)?, kp, ki, &TABLE2[i], band)?;
-        let note = format!(
+        let mut note = format!(
             "{note} The printed PI's IAE on this plant is {:.4} (violation {:.3}).",
             printed_iae.iae, printed_iae.violation
         );
+        if i == 1 {
+            note.push_str(
+                " Nor is it optimal for the reference-step IAE: a python-control grid search under the same limits \
+                 (tests/python/reference/p002_pi_objectives.py) finds 0.236 at K_p 38, K_i 10 against its 0.255. \
+                 The objective or stopping rule behind Table 3 is therefore not the one stated; not established further.",
+            );
+        }
         r.push(row(
             "002",
             &format!("Table 3 {ax}: optimal PI by PSO on the Table 1 plant"),
@@ -140,6 +147,20 @@ pub fn rows() -> Result<Vec<Row>> {
         ));
     }
     let g2 = integrator_lag(kx2, tx2);
+    let printed_on_implied = evaluate_pi(
+        &g2,
+        &Ss::from_tf(&g2)?,
+        TABLE3[0][0],
+        TABLE3[0][1],
+        &TABLE2[0],
+        band,
+    )?;
+    let implied_note = format!(
+        "Same swarm on the implied x plant. The printed PI there has IAE {:.4} with violation {:.4} (Ms {:.4} just \
+         above 1.5): a lower-IAE feasible PI exists, so the printed row is not the optimum of the stated \
+         problem even on the plant it was computed with.",
+        printed_on_implied.iae, printed_on_implied.violation, printed_on_implied.ms
+    );
     if let Ok(e) = optimal_pi(&g2, &TABLE2[0], &pso) {
         r.push(row(
             "002",
@@ -150,7 +171,7 @@ pub fn rows() -> Result<Vec<Row>> {
                 e.kp, e.ki, e.q, e.ms, e.mp
             ),
             st((e.kp - 25.32).abs() / 25.32 < 0.05 && (e.ki - 31.1).abs() / 31.1 < 0.05),
-            "Same swarm on K = implied, T = implied.",
+            &implied_note,
         ));
     }
     // Table 4
