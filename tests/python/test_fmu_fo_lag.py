@@ -114,3 +114,27 @@ def test_step_response_tracks_the_fractional_compensator_where_the_approximation
     rel = np.abs(got - exact) / np.abs(exact)
     assert rel.max() < 0.015, rel
     assert rel[ts >= 1.0].max() < 3e-4, rel
+
+
+def max_errors(approx, exact, lo, hi, points=30001):
+    """Largest |magnitude error| (dB) and |phase error| (deg) on a log grid over [lo, hi]."""
+    w = np.logspace(np.log10(lo), np.log10(hi), points)
+    ratio = approx(1j * w) / exact(1j * w)
+    return np.abs(20 * np.log10(np.abs(ratio))).max(), np.abs(np.degrees(np.angle(ratio))).max()
+
+
+def zpk_at(k, zeros, poles):
+    return lambda s: k * np.prod([s - z for z in zeros], axis=0) / np.prod([s - p for p in poles], axis=0)
+
+
+def test_frequency_error_of_eq_16_against_the_exact_compensator():
+    # The numbers stated in controller-fmu/README.md (the Rust test tests/frequency.rs asserts
+    # the same for the state-space system the FMU steps). numpy's complex power is the
+    # principal branch, as for C(jω) on the right half of the arguments it takes here.
+    exact = lambda s: KC * ((A * s + 1) / (B * s + 1)) ** ALPHA  # noqa: E731
+    approx = zpk_at(*pade_about())
+    for band, stated in {(0.1, 100.0): (0.386, 5.46), (0.3, 40.0): (0.376, 2.35), (1.0, 10.0): (0.0519, 0.193)}.items():
+        got = max_errors(approx, exact, *band)
+        np.testing.assert_allclose(got, stated, rtol=5e-3, err_msg=str(band))
+    # The printed eq. 16 (4-5 digits) has the same errors to the stated precision.
+    np.testing.assert_allclose(max_errors(zpk_at(*EQ16), exact, 0.1, 100.0), (0.386, 5.46), rtol=5e-3)

@@ -75,3 +75,21 @@ def test_step_response_is_within_four_percent_of_the_true_fractional_pi():
     band = (t >= 0.02) & (t <= 1.0)
     rel = np.abs(res["u"][band] - exact[band]) / exact[band]
     assert rel.max() < 0.04, rel.max()
+
+
+def test_frequency_error_of_oustaloup_inside_its_band():
+    # The numbers stated in controller-fmu/README.md (asserted for the FMU's own state-space
+    # system in controller-fmu/tests/frequency.rs): s^-α and the whole law Kp + Ki s^-α.
+    from test_fmu_fo_lag import max_errors, zpk_at
+
+    k, z, p = oustaloup(-ALPHA, 0.1, 100.0, 4)
+    op = zpk_at(k, z, p)
+    stated = {
+        (0.1, 100.0): ((1.88, 31.7), (1.41, 30.1)),
+        (0.5, 20.0): ((0.115, 7.94), (0.209, 6.64)),
+        (1.0, 10.0): ((0.0512, 3.99), (0.164, 2.82)),
+    }
+    for band, (op_err, law_err) in stated.items():
+        np.testing.assert_allclose(max_errors(op, lambda s: s**-ALPHA, *band), op_err, rtol=5e-3, err_msg=str(band))
+        got = max_errors(lambda s: KP + KI * op(s), lambda s: KP + KI * s**-ALPHA, *band)
+        np.testing.assert_allclose(got, law_err, rtol=5e-3, err_msg=str(band))
