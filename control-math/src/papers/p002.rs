@@ -260,7 +260,9 @@ pub fn rows() -> Result<Vec<Row>> {
         "Not reproduced and cause not established. The exact loop's phase crosses −180° only at ≈ 300 rad/s, where \
          the fractional integral's lag (∝ ω^-0.7) overtakes the plant's phase lead above −180° (∝ 1/ω); the N = 4 \
          approximation, flat above 100 rad/s, never crosses. The value depends on behaviour far outside the design band; \
-         73.3 dB matches no combination of the printed data we tried (Table 1 or implied plant, exact or approximated)."));
+         73.3 dB matches none of the hypotheses tried in tests/python/reference/p002_fopi_gain_margin.py: \
+         either Table 4 row on the Table 1 x, y or implied x plant, exact (46.2–77.5 dB), or Oustaloup eq. 6 and the \
+         2N+1-pole variant with N = 4–6 on bands from [0.1, 100] to [1e-3, 1e3] (no crossing, or 85–91 dB)."));
     let (p_x, p_i) = (mf(&pi, &gx)?, mf(&pi, &gi)?);
     let ok = rounds_to(p_i.phase_margin_deg, 46.6, 1) && rounds_to(p_i.delay_margin, 0.138, 3);
     r.push(row(

@@ -9,7 +9,7 @@ use std::path::PathBuf;
 
 const EXAMPLES: &str = "Examples:\n  \
     cosim reproduce --design                        # writes docs/reproduction.md\n  \
-    cosim reproduce --design --out /tmp/repro.md";
+    cosim reproduce --design --out results/repro.md";
 
 /// Recompute the papers' figures.
 #[derive(Debug, clap::Args)]
