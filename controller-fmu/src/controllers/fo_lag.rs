@@ -13,8 +13,11 @@
 //! so a step reference is filtered from where the joint is.
 //!
 //! Units follow paper 000's loop: motor-shaft angle in rad (q_m = N q), armature voltage in V.
-//! With `limit` on, u is clamped to [u_min, u_max] (±24 V, an assumption: the paper gives none);
-//! the compensator has no integrator, so no anti-windup is needed.
+//! With `limit` on, u is clamped to [u_min, u_max] (±24 V, an assumption: the paper gives none),
+//! with conditional-integration anti-windup on the compensator's states (not the prefilter's).
+//! The compensator has no pure integrator, but its low-frequency gain is 35 times its
+//! high-frequency gain, reached through a pole at 0.108 rad/s: a quasi-integrator with a 9 s time
+//! constant, which a saturation of a few seconds charges far past the limit without it.
 
 use std::sync::OnceLock;
 
@@ -91,7 +94,7 @@ pub static VARIABLES: [Variable; 13] = [
         LIMIT as u32,
         false,
         true,
-        "Clamp u to [u_min, u_max]",
+        "Clamp u to [u_min, u_max], freezing the compensator states while saturated",
     ),
     Variable::tunable(
         "u_min",
@@ -147,13 +150,16 @@ impl Controller for FoLag {
     fn configure(&mut self, v: &mut [f64]) -> Result<(), String> {
         let c = compensator(v[KC], v[A], v[B], v[ALPHA], v[ORDER] as usize, v[S0])?;
         self.prefilter = v[TAU_F] > 0.0;
+        // The compensator's states follow the prefilter's (see `with_prefilter`).
+        let first = usize::from(self.prefilter);
+        let held = first..first + c.order();
         let sys = with_prefilter(&c, v[TAU_F]);
         let limits = Limits {
             on: v[LIMIT] != 0.0,
             min: v[U_MIN],
             max: v[U_MAX],
         };
-        self.law.configure(sys, limits, 0..0, 0.0)
+        self.law.configure(sys, limits, held, 0.0)
     }
 
     fn initialize(&mut self, v: &[f64]) {
