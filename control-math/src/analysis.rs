@@ -5,7 +5,8 @@ use crate::approx::{ApproxOptions, rationalize};
 use crate::catalog::Controller;
 use crate::error::Result;
 use crate::margins::{Band, Margins, Peak, margins, mp, ms, noise_gain, phase_slope, q_measure};
-use crate::response::{Structure, closed_loop};
+use crate::metrics::{StepInfo, iae, ise, step_info};
+use crate::response::{Signals, Structure, closed_loop, simulate};
 use crate::tf::Tf;
 use serde::Serialize;
 
@@ -66,5 +67,88 @@ pub fn analyze(
         phase_slope_at_wgc: slope,
         stable: cl.is_stable(),
         margins: m,
+    })
+}
+
+/// Time-domain figures of the loop: unit reference step and unit load (plant-input) step.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct StepReport {
+    /// Simulated horizon (s): 100/ω_gc.
+    pub t_end: f64,
+    /// Sample step (s): t_end/20000.
+    pub h: f64,
+    /// Reference-step metrics (final value = closed-loop DC gain).
+    pub reference: StepInfo,
+    /// ∫|r − y| dt of the reference step.
+    pub iae: f64,
+    /// ∫(r − y)² dt of the reference step.
+    pub ise: f64,
+    /// ∫|y| dt after a unit load step (r = 0).
+    pub load_iae: f64,
+    /// max |y| after a unit load step.
+    pub load_peak: f64,
+    /// True if fractional operators or delays were replaced by [`ApproxOptions::accurate`].
+    pub approximated: bool,
+}
+
+/// Simulates the loop around `wgc` (rad/s). PID controllers use paper 001's eq. 13 structure
+/// (P and D on the filtered measurement), all others error feedback `u = C(r − y)`.
+pub fn step_report(c: &Controller, g: &Tf, wgc: f64) -> Result<StepReport> {
+    if !(wgc.is_finite() && wgc > 0.0) {
+        return Err(crate::Error::InvalidArgument(
+            "step report needs a gain crossover".into(),
+        ));
+    }
+    let structure = match c {
+        Controller::Pid { kp, ki, kd, tf } => Structure::FilteredPid {
+            kp: *kp,
+            ki: *ki,
+            kd: *kd,
+            tf: *tf,
+        },
+        _ => Structure::ErrorFeedback {
+            c: c.tf()?,
+            prefilter: None,
+        },
+    };
+    let t_end = 100.0 / wgc;
+    let h = t_end / 20000.0;
+    let o = ApproxOptions::accurate();
+    let r = simulate(
+        g,
+        &structure,
+        Signals {
+            reference: 1.0,
+            disturbance: 0.0,
+            disturbance_time: 0.0,
+        },
+        t_end,
+        h,
+        &o,
+    )?;
+    let d = simulate(
+        g,
+        &structure,
+        Signals {
+            reference: 0.0,
+            disturbance: 1.0,
+            disturbance_time: 0.0,
+        },
+        t_end,
+        h,
+        &o,
+    )?;
+    // closed-loop DC gain from the loop at a frequency far below the crossover
+    let l0 = c.tf()?.series(g.clone()).freq(wgc * 1e-9);
+    let y_final = (l0 / (1.0 + l0)).re;
+    Ok(StepReport {
+        t_end,
+        h,
+        reference: step_info(&r.t, &r.y, y_final, 0.02)?,
+        iae: iae(&r.t, &r.e),
+        ise: ise(&r.t, &r.e),
+        load_iae: iae(&d.t, &d.y),
+        load_peak: d.y.iter().fold(0.0, |m: f64, v| m.max(v.abs())),
+        approximated: r.approximated,
     })
 }

@@ -48,6 +48,26 @@ struct Case {
     linear: Option<fn(f64) -> f64>,
 }
 
+impl Case {
+    /// Unit error reversed to −1, ±1 limits, 10 ms steps, anti-windup leaving within one step:
+    /// what most cases share.
+    const fn unit(id: &'static str, t_rev: f64, stop: f64) -> Case {
+        Case {
+            id,
+            params: &[],
+            u_min: -1.0,
+            u_max: 1.0,
+            e_on: 1.0,
+            e_rev: -1.0,
+            t_rev,
+            h: 0.01,
+            stop,
+            policy: Policy::AntiWindup { within: 0.01 },
+            linear: None,
+        }
+    }
+}
+
 /// Outputs after every step, at t = h, 2h, …, with limit on or off and the case's u_min/u_max
 /// (`bounds = false` leaves the declared defaults).
 fn run(case: &Case, limit: bool, bounds: bool) -> Vec<f64> {
@@ -169,16 +189,7 @@ fn check(case: &Case) {
 #[test]
 fn pi() {
     check(&Case {
-        id: "pi",
         params: &[("Kp", 0.5), ("Ki", 1.0)],
-        u_min: -1.0,
-        u_max: 1.0,
-        e_on: 1.0,
-        e_rev: -1.0,
-        t_rev: 3.0,
-        h: 0.01,
-        stop: 6.0,
-        policy: Policy::AntiWindup { within: 0.01 },
         linear: Some(|t| {
             if t <= 3.0 + 1e-9 {
                 0.5 + t
@@ -186,6 +197,7 @@ fn pi() {
                 -0.5 + 3.0 - (t - 3.0)
             }
         }),
+        ..Case::unit("pi", 3.0, 6.0)
     });
 }
 
@@ -196,15 +208,6 @@ fn pi() {
 #[test]
 fn pid() {
     check(&Case {
-        id: "pid",
-        params: &[],
-        u_min: -1.0,
-        u_max: 1.0,
-        e_on: 1.0,
-        e_rev: -1.0,
-        t_rev: 3.0,
-        h: 0.01,
-        stop: 7.0,
         policy: Policy::AntiWindup { within: 0.02 },
         linear: Some(|t| {
             if t <= 3.0 + 1e-9 {
@@ -213,6 +216,7 @@ fn pid() {
                 2.0 * (3.0 - (t - 3.0))
             }
         }),
+        ..Case::unit("pid", 3.0, 7.0)
     });
 }
 
@@ -223,17 +227,10 @@ fn pid() {
 #[test]
 fn fo_lag() {
     check(&Case {
-        id: "fo_lag",
         params: &[("tau_f", 0.0)],
         u_min: -2.0,
         u_max: 2.0,
-        e_on: 1.0,
-        e_rev: -1.0,
-        t_rev: 10.0,
-        h: 0.01,
-        stop: 14.0,
-        policy: Policy::AntiWindup { within: 0.01 },
-        linear: None,
+        ..Case::unit("fo_lag", 10.0, 14.0)
     });
 }
 
@@ -242,17 +239,9 @@ fn fo_lag() {
 #[test]
 fn fopi() {
     check(&Case {
-        id: "fopi",
-        params: &[],
         u_min: -10.0,
         u_max: 10.0,
-        e_on: 1.0,
-        e_rev: -1.0,
-        t_rev: 5.0,
-        h: 0.01,
-        stop: 8.0,
-        policy: Policy::AntiWindup { within: 0.01 },
-        linear: None,
+        ..Case::unit("fopi", 5.0, 8.0)
     });
 }
 

@@ -195,3 +195,28 @@ def test_design_packages_the_controller_as_fmu(cosim_bin, tmp_path):
     kp = out["parameters"]["Kp"]
     assert f"Kp = {kp!r}" in starts or f"Kp = {kp}" in starts, starts
     assert 'modelIdentifier="fopi"' in md
+
+
+def test_analyze_step_metrics_match_python_control_step_info(cosim_bin, tmp_path):
+    out = cosim(cosim_bin, "analyze", "--controller", "pi:31.45,28", "--plant", "crane-y", "--step", "--json",
+                "--bode", str(tmp_path / "b.svg"))
+    st = out["cases"][0]["step"]
+    C = ct.tf([31.45, 28], [1, 0])
+    G = ct.tf([0.3176], [0.1066, 1, 0])
+    t = np.linspace(0, st["t_end"], 20001)  # the same sample grid
+    _, y = ct.step_response(ct.feedback(C * G), t)
+    info = ct.step_info(y, t, yfinal=1.0)
+    # identical definitions on identical samples of the exact solution: equal up to sample timing
+    assert abs(st["reference"]["rise_time"] - info["RiseTime"]) < 1e-9
+    assert abs(st["reference"]["settling_time"] - info["SettlingTime"]) < 1e-9
+    assert abs(st["reference"]["overshoot"] - info["Overshoot"]) < 1e-6
+    assert abs(st["iae"] - np.trapezoid(np.abs(1 - y), t)) < 1e-9
+    _, yd = ct.step_response(ct.feedback(G, C), t)
+    assert abs(st["load_iae"] - np.trapezoid(np.abs(yd), t)) < 1e-9
+    # eq. 13 structure of paper 001: y/r = (λs/4 + 1)/(λs + 1)^4, IAE = 4λ − λ/4 exactly; load
+    # response λ³(λs + 4)/(λs + 1)^4 ≥ 0, so its IAE is its integral 4λ³
+    out = cosim(cosim_bin, "analyze", "--controller", "pid:4,2,3,0.125", "--plant", "double-integrator", "--step",
+                "--json", "--bode", str(tmp_path / "b.svg"))
+    st = out["cases"][0]["step"]
+    assert st["reference"]["overshoot"] < 1e-9 and abs(st["iae"] - 1.875) < 1e-4
+    assert abs(st["load_iae"] - 0.5) < 1e-4

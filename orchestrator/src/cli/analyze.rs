@@ -4,7 +4,7 @@
 use super::design::{band_around, parse_plant, print_report, write_bode};
 use anyhow::Context;
 use control_math::Tf;
-use control_math::analysis::{LoopReport, analyze};
+use control_math::analysis::{LoopReport, StepReport, analyze, step_report};
 use control_math::approx::ApproxOptions;
 use control_math::catalog::Controller;
 use serde::Serialize;
@@ -14,7 +14,8 @@ const EXAMPLES: &str = "Examples:\n  \
     cosim analyze --controller pi:25.32,31.1 --plant crane-x\n  \
     cosim analyze --controller fopi:6.0389,11.9823,0.7 --plant integrator-lag:0.26819,0.1042 --oustaloup 4,0.1,100\n  \
     cosim analyze --controller pi:31.45,28 --plant crane-y --delay 0.05,0.1 --gain 2,4,8 --json\n  \
-    cosim analyze --controller fopd:465.9,1.65,0.728 --plant beam --bode results/beam.svg\n\n\
+    cosim analyze --controller fopd:465.9,1.65,0.728 --plant beam --bode results/beam.svg\n  \
+    cosim analyze --controller pid:4,2,3,0.125 --plant double-integrator --step\n\n\
     Controllers: pid:kp,ki,kd,Tf  pi:Kp,Ki  fopi:Kp,Ki,alpha  fo-lag:Kc,a,b,alpha  pd:kp,Td,TN\n\
     fopd:kp,kd,mu  tf:NUM;DEN.  Plants as in `cosim design --help`.\n\
     Each --delay τ adds e^(-τs) to the loop; each --gain k multiplies the plant gain (one case each,\n\
@@ -39,6 +40,9 @@ pub struct Args {
     /// Evaluate s^α through Oustaloup N,ω_l,ω_h (what an implementation runs) instead of exactly.
     #[arg(long)]
     pub oustaloup: Option<String>,
+    /// Also simulate a unit reference step and a unit load step (metrics per case).
+    #[arg(long)]
+    pub step: bool,
     /// Print JSON instead of text.
     #[arg(long)]
     pub json: bool,
@@ -56,6 +60,8 @@ pub struct Case {
     pub gain: f64,
     /// Figures.
     pub report: LoopReport,
+    /// Time-domain figures (with `--step`; absent if the closed loop is unstable).
+    pub step: Option<StepReport>,
 }
 
 /// What `--json` prints.
@@ -110,10 +116,23 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         }
         let report = analyze(&c, &g, band, o.as_ref())
             .with_context(|| format!("case delay {d} s, gain ×{k}"))?;
+        let step = if args.step {
+            let wgc = report.margins.gain_crossover.unwrap_or(w);
+            match step_report(&c, &g, wgc) {
+                // an unstable case has margins but no step response to measure
+                Err(control_math::Error::Unstable(_)) => None,
+                other => {
+                    Some(other.with_context(|| format!("step responses, delay {d} s, gain ×{k}"))?)
+                }
+            }
+        } else {
+            None
+        };
         cases.push(Case {
             delay: d,
             gain: k,
             report,
+            step,
         });
     }
     let ct = match &o {
@@ -139,6 +158,17 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         for case in &out.cases {
             println!("case: delay {} s, plant gain ×{}", case.delay, case.gain);
             print_report(&case.report);
+            if let Some(st) = &case.step {
+                let r = &st.reference;
+                println!(
+                    "  reference step: overshoot {:.3} %, rise (10–90 %) {:.5} s, settling (2 %) {:.5} s, IAE {:.6}, ISE {:.6}",
+                    r.overshoot, r.rise_time, r.settling_time, st.iae, st.ise
+                );
+                println!(
+                    "  load step: IAE {:.6}, peak {:.6}",
+                    st.load_iae, st.load_peak
+                );
+            }
         }
         println!("bode plot: {}", out.bode_svg.display());
     }
