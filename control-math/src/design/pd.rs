@@ -6,8 +6,10 @@
 //! `−z` where the printed eq. 12 has `+z`. The flat-phase condition is eq. 13,
 //! `T_d/(1 + T_d²ω²) − T_N/(1 + T_N²ω²) = x` with `x = −d∠G/dω`; the printed eq. 14 drops the
 //! factor `(1 + T_d²ω²)(1 + T_N²ω²)` multiplying `x`. This module solves the correct equations;
-//! paper 003's printed PD (eq. 16) satisfies them, not the printed ones (see the reproduction
-//! report).
+//! paper 003's printed PD (eq. 16) is their solution — to every printed digit — once the plant's
+//! phase at ω_cg is read as −180° and its gain as −92.7 dB, while the printed equations have no
+//! admissible solution at all (see the reproduction report). [`pd_solve`] takes those plant
+//! readings explicitly.
 
 use super::wrap_pi;
 use crate::error::{Error, Result};
