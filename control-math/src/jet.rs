@@ -43,7 +43,7 @@ impl Jet {
         self.c[0]
     }
 
-    /// k-th derivative at t = 0 (k! · c[k]).
+    /// k-th derivative at t = 0 (`k! · c[k]`).
     pub fn derivative(&self, k: usize) -> Complex64 {
         let mut f = 1.0;
         for i in 2..=k {
