@@ -31,6 +31,8 @@ pub struct Telemetry {
     frame: zenoh::pubsub::Publisher<'static>,
     per_signal: Vec<zenoh::pubsub::Publisher<'static>>,
     status_key: String,
+    meta_key: String,
+    meta_json: String,
     buffer: Vec<u8>,
     _meta: zenoh::query::Queryable<()>,
 }
@@ -125,7 +127,7 @@ impl Telemetry {
                 anyhow::anyhow!("telemetry: cannot declare the queryable {meta_key}: {e}")
             })?;
         session
-            .put(&meta_key, meta_json)
+            .put(&meta_key, meta_json.clone())
             .encoding(Encoding::APPLICATION_JSON)
             .wait()
             .map_err(|e| anyhow::anyhow!("telemetry: cannot put {meta_key}: {e}"))?;
@@ -135,6 +137,8 @@ impl Telemetry {
             frame,
             per_signal,
             status_key,
+            meta_key,
+            meta_json,
             buffer: Vec::new(),
             _meta: meta,
         };
@@ -143,6 +147,8 @@ impl Telemetry {
     }
 
     /// Waits until a subscriber matches the frame key, or `timeout` passes. Returns whether one did.
+    /// On a match the metadata is put again: a subscriber that was not connected at start
+    /// receives it before the first frame.
     pub fn wait_for_subscriber(&self, timeout: Duration) -> bool {
         let deadline = Instant::now() + timeout;
         loop {
@@ -153,6 +159,11 @@ impl Telemetry {
                 .map(|s| s.matching())
                 .unwrap_or(false)
             {
+                let _ = self
+                    .session
+                    .put(&self.meta_key, self.meta_json.clone())
+                    .encoding(Encoding::APPLICATION_JSON)
+                    .wait();
                 return true;
             }
             if Instant::now() >= deadline {

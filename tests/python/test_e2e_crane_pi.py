@@ -78,7 +78,8 @@ def test_crane_pi_run_csv_metrics_and_zenoh(tmp_path, cosim_bin):
     assert m["signal"] == "plant.x" and abs(m["final_value"] - final_x) == 0.0
     t = [r[0] for r in rows]
     e = [abs(r[ir] - r[ix]) for r in rows]
-    iae = sum(0.5 * (t[k] - t[k - 1]) * (e[k] + e[k - 1]) for k in range(1, len(t)))
+    k0 = next(k for k, tk in enumerate(t) if tk >= 0.5)  # IAE from the reference step on
+    iae = sum(0.5 * (t[k] - t[k - 1]) * (e[k] + e[k - 1]) for k in range(k0 + 1, len(t)))
     assert abs(m["iae"] - iae) < 1e-9 * max(1.0, iae)
     assert (out / "plot.svg").stat().st_size > 1000
 

@@ -85,67 +85,33 @@ pub fn run(args: Args) -> Result<()> {
         subscribe("status", tx.clone())?,
     ];
     // A run that is already going answers the metadata query.
-    if let Ok(replies) = session
-        .get(format!("{base}/meta"))
-        .timeout(Duration::from_secs(2))
-        .wait()
-    {
-        while let Ok(reply) = replies.recv() {
-            if let Ok(sample) = reply.result()
-                && let Ok(meta) = serde_json::from_slice(&sample.payload().to_bytes())
-            {
-                let _ = tx.send(Message::Meta(meta));
-                break;
-            }
-        }
+    if let Some(meta) = query_meta(&session, &base) {
+        let _ = tx.send(Message::Meta(meta));
     }
     drop(tx);
 
     let mut columns: Option<(Vec<String>, Vec<usize>)> = None;
+    // Frames before the metadata (a subscriber that connected late): ask for it once.
+    let mut asked_meta = false;
     let mut last = Instant::now();
     let timeout = Duration::from_secs_f64(args.timeout);
     loop {
         match rx.recv_timeout(Duration::from_millis(200)) {
             Ok(Message::Meta(meta)) => {
-                let signals = meta["signals"].as_array().cloned().unwrap_or_default();
-                let all: Vec<(String, String)> = signals
-                    .iter()
-                    .map(|s| {
-                        (
-                            s["name"].as_str().unwrap_or("").to_string(),
-                            s["unit"].as_str().unwrap_or("").to_string(),
-                        )
-                    })
-                    .collect();
-                let picked: Vec<usize> = if args.signals.is_empty() {
-                    (0..all.len()).collect()
-                } else {
-                    let mut v = vec![0];
-                    for name in &args.signals {
-                        let j = all.iter().position(|(n, _)| n == name).ok_or_else(|| {
-                            anyhow!(
-                                "--signals: run '{}' has no signal '{name}' (it has: {})",
-                                args.run,
-                                all.iter()
-                                    .map(|(n, _)| n.as_str())
-                                    .collect::<Vec<_>>()
-                                    .join(", ")
-                            )
-                        })?;
-                        v.push(j);
-                    }
-                    v
-                };
-                let header: Vec<String> = picked
-                    .iter()
-                    .map(|&j| format!("{} [{}]", all[j].0, all[j].1))
-                    .collect();
-                println!("{}", header.join("  "));
-                columns = Some((header, picked));
+                if columns.is_none() {
+                    columns = Some(print_header(&meta, &args)?);
+                }
                 last = Instant::now();
             }
             Ok(Message::Frame(k, values)) => {
                 last = Instant::now();
+                if columns.is_none()
+                    && !asked_meta
+                    && let Some(meta) = query_meta(&session, &base)
+                {
+                    columns = Some(print_header(&meta, &args)?);
+                }
+                asked_meta = true;
                 if k % args.every.max(1) != 0 {
                     continue;
                 }
@@ -189,4 +155,64 @@ pub fn run(args: Args) -> Result<()> {
             Err(mpsc::RecvTimeoutError::Disconnected) => return Ok(()),
         }
     }
+}
+
+/// Asks the run for its metadata (the queryable on `<base>/meta`), waiting up to 2 s.
+fn query_meta(session: &zenoh::Session, base: &str) -> Option<serde_json::Value> {
+    let replies = session
+        .get(format!("{base}/meta"))
+        .timeout(Duration::from_secs(2))
+        .wait()
+        .ok()?;
+    while let Ok(reply) = replies.recv() {
+        if let Ok(sample) = reply.result()
+            && let Ok(meta) = serde_json::from_slice(&sample.payload().to_bytes())
+        {
+            return Some(meta);
+        }
+    }
+    None
+}
+
+/// Prints the header line for the chosen signals and returns it with their frame positions.
+fn print_header(meta: &serde_json::Value, args: &Args) -> Result<(Vec<String>, Vec<usize>)> {
+    let all: Vec<(String, String)> = meta["signals"]
+        .as_array()
+        .map(|signals| {
+            signals
+                .iter()
+                .map(|s| {
+                    (
+                        s["name"].as_str().unwrap_or("").to_string(),
+                        s["unit"].as_str().unwrap_or("").to_string(),
+                    )
+                })
+                .collect()
+        })
+        .unwrap_or_default();
+    let picked: Vec<usize> = if args.signals.is_empty() {
+        (0..all.len()).collect()
+    } else {
+        let mut v = vec![0];
+        for name in &args.signals {
+            let j = all.iter().position(|(n, _)| n == name).ok_or_else(|| {
+                anyhow!(
+                    "--signals: run '{}' has no signal '{name}' (it has: {})",
+                    args.run,
+                    all.iter()
+                        .map(|(n, _)| n.as_str())
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                )
+            })?;
+            v.push(j);
+        }
+        v
+    };
+    let header: Vec<String> = picked
+        .iter()
+        .map(|&j| format!("{} [{}]", all[j].0, all[j].1))
+        .collect();
+    println!("{}", header.join("  "));
+    Ok((header, picked))
 }
