@@ -16,5 +16,7 @@ stage "FMUs built (target/fmu)"
 # Also builds target/debug/cosim, which the Python tests drive.
 cargo test --workspace --quiet
 stage "Rust tests passed"
+bash scripts/memcheck.sh
+stage "C API clean under valgrind memcheck (fuzz, state machine, behaviour, limits)"
 .venv/bin/python -m pytest -q tests/python
 stage "Python cross-checks passed (FMPy, libcosimpy, fmutool, xmllint, python-control, MuJoCo, eclipse-zenoh)"

@@ -57,7 +57,10 @@ pub struct ControllerInfo {
     /// Creates an unconfigured instance.
     pub new: fn() -> Box<dyn Controller>,
     /// Cache of the GUID for the declared start values (computed once, immutable afterwards).
-    pub guid_cache: OnceLock<String>,
+    /// Inline bytes rather than a `String`: Rust never drops statics, so heap memory owned by a
+    /// static of this library would leak each time a master unloads it (dlclose), which
+    /// valgrind reports as definitely lost.
+    pub guid_cache: OnceLock<[u8; crate::description::GUID_LEN]>,
 }
 
 impl ControllerInfo {

@@ -202,10 +202,23 @@ pub fn guid_for(info: &ControllerInfo, starts: &[f64]) -> String {
     )
 }
 
-/// The GUID for the declared start values (cached).
+/// Length of a GUID as written by [`guid_for`], `{8-4-4-4-12}`.
+pub const GUID_LEN: usize = 38;
+
+/// The GUID for the declared start values (cached, see [`ControllerInfo::guid_cache`]).
 pub fn default_guid(info: &ControllerInfo) -> &str {
-    info.guid_cache
-        .get_or_init(|| guid_for(info, &info.start_values()))
+    let bytes = info.guid_cache.get_or_init(|| {
+        let mut cached = [0u8; GUID_LEN];
+        for (slot, byte) in cached
+            .iter_mut()
+            .zip(guid_for(info, &info.start_values()).bytes())
+        {
+            *slot = byte;
+        }
+        cached
+    });
+    // Hex digits, braces and dashes only: always UTF-8.
+    std::str::from_utf8(bytes).unwrap_or_default()
 }
 
 /// The complete `modelDescription.xml` for the given start values.

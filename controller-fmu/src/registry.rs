@@ -135,6 +135,12 @@ mod tests {
             .map(|c| description::default_guid(c))
             .collect();
         assert_eq!(guids.len(), CONTROLLERS.len());
+        for info in CONTROLLERS {
+            assert_eq!(
+                description::default_guid(info),
+                description::guid_for(info, &info.start_values())
+            );
+        }
         let pi = find("pi").unwrap();
         let starts = apply_overrides(pi, &[("Kp".into(), 3.0)]).unwrap();
         assert_ne!(
