@@ -62,8 +62,8 @@
   <worldbody>
     <light pos="0 0 2" dir="0 0 -1"/>
     <geom name="floor" type="plane" size="1 1 0.01" contype="0" conaffinity="0"/>
-    <include file="neuroarm_links.xml"/>
   </worldbody>
+  <include file="neuroarm_links.xml"/>
 
   <default>
     <general gear="230" ctrlrange="-24 24" biastype="affine" gainprm="0.0260234"

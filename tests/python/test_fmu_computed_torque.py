@@ -119,9 +119,10 @@ def test_project_neuroarm_torque_model():
     path = ROOT / "models" / "neuroarm_torque.xml"
     assert path.exists(), f"{path} is missing"
     model = mujoco.MjModel.from_xml_path(str(Path(path)))
-    # Eq. 10 is the rigid-body law without contacts; the link geoms of the plant model can touch
-    # each other when the arm folds back over the base, which would add contact forces here.
-    model.opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_CONTACT
+    # The model as shipped, contacts enabled: its geoms are visual only, so folded poses (the
+    # random q below reach them) add no contact forces to the rigid-body law of eq. 10.
+    assert not model.opt.disableflags & mujoco.mjtDisableBit.mjDSBL_CONTACT
+    assert not model.geom_contype.any() and not model.geom_conaffinity.any()
     data = mujoco.MjData(model)
     md, defaults = starts()
     vr = {v.name: v.valueReference for v in md.modelVariables}
