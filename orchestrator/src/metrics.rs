@@ -1,4 +1,5 @@
-//! Step-response metrics of a recorded signal against its reference.
+//! Step-response metrics of a recorded signal against its reference, on top of control-math's
+//! single implementation of the step-response definitions (python-control conventions).
 //!
 //! Definitions (python-control `step_info` conventions, relative to the step of size
 //! Δ = r_final − y(t_step) that starts at `t_step`):
@@ -15,6 +16,7 @@
 //!   rise and settling do not apply; a static offset the controller leaves (a PD's) does not
 //!   count against it.
 
+use control_math::metrics;
 use serde::Serialize;
 
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -52,14 +54,13 @@ pub fn step_metrics(
     let k0 = t.iter().position(|&ti| ti >= step_time).unwrap_or(0);
     let y0 = y[k0];
     let r_final = r[n - 1];
-    let delta = if reference_steps { r_final - y0 } else { 0.0 };
-    let (mut iae, mut ise) = (0.0, 0.0);
-    for k in (k0 + 1)..n {
-        let dt = t[k] - t[k - 1];
-        let (e0, e1) = (r[k - 1] - y[k - 1], r[k] - y[k]);
-        iae += 0.5 * dt * (e0.abs() + e1.abs());
-        ise += 0.5 * dt * (e0 * e0 + e1 * e1);
-    }
+    // The window from the step on, with its time measured from the step.
+    let tw: Vec<f64> = t[k0..].iter().map(|ti| ti - step_time).collect();
+    let ew: Vec<f64> = r[k0..]
+        .iter()
+        .zip(&y[k0..])
+        .map(|(ri, yi)| ri - yi)
+        .collect();
     let mut metrics = StepMetrics {
         signal: String::new(),
         reference: String::new(),
@@ -70,8 +71,8 @@ pub fn step_metrics(
         overshoot_percent: 0.0,
         rise_time: None,
         settling_time: None,
-        iae,
-        ise,
+        iae: metrics::iae(&tw, &ew),
+        ise: metrics::ise(&tw, &ew),
         steady_state_error: r_final - y[n - 1],
         peak_deviation: 0.0,
         deviation_settling_time: None,
@@ -81,18 +82,19 @@ pub fn step_metrics(
     metrics.deviation_settling_time = settle(t, k0, step_time, |k| {
         deviation(k) > 0.02 * metrics.peak_deviation
     });
-    if delta == 0.0 || !delta.is_finite() {
+    let delta = r_final - y0;
+    if !reference_steps || delta == 0.0 || !delta.is_finite() {
         return Some(metrics);
     }
-    // Normalised response: 0 at the step, 1 at the target.
-    let z = |k: usize| (y[k] - y0) / delta;
-    let peak = (k0..n).map(z).fold(f64::NEG_INFINITY, f64::max);
-    metrics.overshoot_percent = ((peak - 1.0) * 100.0).max(0.0);
-    let crossing = |level: f64| (k0..n).find(|&k| z(k) >= level);
-    if let (Some(a), Some(b)) = (crossing(0.1), crossing(0.9)) {
-        metrics.rise_time = Some(t[b] - t[a]);
+    // Rise, settling and overshoot of the response relative to where the step started:
+    // control-math's python-control `step_info` on y − y(t_step) against Δ.
+    let zw: Vec<f64> = y[k0..].iter().map(|yi| yi - y0).collect();
+    if let Ok(info) = metrics::step_info(&tw, &zw, delta, 0.02) {
+        let finite = |v: f64| v.is_finite().then_some(v);
+        metrics.overshoot_percent = info.overshoot;
+        metrics.rise_time = finite(info.rise_time);
+        metrics.settling_time = finite(info.settling_time);
     }
-    metrics.settling_time = settle(t, k0, step_time, |k| (z(k) - 1.0).abs() > 0.02);
     Some(metrics)
 }
 
