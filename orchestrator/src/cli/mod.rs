@@ -26,6 +26,9 @@ pub mod watch;
         cosim run scenarios/crane_pi.toml --no-telemetry\n  \
         cosim sweep scenarios/crane_pi.toml --set plant.gain_scale.ux=1,2,4,8\n  \
         cosim watch crane_pi                        # live signals of a running scenario\n  \
+        cosim design fopi --plant crane-y --alpha 0.7 --pm 43 --fmu target/fmu/tuned\n  \
+        cosim analyze --controller pi:25.32,31.1 --plant crane-x --delay 0.1 --gain 2\n  \
+        cosim reproduce --design                    # rewrite docs/reproduction.md\n  \
         cosim run --help                            # scenario format and telemetry options"
 )]
 pub struct Cli {
