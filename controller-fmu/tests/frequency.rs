@@ -56,17 +56,26 @@ fn at(sys: &StateSpace) -> impl Fn(f64) -> Complex64 + '_ {
     }
 }
 
-fn assert_near(got: (f64, f64), stated: (f64, f64), what: &str) {
-    // The README states three significant digits.
+/// Asserts the maximum errors of `sys` against `exact` in each band, `(lo, hi, (dB, deg))`, equal
+/// the figures stated in the README to their three significant digits.
+fn assert_stated(
+    what: &str,
+    sys: &StateSpace,
+    exact: impl Fn(Complex64) -> Complex64 + Copy,
+    bands: &[(f64, f64, (f64, f64))],
+) {
     let ok = |g: f64, s: f64| (g - s).abs() <= 0.005 * s;
-    assert!(
-        ok(got.0, stated.0) && ok(got.1, stated.1),
-        "{what}: max errors {:.4} dB, {:.3} deg; README states {} dB, {} deg",
-        got.0,
-        got.1,
-        stated.0,
-        stated.1
-    );
+    for &(lo, hi, stated) in bands {
+        let got = max_errors(at(sys), exact, lo, hi);
+        assert!(
+            ok(got.0, stated.0) && ok(got.1, stated.1),
+            "{what}, {lo}-{hi} rad/s: max errors {:.4} dB, {:.3} deg; README states {} dB, {} deg",
+            got.0,
+            got.1,
+            stated.0,
+            stated.1
+        );
+    }
 }
 
 #[test]
@@ -83,20 +92,15 @@ fn fo_lag_eq_16_pade_against_the_exact_compensator() {
         start("fo_lag", "s0"),
     )
     .unwrap();
-    assert_near(
-        max_errors(at(&c), exact, 0.1, 100.0),
-        (0.386, 5.46),
-        "0.1-100 rad/s",
-    );
-    assert_near(
-        max_errors(at(&c), exact, 0.3, 40.0),
-        (0.376, 2.35),
-        "0.3-40 rad/s",
-    );
-    assert_near(
-        max_errors(at(&c), exact, 1.0, 10.0),
-        (0.0519, 0.193),
-        "1-10 rad/s",
+    assert_stated(
+        "fo_lag",
+        &c,
+        exact,
+        &[
+            (0.1, 100.0, (0.386, 5.46)),
+            (0.3, 40.0, (0.376, 2.35)),
+            (1.0, 10.0, (0.0519, 0.193)),
+        ],
     );
 }
 
@@ -113,20 +117,15 @@ fn fopi_oustaloup_against_the_exact_fractional_pi_inside_its_band() {
     let ora = oustaloup(-alpha, wl, wh, n).unwrap();
     let op = StateSpace::from_zpk(ora.k, &ora.zeros, &ora.poles).unwrap();
     let power = |s: Complex64| s.powf(-alpha);
-    assert_near(
-        max_errors(at(&op), power, wl, wh),
-        (1.88, 31.7),
-        "s^-alpha, band",
-    );
-    assert_near(
-        max_errors(at(&op), power, 0.5, 20.0),
-        (0.115, 7.94),
-        "s^-alpha, 0.5-20",
-    );
-    assert_near(
-        max_errors(at(&op), power, 1.0, 10.0),
-        (0.0512, 3.99),
-        "s^-alpha, 1-10",
+    assert_stated(
+        "s^-alpha",
+        &op,
+        power,
+        &[
+            (wl, wh, (1.88, 31.7)),
+            (0.5, 20.0, (0.115, 7.94)),
+            (1.0, 10.0, (0.0512, 3.99)),
+        ],
     );
 
     let law = fopi::transfer(
@@ -139,19 +138,14 @@ fn fopi_oustaloup_against_the_exact_fractional_pi_inside_its_band() {
     )
     .unwrap();
     let exact = |s: Complex64| kp + ki * s.powf(-alpha);
-    assert_near(
-        max_errors(at(&law), exact, wl, wh),
-        (1.41, 30.1),
-        "FOPI, band",
-    );
-    assert_near(
-        max_errors(at(&law), exact, 0.5, 20.0),
-        (0.209, 6.64),
-        "FOPI, 0.5-20",
-    );
-    assert_near(
-        max_errors(at(&law), exact, 1.0, 10.0),
-        (0.164, 2.82),
-        "FOPI, 1-10",
+    assert_stated(
+        "FOPI",
+        &law,
+        exact,
+        &[
+            (wl, wh, (1.41, 30.1)),
+            (0.5, 20.0, (0.209, 6.64)),
+            (1.0, 10.0, (0.164, 2.82)),
+        ],
     );
 }
