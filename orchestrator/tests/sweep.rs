@@ -81,22 +81,21 @@ fn gain_sweep_scales_the_open_loop_response() {
     assert!(out.join("sweep.svg").is_file());
 }
 
-#[test]
-fn set_with_an_unknown_entry_names_it() {
+/// `cosim run` of the open-loop scenario with one `--set`: it must fail; returns stderr.
+fn run_failing_with(set: &str) -> String {
     let dir = tempfile::tempdir().unwrap();
     let s = scenario(dir.path());
     let o = Command::new(env!("CARGO_BIN_EXE_cosim"))
-        .args([
-            "run",
-            s.to_str().unwrap(),
-            "--no-telemetry",
-            "--set",
-            "controller.nope.parameters.Kp=1",
-        ])
+        .args(["run", s.to_str().unwrap(), "--no-telemetry", "--set", set])
         .output()
         .unwrap();
-    assert!(!o.status.success());
-    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success(), "--set {set} should fail");
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+#[test]
+fn set_with_an_unknown_entry_names_it() {
+    let err = run_failing_with("controller.nope.parameters.Kp=1");
     assert!(
         err.contains("controller.nope")
             && err.contains("no [[controller]]")
@@ -107,19 +106,6 @@ fn set_with_an_unknown_entry_names_it() {
 
 #[test]
 fn set_of_an_unknown_body_lists_the_bodies() {
-    let dir = tempfile::tempdir().unwrap();
-    let s = scenario(dir.path());
-    let o = Command::new(env!("CARGO_BIN_EXE_cosim"))
-        .args([
-            "run",
-            s.to_str().unwrap(),
-            "--no-telemetry",
-            "--set",
-            "plant.mass_scale.wagon=1.2",
-        ])
-        .output()
-        .unwrap();
-    assert!(!o.status.success());
-    let err = String::from_utf8_lossy(&o.stderr);
+    let err = run_failing_with("plant.mass_scale.wagon=1.2");
     assert!(err.contains("wagon") && err.contains("cart"), "{err}");
 }
