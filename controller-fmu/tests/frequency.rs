@@ -9,10 +9,10 @@
 
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
+use control_math::statespace::Ss;
 use controller_fmu::controllers::{fo_lag, fopi};
 use controller_fmu::math::fractional::oustaloup;
-use controller_fmu::math::lti::StateSpace;
-use controller_fmu::math::poly::Complex;
+use controller_fmu::math::lti::{freq, realize};
 use controller_fmu::registry;
 use num_complex::Complex64;
 
@@ -49,18 +49,15 @@ fn max_errors(
     worst
 }
 
-fn at(sys: &StateSpace) -> impl Fn(f64) -> Complex64 + '_ {
-    move |w| {
-        let g = sys.freq(0, 0, Complex::new(0.0, w)).unwrap();
-        Complex64::new(g.re, g.im)
-    }
+fn at(sys: &Ss) -> impl Fn(f64) -> Complex64 + '_ {
+    move |w| freq(sys, 0, 0, Complex64::new(0.0, w)).unwrap()
 }
 
 /// Asserts the maximum errors of `sys` against `exact` in each band, `(lo, hi, (dB, deg))`, equal
 /// the figures stated in the README to their three significant digits.
 fn assert_stated(
     what: &str,
-    sys: &StateSpace,
+    sys: &Ss,
     exact: impl Fn(Complex64) -> Complex64 + Copy,
     bands: &[(f64, f64, (f64, f64))],
 ) {
@@ -115,7 +112,7 @@ fn fopi_oustaloup_against_the_exact_fractional_pi_inside_its_band() {
     );
     assert_eq!((n, wl, wh), (4, 0.1, 100.0));
     let ora = oustaloup(-alpha, wl, wh, n).unwrap();
-    let op = StateSpace::from_zpk(ora.k, &ora.zeros, &ora.poles).unwrap();
+    let op = realize(&ora).unwrap();
     let power = |s: Complex64| s.powf(-alpha);
     assert_stated(
         "s^-alpha",

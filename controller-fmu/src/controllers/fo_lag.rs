@@ -21,11 +21,13 @@
 
 use std::sync::OnceLock;
 
+use control_math::statespace::Ss;
+
 use crate::controller::{Controller, ControllerInfo};
 use crate::controllers::limits::Limits;
 use crate::controllers::linear::{Linear, with_prefilter};
 use crate::math::fractional::pade_lag;
-use crate::math::lti::StateSpace;
+use crate::math::lti::realize;
 use crate::variables::Variable;
 
 const R: usize = 0;
@@ -141,9 +143,10 @@ pub fn compensator(
     alpha: f64,
     order: usize,
     s0: f64,
-) -> Result<StateSpace, String> {
-    let z = pade_lag(1.0, a, b, alpha, s0, order)?;
-    StateSpace::from_zpk(kc * z.k, &z.zeros, &z.poles)
+) -> Result<Ss, String> {
+    let mut z = pade_lag(a, b, alpha, s0, order)?;
+    z.gain *= kc;
+    realize(&z)
 }
 
 impl Controller for FoLag {

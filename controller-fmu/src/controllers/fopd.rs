@@ -19,11 +19,13 @@
 
 use std::sync::OnceLock;
 
+use control_math::statespace::Ss;
+
 use crate::controller::{Controller, ControllerInfo};
 use crate::controllers::limits::Limits;
 use crate::controllers::linear::{Linear, error_driven};
 use crate::math::fractional::{gl_weights, oustaloup};
-use crate::math::lti::StateSpace;
+use crate::math::lti::realize;
 use crate::variables::Variable;
 
 const R: usize = 0;
@@ -269,10 +271,10 @@ pub fn oustaloup_transfer(
     n: usize,
     wl: f64,
     wh: f64,
-) -> Result<StateSpace, String> {
-    let ora = oustaloup(mu, wl, wh, n)?;
-    let d = StateSpace::from_zpk(kp * kd * ora.k, &ora.zeros, &ora.poles)?;
-    Ok(d.parallel(&StateSpace::gain(kp)))
+) -> Result<Ss, String> {
+    let mut ora = oustaloup(mu, wl, wh, n)?;
+    ora.gain *= kp * kd;
+    Ok(realize(&ora)?.parallel(&Ss::gain(kp)))
 }
 
 impl Fopd {

@@ -13,11 +13,13 @@
 
 use std::sync::OnceLock;
 
+use control_math::statespace::Ss;
+
 use crate::controller::{Controller, ControllerInfo};
 use crate::controllers::limits::Limits;
 use crate::controllers::linear::{Linear, error_driven};
 use crate::math::fractional::oustaloup;
-use crate::math::lti::StateSpace;
+use crate::math::lti::realize;
 use crate::variables::Variable;
 
 const R: usize = 0;
@@ -133,17 +135,10 @@ pub struct Fopi {
 }
 
 /// `Kp + Ki · ORA(s^{−α})` as a SISO system; the Oustaloup states come first.
-pub fn transfer(
-    kp: f64,
-    ki: f64,
-    alpha: f64,
-    n: usize,
-    wl: f64,
-    wh: f64,
-) -> Result<StateSpace, String> {
-    let ora = oustaloup(-alpha, wl, wh, n)?;
-    let integral = StateSpace::from_zpk(ki * ora.k, &ora.zeros, &ora.poles)?;
-    Ok(integral.parallel(&StateSpace::gain(kp)))
+pub fn transfer(kp: f64, ki: f64, alpha: f64, n: usize, wl: f64, wh: f64) -> Result<Ss, String> {
+    let mut ora = oustaloup(-alpha, wl, wh, n)?;
+    ora.gain *= ki;
+    Ok(realize(&ora)?.parallel(&Ss::gain(kp)))
 }
 
 impl Controller for Fopi {

@@ -4,65 +4,31 @@
 
 use std::ops::Range;
 
+use control_math::statespace::{Ss, error_feedback};
+use nalgebra::DMatrix;
+
 use crate::controllers::limits::Limits;
-use crate::math::lti::{Block, StateSpace};
-use crate::math::matrix::Matrix;
+use crate::math::lti::Block;
 
 /// A SISO law `C(s)` acting on the error: inputs `[r, y]`, `u = C(s)(r − y)`.
-pub fn error_driven(c: &StateSpace) -> StateSpace {
-    let n = c.order();
-    let mut b = Matrix::zeros(n, 2);
-    for i in 0..n {
-        *b.at_mut(i, 0) = c.b.at(i, 0);
-        *b.at_mut(i, 1) = -c.b.at(i, 0);
-    }
-    let d0 = c.d.at(0, 0);
-    StateSpace {
-        a: c.a.clone(),
-        b,
-        c: c.c.clone(),
-        d: Matrix {
-            rows: 1,
-            cols: 2,
-            data: vec![d0, -d0],
-        },
-    }
+pub fn error_driven(c: &Ss) -> Ss {
+    error_feedback(c, None)
 }
 
 /// `u = C(s)(F(s) r − y)` with the reference prefilter `F(s) = 1/(tau s + 1)`; the prefilter's
-/// state comes first. `tau = 0` means no prefilter.
-pub fn with_prefilter(c: &StateSpace, tau: f64) -> StateSpace {
+/// state comes first, and it is the prefilter's output (so it can start at the first
+/// measurement). `tau = 0` means no prefilter.
+pub fn with_prefilter(c: &Ss, tau: f64) -> Ss {
     if tau == 0.0 {
         return error_driven(c);
     }
-    let nc = c.order();
-    let n = nc + 1;
-    let mut a = Matrix::zeros(n, n);
-    let mut b = Matrix::zeros(n, 2);
-    let mut cc = Matrix::zeros(1, n);
-    *a.at_mut(0, 0) = -1.0 / tau;
-    *b.at_mut(0, 0) = 1.0 / tau;
-    for i in 0..nc {
-        // e = x_f − y drives C.
-        *a.at_mut(1 + i, 0) = c.b.at(i, 0);
-        for j in 0..nc {
-            *a.at_mut(1 + i, 1 + j) = c.a.at(i, j);
-        }
-        *b.at_mut(1 + i, 1) = -c.b.at(i, 0);
-        *cc.at_mut(0, 1 + i) = c.c.at(0, i);
-    }
-    let d0 = c.d.at(0, 0);
-    *cc.at_mut(0, 0) = d0;
-    StateSpace {
-        a,
-        b,
-        c: cc,
-        d: Matrix {
-            rows: 1,
-            cols: 2,
-            data: vec![0.0, -d0],
-        },
-    }
+    let f = Ss {
+        a: DMatrix::from_element(1, 1, -1.0 / tau),
+        b: DMatrix::from_element(1, 1, 1.0 / tau),
+        c: DMatrix::from_element(1, 1, 1.0),
+        d: DMatrix::from_element(1, 1, 0.0),
+    };
+    error_feedback(c, Some(&f))
 }
 
 /// A configured linear law with limits.
@@ -94,7 +60,7 @@ impl Linear {
     /// states frozen by anti-windup; `bias` is added to the output before limiting.
     pub fn configure(
         &mut self,
-        sys: StateSpace,
+        sys: Ss,
         limits: Limits,
         hold: Range<usize>,
         bias: f64,
@@ -161,7 +127,7 @@ impl Linear {
             .hold
             .clone()
             .zip(&before)
-            .map(|(i, old)| sys.c.at(0, i) * (block.state()[i] - old))
+            .map(|(i, old)| sys.c[(0, i)] * (block.state()[i] - old))
             .sum();
         if self.limits.hold_integrator(u0, du) {
             let mut x = block.state().to_vec();

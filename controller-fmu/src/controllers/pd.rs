@@ -9,11 +9,14 @@
 
 use std::sync::OnceLock;
 
+use control_math::statespace::Ss;
+use control_math::zpk::Zpk;
+use num_complex::Complex64;
+
 use crate::controller::{Controller, ControllerInfo};
 use crate::controllers::limits::Limits;
 use crate::controllers::linear::{Linear, error_driven};
-use crate::math::lti::StateSpace;
-use crate::math::poly::Complex;
+use crate::math::lti::realize;
 use crate::variables::Variable;
 
 const R: usize = 0;
@@ -119,16 +122,25 @@ pub struct Pd {
 }
 
 /// `kp (Td s + 1)/(TN s + 1)` as a SISO system.
-pub fn transfer(kp: f64, td: f64, tn: f64) -> Result<StateSpace, String> {
+pub fn transfer(kp: f64, td: f64, tn: f64) -> Result<Ss, String> {
     if tn <= 0.0 {
         return Err(format!("TN = {tn} must be > 0"));
     }
-    let pole = [Complex::real(-1.0 / tn)];
-    if td == 0.0 {
-        StateSpace::from_zpk(kp / tn, &[], &pole)
+    let poles = vec![Complex64::new(-1.0 / tn, 0.0)];
+    let z = if td == 0.0 {
+        Zpk {
+            gain: kp / tn,
+            zeros: vec![],
+            poles,
+        }
     } else {
-        StateSpace::from_zpk(kp * td / tn, &[Complex::real(-1.0 / td)], &pole)
-    }
+        Zpk {
+            gain: kp * td / tn,
+            zeros: vec![Complex64::new(-1.0 / td, 0.0)],
+            poles,
+        }
+    };
+    realize(&z)
 }
 
 impl Controller for Pd {

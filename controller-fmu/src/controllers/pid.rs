@@ -6,8 +6,9 @@
 //! kd = 3, kp = 4, ki = 2, Tf = 0.125. The output is the outer-loop acceleration command of the
 //! computed-torque scheme (eq. 11: q̈ = u), in rad/s².
 //!
-//! Realization, inputs [r = q_d, y = q], states [q_f, ∫(q_d − q_f)]:
-//! `A = [[−1/Tf, 0], [−1, 0]]`, `B = [[0, 1/Tf], [1, 0]]`, `C = [kd/Tf − kp, ki]`,
+//! Realization (control-math's `pid_filtered_measurement`, the one the design tools analyse),
+//! inputs [r = q_d, y = q], states [∫(q_d − q_f), q_f]:
+//! `A = [[0, −1], [0, −1/Tf]]`, `B = [[1, 0], [0, 1/Tf]]`, `C = [ki, kd/Tf − kp]`,
 //! `D = [0, −kd/Tf]`, discretized exactly (ZOH) at each step size. The filter starts at the
 //! first measurement (no derivative kick when the arm does not start at zero), the integral at 0.
 
@@ -16,9 +17,8 @@ use std::sync::OnceLock;
 use crate::controller::{Controller, ControllerInfo};
 use crate::controllers::limits::Limits;
 use crate::controllers::linear::Linear;
-use crate::math::lti::StateSpace;
-use crate::math::matrix::Matrix;
 use crate::variables::Variable;
+use control_math::statespace::{Ss, pid_filtered_measurement};
 
 const R: usize = 0;
 const Y: usize = 1;
@@ -112,32 +112,11 @@ pub struct Pid {
 }
 
 /// The realization described in the module docs.
-pub fn realization(kp: f64, ki: f64, kd: f64, tf: f64) -> Result<StateSpace, String> {
+pub fn realization(kp: f64, ki: f64, kd: f64, tf: f64) -> Result<Ss, String> {
     if tf <= 0.0 {
         return Err(format!("Tf = {tf} must be > 0"));
     }
-    Ok(StateSpace {
-        a: Matrix {
-            rows: 2,
-            cols: 2,
-            data: vec![-1.0 / tf, 0.0, -1.0, 0.0],
-        },
-        b: Matrix {
-            rows: 2,
-            cols: 2,
-            data: vec![0.0, 1.0 / tf, 1.0, 0.0],
-        },
-        c: Matrix {
-            rows: 1,
-            cols: 2,
-            data: vec![kd / tf - kp, ki],
-        },
-        d: Matrix {
-            rows: 1,
-            cols: 2,
-            data: vec![0.0, -kd / tf],
-        },
-    })
+    pid_filtered_measurement(kp, ki, kd, tf).map_err(|e| e.to_string())
 }
 
 impl Controller for Pid {
@@ -148,11 +127,11 @@ impl Controller for Pid {
             min: v[U_MIN],
             max: v[U_MAX],
         };
-        self.law.configure(sys, limits, 1..2, 0.0)
+        self.law.configure(sys, limits, 0..1, 0.0)
     }
 
     fn initialize(&mut self, v: &[f64]) {
-        let _ = self.law.set_state(&[v[Y], 0.0]);
+        let _ = self.law.set_state(&[0.0, v[Y]]);
     }
 
     fn outputs(&self, v: &mut [f64]) {
