@@ -49,7 +49,9 @@ def test_crane_pi_run_csv_metrics_and_zenoh(tmp_path, cosim_bin):
     proc = subprocess.run(
         [str(cosim_bin), "run", str(ROOT / "scenarios" / "crane_pi.toml"), "--out", str(out),
          "--listen", f"tcp/127.0.0.1:{cosim_port}", "--connect", f"tcp/127.0.0.1:{sub_port}",
-         "--wait-for-subscriber", "20", "--quiet"],
+         # Paced at 20× real time (0.5 s): publishing never blocks the loop (congestion control
+         # "drop"), so an unpaced burst on a loaded machine could drop frames the test counts.
+         "--wait-for-subscriber", "20", "--realtime", "20", "--quiet"],
         capture_output=True, text=True, timeout=120,
     )
     assert proc.returncode == 0, proc.stderr
