@@ -23,16 +23,16 @@ use std::sync::OnceLock;
 
 use control_math::statespace::Ss;
 
-use crate::controller::{Controller, ControllerInfo};
-use crate::controllers::limits::Limits;
-use crate::controllers::linear::{Linear, with_prefilter};
+use crate::controller::ControllerInfo;
+use crate::controllers::limits::{LimitSpec, OutputRange};
+use crate::controllers::linear::{
+    Linear, LinearController, LinearLaw, Realization, with_prefilter,
+};
+use crate::controllers::siso::{self, R, Signals, Y};
 use crate::math::fractional::pade_lag;
 use crate::math::lti::realize;
 use crate::variables::Variable;
 
-const R: usize = 0;
-const Y: usize = 1;
-const U: usize = 2;
 const KC: usize = 3;
 const A: usize = 4;
 const B: usize = 5;
@@ -40,79 +40,72 @@ const ALPHA: usize = 6;
 const ORDER: usize = 7;
 const S0: usize = 8;
 const TAU_F: usize = 9;
-const LIMIT: usize = 10;
-const U_MIN: usize = 11;
-const U_MAX: usize = 12;
+const LIMIT: usize = siso::first_limit(&VARIABLES);
 
 /// The interface; position = value reference.
-pub static VARIABLES: [Variable; 13] = [
-    Variable::input("r", R as u32, "rad", "Reference motor-shaft angle"),
-    Variable::input("y", Y as u32, "rad", "Measured motor-shaft angle"),
-    Variable::output("u", U as u32, "V", "Armature voltage u = C(s)(F(s) r - y)"),
-    Variable::tunable(
-        "Kc",
-        KC as u32,
-        6.6517,
-        "V/rad",
-        "Compensator gain (paper 000, eq. 14)",
-    ),
-    Variable::fixed("a", A as u32, 0.0114243, "s", "Zero time constant (eq. 14)")
+pub static VARIABLES: [Variable; 13] = siso::table(
+    Signals {
+        unit_in: "rad",
+        r: "Reference motor-shaft angle",
+        y: "Measured motor-shaft angle",
+        unit_out: "V",
+        u: "Armature voltage u = C(s)(F(s) r - y)",
+    },
+    [
+        Variable::tunable(
+            "Kc",
+            KC as u32,
+            6.6517,
+            "V/rad",
+            "Compensator gain (paper 000, eq. 14)",
+        ),
+        Variable::fixed("a", A as u32, 0.0114243, "s", "Zero time constant (eq. 14)")
+            .range(Some(0.0), None),
+        Variable::fixed("b", B as u32, 21.7816, "s", "Pole time constant (eq. 14)")
+            .range(Some(0.0), None),
+        Variable::fixed(
+            "alpha",
+            ALPHA as u32,
+            0.503186,
+            "1",
+            "Fractional order (eq. 14)",
+        )
         .range(Some(0.0), None),
-    Variable::fixed("b", B as u32, 21.7816, "s", "Pole time constant (eq. 14)")
+        Variable::fixed_integer(
+            "order",
+            ORDER as u32,
+            4,
+            "Order of the Pade approximant (eq. 16 is order 4)",
+        )
+        .range(Some(1.0), Some(8.0)),
+        Variable::fixed(
+            "s0",
+            S0 as u32,
+            2.0,
+            "rad/s",
+            "Real expansion point of the Pade approximant (2 reproduces eq. 16)",
+        )
         .range(Some(0.0), None),
-    Variable::fixed(
-        "alpha",
-        ALPHA as u32,
-        0.503186,
-        "1",
-        "Fractional order (eq. 14)",
-    )
-    .range(Some(0.0), None),
-    Variable::fixed_integer(
-        "order",
-        ORDER as u32,
-        4,
-        "Order of the Pade approximant (eq. 16 is order 4)",
-    )
-    .range(Some(1.0), Some(8.0)),
-    Variable::fixed(
-        "s0",
-        S0 as u32,
-        2.0,
-        "rad/s",
-        "Real expansion point of the Pade approximant (2 reproduces eq. 16)",
-    )
-    .range(Some(0.0), None),
-    Variable::fixed(
-        "tau_f",
-        TAU_F as u32,
-        0.5,
-        "s",
-        "Reference prefilter time constant, 0 = no prefilter",
-    )
-    .range(Some(0.0), None),
-    Variable::boolean(
-        "limit",
-        LIMIT as u32,
-        false,
-        true,
-        "Clamp u to [u_min, u_max], freezing the compensator states while saturated",
-    ),
-    Variable::tunable(
-        "u_min",
-        U_MIN as u32,
-        -24.0,
-        "V",
-        "Lower voltage limit when limit is on (assumed)",
-    ),
-    Variable::tunable(
-        "u_max",
-        U_MAX as u32,
-        24.0,
-        "V",
-        "Upper voltage limit when limit is on (assumed)",
-    ),
-];
+        Variable::fixed(
+            "tau_f",
+            TAU_F as u32,
+            0.5,
+            "s",
+            "Reference prefilter time constant, 0 = no prefilter",
+        )
+        .range(Some(0.0), None),
+    ],
+    LimitSpec {
+        flag: "Clamp u to [u_min, u_max], freezing the compensator states while saturated",
+        range: OutputRange {
+            unit: "V",
+            min: -24.0,
+            min_description: "Lower voltage limit when limit is on (assumed)",
+            max: 24.0,
+            max_description: "Upper voltage limit when limit is on (assumed)",
+        },
+    },
+);
 
 /// Registry entry.
 pub static INFO: ControllerInfo = ControllerInfo {
@@ -124,14 +117,14 @@ pub static INFO: ControllerInfo = ControllerInfo {
     default_step: 0.001,
     default_stop: 5.0,
     variable_step: true,
-    new: || Box::new(FoLag::default()),
+    new: || Box::new(LinearController::<FoLag>::default()),
     guid_cache: OnceLock::new(),
 };
 
-/// Run-time state.
+/// The law: compensator after the optional prefilter, the compensator's states held by
+/// anti-windup. Remembers whether the prefilter is present, which decides the initial state.
 #[derive(Debug, Default, Clone)]
 pub struct FoLag {
-    law: Linear,
     prefilter: bool,
 }
 
@@ -149,46 +142,30 @@ pub fn compensator(
     realize(&z)
 }
 
-impl Controller for FoLag {
-    fn configure(&mut self, v: &mut [f64]) -> Result<(), String> {
+impl LinearLaw for FoLag {
+    const LIMIT: usize = LIMIT;
+
+    fn realize(&mut self, v: &mut [f64]) -> Result<Realization, String> {
         let c = compensator(v[KC], v[A], v[B], v[ALPHA], v[ORDER] as usize, v[S0])?;
         self.prefilter = v[TAU_F] > 0.0;
         // The compensator's states follow the prefilter's (see `with_prefilter`).
         let first = usize::from(self.prefilter);
-        let held = first..first + c.order();
-        let sys = with_prefilter(&c, v[TAU_F]);
-        let limits = Limits {
-            on: v[LIMIT] != 0.0,
-            min: v[U_MIN],
-            max: v[U_MAX],
-        };
-        self.law.configure(sys, limits, held, 0.0)
+        let hold = first..first + c.order();
+        Ok(Realization {
+            sys: with_prefilter(&c, v[TAU_F]),
+            hold,
+            bias: 0.0,
+        })
     }
 
-    fn initialize(&mut self, v: &[f64]) {
-        self.law.reset();
+    fn initialize(&self, law: &mut Linear, v: &[f64]) {
+        law.reset();
         if self.prefilter {
-            let mut x = self.law.state();
+            let mut x = law.state();
             if let Some(xf) = x.first_mut() {
                 *xf = v[Y];
             }
-            let _ = self.law.set_state(&x);
+            let _ = law.set_state(&x);
         }
-    }
-
-    fn outputs(&self, v: &mut [f64]) {
-        v[U] = self.law.output(v[R], v[Y]);
-    }
-
-    fn step(&mut self, v: &[f64], h: f64) -> Result<(), String> {
-        self.law.step(v[R], v[Y], h)
-    }
-
-    fn state(&self) -> Vec<f64> {
-        self.law.state()
-    }
-
-    fn set_state(&mut self, s: &[f64]) -> Result<(), String> {
-        self.law.set_state(s)
     }
 }

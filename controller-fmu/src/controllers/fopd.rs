@@ -22,15 +22,14 @@ use std::sync::OnceLock;
 use control_math::statespace::Ss;
 
 use crate::controller::{Controller, ControllerInfo};
-use crate::controllers::limits::Limits;
+use crate::controllers::limits::{self, Limits};
 use crate::controllers::linear::{Linear, error_driven};
+use crate::controllers::pd;
+use crate::controllers::siso::{self, R, Signals, U, Y};
 use crate::math::fractional::{gl_weights, oustaloup};
 use crate::math::lti::realize;
 use crate::variables::Variable;
 
-const R: usize = 0;
-const Y: usize = 1;
-const U: usize = 2;
 const KP: usize = 3;
 const KD: usize = 4;
 const MU: usize = 5;
@@ -40,9 +39,7 @@ const N: usize = 8;
 const W_LOW: usize = 9;
 const W_HIGH: usize = 10;
 const BIAS: usize = 11;
-const LIMIT: usize = 12;
-const U_MIN: usize = 13;
-const U_MAX: usize = 14;
+const LIMIT: usize = siso::first_limit(&VARIABLES);
 
 /// `method` value for Grünwald–Letnikov.
 pub const GRUNWALD_LETNIKOV: i32 = 0;
@@ -50,108 +47,70 @@ pub const GRUNWALD_LETNIKOV: i32 = 0;
 pub const OUSTALOUP: i32 = 1;
 
 /// The interface; position = value reference.
-pub static VARIABLES: [Variable; 15] = [
-    Variable::input(
-        "r",
-        R as u32,
-        "V",
-        "Reference beam displacement (sensor voltage), 0 for vibration suppression",
-    ),
-    Variable::input(
-        "y",
-        Y as u32,
-        "V",
-        "Measured beam displacement (Hall sensor voltage)",
-    ),
-    Variable::output(
-        "u",
-        U as u32,
-        "V",
-        "Coil voltage u = u_bias + kp (1 + kd D^mu) e",
-    ),
-    Variable::tunable(
-        "kp",
-        KP as u32,
-        465.9,
-        "1",
-        "Proportional gain (paper 003, eq. 16)",
-    ),
-    Variable {
-        unit: None,
-        ..Variable::tunable(
-            "kd",
-            KD as u32,
-            1.65,
-            "1",
-            "Derivative gain, unit s^mu (eq. 16)",
-        )
+pub static VARIABLES: [Variable; 15] = siso::table(
+    Signals {
+        u: "Coil voltage u = u_bias + kp (1 + kd D^mu) e",
+        ..pd::BEAM
     },
-    Variable::fixed(
-        "mu",
-        MU as u32,
-        0.728,
-        "1",
-        "Differentiation order, 0 < mu <= 2 (Oustaloup: < 1) (eq. 16)",
-    ),
-    Variable::fixed_integer(
-        "method",
-        METHOD as u32,
-        GRUNWALD_LETNIKOV,
-        "Discretization: 0 = Grunwald-Letnikov, 1 = Oustaloup + exact ZOH",
-    )
-    .range(Some(0.0), Some(1.0)),
-    Variable::fixed_integer(
-        "memory",
-        MEMORY as u32,
-        1000,
-        "Grunwald-Letnikov memory length L in samples (short-memory principle)",
-    )
-    .range(Some(1.0), Some(1_000_000.0)),
-    Variable::fixed_integer("N", N as u32, 4, "Oustaloup order (method 1)")
-        .range(Some(1.0), Some(30.0)),
-    Variable::fixed(
-        "w_low",
-        W_LOW as u32,
-        10.0,
-        "rad/s",
-        "Lower edge of the Oustaloup band (method 1); centred on wcg = 250 rad/s by default",
-    ),
-    Variable::fixed(
-        "w_high",
-        W_HIGH as u32,
-        10000.0,
-        "rad/s",
-        "Upper edge of the Oustaloup band (method 1)",
-    ),
-    Variable::tunable(
-        "u_bias",
-        BIAS as u32,
-        0.0,
-        "V",
-        "Operating-point offset added to u before limiting",
-    ),
-    Variable::boolean(
-        "limit",
-        LIMIT as u32,
-        false,
-        true,
-        "Clip u to [u_min, u_max] (the coil only attracts)",
-    ),
-    Variable::tunable(
-        "u_min",
-        U_MIN as u32,
-        0.0,
-        "V",
-        "Lower output limit when limit is on",
-    ),
-    Variable::tunable(
-        "u_max",
-        U_MAX as u32,
-        10.0,
-        "V",
-        "Upper output limit when limit is on",
-    ),
-];
+    [
+        Variable::tunable(
+            "kp",
+            KP as u32,
+            465.9,
+            "1",
+            "Proportional gain (paper 003, eq. 16)",
+        ),
+        Variable {
+            unit: None,
+            ..Variable::tunable(
+                "kd",
+                KD as u32,
+                1.65,
+                "1",
+                "Derivative gain, unit s^mu (eq. 16)",
+            )
+        },
+        Variable::fixed(
+            "mu",
+            MU as u32,
+            0.728,
+            "1",
+            "Differentiation order, 0 < mu <= 2 (Oustaloup: < 1) (eq. 16)",
+        ),
+        Variable::fixed_integer(
+            "method",
+            METHOD as u32,
+            GRUNWALD_LETNIKOV,
+            "Discretization: 0 = Grunwald-Letnikov, 1 = Oustaloup + exact ZOH",
+        )
+        .range(Some(0.0), Some(1.0)),
+        Variable::fixed_integer(
+            "memory",
+            MEMORY as u32,
+            1000,
+            "Grunwald-Letnikov memory length L in samples (short-memory principle)",
+        )
+        .range(Some(1.0), Some(1_000_000.0)),
+        Variable::fixed_integer("N", N as u32, 4, "Oustaloup order (method 1)")
+            .range(Some(1.0), Some(30.0)),
+        Variable::fixed(
+            "w_low",
+            W_LOW as u32,
+            10.0,
+            "rad/s",
+            "Lower edge of the Oustaloup band (method 1); centred on wcg = 250 rad/s by default",
+        ),
+        Variable::fixed(
+            "w_high",
+            W_HIGH as u32,
+            10000.0,
+            "rad/s",
+            "Upper edge of the Oustaloup band (method 1)",
+        ),
+        limits::bias_variable(BIAS, "V"),
+    ],
+    pd::COIL,
+);
 
 /// Registry entry.
 pub static INFO: ControllerInfo = ControllerInfo {
@@ -256,7 +215,7 @@ pub struct Fopd {
     kp: f64,
     kd: f64,
     bias: f64,
-    limits: Option<Limits>,
+    limits: Limits,
     gl: Gl,
     /// h of the first step (the weights depend on it).
     h: Option<f64>,
@@ -290,13 +249,9 @@ impl Controller for Fopd {
         self.kp = v[KP];
         self.kd = v[KD];
         self.bias = v[BIAS];
-        let limits = Limits {
-            on: v[LIMIT] != 0.0,
-            min: v[U_MIN],
-            max: v[U_MAX],
-        };
+        let limits = Limits::read(v, LIMIT);
         limits.validate()?;
-        self.limits = Some(limits);
+        self.limits = limits;
         if self.method == OUSTALOUP {
             let sys = error_driven(&oustaloup_transfer(
                 v[KP],
@@ -343,7 +298,7 @@ impl Controller for Fopd {
             0.0
         };
         let u = self.bias + self.kp * (e + self.kd * d);
-        v[U] = self.limits.map_or(u, |l| l.clamp(u));
+        v[U] = self.limits.clamp(u);
     }
 
     fn step(&mut self, v: &[f64], h: f64) -> Result<(), String> {

@@ -15,16 +15,15 @@ use std::sync::OnceLock;
 
 use control_math::statespace::Ss;
 
-use crate::controller::{Controller, ControllerInfo};
-use crate::controllers::limits::Limits;
-use crate::controllers::linear::{Linear, error_driven};
+use crate::controller::ControllerInfo;
+use crate::controllers::limits::LimitSpec;
+use crate::controllers::linear::{LinearController, LinearLaw, Realization, error_driven};
+use crate::controllers::pi;
+use crate::controllers::siso::{self, R, Signals, Y};
 use crate::math::fractional::oustaloup;
 use crate::math::lti::realize;
 use crate::variables::Variable;
 
-const R: usize = 0;
-const Y: usize = 1;
-const U: usize = 2;
 const KP: usize = 3;
 const KI: usize = 4;
 const ALPHA: usize = 5;
@@ -32,88 +31,67 @@ const N: usize = 6;
 const W_LOW: usize = 7;
 const W_HIGH: usize = 8;
 const TI: usize = 9;
-const LIMIT: usize = 10;
-const U_MIN: usize = 11;
-const U_MAX: usize = 12;
+const LIMIT: usize = siso::first_limit(&VARIABLES);
 
 /// The interface; position = value reference.
-pub static VARIABLES: [Variable; 13] = [
-    Variable::input("r", R as u32, "m", "Reference r"),
-    Variable::input("y", Y as u32, "m", "Measurement y"),
-    Variable::output(
-        "u",
-        U as u32,
-        "1",
-        "Control u = (Kp + Ki s^-alpha) e, e = r - y",
-    ),
-    Variable::tunable(
-        "Kp",
-        KP as u32,
-        6.0389,
-        "1/m",
-        "Proportional gain (paper 002, Table 4, x axis)",
-    ),
-    Variable {
-        unit: None,
-        ..Variable::tunable(
-            "Ki",
-            KI as u32,
-            11.9823,
-            "1",
-            "Fractional integral gain Kp/Ti^alpha, unit 1/(m s^alpha) (Table 4, x axis)",
-        )
+pub static VARIABLES: [Variable; 13] = siso::table(
+    Signals {
+        u: "Control u = (Kp + Ki s^-alpha) e, e = r - y",
+        ..pi::CART
     },
-    Variable::fixed(
-        "alpha",
-        ALPHA as u32,
-        0.7,
-        "1",
-        "Integration order, 0 < alpha < 1 (paper 002, section 4)",
-    ),
-    Variable::fixed_integer("N", N as u32, 4, "Oustaloup order: zero/pole pairs (eq. 6)")
-        .range(Some(1.0), Some(30.0)),
-    Variable::fixed(
-        "w_low",
-        W_LOW as u32,
-        0.1,
-        "rad/s",
-        "Lower edge of the Oustaloup band",
-    ),
-    Variable::fixed(
-        "w_high",
-        W_HIGH as u32,
-        100.0,
-        "rad/s",
-        "Upper edge of the Oustaloup band",
-    ),
-    Variable::calculated(
-        "Ti",
-        TI as u32,
-        "s",
-        "Integral time (Kp/Ki)^(1/alpha) of eq. 5 (0 when Kp/Ki is not positive)",
-    ),
-    Variable::boolean(
-        "limit",
-        LIMIT as u32,
-        false,
-        true,
-        "Clamp u to [u_min, u_max], freezing the integral states while saturated",
-    ),
-    Variable::tunable(
-        "u_min",
-        U_MIN as u32,
-        -1.0,
-        "1",
-        "Lower output limit when limit is on (normalized PWM)",
-    ),
-    Variable::tunable(
-        "u_max",
-        U_MAX as u32,
-        1.0,
-        "1",
-        "Upper output limit when limit is on (normalized PWM)",
-    ),
-];
+    [
+        Variable::tunable(
+            "Kp",
+            KP as u32,
+            6.0389,
+            "1/m",
+            "Proportional gain (paper 002, Table 4, x axis)",
+        ),
+        Variable {
+            unit: None,
+            ..Variable::tunable(
+                "Ki",
+                KI as u32,
+                11.9823,
+                "1",
+                "Fractional integral gain Kp/Ti^alpha, unit 1/(m s^alpha) (Table 4, x axis)",
+            )
+        },
+        Variable::fixed(
+            "alpha",
+            ALPHA as u32,
+            0.7,
+            "1",
+            "Integration order, 0 < alpha < 1 (paper 002, section 4)",
+        ),
+        Variable::fixed_integer("N", N as u32, 4, "Oustaloup order: zero/pole pairs (eq. 6)")
+            .range(Some(1.0), Some(30.0)),
+        Variable::fixed(
+            "w_low",
+            W_LOW as u32,
+            0.1,
+            "rad/s",
+            "Lower edge of the Oustaloup band",
+        ),
+        Variable::fixed(
+            "w_high",
+            W_HIGH as u32,
+            100.0,
+            "rad/s",
+            "Upper edge of the Oustaloup band",
+        ),
+        Variable::calculated(
+            "Ti",
+            TI as u32,
+            "s",
+            "Integral time (Kp/Ki)^(1/alpha) of eq. 5 (0 when Kp/Ki is not positive)",
+        ),
+    ],
+    LimitSpec {
+        flag: "Clamp u to [u_min, u_max], freezing the integral states while saturated",
+        range: pi::PWM,
+    },
+);
 
 /// Registry entry.
 pub static INFO: ControllerInfo = ControllerInfo {
@@ -124,15 +102,13 @@ pub static INFO: ControllerInfo = ControllerInfo {
     default_step: 0.01,
     default_stop: 10.0,
     variable_step: true,
-    new: || Box::new(Fopi::default()),
+    new: || Box::new(LinearController::<Fopi>::default()),
     guid_cache: OnceLock::new(),
 };
 
-/// Run-time state.
+/// The law: `Kp + Ki s^{−α}` on the error, the Oustaloup states held by anti-windup.
 #[derive(Debug, Default, Clone)]
-pub struct Fopi {
-    law: Linear,
-}
+pub struct Fopi;
 
 /// `Kp + Ki · ORA(s^{−α})` as a SISO system; the Oustaloup states come first.
 pub fn transfer(kp: f64, ki: f64, alpha: f64, n: usize, wl: f64, wh: f64) -> Result<Ss, String> {
@@ -141,8 +117,10 @@ pub fn transfer(kp: f64, ki: f64, alpha: f64, n: usize, wl: f64, wh: f64) -> Res
     Ok(realize(&ora)?.parallel(&Ss::gain(kp)))
 }
 
-impl Controller for Fopi {
-    fn configure(&mut self, v: &mut [f64]) -> Result<(), String> {
+impl LinearLaw for Fopi {
+    const LIMIT: usize = LIMIT;
+
+    fn realize(&mut self, v: &mut [f64]) -> Result<Realization, String> {
         let alpha = v[ALPHA];
         if !(alpha > 0.0 && alpha < 1.0) {
             return Err(format!("alpha = {alpha} must be in (0, 1)"));
@@ -155,31 +133,10 @@ impl Controller for Fopi {
         } else {
             0.0
         };
-        let limits = Limits {
-            on: v[LIMIT] != 0.0,
-            min: v[U_MIN],
-            max: v[U_MAX],
-        };
-        self.law.configure(sys, limits, 0..n, 0.0)
-    }
-
-    fn initialize(&mut self, _v: &[f64]) {
-        self.law.reset();
-    }
-
-    fn outputs(&self, v: &mut [f64]) {
-        v[U] = self.law.output(v[R], v[Y]);
-    }
-
-    fn step(&mut self, v: &[f64], h: f64) -> Result<(), String> {
-        self.law.step(v[R], v[Y], h)
-    }
-
-    fn state(&self) -> Vec<f64> {
-        self.law.state()
-    }
-
-    fn set_state(&mut self, s: &[f64]) -> Result<(), String> {
-        self.law.set_state(s)
+        Ok(Realization {
+            sys,
+            hold: 0..n,
+            bias: 0.0,
+        })
     }
 }

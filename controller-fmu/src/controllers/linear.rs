@@ -7,7 +7,9 @@ use std::ops::Range;
 use control_math::statespace::{Ss, error_feedback};
 use nalgebra::DMatrix;
 
+use crate::controller::Controller;
 use crate::controllers::limits::Limits;
+use crate::controllers::siso::{R, U, Y};
 use crate::math::lti::Block;
 
 /// A SISO law `C(s)` acting on the error: inputs `[r, y]`, `u = C(s)(r − y)`.
@@ -31,28 +33,14 @@ pub fn with_prefilter(c: &Ss, tau: f64) -> Ss {
     error_feedback(c, Some(&f))
 }
 
-/// A configured linear law with limits.
-#[derive(Debug, Clone)]
+/// A configured linear law with limits. The default is unconfigured: output 0 (plus no bias),
+/// limits off, nothing held.
+#[derive(Debug, Clone, Default)]
 pub struct Linear {
     block: Option<Block>,
     limits: Limits,
     hold: Range<usize>,
     bias: f64,
-}
-
-impl Default for Linear {
-    fn default() -> Self {
-        Linear {
-            block: None,
-            limits: Limits {
-                on: false,
-                min: 0.0,
-                max: 0.0,
-            },
-            hold: 0..0,
-            bias: 0.0,
-        }
-    }
 }
 
 impl Linear {
@@ -135,5 +123,69 @@ impl Linear {
             block.set_state(&x)?;
         }
         Ok(())
+    }
+}
+
+/// What [`LinearLaw::realize`] derives from the parameters: the two-input system, the states
+/// anti-windup freezes, and the output offset.
+#[derive(Debug, Clone)]
+pub struct Realization {
+    /// Inputs `[r, y]`, output `u` before the bias and the limits.
+    pub sys: Ss,
+    /// The states that form the integral action (empty: a pure clamp).
+    pub hold: Range<usize>,
+    /// Added to the output before limiting.
+    pub bias: f64,
+}
+
+/// The part of a rational SISO controller that is its own: how the parameters become a
+/// realization, and where the state starts. Everything else (limits, exact discretization,
+/// outputs, snapshots) is the same for all of them and lives in [`LinearController`], so a law
+/// file holds the law and nothing that could drift from its siblings.
+pub trait LinearLaw: Default + Send {
+    /// Value reference of the `limit` variable (see [`crate::controllers::limits::variables`]).
+    const LIMIT: usize;
+
+    /// The realization for the parameters in `v`; may write calculated parameters into `v`.
+    fn realize(&mut self, v: &mut [f64]) -> Result<Realization, String>;
+
+    /// Puts the state at its initial value for the inputs in `v`; by default all zero.
+    fn initialize(&self, law: &mut Linear, _v: &[f64]) {
+        law.reset();
+    }
+}
+
+/// A [`Controller`] made of one [`Linear`] law described by `L`.
+#[derive(Debug, Clone, Default)]
+pub struct LinearController<L> {
+    spec: L,
+    law: Linear,
+}
+
+impl<L: LinearLaw> Controller for LinearController<L> {
+    fn configure(&mut self, v: &mut [f64]) -> Result<(), String> {
+        let r = self.spec.realize(v)?;
+        let limits = Limits::read(v, L::LIMIT);
+        self.law.configure(r.sys, limits, r.hold, r.bias)
+    }
+
+    fn initialize(&mut self, v: &[f64]) {
+        self.spec.initialize(&mut self.law, v);
+    }
+
+    fn outputs(&self, v: &mut [f64]) {
+        v[U] = self.law.output(v[R], v[Y]);
+    }
+
+    fn step(&mut self, v: &[f64], h: f64) -> Result<(), String> {
+        self.law.step(v[R], v[Y], h)
+    }
+
+    fn state(&self) -> Vec<f64> {
+        self.law.state()
+    }
+
+    fn set_state(&mut self, s: &[f64]) -> Result<(), String> {
+        self.law.set_state(s)
     }
 }

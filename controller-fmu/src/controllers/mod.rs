@@ -9,3 +9,4 @@ pub mod linear;
 pub mod pd;
 pub mod pi;
 pub mod pid;
+pub mod siso;

@@ -13,94 +13,71 @@ use control_math::statespace::Ss;
 use control_math::zpk::Zpk;
 use num_complex::Complex64;
 
-use crate::controller::{Controller, ControllerInfo};
-use crate::controllers::limits::Limits;
-use crate::controllers::linear::{Linear, error_driven};
+use crate::controller::ControllerInfo;
+use crate::controllers::limits::{self, LimitSpec, OutputRange};
+use crate::controllers::linear::{LinearController, LinearLaw, Realization, error_driven};
+use crate::controllers::siso::{self, R, Signals, Y};
 use crate::math::lti::realize;
 use crate::variables::Variable;
 
-const R: usize = 0;
-const Y: usize = 1;
-const U: usize = 2;
 const KP: usize = 3;
 const TD: usize = 4;
 const TN: usize = 5;
 const BIAS: usize = 6;
-const LIMIT: usize = 7;
-const U_MIN: usize = 8;
-const U_MAX: usize = 9;
+const LIMIT: usize = siso::first_limit(&VARIABLES);
+
+/// The beam of paper 003, which `fopd` controls too: Hall sensor voltage in, coil voltage out.
+pub const BEAM: Signals = Signals {
+    unit_in: "V",
+    r: "Reference beam displacement (sensor voltage), 0 for vibration suppression",
+    y: "Measured beam displacement (Hall sensor voltage)",
+    unit_out: "V",
+    u: "Coil voltage u = u_bias + kp (Td s + 1)/(TN s + 1) e",
+};
+
+/// The coil's limits, shared with `fopd` (same actuator): a pure clamp to the NI 9263's
+/// [0, 10] V, since the coil only attracts.
+pub const COIL: LimitSpec = LimitSpec {
+    flag: "Clip u to [u_min, u_max] (the coil only attracts)",
+    range: OutputRange {
+        unit: "V",
+        min: 0.0,
+        min_description: "Lower output limit when limit is on",
+        max: 10.0,
+        max_description: "Upper output limit when limit is on",
+    },
+};
 
 /// The interface; position = value reference.
-pub static VARIABLES: [Variable; 10] = [
-    Variable::input(
-        "r",
-        R as u32,
-        "V",
-        "Reference beam displacement (sensor voltage), 0 for vibration suppression",
-    ),
-    Variable::input(
-        "y",
-        Y as u32,
-        "V",
-        "Measured beam displacement (Hall sensor voltage)",
-    ),
-    Variable::output(
-        "u",
-        U as u32,
-        "V",
-        "Coil voltage u = u_bias + kp (Td s + 1)/(TN s + 1) e",
-    ),
-    Variable::tunable(
-        "kp",
-        KP as u32,
-        9727.8,
-        "1",
-        "Proportional gain (paper 003, eq. 16)",
-    ),
-    Variable::tunable(
-        "Td",
-        TD as u32,
-        0.0177,
-        "s",
-        "Derivative time constant (eq. 16)",
-    )
-    .range(Some(0.0), None),
-    Variable::tunable(
-        "TN",
-        TN as u32,
-        8.7029e-4,
-        "s",
-        "Filter time constant, > 0 (eq. 16)",
-    ),
-    Variable::tunable(
-        "u_bias",
-        BIAS as u32,
-        0.0,
-        "V",
-        "Operating-point offset added to u before limiting",
-    ),
-    Variable::boolean(
-        "limit",
-        LIMIT as u32,
-        false,
-        true,
-        "Clip u to [u_min, u_max] (the coil only attracts)",
-    ),
-    Variable::tunable(
-        "u_min",
-        U_MIN as u32,
-        0.0,
-        "V",
-        "Lower output limit when limit is on",
-    ),
-    Variable::tunable(
-        "u_max",
-        U_MAX as u32,
-        10.0,
-        "V",
-        "Upper output limit when limit is on",
-    ),
-];
+pub static VARIABLES: [Variable; 10] = siso::table(
+    BEAM,
+    [
+        Variable::tunable(
+            "kp",
+            KP as u32,
+            9727.8,
+            "1",
+            "Proportional gain (paper 003, eq. 16)",
+        ),
+        Variable::tunable(
+            "Td",
+            TD as u32,
+            0.0177,
+            "s",
+            "Derivative time constant (eq. 16)",
+        )
+        .range(Some(0.0), None),
+        Variable::tunable(
+            "TN",
+            TN as u32,
+            8.7029e-4,
+            "s",
+            "Filter time constant, > 0 (eq. 16)",
+        ),
+        limits::bias_variable(BIAS, "V"),
+    ],
+    COIL,
+);
 
 /// Registry entry.
 pub static INFO: ControllerInfo = ControllerInfo {
@@ -111,15 +88,13 @@ pub static INFO: ControllerInfo = ControllerInfo {
     default_step: 0.001,
     default_stop: 2.0,
     variable_step: true,
-    new: || Box::new(Pd::default()),
+    new: || Box::new(LinearController::<Pd>::default()),
     guid_cache: OnceLock::new(),
 };
 
-/// Run-time state.
+/// The law: a filtered PD on the error around `u_bias`, nothing held (a pure clamp).
 #[derive(Debug, Default, Clone)]
-pub struct Pd {
-    law: Linear,
-}
+pub struct Pd;
 
 /// `kp (Td s + 1)/(TN s + 1)` as a SISO system.
 pub fn transfer(kp: f64, td: f64, tn: f64) -> Result<Ss, String> {
@@ -143,34 +118,14 @@ pub fn transfer(kp: f64, td: f64, tn: f64) -> Result<Ss, String> {
     realize(&z)
 }
 
-impl Controller for Pd {
-    fn configure(&mut self, v: &mut [f64]) -> Result<(), String> {
-        let sys = error_driven(&transfer(v[KP], v[TD], v[TN])?);
-        let limits = Limits {
-            on: v[LIMIT] != 0.0,
-            min: v[U_MIN],
-            max: v[U_MAX],
-        };
-        self.law.configure(sys, limits, 0..0, v[BIAS])
-    }
+impl LinearLaw for Pd {
+    const LIMIT: usize = LIMIT;
 
-    fn initialize(&mut self, _v: &[f64]) {
-        self.law.reset();
-    }
-
-    fn outputs(&self, v: &mut [f64]) {
-        v[U] = self.law.output(v[R], v[Y]);
-    }
-
-    fn step(&mut self, v: &[f64], h: f64) -> Result<(), String> {
-        self.law.step(v[R], v[Y], h)
-    }
-
-    fn state(&self) -> Vec<f64> {
-        self.law.state()
-    }
-
-    fn set_state(&mut self, s: &[f64]) -> Result<(), String> {
-        self.law.set_state(s)
+    fn realize(&mut self, v: &mut [f64]) -> Result<Realization, String> {
+        Ok(Realization {
+            sys: error_driven(&transfer(v[KP], v[TD], v[TN])?),
+            hold: 0..0,
+            bias: v[BIAS],
+        })
     }
 }

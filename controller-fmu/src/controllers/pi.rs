@@ -8,64 +8,57 @@
 use std::sync::OnceLock;
 
 use crate::controller::{Controller, ControllerInfo};
-use crate::controllers::limits::Limits;
+use crate::controllers::limits::{LimitSpec, Limits, OutputRange};
+use crate::controllers::siso::{self, R, Signals, U, Y};
 use crate::variables::Variable;
 
-const R: usize = 0;
-const Y: usize = 1;
-const U: usize = 2;
 const KP: usize = 3;
 const KI: usize = 4;
-const LIMIT: usize = 5;
-const U_MIN: usize = 6;
-const U_MAX: usize = 7;
+const LIMIT: usize = siso::first_limit(&VARIABLES);
+
+/// The cart-position loop of paper 002's crane, which `fopi` controls too: position in m in,
+/// normalized drive command out.
+pub const CART: Signals = Signals {
+    unit_in: "m",
+    r: "Reference r",
+    y: "Measurement y",
+    unit_out: "1",
+    u: "Control u = Kp*e + Ki*integral(e), e = r - y",
+};
+
+/// The crane drive's range, shared with `fopi` (same actuator).
+pub const PWM: OutputRange = OutputRange {
+    unit: "1",
+    min: -1.0,
+    min_description: "Lower output limit when limit is on (normalized PWM)",
+    max: 1.0,
+    max_description: "Upper output limit when limit is on (normalized PWM)",
+};
 
 /// The interface; position = value reference.
-pub static VARIABLES: [Variable; 8] = [
-    Variable::input("r", R as u32, "m", "Reference r"),
-    Variable::input("y", Y as u32, "m", "Measurement y"),
-    Variable::output(
-        "u",
-        U as u32,
-        "1",
-        "Control u = Kp*e + Ki*integral(e), e = r - y",
-    ),
-    Variable::tunable(
-        "Kp",
-        KP as u32,
-        25.32,
-        "1/m",
-        "Proportional gain (paper 002, Table 3, x axis)",
-    ),
-    Variable::tunable(
-        "Ki",
-        KI as u32,
-        31.1,
-        "1/(m.s)",
-        "Integral gain (paper 002, Table 3, x axis)",
-    ),
-    Variable::boolean(
-        "limit",
-        LIMIT as u32,
-        false,
-        true,
-        "Clamp u to [u_min, u_max] with conditional-integration anti-windup (off: the paper's linear PI)",
-    ),
-    Variable::tunable(
-        "u_min",
-        U_MIN as u32,
-        -1.0,
-        "1",
-        "Lower output limit when limit is on (normalized PWM)",
-    ),
-    Variable::tunable(
-        "u_max",
-        U_MAX as u32,
-        1.0,
-        "1",
-        "Upper output limit when limit is on (normalized PWM)",
-    ),
-];
+pub static VARIABLES: [Variable; 8] = siso::table(
+    CART,
+    [
+        Variable::tunable(
+            "Kp",
+            KP as u32,
+            25.32,
+            "1/m",
+            "Proportional gain (paper 002, Table 3, x axis)",
+        ),
+        Variable::tunable(
+            "Ki",
+            KI as u32,
+            31.1,
+            "1/(m.s)",
+            "Integral gain (paper 002, Table 3, x axis)",
+        ),
+    ],
+    LimitSpec {
+        flag: "Clamp u to [u_min, u_max] with conditional-integration anti-windup (off: the paper's linear PI)",
+        range: PWM,
+    },
+);
 
 /// Registry entry.
 pub static INFO: ControllerInfo = ControllerInfo {
@@ -85,7 +78,7 @@ pub static INFO: ControllerInfo = ControllerInfo {
 pub struct Pi {
     kp: f64,
     ki: f64,
-    limits: Option<Limits>,
+    limits: Limits,
     /// ∫e dt since the start time.
     integral: f64,
 }
@@ -98,15 +91,11 @@ impl Pi {
 
 impl Controller for Pi {
     fn configure(&mut self, v: &mut [f64]) -> Result<(), String> {
-        let limits = Limits {
-            on: v[LIMIT] != 0.0,
-            min: v[U_MIN],
-            max: v[U_MAX],
-        };
+        let limits = Limits::read(v, LIMIT);
         limits.validate()?;
         self.kp = v[KP];
         self.ki = v[KI];
-        self.limits = Some(limits);
+        self.limits = limits;
         Ok(())
     }
 
@@ -116,14 +105,12 @@ impl Controller for Pi {
 
     fn outputs(&self, v: &mut [f64]) {
         let u = self.unclamped(v[R] - v[Y]);
-        v[U] = self.limits.map_or(u, |l| l.clamp(u));
+        v[U] = self.limits.clamp(u);
     }
 
     fn step(&mut self, v: &[f64], h: f64) -> Result<(), String> {
         let e = v[R] - v[Y];
-        let hold = self
-            .limits
-            .is_some_and(|l| l.hold_integrator(self.unclamped(e), self.ki * e));
+        let hold = self.limits.hold_integrator(self.unclamped(e), self.ki * e);
         if !hold {
             self.integral += h * e;
         }

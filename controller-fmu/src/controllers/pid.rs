@@ -14,83 +14,69 @@
 
 use std::sync::OnceLock;
 
-use crate::controller::{Controller, ControllerInfo};
-use crate::controllers::limits::Limits;
-use crate::controllers::linear::Linear;
+use crate::controller::ControllerInfo;
+use crate::controllers::limits::{LimitSpec, OutputRange};
+use crate::controllers::linear::{Linear, LinearController, LinearLaw, Realization};
+use crate::controllers::siso::{self, Signals, Y};
 use crate::variables::Variable;
 use control_math::statespace::{Ss, pid_filtered_measurement};
 
-const R: usize = 0;
-const Y: usize = 1;
-const U: usize = 2;
 const KP: usize = 3;
 const KI: usize = 4;
 const KD: usize = 5;
 const TF: usize = 6;
-const LIMIT: usize = 7;
-const U_MIN: usize = 8;
-const U_MAX: usize = 9;
+const LIMIT: usize = siso::first_limit(&VARIABLES);
 
 /// The interface; position = value reference.
-pub static VARIABLES: [Variable; 10] = [
-    Variable::input("r", R as u32, "rad", "Reference joint angle q_d"),
-    Variable::input("y", Y as u32, "rad", "Measured joint angle q"),
-    Variable::output(
-        "u",
-        U as u32,
-        "rad/s2",
-        "Acceleration command u = -kp*qf - kd*dqf/dt + ki*integral(qd - qf) (eq. 13)",
-    ),
-    Variable::tunable(
-        "kp",
-        KP as u32,
-        4.0,
-        "1/s2",
-        "Proportional gain on the filtered measurement (eq. 25: 1/lambda^2)",
-    ),
-    Variable::tunable(
-        "ki",
-        KI as u32,
-        2.0,
-        "1/s3",
-        "Integral gain on the error (eq. 25: 1/(4 lambda^3))",
-    ),
-    Variable::tunable(
-        "kd",
-        KD as u32,
-        3.0,
-        "1/s",
-        "Derivative gain on the filtered measurement (eq. 25: 3/(2 lambda))",
-    ),
-    Variable::tunable(
-        "Tf",
-        TF as u32,
-        0.125,
-        "s",
-        "Noise filter time constant, > 0 (eq. 25: lambda/4)",
-    ),
-    Variable::boolean(
-        "limit",
-        LIMIT as u32,
-        false,
-        true,
-        "Clamp u to [u_min, u_max], freezing the integral while saturated",
-    ),
-    Variable::tunable(
-        "u_min",
-        U_MIN as u32,
-        -100.0,
-        "rad/s2",
-        "Lower output limit when limit is on",
-    ),
-    Variable::tunable(
-        "u_max",
-        U_MAX as u32,
-        100.0,
-        "rad/s2",
-        "Upper output limit when limit is on",
-    ),
-];
+pub static VARIABLES: [Variable; 10] = siso::table(
+    Signals {
+        unit_in: "rad",
+        r: "Reference joint angle q_d",
+        y: "Measured joint angle q",
+        unit_out: "rad/s2",
+        u: "Acceleration command u = -kp*qf - kd*dqf/dt + ki*integral(qd - qf) (eq. 13)",
+    },
+    [
+        Variable::tunable(
+            "kp",
+            KP as u32,
+            4.0,
+            "1/s2",
+            "Proportional gain on the filtered measurement (eq. 25: 1/lambda^2)",
+        ),
+        Variable::tunable(
+            "ki",
+            KI as u32,
+            2.0,
+            "1/s3",
+            "Integral gain on the error (eq. 25: 1/(4 lambda^3))",
+        ),
+        Variable::tunable(
+            "kd",
+            KD as u32,
+            3.0,
+            "1/s",
+            "Derivative gain on the filtered measurement (eq. 25: 3/(2 lambda))",
+        ),
+        Variable::tunable(
+            "Tf",
+            TF as u32,
+            0.125,
+            "s",
+            "Noise filter time constant, > 0 (eq. 25: lambda/4)",
+        ),
+    ],
+    LimitSpec {
+        flag: "Clamp u to [u_min, u_max], freezing the integral while saturated",
+        range: OutputRange {
+            unit: "rad/s2",
+            min: -100.0,
+            min_description: "Lower output limit when limit is on",
+            max: 100.0,
+            max_description: "Upper output limit when limit is on",
+        },
+    },
+);
 
 /// Registry entry.
 pub static INFO: ControllerInfo = ControllerInfo {
@@ -101,15 +87,13 @@ pub static INFO: ControllerInfo = ControllerInfo {
     default_step: 0.001,
     default_stop: 20.0,
     variable_step: true,
-    new: || Box::new(Pid::default()),
+    new: || Box::new(LinearController::<Pid>::default()),
     guid_cache: OnceLock::new(),
 };
 
-/// Run-time state.
+/// The law: the realization below, the integral (state 0) held by anti-windup.
 #[derive(Debug, Default, Clone)]
-pub struct Pid {
-    law: Linear,
-}
+pub struct Pid;
 
 /// The realization described in the module docs.
 pub fn realization(kp: f64, ki: f64, kd: f64, tf: f64) -> Result<Ss, String> {
@@ -119,34 +103,18 @@ pub fn realization(kp: f64, ki: f64, kd: f64, tf: f64) -> Result<Ss, String> {
     pid_filtered_measurement(kp, ki, kd, tf).map_err(|e| e.to_string())
 }
 
-impl Controller for Pid {
-    fn configure(&mut self, v: &mut [f64]) -> Result<(), String> {
-        let sys = realization(v[KP], v[KI], v[KD], v[TF])?;
-        let limits = Limits {
-            on: v[LIMIT] != 0.0,
-            min: v[U_MIN],
-            max: v[U_MAX],
-        };
-        self.law.configure(sys, limits, 0..1, 0.0)
+impl LinearLaw for Pid {
+    const LIMIT: usize = LIMIT;
+
+    fn realize(&mut self, v: &mut [f64]) -> Result<Realization, String> {
+        Ok(Realization {
+            sys: realization(v[KP], v[KI], v[KD], v[TF])?,
+            hold: 0..1,
+            bias: 0.0,
+        })
     }
 
-    fn initialize(&mut self, v: &[f64]) {
-        let _ = self.law.set_state(&[0.0, v[Y]]);
-    }
-
-    fn outputs(&self, v: &mut [f64]) {
-        v[U] = self.law.output(v[R], v[Y]);
-    }
-
-    fn step(&mut self, v: &[f64], h: f64) -> Result<(), String> {
-        self.law.step(v[R], v[Y], h)
-    }
-
-    fn state(&self) -> Vec<f64> {
-        self.law.state()
-    }
-
-    fn set_state(&mut self, s: &[f64]) -> Result<(), String> {
-        self.law.set_state(s)
+    fn initialize(&self, law: &mut Linear, v: &[f64]) {
+        let _ = law.set_state(&[0.0, v[Y]]);
     }
 }
