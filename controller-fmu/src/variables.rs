@@ -56,6 +56,28 @@ pub struct Variable {
 }
 
 impl Variable {
+    /// The one constructor every kind below specializes: a Real continuous variable without
+    /// start, unit or bounds.
+    const fn real(
+        name: &'static str,
+        vr: u32,
+        causality: Causality,
+        description: &'static str,
+    ) -> Self {
+        Variable {
+            name,
+            vr,
+            kind: Kind::Real,
+            causality,
+            variability: Variability::Continuous,
+            start: None,
+            unit: None,
+            min: None,
+            max: None,
+            description,
+        }
+    }
+
     /// A Real input with start value 0 (the master should set it before the first step).
     pub const fn input(
         name: &'static str,
@@ -64,16 +86,9 @@ impl Variable {
         description: &'static str,
     ) -> Self {
         Variable {
-            name,
-            vr,
-            kind: Kind::Real,
-            causality: Causality::Input,
-            variability: Variability::Continuous,
             start: Some(0.0),
             unit: Some(unit),
-            min: None,
-            max: None,
-            description,
+            ..Self::real(name, vr, Causality::Input, description)
         }
     }
 
@@ -85,16 +100,8 @@ impl Variable {
         description: &'static str,
     ) -> Self {
         Variable {
-            name,
-            vr,
-            kind: Kind::Real,
-            causality: Causality::Output,
-            variability: Variability::Continuous,
-            start: None,
             unit: Some(unit),
-            min: None,
-            max: None,
-            description,
+            ..Self::real(name, vr, Causality::Output, description)
         }
     }
 
@@ -107,16 +114,10 @@ impl Variable {
         description: &'static str,
     ) -> Self {
         Variable {
-            name,
-            vr,
-            kind: Kind::Real,
-            causality: Causality::Parameter,
             variability: Variability::Tunable,
             start: Some(start),
             unit: Some(unit),
-            min: None,
-            max: None,
-            description,
+            ..Self::real(name, vr, Causality::Parameter, description)
         }
     }
 
@@ -142,16 +143,10 @@ impl Variable {
         description: &'static str,
     ) -> Self {
         Variable {
-            name,
-            vr,
             kind: Kind::Integer,
-            causality: Causality::Parameter,
             variability: Variability::Fixed,
             start: Some(start as f64),
-            unit: None,
-            min: None,
-            max: None,
-            description,
+            ..Self::real(name, vr, Causality::Parameter, description)
         }
     }
 
@@ -164,20 +159,14 @@ impl Variable {
         description: &'static str,
     ) -> Self {
         Variable {
-            name,
-            vr,
             kind: Kind::Boolean,
-            causality: Causality::Parameter,
             variability: if tunable {
                 Variability::Tunable
             } else {
                 Variability::Fixed
             },
             start: Some(if start { 1.0 } else { 0.0 }),
-            unit: None,
-            min: None,
-            max: None,
-            description,
+            ..Self::real(name, vr, Causality::Parameter, description)
         }
     }
 
@@ -189,16 +178,9 @@ impl Variable {
         description: &'static str,
     ) -> Self {
         Variable {
-            name,
-            vr,
-            kind: Kind::Real,
-            causality: Causality::CalculatedParameter,
             variability: Variability::Tunable,
-            start: None,
             unit: Some(unit),
-            min: None,
-            max: None,
-            description,
+            ..Self::real(name, vr, Causality::CalculatedParameter, description)
         }
     }
 
