@@ -97,6 +97,20 @@ fn record(plant: &mut Plant, out: &str, seconds: f64, u: impl Fn(usize) -> [f64;
         .collect()
 }
 
+/// The nominal beam with coil 2's hit at t = 0: full command (1 N) for 1 ms carries 1e-3 N·s,
+/// delivered as an impulse on magnet 2.
+fn beam_hit_by_coil2() -> Plant {
+    Plant::builder(model("beam.xml"))
+        .disturbance(Disturbance::body_impulse(
+            "magnet2",
+            0.0,
+            [0.0, 0.0, 1e-3],
+            [0.0; 3],
+        ))
+        .build()
+        .unwrap()
+}
+
 /// Paper 003: a coil-2 impulse, then the spectrum of the Hall signal peaks at f1 = 15 Hz
 /// (within 2 %; the model's mode is the paper's ωn = 95 rad/s = 15.12 Hz, which the paper
 /// quotes as 15 Hz) with ζ1 within 20 % of 0.006 (half-power bandwidth of a 20 s record:
@@ -105,15 +119,7 @@ fn record(plant: &mut Plant, out: &str, seconds: f64, u: impl Fn(usize) -> [f64;
 #[test]
 fn coil2_impulse_spectrum_gives_f1_and_zeta1() {
     // Coil 2 at full command (1 N) for 1 ms carries 1e-3 N·s: the same hit as an impulse.
-    let mut beam = Plant::builder(model("beam.xml"))
-        .disturbance(Disturbance::body_impulse(
-            "magnet2",
-            0.0,
-            [0.0, 0.0, 1e-3],
-            [0.0; 3],
-        ))
-        .build()
-        .unwrap();
+    let mut beam = beam_hit_by_coil2();
     assert_eq!(beam.substeps(), 10);
     let y = record(&mut beam, "hall", 20.0, |_| [0.0, 0.0]);
     let f1 = peak(&y, 5.0, 40.0);
@@ -203,15 +209,7 @@ fn tip_mass_sags_and_lowers_the_first_mode() {
     println!("2 g tip mass: static tip deflection {mean:.4e} m, statics {sag:.4e} m");
     assert!(rel(mean, sag) < 0.01, "{mean} vs {sag}");
     let f_heavy = peak(&y, 5.0, 40.0);
-    let mut nominal = Plant::builder(model("beam.xml"))
-        .disturbance(Disturbance::body_impulse(
-            "magnet2",
-            0.0,
-            [0.0, 0.0, 1e-3],
-            [0.0; 3],
-        ))
-        .build()
-        .unwrap();
+    let mut nominal = beam_hit_by_coil2();
     let f_nominal = peak(&record(&mut nominal, "tip", 5.0, |_| [0.0, 0.0]), 5.0, 40.0);
     println!("first mode: nominal {f_nominal:.3} Hz, with 2 g at the tip {f_heavy:.3} Hz");
     assert!(f_heavy < f_nominal && f_heavy > 0.95 * f_nominal);
