@@ -109,7 +109,7 @@ fn bench_controller(c: &mut Criterion, label: &str, id: &str, overrides: &[(&str
     for (name, value) in overrides {
         values[info.variable(name).unwrap().vr as usize] = *value;
     }
-    let mut ctl = (info.new)();
+    let mut ctl = info.new.make();
     ctl.configure(&mut values).unwrap();
     ctl.initialize(&values);
     group.bench_function("Rust step+outputs", |b| {
@@ -124,7 +124,7 @@ fn bench_controller(c: &mut Criterion, label: &str, id: &str, overrides: &[(&str
 
 fn benches(c: &mut Criterion) {
     for info in CONTROLLERS {
-        bench_controller(c, info.model_identifier, info.model_identifier, &[]);
+        bench_controller(c, &info.model_identifier, &info.model_identifier, &[]);
     }
     bench_controller(c, "fopd_gl_memory_100", "fopd", &[("memory", 100.0)]);
     bench_controller(c, "fopd_oustaloup", "fopd", &[("method", 1.0)]);

@@ -1,9 +1,12 @@
 //! The controllers this binary provides: one line per controller.
 
+use std::path::Path;
+
+use fmi2_export::model::{Family, Info, Instantiation};
+
 use crate::controller::ControllerInfo;
 use crate::controllers;
-use crate::description;
-use crate::variables::{Causality, Kind};
+use crate::{description, reference, resources};
 
 /// Every exported controller, in packaging order.
 pub static CONTROLLERS: &[&ControllerInfo] = &[
@@ -24,35 +27,12 @@ pub fn find(model_identifier: &str) -> Option<&'static ControllerInfo> {
         .find(|c| c.model_identifier == model_identifier)
 }
 
-/// Start values of `info` with `overrides` applied, or why an override does not fit: only
-/// parameters can be overridden, with values that pass their declared checks.
+/// Start values of `info` with `overrides` applied (see [`ControllerInfo::apply_overrides`]).
 pub fn apply_overrides(
     info: &ControllerInfo,
     overrides: &[(String, f64)],
 ) -> Result<Vec<f64>, String> {
-    let mut starts = info.start_values();
-    for (name, value) in overrides {
-        let v = info
-            .variable(name)
-            .ok_or_else(|| format!("`{}` has no variable `{name}`", info.model_identifier))?;
-        if v.causality != Causality::Parameter {
-            return Err(format!("`{name}` is not a parameter"));
-        }
-        v.check(*value).map_err(|e| format!("`{name}`: {e}"))?;
-        let ok = match v.kind {
-            Kind::Real => true,
-            Kind::Integer => value.fract() == 0.0 && value.abs() <= f64::from(i32::MAX),
-            Kind::Boolean => *value == 0.0 || *value == 1.0,
-        };
-        if !ok {
-            return Err(format!(
-                "`{name}` = {value} is not a valid {} value",
-                v.kind.xml()
-            ));
-        }
-        starts[v.vr as usize] = *value;
-    }
-    Ok(starts)
+    info.apply_overrides(overrides)
 }
 
 /// The controller (and its start values) whose description has this GUID.
@@ -64,11 +44,55 @@ pub fn match_guid(
         if overrides.is_empty() {
             (description::default_guid(info) == guid).then(|| (info, info.start_values()))
         } else {
-            let starts = apply_overrides(info, overrides).ok()?;
+            let starts = info.apply_overrides(overrides).ok()?;
             (description::guid_for(info, &starts) == guid).then_some((info, starts))
         }
     })
 }
+
+/// This family, as `fmi2Instantiate` sees it: a controller is found by the GUID of its
+/// description, with the start values of `resources/start_values.txt` when the FMU was packaged
+/// with tuned parameters.
+#[derive(Debug)]
+pub struct Controllers;
+
+impl Family for Controllers {
+    fn instantiate(guid: &str, resources: Option<&Path>) -> Result<Instantiation, String> {
+        let mut warnings = Vec::new();
+        let overrides = resources::read_start_values(resources).unwrap_or_else(|e| {
+            warnings.push(format!("ignoring resources: {e}"));
+            Vec::new()
+        });
+        let Some((info, starts)) = match_guid(guid, &overrides) else {
+            let known: Vec<String> = CONTROLLERS
+                .iter()
+                .map(|i| format!("{} {}", i.model_identifier, description::default_guid(i)))
+                .collect();
+            return Err(format!(
+                "fmuGUID {guid} matches no controller in this binary (it provides {}{}). \
+                 The modelDescription and binary come from different builds: rebuild the FMU with `cargo fmu`.",
+                known.join(", "),
+                if overrides.is_empty() {
+                    ""
+                } else {
+                    ", with the start values from resources/"
+                },
+            ));
+        };
+        Ok(Instantiation {
+            info: Info::Static(info),
+            starts,
+            warnings,
+        })
+    }
+}
+
+/// The committed variable reference, `controller-fmu/VARIABLES.md`.
+pub const DOCUMENT: reference::Document<'static> = reference::Document {
+    title: "Controller FMU variables",
+    regenerate: "cargo fmu --markdown controller-fmu/VARIABLES.md",
+    defaults: "the papers' values",
+};
 
 #[cfg(test)]
 mod tests {
@@ -80,11 +104,11 @@ mod tests {
         let mut ids = std::collections::HashSet::new();
         for info in CONTROLLERS {
             assert!(
-                ids.insert(info.model_identifier),
+                ids.insert(info.model_identifier.as_ref()),
                 "duplicate {}",
                 info.model_identifier
             );
-            let id = info.model_identifier;
+            let id = info.model_identifier.as_ref();
             assert!(
                 id.chars().all(|c| c.is_ascii_alphanumeric() || c == '_')
                     && !id.starts_with(|c: char| c.is_ascii_digit())
@@ -96,8 +120,12 @@ mod tests {
                     "{id}.{}: value reference must equal its position",
                     v.name
                 );
-                assert!(names.insert(v.name), "{id}: duplicate variable {}", v.name);
-                if let Some(u) = v.unit {
+                assert!(
+                    names.insert(v.name.as_ref()),
+                    "{id}: duplicate variable {}",
+                    v.name
+                );
+                if let Some(u) = v.unit.as_deref() {
                     assert!(
                         units::find(u).is_some(),
                         "{id}.{}: unit {u} is not defined",
@@ -119,13 +147,41 @@ mod tests {
             );
             // Every controller configures and steps with its defaults.
             let mut values = info.start_values();
-            let mut c = (info.new)();
+            let mut c = info.new.make();
             c.configure(&mut values).unwrap();
             c.initialize(&values);
             c.step(&values, info.default_step).unwrap();
             c.outputs(&mut values);
             assert!(values.iter().all(|x| x.is_finite()), "{id}: {values:?}");
         }
+    }
+
+    #[test]
+    fn committed_markdown_is_up_to_date() {
+        let path = std::path::Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/VARIABLES.md"));
+        if let Err(e) = reference::check_committed(path, DOCUMENT, CONTROLLERS) {
+            panic!("{e}");
+        }
+    }
+
+    #[test]
+    fn rows_follow_the_declarations_and_the_packaged_starts() {
+        let pi = find("pi").unwrap();
+        let starts = apply_overrides(pi, &[("Kp".into(), 3.5)]).unwrap();
+        let rows = reference::rows(pi, &starts);
+        assert_eq!(rows.len(), pi.variables.len());
+        let kp = rows.iter().find(|r| r[0] == "Kp").unwrap();
+        assert_eq!(
+            &kp[1..7],
+            ["3", "parameter", "tunable", "exact", "1/m", "3.5"]
+        );
+        let u = rows.iter().find(|r| r[0] == "u").unwrap();
+        // An output has no start value and initial="calculated", as in the XML.
+        assert_eq!((u[4].as_str(), u[6].as_str()), ("calculated", ""));
+        let r = rows.iter().find(|r| r[0] == "r").unwrap();
+        assert_eq!((r[2].as_str(), r[4].as_str()), ("input", ""));
+        let limit = rows.iter().find(|r| r[0] == "limit").unwrap();
+        assert_eq!(limit[6], "false");
     }
 
     #[test]
@@ -149,7 +205,7 @@ mod tests {
         );
         assert_eq!(
             match_guid(&description::guid_for(pi, &starts), &[("Kp".into(), 3.0)])
-                .map(|(i, _)| i.model_identifier),
+                .map(|(i, _)| i.model_identifier.as_ref()),
             Some("pi")
         );
         assert!(apply_overrides(pi, &[("u".into(), 1.0)]).is_err());

@@ -14,7 +14,10 @@ use controller_fmu::resources;
 
 #[test]
 fn sixty_four_instances_on_eight_threads_match_serial_runs() {
-    let ids: Vec<&str> = CONTROLLERS.iter().map(|c| c.model_identifier).collect();
+    let ids: Vec<&str> = CONTROLLERS
+        .iter()
+        .map(|c| c.model_identifier.as_ref())
+        .collect();
     let job = |k: usize| {
         let id = ids[k % ids.len()];
         (k, trajectory(id, 1000 + k as u64, 200, 1e-3))
@@ -53,7 +56,7 @@ fn drive(f: &Fmu, rng: &mut Rng, t: &mut f64, steps: usize, h: f64) -> Vec<u64> 
 #[test]
 fn fmu_state_round_trips_resume_bit_identically() {
     for info in CONTROLLERS {
-        let id = info.model_identifier;
+        let id = info.model_identifier.as_ref();
         let f = Fmu::new(id);
         f.init();
         let (mut rng, mut t) = (Rng(7), 0.0);
@@ -167,7 +170,7 @@ fn exact_discretization_adapts_to_any_step_size() {
     // Φ(h1 + h2) = Φ(h1) Φ(h2): with constant inputs, one step of 0.1 s equals steps of
     // 0.025 + 0.075 and ten of 0.01, to rounding.
     for info in CONTROLLERS.iter().filter(|c| c.variable_step) {
-        let id = info.model_identifier;
+        let id = info.model_identifier.as_ref();
         let run = |hs: &[f64]| {
             let f = Fmu::new(id);
             f.init();
@@ -203,7 +206,7 @@ fn fixed_step_controller_rejects_a_changed_step() {
 #[test]
 fn declared_feedthrough_covers_every_direct_dependence() {
     for info in CONTROLLERS {
-        let f = Fmu::new(info.model_identifier);
+        let f = Fmu::new(&info.model_identifier);
         f.init();
         for name in f.inputs() {
             f.set(name, 0.3);
@@ -215,9 +218,9 @@ fn declared_feedthrough_covers_every_direct_dependence() {
             .iter()
             .filter(|v| v.causality == controller_fmu::variables::Causality::Input)
         {
-            f.set(input.name, 0.3 + 0.5);
+            f.set(&input.name, 0.3 + 0.5);
             let moved = f.outputs();
-            f.set(input.name, 0.3);
+            f.set(&input.name, 0.3);
             for ((k, out), (a, b)) in info.outputs().enumerate().zip(base.iter().zip(&moved)) {
                 if a != b {
                     assert!(

@@ -35,7 +35,7 @@ fn random_call_sequences_never_crash() {
     ];
     while calls < CALLS {
         let info = CONTROLLERS[rng.below(CONTROLLERS.len() as u64) as usize];
-        let f = Fmu::new(info.model_identifier);
+        let f = Fmu::new(&info.model_identifier);
         let n = info.variables.len() as u64;
         let mut t = 0.0;
         let mut states: Vec<fmi2FMUstate> = Vec::new();

@@ -386,7 +386,7 @@ fn bad_values_are_rejected_atomically_with_the_variable_named() {
         // The instance is in the error phase now; Reset and check nothing was stored.
         unsafe { fmi2Reset(f.c) };
         f.init();
-        assert_eq!(f.get(first.name), 0.0, "{id}: partial write");
+        assert_eq!(f.get(&first.name), 0.0, "{id}: partial write");
         if let Some(b) = before {
             assert_eq!(f.get(name), b);
         }

@@ -24,9 +24,10 @@
 //! one link 3 (m3 = 1.3 kg, lc3 = 0.1753846 m, I3t = 0.0127190 kg·m², I3a = 0.00026 kg·m²);
 //! turntable yaw inertia 0.001875 kg·m².
 
+use std::borrow::Cow;
 use std::sync::OnceLock;
 
-use crate::controller::{Controller, ControllerInfo};
+use crate::controller::{Controller, ControllerInfo, Factory, GENERATION_TOOL};
 use crate::variables::Variable;
 
 const Q: usize = 0; // q1..q3 at 0, 1, 2
@@ -175,14 +176,17 @@ const ALL_INPUTS: [u32; 9] = [0, 1, 2, 3, 4, 5, 6, 7, 8];
 
 /// Registry entry.
 pub static INFO: ControllerInfo = ControllerInfo {
-    model_identifier: "computed_torque",
-    description: "Computed-torque inner loop Q = A_N(q) v + C_N(q, qdot) qdot - Q_N^g for a 3-joint NeuroArm nominal model (Mandic et al., Robust PID control for robot manipulators, eq. 10)",
-    variables: &VARIABLES,
+    model_identifier: Cow::Borrowed("computed_torque"),
+    description: Cow::Borrowed(
+        "Computed-torque inner loop Q = A_N(q) v + C_N(q, qdot) qdot - Q_N^g for a 3-joint NeuroArm nominal model (Mandic et al., Robust PID control for robot manipulators, eq. 10)",
+    ),
+    generation_tool: GENERATION_TOOL,
+    variables: Cow::Borrowed(&VARIABLES),
     feedthrough: &[&ALL_INPUTS, &ALL_INPUTS, &ALL_INPUTS],
     default_step: 0.001,
     default_stop: 20.0,
     variable_step: true,
-    new: || Box::new(ComputedTorque::default()),
+    new: Factory::Fn(|| Box::new(ComputedTorque::default())),
     guid_cache: OnceLock::new(),
 };
 

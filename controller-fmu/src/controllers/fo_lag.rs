@@ -23,7 +23,9 @@ use std::sync::OnceLock;
 
 use control_math::statespace::Ss;
 
-use crate::controller::ControllerInfo;
+use std::borrow::Cow;
+
+use crate::controller::{ControllerInfo, Factory, GENERATION_TOOL};
 use crate::controllers::limits::{LimitSpec, OutputRange};
 use crate::controllers::linear::{
     Linear, LinearController, LinearLaw, Realization, with_prefilter,
@@ -109,15 +111,18 @@ pub static VARIABLES: [Variable; 13] = siso::table(
 
 /// Registry entry.
 pub static INFO: ControllerInfo = ControllerInfo {
-    model_identifier: "fo_lag",
-    description: "Fractional-order lag compensator Kc((as+1)/(bs+1))^alpha, Pade approximation, reference prefilter (Mandic et al., FO lag compensator for robot manipulators, eqs. 1, 14, 16)",
-    variables: &VARIABLES,
+    model_identifier: Cow::Borrowed("fo_lag"),
+    description: Cow::Borrowed(
+        "Fractional-order lag compensator Kc((as+1)/(bs+1))^alpha, Pade approximation, reference prefilter (Mandic et al., FO lag compensator for robot manipulators, eqs. 1, 14, 16)",
+    ),
+    generation_tool: GENERATION_TOOL,
+    variables: Cow::Borrowed(&VARIABLES),
     // r feeds through when tau_f = 0; declared so the structure holds for every tau_f.
     feedthrough: &[&[R as u32, Y as u32]],
     default_step: 0.001,
     default_stop: 5.0,
     variable_step: true,
-    new: || Box::new(LinearController::<FoLag>::default()),
+    new: Factory::Fn(|| Box::new(LinearController::<FoLag>::default())),
     guid_cache: OnceLock::new(),
 };
 

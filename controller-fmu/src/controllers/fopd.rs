@@ -21,7 +21,9 @@ use std::sync::OnceLock;
 
 use control_math::statespace::Ss;
 
-use crate::controller::{Controller, ControllerInfo};
+use std::borrow::Cow;
+
+use crate::controller::{Controller, ControllerInfo, Factory, GENERATION_TOOL};
 use crate::controllers::limits::{self, Limits};
 use crate::controllers::linear::{Linear, error_driven};
 use crate::controllers::pd;
@@ -60,16 +62,14 @@ pub static VARIABLES: [Variable; 15] = siso::table(
             "1",
             "Proportional gain (paper 003, eq. 16)",
         ),
-        Variable {
-            unit: None,
-            ..Variable::tunable(
-                "kd",
-                KD as u32,
-                1.65,
-                "1",
-                "Derivative gain, unit s^mu (eq. 16)",
-            )
-        },
+        Variable::tunable(
+            "kd",
+            KD as u32,
+            1.65,
+            "1",
+            "Derivative gain, unit s^mu (eq. 16)",
+        )
+        .without_unit(),
         Variable::fixed(
             "mu",
             MU as u32,
@@ -114,14 +114,17 @@ pub static VARIABLES: [Variable; 15] = siso::table(
 
 /// Registry entry.
 pub static INFO: ControllerInfo = ControllerInfo {
-    model_identifier: "fopd",
-    description: "Fractional PD kp(1 + kd s^mu), Grunwald-Letnikov or Oustaloup discretization (Birs et al., integer vs fractional PD for vibration suppression, eq. 16)",
-    variables: &VARIABLES,
+    model_identifier: Cow::Borrowed("fopd"),
+    description: Cow::Borrowed(
+        "Fractional PD kp(1 + kd s^mu), Grunwald-Letnikov or Oustaloup discretization (Birs et al., integer vs fractional PD for vibration suppression, eq. 16)",
+    ),
+    generation_tool: GENERATION_TOOL,
+    variables: Cow::Borrowed(&VARIABLES),
     feedthrough: &[&[R as u32, Y as u32]],
     default_step: 0.001,
     default_stop: 2.0,
     variable_step: false,
-    new: || Box::new(Fopd::default()),
+    new: Factory::Fn(|| Box::new(Fopd::default())),
     guid_cache: OnceLock::new(),
 };
 

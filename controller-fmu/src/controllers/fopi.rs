@@ -15,7 +15,9 @@ use std::sync::OnceLock;
 
 use control_math::statespace::Ss;
 
-use crate::controller::ControllerInfo;
+use std::borrow::Cow;
+
+use crate::controller::{ControllerInfo, Factory, GENERATION_TOOL};
 use crate::controllers::limits::LimitSpec;
 use crate::controllers::linear::{LinearController, LinearLaw, Realization, error_driven};
 use crate::controllers::pi;
@@ -47,16 +49,14 @@ pub static VARIABLES: [Variable; 13] = siso::table(
             "1/m",
             "Proportional gain (paper 002, Table 4, x axis)",
         ),
-        Variable {
-            unit: None,
-            ..Variable::tunable(
-                "Ki",
-                KI as u32,
-                11.9823,
-                "1",
-                "Fractional integral gain Kp/Ti^alpha, unit 1/(m s^alpha) (Table 4, x axis)",
-            )
-        },
+        Variable::tunable(
+            "Ki",
+            KI as u32,
+            11.9823,
+            "1",
+            "Fractional integral gain Kp/Ti^alpha, unit 1/(m s^alpha) (Table 4, x axis)",
+        )
+        .without_unit(),
         Variable::fixed(
             "alpha",
             ALPHA as u32,
@@ -95,14 +95,17 @@ pub static VARIABLES: [Variable; 13] = siso::table(
 
 /// Registry entry.
 pub static INFO: ControllerInfo = ControllerInfo {
-    model_identifier: "fopi",
-    description: "Fractional PI Kp(1 + 1/(Ti s)^alpha) with Oustaloup's approximation (Buljevic et al., Examples of robust controller design, eq. 5, Table 4)",
-    variables: &VARIABLES,
+    model_identifier: Cow::Borrowed("fopi"),
+    description: Cow::Borrowed(
+        "Fractional PI Kp(1 + 1/(Ti s)^alpha) with Oustaloup's approximation (Buljevic et al., Examples of robust controller design, eq. 5, Table 4)",
+    ),
+    generation_tool: GENERATION_TOOL,
+    variables: Cow::Borrowed(&VARIABLES),
     feedthrough: &[&[R as u32, Y as u32]],
     default_step: 0.01,
     default_stop: 10.0,
     variable_step: true,
-    new: || Box::new(LinearController::<Fopi>::default()),
+    new: Factory::Fn(|| Box::new(LinearController::<Fopi>::default())),
     guid_cache: OnceLock::new(),
 };
 

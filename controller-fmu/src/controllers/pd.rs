@@ -13,7 +13,9 @@ use control_math::statespace::Ss;
 use control_math::zpk::Zpk;
 use num_complex::Complex64;
 
-use crate::controller::ControllerInfo;
+use std::borrow::Cow;
+
+use crate::controller::{ControllerInfo, Factory, GENERATION_TOOL};
 use crate::controllers::limits::{self, LimitSpec, OutputRange};
 use crate::controllers::linear::{LinearController, LinearLaw, Realization, error_driven};
 use crate::controllers::siso::{self, R, Signals, Y};
@@ -81,14 +83,17 @@ pub static VARIABLES: [Variable; 10] = siso::table(
 
 /// Registry entry.
 pub static INFO: ControllerInfo = ControllerInfo {
-    model_identifier: "pd",
-    description: "PD with filter kp (Td s + 1)/(TN s + 1) (Birs et al., integer vs fractional PD for vibration suppression, eq. 16)",
-    variables: &VARIABLES,
+    model_identifier: Cow::Borrowed("pd"),
+    description: Cow::Borrowed(
+        "PD with filter kp (Td s + 1)/(TN s + 1) (Birs et al., integer vs fractional PD for vibration suppression, eq. 16)",
+    ),
+    generation_tool: GENERATION_TOOL,
+    variables: Cow::Borrowed(&VARIABLES),
     feedthrough: &[&[R as u32, Y as u32]],
     default_step: 0.001,
     default_stop: 2.0,
     variable_step: true,
-    new: || Box::new(LinearController::<Pd>::default()),
+    new: Factory::Fn(|| Box::new(LinearController::<Pd>::default())),
     guid_cache: OnceLock::new(),
 };
 

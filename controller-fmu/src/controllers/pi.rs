@@ -5,9 +5,10 @@
 //! discrete law equals the continuous one at every sample instant for any h; variable steps need
 //! no recomputation.
 
+use std::borrow::Cow;
 use std::sync::OnceLock;
 
-use crate::controller::{Controller, ControllerInfo};
+use crate::controller::{Controller, ControllerInfo, Factory, GENERATION_TOOL};
 use crate::controllers::limits::{LimitSpec, Limits, OutputRange};
 use crate::controllers::siso::{self, R, Signals, U, Y};
 use crate::variables::Variable;
@@ -62,14 +63,17 @@ pub static VARIABLES: [Variable; 8] = siso::table(
 
 /// Registry entry.
 pub static INFO: ControllerInfo = ControllerInfo {
-    model_identifier: "pi",
-    description: "PI controller Kp + Ki/s (Buljevic et al., Examples of robust controller design, Table 3)",
-    variables: &VARIABLES,
+    model_identifier: Cow::Borrowed("pi"),
+    description: Cow::Borrowed(
+        "PI controller Kp + Ki/s (Buljevic et al., Examples of robust controller design, Table 3)",
+    ),
+    generation_tool: GENERATION_TOOL,
+    variables: Cow::Borrowed(&VARIABLES),
     feedthrough: &[&[R as u32, Y as u32]],
     default_step: 0.01,
     default_stop: 10.0,
     variable_step: true,
-    new: || Box::new(Pi::default()),
+    new: Factory::Fn(|| Box::new(Pi::default())),
     guid_cache: OnceLock::new(),
 };
 

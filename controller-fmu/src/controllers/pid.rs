@@ -12,9 +12,10 @@
 //! `D = [0, −kd/Tf]`, discretized exactly (ZOH) at each step size. The filter starts at the
 //! first measurement (no derivative kick when the arm does not start at zero), the integral at 0.
 
+use std::borrow::Cow;
 use std::sync::OnceLock;
 
-use crate::controller::ControllerInfo;
+use crate::controller::{ControllerInfo, Factory, GENERATION_TOOL};
 use crate::controllers::limits::{LimitSpec, OutputRange};
 use crate::controllers::linear::{Linear, LinearController, LinearLaw, Realization};
 use crate::controllers::siso::{self, Signals, Y};
@@ -80,14 +81,17 @@ pub static VARIABLES: [Variable; 10] = siso::table(
 
 /// Registry entry.
 pub static INFO: ControllerInfo = ControllerInfo {
-    model_identifier: "pid",
-    description: "PID with noise filter, P and D on the filtered measurement, I on the error (Mandic et al., Robust PID control for robot manipulators, eq. 13)",
-    variables: &VARIABLES,
+    model_identifier: Cow::Borrowed("pid"),
+    description: Cow::Borrowed(
+        "PID with noise filter, P and D on the filtered measurement, I on the error (Mandic et al., Robust PID control for robot manipulators, eq. 13)",
+    ),
+    generation_tool: GENERATION_TOOL,
+    variables: Cow::Borrowed(&VARIABLES),
     feedthrough: &[&[Y as u32]],
     default_step: 0.001,
     default_stop: 20.0,
     variable_step: true,
-    new: || Box::new(LinearController::<Pid>::default()),
+    new: Factory::Fn(|| Box::new(LinearController::<Pid>::default())),
     guid_cache: OnceLock::new(),
 };
 

@@ -47,32 +47,40 @@ pub const fn first_limit(table: &[Variable]) -> usize {
 /// that goes wrong at run time.
 pub const fn table<const P: usize, const T: usize>(
     signals: Signals,
-    params: [Variable; P],
+    mut params: [Variable; P],
     limit: LimitSpec,
 ) -> [Variable; T] {
+    // `const` code cannot drop a `Variable` (its text fields may own heap memory at run time),
+    // so values are moved with `replace` and the emptied arrays are forgotten, not dropped.
+    use std::mem::{forget, replace};
+    const EMPTY: Variable = Variable::output("", 0, "", "");
     assert!(T == FIRST_PARAMETER + P + 3, "table length must be P + 6");
     let first_limit = FIRST_PARAMETER + P;
-    let head = [
+    let mut head = [
         Variable::input("r", R as u32, signals.unit_in, signals.r),
         Variable::input("y", Y as u32, signals.unit_in, signals.y),
         Variable::output("u", U as u32, signals.unit_out, signals.u),
     ];
-    let tail = limits::variables(first_limit, limit);
-    let mut out = [head[0]; T];
+    let mut tail = limits::variables(first_limit, limit);
+    let mut out = [EMPTY; T];
     let mut i = 0;
     while i < T {
-        out[i] = if i < FIRST_PARAMETER {
-            head[i]
+        let next = if i < FIRST_PARAMETER {
+            replace(&mut head[i], EMPTY)
         } else if i < first_limit {
-            params[i - FIRST_PARAMETER]
+            replace(&mut params[i - FIRST_PARAMETER], EMPTY)
         } else {
-            tail[i - first_limit]
+            replace(&mut tail[i - first_limit], EMPTY)
         };
+        forget(replace(&mut out[i], next));
         assert!(
             out[i].vr as usize == i,
             "value reference must equal the position"
         );
         i += 1;
     }
+    forget(head);
+    forget(params);
+    forget(tail);
     out
 }

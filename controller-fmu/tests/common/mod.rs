@@ -182,7 +182,7 @@ impl Fmu {
 
     /// All Real outputs, in declaration order.
     pub fn outputs(&self) -> Vec<f64> {
-        self.info.outputs().map(|v| self.get(v.name)).collect()
+        self.info.outputs().map(|v| self.get(&v.name)).collect()
     }
 
     /// Names of the Real inputs.
@@ -191,7 +191,7 @@ impl Fmu {
             .variables
             .iter()
             .filter(|v| v.causality == controller_fmu::variables::Causality::Input)
-            .map(|v| v.name)
+            .map(|v| v.name.as_ref())
             .collect()
     }
 }

@@ -1,7 +1,7 @@
 //! FMU state snapshots and their byte format.
 //!
 //! A snapshot holds what determines every future output: the phase, the time bookkeeping, the
-//! value array and the controller's dynamic state. Discretization caches are not stored; they are
+//! value array and the model's dynamic state. Discretization caches are not stored; they are
 //! recomputed deterministically after a restore.
 //!
 //! Serialized layout (little-endian), version 1:
@@ -35,7 +35,7 @@ pub struct Snapshot {
     pub stop_time: Option<f64>,
     /// The value array (inputs, parameters, outputs, calculated parameters).
     pub values: Vec<f64>,
-    /// The controller's dynamic state.
+    /// The model's dynamic state.
     pub state: Vec<f64>,
 }
 

@@ -1,8 +1,9 @@
-//! One FMU instance: the Co-Simulation state machine around a [`Controller`].
+//! One FMU instance: the Co-Simulation state machine around a [`Model`].
 //!
-//! Every rule of FMI 2.0 that does not depend on the control law lives here, once, for all
-//! controllers: which call is legal in which phase, who may set what, bounds and NaN checks, time
-//! bookkeeping, snapshots. Methods return [`Outcome`]; the C layer logs failures and moves the
+//! Every rule of FMI 2.0 that does not depend on the model lives here, once, for all models:
+//! who may set what, bounds and NaN checks, time bookkeeping, snapshots. Which call is legal in
+//! which phase is the table of [`crate::legality`], checked by the C layer before any method
+//! here runs. Methods return [`Outcome`]; the C layer logs failures and moves the
 //! instance to the error phase, so no method here has to remember to do either.
 //!
 //! Value policy (documented for users in the README): a setter validates all its values before
@@ -11,10 +12,10 @@
 //! return fmi2Error naming the function, the variable and its value reference, and nothing is
 //! stored. Booleans: any non-zero integer is true.
 
-use crate::controller::{Controller, ControllerInfo};
 use crate::description;
 use crate::fmi2::{FMI2_ERROR, FMI2_OK, fmi2Status};
 use crate::logging::{self, Logger};
+use crate::model::{Info, Model};
 use crate::snapshot::Snapshot;
 use crate::variables::{Causality, Kind, Variable};
 
@@ -61,46 +62,20 @@ pub fn fail<T>(message: impl Into<String>) -> Result<T, Failure> {
 
 use Phase::*;
 
-/// Phases in which getters work.
-pub const GETTABLE: &[Phase] = &[
-    InitializationMode,
-    StepComplete,
-    StepFailed,
-    StepCanceled,
-    Terminated,
-    Error,
-];
-/// Phases in which setters work.
-pub const SETTABLE: &[Phase] = &[Instantiated, InitializationMode, StepComplete];
-/// Phases in which the FMU-state functions and Reset work.
-pub const ANY: &[Phase] = &[
-    Instantiated,
-    InitializationMode,
-    StepComplete,
-    StepFailed,
-    StepCanceled,
-    Terminated,
-    Error,
-];
-/// Phases in which the Get*Status functions work.
-pub const STATUS: &[Phase] = &[StepComplete, StepFailed, Terminated];
-/// Phases in which GetRealOutputDerivatives works.
-pub const OUTPUT_DERIVATIVES: &[Phase] = &[StepComplete, StepFailed, StepCanceled, Terminated];
-
 /// Relative tolerance on `currentCommunicationPoint` (masters accumulate time in floating point).
 const TIME_TOLERANCE: f64 = 1e-9;
 
-/// An instance of one controller.
+/// An instance of one model.
 pub struct Instance {
-    /// The controller's static description.
-    pub info: &'static ControllerInfo,
+    /// The model's description.
+    pub info: Info,
     /// Logger and category switches.
     pub logger: Logger,
     guid: String,
     phase: Phase,
     starts: Vec<f64>,
     values: Vec<f64>,
-    controller: Box<dyn Controller>,
+    model: Box<dyn Model>,
     configured: bool,
     state_initialized: bool,
     outputs_fresh: bool,
@@ -124,20 +99,20 @@ impl std::fmt::Debug for Instance {
 
 impl Instance {
     /// A new instance in phase Instantiated with `starts` (declared or overridden start values).
-    pub fn new(info: &'static ControllerInfo, logger: Logger, starts: Vec<f64>) -> Self {
+    pub fn new(info: Info, logger: Logger, starts: Vec<f64>) -> Self {
         let guid = if starts == info.start_values() {
-            description::default_guid(info).to_string()
+            description::default_guid(&info).to_string()
         } else {
-            description::guid_for(info, &starts)
+            description::guid_for(&info, &starts)
         };
         Instance {
-            info,
             logger,
             guid,
             phase: Instantiated,
             values: starts.clone(),
             starts,
-            controller: (info.new)(),
+            model: info.new.make(),
+            info,
             configured: false,
             state_initialized: false,
             outputs_fresh: false,
@@ -186,7 +161,7 @@ impl Instance {
         }
     }
 
-    fn lookup(&self, kind: Kind, vr: u32) -> Result<&'static Variable, Failure> {
+    fn lookup(&self, kind: Kind, vr: u32) -> Result<&Variable, Failure> {
         match self.info.variables.get(vr as usize) {
             Some(v) if v.kind == kind => Ok(v),
             Some(v) => fail(format!(
@@ -206,7 +181,7 @@ impl Instance {
     /// Brings coefficients, initial state and outputs up to date with the values.
     fn refresh(&mut self) -> Result<(), Failure> {
         if !self.configured {
-            if let Err(e) = self.controller.configure(&mut self.values) {
+            if let Err(e) = self.model.configure(&mut self.values) {
                 return fail(format!("parameters rejected: {e}"));
             }
             self.configured = true;
@@ -216,11 +191,11 @@ impl Instance {
         }
         if !self.state_initialized {
             // Until initialization ends the initial state follows the latest inputs.
-            self.controller.initialize(&self.values);
+            self.model.initialize(&self.values);
             self.outputs_fresh = false;
         }
         if !self.outputs_fresh {
-            self.controller.outputs(&mut self.values);
+            self.model.outputs(&mut self.values);
             for v in self.info.outputs() {
                 let x = self.values[v.vr as usize];
                 if !x.is_finite() {
@@ -234,7 +209,6 @@ impl Instance {
 
     /// fmi2Set{Real,Integer,Boolean}: validates every value, then stores them all.
     pub fn set(&mut self, kind: Kind, vrs: &[u32], values: &[f64]) -> Outcome {
-        self.require(SETTABLE)?;
         let initialized = matches!(self.phase, StepComplete);
         for (&vr, &x) in vrs.iter().zip(values) {
             let v = self.lookup(kind, vr)?;
@@ -275,7 +249,6 @@ impl Instance {
 
     /// fmi2Get{Real,Integer,Boolean}.
     pub fn get(&mut self, kind: Kind, vrs: &[u32], out: &mut [f64]) -> Outcome {
-        self.require(GETTABLE)?;
         for &vr in vrs {
             self.lookup(kind, vr)?;
         }
@@ -290,7 +263,6 @@ impl Instance {
 
     /// fmi2SetupExperiment.
     pub fn setup_experiment(&mut self, start: f64, stop: Option<f64>) -> Outcome {
-        self.require(&[Instantiated])?;
         if !start.is_finite() {
             return fail(format!("startTime = {start} is not finite"));
         }
@@ -309,7 +281,6 @@ impl Instance {
 
     /// fmi2EnterInitializationMode.
     pub fn enter_initialization(&mut self) -> Outcome {
-        self.require(&[Instantiated])?;
         self.time = self.start_time;
         self.set_phase(InitializationMode);
         Ok(FMI2_OK)
@@ -317,7 +288,6 @@ impl Instance {
 
     /// fmi2ExitInitializationMode: coefficients, initial state and outputs at the start time.
     pub fn exit_initialization(&mut self) -> Outcome {
-        self.require(&[InitializationMode])?;
         self.refresh()?;
         self.state_initialized = true;
         self.set_phase(StepComplete);
@@ -326,7 +296,6 @@ impl Instance {
 
     /// fmi2DoStep.
     pub fn do_step(&mut self, t: f64, h: f64) -> Outcome {
-        self.require(&[StepComplete])?;
         if !(h > 0.0 && h.is_finite()) {
             return fail(format!(
                 "communicationStepSize = {h} must be finite and > 0"
@@ -350,7 +319,7 @@ impl Instance {
         if !self.configured {
             self.refresh()?;
         }
-        if let Err(e) = self.controller.step(&self.values, h) {
+        if let Err(e) = self.model.step(&self.values, h) {
             return fail(format!("step from t = {t} with h = {h} failed: {e}"));
         }
         self.time = t + h;
@@ -361,16 +330,14 @@ impl Instance {
 
     /// fmi2Terminate.
     pub fn terminate(&mut self) -> Outcome {
-        self.require(&[StepComplete, StepFailed])?;
         self.set_phase(Terminated);
         Ok(FMI2_OK)
     }
 
     /// fmi2Reset: back to Instantiated with the start values.
     pub fn reset(&mut self) -> Outcome {
-        self.require(ANY)?;
         self.values = self.starts.clone();
-        self.controller = (self.info.new)();
+        self.model = self.info.new.make();
         self.configured = false;
         self.state_initialized = false;
         self.outputs_fresh = false;
@@ -390,7 +357,7 @@ impl Instance {
             stop_time: self.stop_time,
             values: self.values.clone(),
             state: if self.state_initialized {
-                self.controller.state()
+                self.model.state()
             } else {
                 Vec::new()
             },
@@ -399,22 +366,21 @@ impl Instance {
 
     /// Restores a snapshot (taken from this instance or deserialized for this GUID).
     pub fn restore(&mut self, s: &Snapshot) -> Outcome {
-        self.require(ANY)?;
         if s.values.len() != self.info.variables.len() {
             return fail("the FMU state has the wrong number of values");
         }
         let initialized = !matches!(s.phase, Instantiated | InitializationMode);
-        let mut controller = (self.info.new)();
+        let mut model = self.info.new.make();
         let mut values = s.values.clone();
         if initialized {
-            if let Err(e) = controller.configure(&mut values) {
+            if let Err(e) = model.configure(&mut values) {
                 return fail(format!("the FMU state's parameters are rejected: {e}"));
             }
-            if let Err(e) = controller.set_state(&s.state) {
-                return fail(format!("the FMU state does not fit this controller: {e}"));
+            if let Err(e) = model.set_state(&s.state) {
+                return fail(format!("the FMU state does not fit this model: {e}"));
             }
         }
-        self.controller = controller;
+        self.model = model;
         self.values = values;
         self.configured = initialized;
         self.state_initialized = initialized;

@@ -1,8 +1,11 @@
-//! The units the controllers use, with their SI base-unit exponents for `<UnitDefinitions>`.
+//! The units the FMUs use, with their SI base-unit exponents for `<UnitDefinitions>`.
 //!
 //! Importers convert between units only through the `<BaseUnit>` exponents, so each unit a variable
-//! names must be defined here; a registry test checks that. Only the units actually used by a
-//! controller are written into its modelDescription.
+//! names must be defined here: the controllers' registry test checks their static tables, and a
+//! plant whose model file names an unknown unit fails to build its description. Only the units a
+//! model actually uses are written into its modelDescription. The plants' model files write
+//! products with `*` (`N*m`), the controllers with `.` (`N.m`): both spellings are defined, with
+//! the same exponents, so each FMU shows its signals exactly as its source names them.
 
 /// A unit: name plus exponents of kg, m, s, A, K, mol, cd, rad (the FMI 2.0 `BaseUnit` attributes).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -17,7 +20,7 @@ const fn u(name: &'static str, exponents: [i8; 8]) -> Unit {
     Unit { name, exponents }
 }
 
-/// Every unit a controller may use. `1` is dimensionless (normalized PWM, ratios).
+/// Every unit a model may use. `1` is dimensionless (normalized PWM, ratios).
 pub const UNITS: &[Unit] = &[
     u("1", [0, 0, 0, 0, 0, 0, 0, 0]),
     u("s", [0, 0, 1, 0, 0, 0, 0, 0]),
@@ -29,6 +32,8 @@ pub const UNITS: &[Unit] = &[
     u("V/rad", [1, 2, -3, -1, 0, 0, 0, -1]),
     u("N", [1, 1, -2, 0, 0, 0, 0, 0]),
     u("N.m", [1, 2, -2, 0, 0, 0, 0, 0]),
+    u("N*m", [1, 2, -2, 0, 0, 0, 0, 0]),
+    u("m/s", [0, 1, -1, 0, 0, 0, 0, 0]),
     u("kg", [1, 0, 0, 0, 0, 0, 0, 0]),
     u("kg.m2", [1, 2, 0, 0, 0, 0, 0, 0]),
     u("m/s2", [0, 1, -2, 0, 0, 0, 0, 0]),

@@ -1,9 +1,13 @@
-//! The one declaration of a controller's interface.
+//! The one declaration of a model's interface.
 //!
-//! Everything the outside world sees is derived from a `&'static [Variable]` table: the value
-//! lookup of the C API, the settability rules, `modelDescription.xml` and the GUID. Declaring a
-//! variable twice (once in code, once in XML) is how exporters drift out of sync; here there is no
-//! second place to forget.
+//! Everything the outside world sees is derived from a `[Variable]` table: the value lookup of
+//! the C API, the settability rules, `modelDescription.xml` and the GUID. Declaring a variable
+//! twice (once in code, once in XML) is how exporters drift out of sync; here there is no second
+//! place to forget. The `const` constructors build the static tables of the controllers; the
+//! text fields are [`Cow`] so that a plant can build the same table at run time from its model
+//! file.
+
+use std::borrow::Cow;
 
 pub use fmi2_abi::{Causality, Initial, Variability, XmlName};
 
@@ -27,14 +31,24 @@ impl Kind {
             Kind::Boolean => "Boolean",
         }
     }
+
+    /// Whether `value` is representable in this type (an exact `i32` for Integer, 0 or 1 for
+    /// Boolean).
+    pub fn holds(self, value: f64) -> bool {
+        match self {
+            Kind::Real => true,
+            Kind::Integer => value.fract() == 0.0 && value.abs() <= f64::from(i32::MAX),
+            Kind::Boolean => value == 0.0 || value == 1.0,
+        }
+    }
 }
 
 /// One scalar variable. The position in the controller's table is its value reference (checked
 /// by a test over the registry), so a lookup from the C API is one bounds check.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct Variable {
     /// FMI name (structured naming convention; plain identifiers here).
-    pub name: &'static str,
+    pub name: Cow<'static, str>,
     /// Value reference; equal to the position in the table.
     pub vr: u32,
     /// Base type.
@@ -45,36 +59,44 @@ pub struct Variable {
     pub variability: Variability,
     /// Start value (required for inputs and parameters, forbidden for calculated ones).
     pub start: Option<f64>,
-    /// Unit name; must be one of [`crate::units::UNITS`].
-    pub unit: Option<&'static str>,
+    /// Unit name; must be one of [`crate::units::UNITS`] (checked when the description is built).
+    pub unit: Option<Cow<'static, str>>,
     /// Inclusive lower bound enforced by the setters.
     pub min: Option<f64>,
     /// Inclusive upper bound enforced by the setters.
     pub max: Option<f64>,
     /// Human-readable description, including the paper's symbol and equation.
-    pub description: &'static str,
+    pub description: Cow<'static, str>,
 }
 
 impl Variable {
-    /// The one constructor every kind below specializes: a Real continuous variable without
-    /// start, unit or bounds.
-    const fn real(
+    /// The one constructor every kind below specializes (a full literal: `const` code cannot
+    /// drop the text fields that a struct update would replace).
+    #[allow(clippy::too_many_arguments)]
+    const fn base(
         name: &'static str,
         vr: u32,
+        kind: Kind,
         causality: Causality,
+        variability: Variability,
+        start: Option<f64>,
+        unit: Option<&'static str>,
         description: &'static str,
     ) -> Self {
         Variable {
-            name,
+            name: Cow::Borrowed(name),
             vr,
-            kind: Kind::Real,
+            kind,
             causality,
-            variability: Variability::Continuous,
-            start: None,
-            unit: None,
+            variability,
+            start,
+            unit: match unit {
+                Some(u) => Some(Cow::Borrowed(u)),
+                None => None,
+            },
             min: None,
             max: None,
-            description,
+            description: Cow::Borrowed(description),
         }
     }
 
@@ -85,11 +107,17 @@ impl Variable {
         unit: &'static str,
         description: &'static str,
     ) -> Self {
-        Variable {
-            start: Some(0.0),
-            unit: Some(unit),
-            ..Self::real(name, vr, Causality::Input, description)
-        }
+        use Causality::Input;
+        Self::base(
+            name,
+            vr,
+            Kind::Real,
+            Input,
+            Variability::Continuous,
+            Some(0.0),
+            Some(unit),
+            description,
+        )
     }
 
     /// A Real output.
@@ -99,10 +127,17 @@ impl Variable {
         unit: &'static str,
         description: &'static str,
     ) -> Self {
-        Variable {
-            unit: Some(unit),
-            ..Self::real(name, vr, Causality::Output, description)
-        }
+        use Causality::Output;
+        Self::base(
+            name,
+            vr,
+            Kind::Real,
+            Output,
+            Variability::Continuous,
+            None,
+            Some(unit),
+            description,
+        )
     }
 
     /// A tunable Real parameter.
@@ -113,12 +148,17 @@ impl Variable {
         unit: &'static str,
         description: &'static str,
     ) -> Self {
-        Variable {
-            variability: Variability::Tunable,
-            start: Some(start),
-            unit: Some(unit),
-            ..Self::real(name, vr, Causality::Parameter, description)
-        }
+        use Causality::Parameter;
+        Self::base(
+            name,
+            vr,
+            Kind::Real,
+            Parameter,
+            Variability::Tunable,
+            Some(start),
+            Some(unit),
+            description,
+        )
     }
 
     /// A fixed Real parameter (structural: changes the realization, so only before initialization).
@@ -129,10 +169,17 @@ impl Variable {
         unit: &'static str,
         description: &'static str,
     ) -> Self {
-        Variable {
-            variability: Variability::Fixed,
-            ..Variable::tunable(name, vr, start, unit, description)
-        }
+        use Causality::Parameter;
+        Self::base(
+            name,
+            vr,
+            Kind::Real,
+            Parameter,
+            Variability::Fixed,
+            Some(start),
+            Some(unit),
+            description,
+        )
     }
 
     /// A fixed Integer parameter.
@@ -142,12 +189,17 @@ impl Variable {
         start: i32,
         description: &'static str,
     ) -> Self {
-        Variable {
-            kind: Kind::Integer,
-            variability: Variability::Fixed,
-            start: Some(start as f64),
-            ..Self::real(name, vr, Causality::Parameter, description)
-        }
+        use Causality::Parameter;
+        Self::base(
+            name,
+            vr,
+            Kind::Integer,
+            Parameter,
+            Variability::Fixed,
+            Some(start as f64),
+            None,
+            description,
+        )
     }
 
     /// A Boolean parameter (tunable or fixed).
@@ -158,16 +210,22 @@ impl Variable {
         tunable: bool,
         description: &'static str,
     ) -> Self {
-        Variable {
-            kind: Kind::Boolean,
-            variability: if tunable {
-                Variability::Tunable
-            } else {
-                Variability::Fixed
-            },
-            start: Some(if start { 1.0 } else { 0.0 }),
-            ..Self::real(name, vr, Causality::Parameter, description)
-        }
+        let variability = if tunable {
+            Variability::Tunable
+        } else {
+            Variability::Fixed
+        };
+        let start = Some(if start { 1.0 } else { 0.0 });
+        Self::base(
+            name,
+            vr,
+            Kind::Boolean,
+            Causality::Parameter,
+            variability,
+            start,
+            None,
+            description,
+        )
     }
 
     /// A read-only Real calculated parameter (derived from other parameters).
@@ -177,16 +235,58 @@ impl Variable {
         unit: &'static str,
         description: &'static str,
     ) -> Self {
-        Variable {
-            variability: Variability::Tunable,
-            unit: Some(unit),
-            ..Self::real(name, vr, Causality::CalculatedParameter, description)
-        }
+        use Causality::CalculatedParameter;
+        Self::base(
+            name,
+            vr,
+            Kind::Real,
+            CalculatedParameter,
+            Variability::Tunable,
+            None,
+            Some(unit),
+            description,
+        )
+    }
+
+    /// The same variable without a unit (a gain whose unit depends on another parameter, such as
+    /// a fractional order).
+    pub const fn without_unit(mut self) -> Self {
+        std::mem::forget(std::mem::replace(&mut self.unit, None));
+        self
     }
 
     /// The same variable with bounds.
-    pub const fn range(self, min: Option<f64>, max: Option<f64>) -> Self {
-        Variable { min, max, ..self }
+    pub const fn range(mut self, min: Option<f64>, max: Option<f64>) -> Self {
+        self.min = min;
+        self.max = max;
+        self
+    }
+
+    /// A variable built at run time (names, units and descriptions read from a model file):
+    /// the same rules as the `const` constructors, with owned text.
+    #[allow(clippy::too_many_arguments)]
+    pub fn owned(
+        name: String,
+        vr: u32,
+        kind: Kind,
+        causality: Causality,
+        variability: Variability,
+        start: Option<f64>,
+        unit: Option<String>,
+        description: String,
+    ) -> Self {
+        Variable {
+            name: Cow::Owned(name),
+            vr,
+            kind,
+            causality,
+            variability,
+            start,
+            unit: unit.map(Cow::Owned),
+            min: None,
+            max: None,
+            description: Cow::Owned(description),
+        }
     }
 
     /// `initial`, derived from causality rather than declared by hand, so that every variable

@@ -7,7 +7,7 @@
 //! so the two can never disagree unnoticed: a description whose GUID the binary cannot reproduce
 //! from its resources is rejected.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 /// The override file's name inside `resources/`.
 pub const START_VALUES_FILE: &str = "start_values.txt";
@@ -56,6 +56,21 @@ pub fn parse_file_uri(uri: &str) -> Option<PathBuf> {
     }))
 }
 
+/// The `file:///…` URI of an absolute directory, percent-encoding every byte that is not an
+/// unreserved URI character or `/` (what [`parse_file_uri`] reads back).
+pub fn file_uri(dir: &Path) -> String {
+    use std::os::unix::ffi::OsStrExt as _;
+    let mut uri = String::from("file://");
+    for &b in dir.as_os_str().as_bytes() {
+        if b.is_ascii_alphanumeric() || b"-._~/".contains(&b) {
+            uri.push(char::from(b));
+        } else {
+            uri.push_str(&format!("%{b:02X}"));
+        }
+    }
+    uri
+}
+
 /// Parses `name = value` lines (`#` starts a comment). Returns the pairs in file order.
 pub fn parse_start_values(text: &str) -> Result<Vec<(String, f64)>, String> {
     let mut out = Vec::new();
@@ -85,13 +100,10 @@ pub fn render_start_values(overrides: &[(String, f64)]) -> String {
     text
 }
 
-/// Reads the override file under a resource location; `Ok(empty)` when there is none.
-pub fn read_start_values(location: Option<&str>) -> Result<Vec<(String, f64)>, String> {
-    let Some(uri) = location else {
+/// Reads the override file in the unpacked `resources/` folder; `Ok(empty)` when there is none.
+pub fn read_start_values(dir: Option<&Path>) -> Result<Vec<(String, f64)>, String> {
+    let Some(dir) = dir else {
         return Ok(Vec::new());
-    };
-    let Some(dir) = parse_file_uri(uri) else {
-        return Err(format!("fmuResourceLocation `{uri}` is not a file: URI"));
     };
     let path = dir.join(START_VALUES_FILE);
     match std::fs::read_to_string(&path) {
@@ -118,6 +130,8 @@ mod tests {
             assert_eq!(parse_file_uri(uri), want, "{uri}");
         }
         assert_eq!(parse_file_uri("file:///"), Some(PathBuf::from("/")));
+        let odd = PathBuf::from("/tmp/a b/100%/ü#x");
+        assert_eq!(parse_file_uri(&file_uri(&odd)), Some(odd));
         for bad in [
             "http://x/y",
             "file:relative",

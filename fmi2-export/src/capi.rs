@@ -1,7 +1,13 @@
-//! The exported `fmi2*` functions: pointer checks, panic containment, logging, dispatch.
+#![allow(non_snake_case)] // The functions carry their C names from the standard.
+
+//! The `fmi2*` functions: pointer checks, panic containment, the legal-call table, logging,
+//! dispatch.
 //!
-//! One shared library serves every registered controller: `fmi2Instantiate` picks the controller
-//! whose GUID equals `fmuGUID`. Each function body runs inside `catch_unwind`; a panic is logged
+//! The functions here are the implementations; a family's cdylib exports them under their C
+//! names with [`crate::export_fmi2!`], which also proves every signature against `fmi2-abi`.
+//! One shared library serves every model of its family: `fmi2Instantiate` asks the
+//! [`Family`] for the model whose GUID equals `fmuGUID`. Before any function touches an
+//! instance, its phase is checked against [`Call::allowed`]. Each function body runs inside `catch_unwind`; a panic is logged
 //! under `logStatusFatal`, the instance is poisoned (phase Fatal: only `fmi2FreeInstance` is
 //! accepted afterwards) and fmi2Fatal is returned, so the importing process never unwinds through
 //! C. Pointers from the master are checked for null before any dereference; `n == 0` with null
@@ -10,14 +16,21 @@
 use std::ffi::{CStr, CString, c_char};
 use std::panic::{AssertUnwindSafe, catch_unwind};
 
-use crate::description;
 use crate::fmi2::*;
-use crate::instance::{self, Failure, Instance, Outcome, Phase, fail};
+use crate::instance::{Failure, Instance, Outcome, Phase, fail};
+use crate::legality::Call;
 use crate::logging::{self, Logger};
-use crate::registry;
+use crate::model::Family;
 use crate::resources;
 use crate::snapshot::Snapshot;
 use crate::variables::Kind;
+
+/// `(Call::X, "fmi2X")`: the table entry and the C name of a function.
+macro_rules! call {
+    ($call:ident) => {
+        (Call::$call, concat!("fmi2", stringify!($call)))
+    };
+}
 
 /// Text of a panic payload.
 fn panic_text(payload: &(dyn std::any::Any + Send)) -> String {
@@ -35,9 +48,10 @@ fn panic_text(payload: &(dyn std::any::Any + Send)) -> String {
 /// # Safety
 /// `c` must be null or a pointer returned by `fmi2Instantiate` and not yet freed, not used
 /// concurrently from another thread (FMI 2.0 forbids that).
-unsafe fn with_instance(
+#[doc(hidden)]
+pub unsafe fn with_instance(
     c: fmi2Component,
-    function: &str,
+    (call, function): (Call, &str),
     body: impl FnOnce(&mut Instance) -> Outcome,
 ) -> fmi2Status {
     if c.is_null() {
@@ -55,8 +69,12 @@ unsafe fn with_instance(
         );
         return FMI2_FATAL;
     }
-    // SAFETY: as above; the reference does not outlive this call.
-    let result = catch_unwind(AssertUnwindSafe(|| body(unsafe { &mut *p })));
+    let result = catch_unwind(AssertUnwindSafe(|| {
+        // SAFETY: as above; the reference does not outlive this closure.
+        let inst = unsafe { &mut *p };
+        inst.require(call.allowed())?;
+        body(inst)
+    }));
     // SAFETY: as above; the closure's borrow has ended.
     let inst = unsafe { &mut *p };
     let status = match result {
@@ -145,24 +163,22 @@ unsafe fn text<'a>(s: fmi2String) -> Option<&'a str> {
 }
 
 /// `fmi2GetTypesPlatform`.
-#[unsafe(no_mangle)]
 pub extern "C" fn fmi2GetTypesPlatform() -> *const c_char {
     c"default".as_ptr()
 }
 
 /// `fmi2GetVersion`.
-#[unsafe(no_mangle)]
 pub extern "C" fn fmi2GetVersion() -> *const c_char {
     c"2.0".as_ptr()
 }
 
-/// `fmi2Instantiate`: selects the controller by GUID; NULL (after logging) on any mismatch.
+/// `fmi2Instantiate`: asks the family `F` for the model with this GUID; NULL (after logging)
+/// on any mismatch. Exported as `fmi2Instantiate` by [`crate::export_fmi2!`].
 ///
 /// # Safety
 /// String arguments must be null or NUL-terminated; `functions` null or valid for the instance's
 /// lifetime.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2Instantiate(
+pub unsafe fn instantiate<F: Family>(
     instance_name: fmi2String,
     fmu_type: fmi2Type,
     fmu_guid: fmi2String,
@@ -180,45 +196,67 @@ pub unsafe extern "C" fn fmi2Instantiate(
         // SAFETY: null or NUL-terminated per the contract.
         let name = unsafe { text(instance_name) }.unwrap_or("");
         let c_name = CString::new(name).unwrap_or_default();
+        let emit = |status: fmi2Status, category: &str, msg: &str| {
+            logging::emit(
+                Some(&callbacks),
+                &c_name,
+                status,
+                category,
+                &format!("fmi2Instantiate: {msg}"),
+            );
+        };
         let error = |msg: &str| {
-            logging::emit(Some(&callbacks), &c_name, FMI2_ERROR, "logStatusError", &format!("fmi2Instantiate: {msg}"));
+            emit(FMI2_ERROR, "logStatusError", msg);
             std::ptr::null_mut()
         };
         if name.is_empty() {
             return error("instanceName must be a non-empty UTF-8 string");
         }
         if fmu_type != FMI2_CO_SIMULATION {
-            let kind = if fmu_type == FMI2_MODEL_EXCHANGE { "fmi2ModelExchange".to_string() } else { format!("{fmu_type}") };
-            return error(&format!("fmuType = {kind}: this FMU implements Co-Simulation only"));
+            let kind = if fmu_type == FMI2_MODEL_EXCHANGE {
+                "fmi2ModelExchange".to_string()
+            } else {
+                format!("{fmu_type}")
+            };
+            return error(&format!(
+                "fmuType = {kind}: this FMU implements Co-Simulation only"
+            ));
         }
         // SAFETY: as above.
         let Some(guid) = (unsafe { text(fmu_guid) }) else {
             return error("fmuGUID is NULL or not UTF-8");
         };
         // SAFETY: as above.
-        let location = unsafe { text(fmu_resource_location) };
-        let overrides = match resources::read_start_values(location) {
-            Ok(o) => o,
-            Err(e) => {
-                logging::emit(Some(&callbacks), &c_name, FMI2_WARNING, "logStatusWarning", &format!("fmi2Instantiate: ignoring resources: {e}"));
-                Vec::new()
-            }
+        let resources = match unsafe { text(fmu_resource_location) } {
+            None => None,
+            Some(uri) => match resources::parse_file_uri(uri) {
+                Some(dir) => Some(dir),
+                None => {
+                    emit(
+                        FMI2_WARNING,
+                        "logStatusWarning",
+                        &format!(
+                            "ignoring resources: fmuResourceLocation `{uri}` is not a file: URI"
+                        ),
+                    );
+                    None
+                }
+            },
         };
-        let Some((info, starts)) = registry::match_guid(guid, &overrides) else {
-            let known: Vec<String> = registry::CONTROLLERS
-                .iter()
-                .map(|i| format!("{} {}", i.model_identifier, description::default_guid(i)))
-                .collect();
-            return error(&format!(
-                "fmuGUID {guid} matches no controller in this binary (it provides {}{}). \
-                 The modelDescription and binary come from different builds: rebuild the FMU with `cargo fmu`.",
-                known.join(", "),
-                if overrides.is_empty() { "" } else { ", with the start values from resources/" },
-            ));
+        let found = match F::instantiate(guid, resources.as_deref()) {
+            Ok(found) => found,
+            Err(e) => return error(&e),
         };
-        let logger = Logger::new(Some(callbacks), c_name, logging_on != 0);
-        let inst = Instance::new(info, logger, starts);
-        inst.logger.log(logging::EVENTS, &format!("instantiated `{}` (GUID {guid})", info.model_identifier));
+        for w in &found.warnings {
+            emit(FMI2_WARNING, "logStatusWarning", w);
+        }
+        let logger = Logger::new(Some(callbacks), c_name.clone(), logging_on != 0);
+        let id = found.info.model_identifier.to_string();
+        let inst = Instance::new(found.info, logger, found.starts);
+        inst.logger.log(
+            logging::EVENTS,
+            &format!("instantiated `{id}` (GUID {guid})"),
+        );
         Box::into_raw(Box::new(inst)).cast()
     })
     .unwrap_or(std::ptr::null_mut())
@@ -228,7 +266,6 @@ pub unsafe extern "C" fn fmi2Instantiate(
 ///
 /// # Safety
 /// `c` null or from `fmi2Instantiate`, not freed before.
-#[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2FreeInstance(c: fmi2Component) {
     if c.is_null() {
         return;
@@ -242,7 +279,6 @@ pub unsafe extern "C" fn fmi2FreeInstance(c: fmi2Component) {
 ///
 /// # Safety
 /// Standard FMI pointer contract.
-#[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2SetDebugLogging(
     c: fmi2Component,
     logging_on: fmi2Boolean,
@@ -251,8 +287,7 @@ pub unsafe extern "C" fn fmi2SetDebugLogging(
 ) -> fmi2Status {
     // SAFETY: pointer contract forwarded.
     unsafe {
-        with_instance(c, "fmi2SetDebugLogging", |inst| {
-            inst.require(instance::ANY)?;
+        with_instance(c, call!(SetDebugLogging), |inst| {
             let names = slice(categories, n, "categories")?;
             let mut indices = Vec::with_capacity(n);
             for &p in names {
@@ -283,7 +318,6 @@ pub unsafe extern "C" fn fmi2SetDebugLogging(
 ///
 /// # Safety
 /// Standard FMI pointer contract.
-#[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2SetupExperiment(
     c: fmi2Component,
     _tolerance_defined: fmi2Boolean,
@@ -294,22 +328,21 @@ pub unsafe extern "C" fn fmi2SetupExperiment(
 ) -> fmi2Status {
     // SAFETY: pointer contract forwarded.
     unsafe {
-        with_instance(c, "fmi2SetupExperiment", |inst| {
+        with_instance(c, call!(SetupExperiment), |inst| {
             inst.setup_experiment(start_time, (stop_time_defined != 0).then_some(stop_time))
         })
     }
 }
 
 macro_rules! simple {
-    ($(#[$doc:meta])* $name:ident, $method:ident) => {
+    ($(#[$doc:meta])* $name:ident, $call:ident, $method:ident) => {
         $(#[$doc])*
         ///
         /// # Safety
         /// Standard FMI pointer contract.
-        #[unsafe(no_mangle)]
-        pub unsafe extern "C" fn $name(c: fmi2Component) -> fmi2Status {
+                pub unsafe extern "C" fn $name(c: fmi2Component) -> fmi2Status {
             // SAFETY: pointer contract forwarded.
-            unsafe { with_instance(c, stringify!($name), |inst| inst.$method()) }
+            unsafe { with_instance(c, call!($call), |inst| inst.$method()) }
         }
     };
 }
@@ -317,21 +350,25 @@ macro_rules! simple {
 simple!(
     /// `fmi2EnterInitializationMode`.
     fmi2EnterInitializationMode,
+    EnterInitializationMode,
     enter_initialization
 );
 simple!(
     /// `fmi2ExitInitializationMode`.
     fmi2ExitInitializationMode,
+    ExitInitializationMode,
     exit_initialization
 );
 simple!(
     /// `fmi2Terminate`.
     fmi2Terminate,
+    Terminate,
     terminate
 );
 simple!(
     /// `fmi2Reset`: start values back, phase Instantiated.
     fmi2Reset,
+    Reset,
     reset
 );
 
@@ -339,7 +376,6 @@ simple!(
 ///
 /// # Safety
 /// Standard FMI pointer contract: `vr` and `value` hold `nvr` elements.
-#[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2GetReal(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
@@ -348,7 +384,7 @@ pub unsafe extern "C" fn fmi2GetReal(
 ) -> fmi2Status {
     // SAFETY: pointer contract forwarded.
     unsafe {
-        with_instance(c, "fmi2GetReal", |inst| {
+        with_instance(c, call!(GetReal), |inst| {
             let vrs = slice(vr, nvr, "vr")?;
             let out = slice_mut(value, nvr, "value")?;
             inst.get(Kind::Real, vrs, out)
@@ -376,7 +412,6 @@ fn get_converted<T>(
 ///
 /// # Safety
 /// Standard FMI pointer contract.
-#[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2GetInteger(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
@@ -385,7 +420,7 @@ pub unsafe extern "C" fn fmi2GetInteger(
 ) -> fmi2Status {
     // SAFETY: pointer contract forwarded.
     unsafe {
-        with_instance(c, "fmi2GetInteger", |inst| {
+        with_instance(c, call!(GetInteger), |inst| {
             let vrs = slice(vr, nvr, "vr")?;
             let out = slice_mut(value, nvr, "value")?;
             get_converted(inst, Kind::Integer, vrs, out, |x| x as fmi2Integer)
@@ -397,7 +432,6 @@ pub unsafe extern "C" fn fmi2GetInteger(
 ///
 /// # Safety
 /// Standard FMI pointer contract.
-#[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2GetBoolean(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
@@ -406,7 +440,7 @@ pub unsafe extern "C" fn fmi2GetBoolean(
 ) -> fmi2Status {
     // SAFETY: pointer contract forwarded.
     unsafe {
-        with_instance(c, "fmi2GetBoolean", |inst| {
+        with_instance(c, call!(GetBoolean), |inst| {
             let vrs = slice(vr, nvr, "vr")?;
             let out = slice_mut(value, nvr, "value")?;
             get_converted(inst, Kind::Boolean, vrs, out, |x| {
@@ -420,7 +454,6 @@ pub unsafe extern "C" fn fmi2GetBoolean(
 ///
 /// # Safety
 /// Standard FMI pointer contract.
-#[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2GetString(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
@@ -429,8 +462,7 @@ pub unsafe extern "C" fn fmi2GetString(
 ) -> fmi2Status {
     // SAFETY: pointer contract forwarded.
     unsafe {
-        with_instance(c, "fmi2GetString", |inst| {
-            inst.require(instance::GETTABLE)?;
+        with_instance(c, call!(GetString), |_| {
             let vrs = slice(vr, nvr, "vr")?;
             slice_mut(value, nvr, "value")?;
             match vrs.first() {
@@ -447,7 +479,6 @@ pub unsafe extern "C" fn fmi2GetString(
 ///
 /// # Safety
 /// Standard FMI pointer contract.
-#[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2SetReal(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
@@ -456,7 +487,7 @@ pub unsafe extern "C" fn fmi2SetReal(
 ) -> fmi2Status {
     // SAFETY: pointer contract forwarded.
     unsafe {
-        with_instance(c, "fmi2SetReal", |inst| {
+        with_instance(c, call!(SetReal), |inst| {
             let vrs = slice(vr, nvr, "vr")?;
             let vals = slice(value, nvr, "value")?;
             inst.set(Kind::Real, vrs, vals)
@@ -468,7 +499,6 @@ pub unsafe extern "C" fn fmi2SetReal(
 ///
 /// # Safety
 /// Standard FMI pointer contract.
-#[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2SetInteger(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
@@ -477,7 +507,7 @@ pub unsafe extern "C" fn fmi2SetInteger(
 ) -> fmi2Status {
     // SAFETY: pointer contract forwarded.
     unsafe {
-        with_instance(c, "fmi2SetInteger", |inst| {
+        with_instance(c, call!(SetInteger), |inst| {
             let vrs = slice(vr, nvr, "vr")?;
             let vals: Vec<f64> = slice(value, nvr, "value")?
                 .iter()
@@ -492,7 +522,6 @@ pub unsafe extern "C" fn fmi2SetInteger(
 ///
 /// # Safety
 /// Standard FMI pointer contract.
-#[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2SetBoolean(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
@@ -501,7 +530,7 @@ pub unsafe extern "C" fn fmi2SetBoolean(
 ) -> fmi2Status {
     // SAFETY: pointer contract forwarded.
     unsafe {
-        with_instance(c, "fmi2SetBoolean", |inst| {
+        with_instance(c, call!(SetBoolean), |inst| {
             let vrs = slice(vr, nvr, "vr")?;
             let vals: Vec<f64> = slice(value, nvr, "value")?
                 .iter()
@@ -516,7 +545,6 @@ pub unsafe extern "C" fn fmi2SetBoolean(
 ///
 /// # Safety
 /// Standard FMI pointer contract.
-#[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2SetString(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
@@ -525,8 +553,7 @@ pub unsafe extern "C" fn fmi2SetString(
 ) -> fmi2Status {
     // SAFETY: pointer contract forwarded.
     unsafe {
-        with_instance(c, "fmi2SetString", |inst| {
-            inst.require(instance::SETTABLE)?;
+        with_instance(c, call!(SetString), |_| {
             let vrs = slice(vr, nvr, "vr")?;
             slice(value, nvr, "value")?;
             match vrs.first() {
@@ -543,12 +570,10 @@ pub unsafe extern "C" fn fmi2SetString(
 ///
 /// # Safety
 /// Standard FMI pointer contract; `state` points to a writable handle.
-#[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2GetFMUstate(c: fmi2Component, state: *mut fmi2FMUstate) -> fmi2Status {
     // SAFETY: pointer contract forwarded.
     unsafe {
-        with_instance(c, "fmi2GetFMUstate", |inst| {
-            inst.require(instance::ANY)?;
+        with_instance(c, call!(GetFMUstate), |inst| {
             if state.is_null() {
                 return fail("FMUstate is NULL");
             }
@@ -570,12 +595,10 @@ pub unsafe extern "C" fn fmi2GetFMUstate(c: fmi2Component, state: *mut fmi2FMUst
 ///
 /// # Safety
 /// Standard FMI pointer contract.
-#[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2SetFMUstate(c: fmi2Component, state: fmi2FMUstate) -> fmi2Status {
     // SAFETY: pointer contract forwarded.
     unsafe {
-        with_instance(c, "fmi2SetFMUstate", |inst| {
-            inst.require(instance::ANY)?;
+        with_instance(c, call!(SetFMUstate), |inst| {
             let Some(snap) = inst.owned_snapshot(state.cast()).map(|s| s.clone()) else {
                 return fail("FMUstate is NULL or was not created by this instance");
             };
@@ -588,15 +611,13 @@ pub unsafe extern "C" fn fmi2SetFMUstate(c: fmi2Component, state: fmi2FMUstate) 
 ///
 /// # Safety
 /// Standard FMI pointer contract.
-#[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2FreeFMUstate(
     c: fmi2Component,
     state: *mut fmi2FMUstate,
 ) -> fmi2Status {
     // SAFETY: pointer contract forwarded.
     unsafe {
-        with_instance(c, "fmi2FreeFMUstate", |inst| {
-            inst.require(instance::ANY)?;
+        with_instance(c, call!(FreeFMUstate), |inst| {
             if state.is_null() {
                 return fail("FMUstate is NULL");
             }
@@ -616,7 +637,6 @@ pub unsafe extern "C" fn fmi2FreeFMUstate(
 ///
 /// # Safety
 /// Standard FMI pointer contract.
-#[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
     c: fmi2Component,
     state: fmi2FMUstate,
@@ -624,8 +644,7 @@ pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
 ) -> fmi2Status {
     // SAFETY: pointer contract forwarded.
     unsafe {
-        with_instance(c, "fmi2SerializedFMUstateSize", |inst| {
-            inst.require(instance::ANY)?;
+        with_instance(c, call!(SerializedFMUstateSize), |inst| {
             if size.is_null() {
                 return fail("size is NULL");
             }
@@ -643,7 +662,6 @@ pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
 ///
 /// # Safety
 /// Standard FMI pointer contract; `bytes` holds `size` writable bytes.
-#[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2SerializeFMUstate(
     c: fmi2Component,
     state: fmi2FMUstate,
@@ -652,8 +670,7 @@ pub unsafe extern "C" fn fmi2SerializeFMUstate(
 ) -> fmi2Status {
     // SAFETY: pointer contract forwarded.
     unsafe {
-        with_instance(c, "fmi2SerializeFMUstate", |inst| {
-            inst.require(instance::ANY)?;
+        with_instance(c, call!(SerializeFMUstate), |inst| {
             let guid = inst.guid().to_string();
             let Some(snap) = inst.owned_snapshot(state.cast()) else {
                 return fail("FMUstate is NULL or was not created by this instance");
@@ -676,7 +693,6 @@ pub unsafe extern "C" fn fmi2SerializeFMUstate(
 ///
 /// # Safety
 /// Standard FMI pointer contract; `bytes` holds `size` bytes.
-#[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
     c: fmi2Component,
     bytes: *const fmi2Byte,
@@ -685,8 +701,7 @@ pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
 ) -> fmi2Status {
     // SAFETY: pointer contract forwarded.
     unsafe {
-        with_instance(c, "fmi2DeSerializeFMUstate", |inst| {
-            inst.require(instance::ANY)?;
+        with_instance(c, call!(DeSerializeFMUstate), |inst| {
             if state.is_null() {
                 return fail("FMUstate is NULL");
             }
@@ -708,7 +723,6 @@ pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
 ///
 /// # Safety
 /// Standard FMI pointer contract.
-#[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
     c: fmi2Component,
     _unknown: *const fmi2ValueReference,
@@ -720,8 +734,7 @@ pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
 ) -> fmi2Status {
     // SAFETY: pointer contract forwarded.
     unsafe {
-        with_instance(c, "fmi2GetDirectionalDerivative", |inst| {
-            inst.require(instance::GETTABLE)?;
+        with_instance(c, call!(GetDirectionalDerivative), |_| {
             fail(
                 "directional derivatives are not provided (providesDirectionalDerivative=\"false\")",
             )
@@ -733,7 +746,6 @@ pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
 ///
 /// # Safety
 /// Standard FMI pointer contract.
-#[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2SetRealInputDerivatives(
     c: fmi2Component,
     _vr: *const fmi2ValueReference,
@@ -743,8 +755,7 @@ pub unsafe extern "C" fn fmi2SetRealInputDerivatives(
 ) -> fmi2Status {
     // SAFETY: pointer contract forwarded.
     unsafe {
-        with_instance(c, "fmi2SetRealInputDerivatives", |inst| {
-            inst.require(instance::SETTABLE)?;
+        with_instance(c, call!(SetRealInputDerivatives), |_| {
             fail("input derivatives are not supported (canInterpolateInputs=\"false\")")
         })
     }
@@ -754,7 +765,6 @@ pub unsafe extern "C" fn fmi2SetRealInputDerivatives(
 ///
 /// # Safety
 /// Standard FMI pointer contract.
-#[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(
     c: fmi2Component,
     _vr: *const fmi2ValueReference,
@@ -764,8 +774,7 @@ pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(
 ) -> fmi2Status {
     // SAFETY: pointer contract forwarded.
     unsafe {
-        with_instance(c, "fmi2GetRealOutputDerivatives", |inst| {
-            inst.require(instance::OUTPUT_DERIVATIVES)?;
+        with_instance(c, call!(GetRealOutputDerivatives), |_| {
             fail("output derivatives are not provided (maxOutputDerivativeOrder=\"0\")")
         })
     }
@@ -775,7 +784,6 @@ pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(
 ///
 /// # Safety
 /// Standard FMI pointer contract.
-#[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2DoStep(
     c: fmi2Component,
     current_communication_point: fmi2Real,
@@ -784,7 +792,7 @@ pub unsafe extern "C" fn fmi2DoStep(
 ) -> fmi2Status {
     // SAFETY: pointer contract forwarded.
     unsafe {
-        with_instance(c, "fmi2DoStep", |inst| {
+        with_instance(c, call!(DoStep), |inst| {
             inst.do_step(current_communication_point, communication_step_size)
         })
     }
@@ -794,12 +802,12 @@ pub unsafe extern "C" fn fmi2DoStep(
 ///
 /// # Safety
 /// Standard FMI pointer contract.
-#[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2CancelStep(c: fmi2Component) -> fmi2Status {
     // SAFETY: pointer contract forwarded.
     unsafe {
-        with_instance(c, "fmi2CancelStep", |inst| {
-            inst.require(&[]).map(|_| FMI2_OK)
+        with_instance(c, call!(CancelStep), |_| {
+            // Unreachable: the table allows CancelStep in no phase (steps are synchronous).
+            Ok(FMI2_OK)
         })
     }
 }
@@ -808,7 +816,6 @@ pub unsafe extern "C" fn fmi2CancelStep(c: fmi2Component) -> fmi2Status {
 ///
 /// # Safety
 /// Standard FMI pointer contract.
-#[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2GetStatus(
     c: fmi2Component,
     kind: fmi2StatusKind,
@@ -816,8 +823,7 @@ pub unsafe extern "C" fn fmi2GetStatus(
 ) -> fmi2Status {
     // SAFETY: pointer contract forwarded.
     unsafe {
-        with_instance(c, "fmi2GetStatus", |inst| {
-            inst.require(instance::STATUS)?;
+        with_instance(c, call!(GetStatus), |_| {
             if value.is_null() {
                 return fail("value is NULL");
             }
@@ -838,7 +844,6 @@ pub unsafe extern "C" fn fmi2GetStatus(
 ///
 /// # Safety
 /// Standard FMI pointer contract.
-#[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2GetRealStatus(
     c: fmi2Component,
     kind: fmi2StatusKind,
@@ -846,8 +851,7 @@ pub unsafe extern "C" fn fmi2GetRealStatus(
 ) -> fmi2Status {
     // SAFETY: pointer contract forwarded.
     unsafe {
-        with_instance(c, "fmi2GetRealStatus", |inst| {
-            inst.require(instance::STATUS)?;
+        with_instance(c, call!(GetRealStatus), |inst| {
             if value.is_null() {
                 return fail("value is NULL");
             }
@@ -866,7 +870,6 @@ pub unsafe extern "C" fn fmi2GetRealStatus(
 ///
 /// # Safety
 /// Standard FMI pointer contract.
-#[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2GetIntegerStatus(
     c: fmi2Component,
     kind: fmi2StatusKind,
@@ -874,8 +877,7 @@ pub unsafe extern "C" fn fmi2GetIntegerStatus(
 ) -> fmi2Status {
     // SAFETY: pointer contract forwarded.
     unsafe {
-        with_instance(c, "fmi2GetIntegerStatus", |inst| {
-            inst.require(instance::STATUS)?;
+        with_instance(c, call!(GetIntegerStatus), |_| {
             fail(format!(
                 "status kind {kind} is not available as fmi2Integer"
             ))
@@ -887,7 +889,6 @@ pub unsafe extern "C" fn fmi2GetIntegerStatus(
 ///
 /// # Safety
 /// Standard FMI pointer contract.
-#[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2GetBooleanStatus(
     c: fmi2Component,
     kind: fmi2StatusKind,
@@ -895,8 +896,7 @@ pub unsafe extern "C" fn fmi2GetBooleanStatus(
 ) -> fmi2Status {
     // SAFETY: pointer contract forwarded.
     unsafe {
-        with_instance(c, "fmi2GetBooleanStatus", |inst| {
-            inst.require(instance::STATUS)?;
+        with_instance(c, call!(GetBooleanStatus), |_| {
             if value.is_null() {
                 return fail("value is NULL");
             }
@@ -917,7 +917,6 @@ pub unsafe extern "C" fn fmi2GetBooleanStatus(
 ///
 /// # Safety
 /// Standard FMI pointer contract.
-#[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2GetStringStatus(
     c: fmi2Component,
     kind: fmi2StatusKind,
@@ -925,8 +924,7 @@ pub unsafe extern "C" fn fmi2GetStringStatus(
 ) -> fmi2Status {
     // SAFETY: pointer contract forwarded.
     unsafe {
-        with_instance(c, "fmi2GetStringStatus", |inst| {
-            inst.require(instance::STATUS)?;
+        with_instance(c, call!(GetStringStatus), |_| {
             fail(format!(
                 "status kind {kind} is not available as fmi2String (no asynchronous steps)"
             ))
@@ -941,12 +939,11 @@ macro_rules! model_exchange_only {
         ///
         /// # Safety
         /// Standard FMI pointer contract.
-        #[unsafe(no_mangle)]
-        pub unsafe extern "C" fn $name(c: fmi2Component $(, $arg: $ty)*) -> fmi2Status {
+                pub unsafe extern "C" fn $name(c: fmi2Component $(, $arg: $ty)*) -> fmi2Status {
             $(let _ = $arg;)*
             // SAFETY: pointer contract forwarded.
             unsafe {
-                with_instance(c, stringify!($name), |_| {
+                with_instance(c, (Call::ModelExchange, stringify!($name)), |_| {
                     fail("this FMU implements Co-Simulation only; Model Exchange functions are not available")
                 })
             }
@@ -968,9 +965,6 @@ model_exchange_only!(fmi2GetDerivatives(dx: *mut fmi2Real, nx: usize));
 model_exchange_only!(fmi2GetEventIndicators(indicators: *mut fmi2Real, ni: usize));
 model_exchange_only!(fmi2GetContinuousStates(x: *mut fmi2Real, nx: usize));
 model_exchange_only!(fmi2GetNominalsOfContinuousStates(x_nominal: *mut fmi2Real, nx: usize));
-
-// Every function of the standard is defined above, with the signature the importer calls it by.
-fmi2_abi::assert_exports!();
 
 #[cfg(test)]
 mod tests {
@@ -994,6 +988,58 @@ mod tests {
         SEEN.lock().unwrap().push((status, m));
     }
 
+    /// A one-variable model: the smallest family the C layer can be driven with.
+    struct Echo;
+    impl crate::model::Model for Echo {
+        fn configure(&mut self, _: &mut [f64]) -> Result<(), String> {
+            Ok(())
+        }
+        fn initialize(&mut self, _: &[f64]) {}
+        fn outputs(&self, values: &mut [f64]) {
+            values[1] = values[0];
+        }
+        fn step(&mut self, _: &[f64], _: f64) -> Result<(), String> {
+            Ok(())
+        }
+        fn state(&self) -> Vec<f64> {
+            Vec::new()
+        }
+        fn set_state(&mut self, _: &[f64]) -> Result<(), String> {
+            Ok(())
+        }
+    }
+    static VARIABLES: [crate::variables::Variable; 2] = [
+        crate::variables::Variable::input("x", 0, "1", "in"),
+        crate::variables::Variable::output("y", 1, "1", "out"),
+    ];
+    static ECHO: crate::model::ModelInfo = crate::model::ModelInfo {
+        model_identifier: std::borrow::Cow::Borrowed("echo"),
+        description: std::borrow::Cow::Borrowed("y = x"),
+        generation_tool: "fmi2-export tests",
+        variables: std::borrow::Cow::Borrowed(&VARIABLES),
+        feedthrough: &[&[0]],
+        default_step: 1.0,
+        default_stop: 1.0,
+        variable_step: true,
+        new: crate::model::Factory::Fn(|| Box::new(Echo)),
+        guid_cache: std::sync::OnceLock::new(),
+    };
+    struct Family;
+    impl crate::model::Family for Family {
+        fn instantiate(
+            guid: &str,
+            _: Option<&std::path::Path>,
+        ) -> Result<crate::model::Instantiation, String> {
+            (guid == crate::description::default_guid(&ECHO))
+                .then(|| crate::model::Instantiation {
+                    info: crate::model::Info::Static(&ECHO),
+                    starts: ECHO.start_values(),
+                    warnings: Vec::new(),
+                })
+                .ok_or_else(|| "unknown GUID".to_string())
+        }
+    }
+
     #[test]
     fn a_panic_is_contained_logged_and_poisons_the_instance() {
         type Fixed = unsafe extern "C" fn(
@@ -1014,10 +1060,9 @@ mod tests {
             step_finished: None,
             component_environment: std::ptr::null_mut(),
         };
-        let info = registry::find("pi").unwrap();
-        let guid = CString::new(description::default_guid(info)).unwrap();
+        let guid = CString::new(crate::description::default_guid(&ECHO)).unwrap();
         let c = unsafe {
-            fmi2Instantiate(
+            instantiate::<Family>(
                 c"p".as_ptr(),
                 FMI2_CO_SIMULATION,
                 guid.as_ptr(),
@@ -1029,7 +1074,7 @@ mod tests {
         };
         assert!(!c.is_null());
         let status = unsafe {
-            with_instance(c, "fmi2DoStep", |_| -> Outcome {
+            with_instance(c, call!(SetReal), |_| -> Outcome {
                 let v: Vec<u32> = Vec::new();
                 Ok(v[3] as fmi2Status) // index out of bounds: a stand-in for any bug
             })
@@ -1038,7 +1083,7 @@ mod tests {
         assert_eq!(unsafe { fmi2EnterInitializationMode(c) }, FMI2_FATAL);
         let seen = SEEN.lock().unwrap().clone();
         assert!(seen.iter().any(|(s, m)| *s == FMI2_FATAL
-            && m.starts_with("fmi2DoStep: internal error (panic contained)")));
+            && m.starts_with("fmi2SetReal: internal error (panic contained)")));
         assert!(
             seen.iter()
                 .any(|(_, m)| m.contains("only fmi2FreeInstance is allowed"))

@@ -4,14 +4,14 @@
 //! changes exactly when something an importer can see changes (a variable, a start value, a
 //! capability flag) and is identical on every rebuild. No date or version goes into the text for
 //! that reason. The binary recomputes it from the same code at `fmi2Instantiate`, which is how one
-//! shared library can serve every controller and still reject a foreign modelDescription.
+//! shared library can serve every model of a family and still reject a foreign modelDescription.
 
 use std::fmt::Write as _;
 
 use sha2::{Digest, Sha256};
 
-use crate::controller::ControllerInfo;
 use crate::logging::CATEGORIES;
+use crate::model::ModelInfo;
 use crate::units;
 use crate::variables::{Causality, Initial, Kind, Variable, XmlName};
 
@@ -54,9 +54,9 @@ pub fn start_text(v: &Variable, start: f64) -> Option<String> {
 fn scalar_variable(v: &Variable, start: f64) -> String {
     let mut s = format!(
         "    <ScalarVariable name=\"{}\" valueReference=\"{}\" description=\"{}\" causality=\"{}\" variability=\"{}\"",
-        esc(v.name),
+        esc(&v.name),
         v.vr,
-        esc(v.description),
+        esc(&v.description),
         v.causality.xml(),
         v.variability.xml()
     );
@@ -65,7 +65,7 @@ fn scalar_variable(v: &Variable, start: f64) -> String {
     }
     s.push_str(">\n      <");
     s.push_str(v.kind.xml());
-    if let Some(unit) = v.unit
+    if let Some(unit) = &v.unit
         && v.kind == Kind::Real
     {
         let _ = write!(s, " unit=\"{}\"", esc(unit));
@@ -85,15 +85,16 @@ fn scalar_variable(v: &Variable, start: f64) -> String {
 
 /// The whole description, with `starts` (indexed by value reference) as start values and `guid`
 /// in the header.
-fn render(info: &ControllerInfo, starts: &[f64], guid: &str) -> String {
-    let id = info.model_identifier;
+fn render(info: &ModelInfo, starts: &[f64], guid: &str) -> String {
+    let id = &info.model_identifier;
     let mut x = String::with_capacity(8192);
     x.push_str("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n");
     let _ = writeln!(
         x,
         "<fmiModelDescription fmiVersion=\"2.0\" modelName=\"{id}\" guid=\"{guid}\" description=\"{}\" \
-         generationTool=\"controller-fmu\" variableNamingConvention=\"structured\">",
-        esc(info.description)
+         generationTool=\"{}\" variableNamingConvention=\"structured\">",
+        esc(&info.description),
+        info.generation_tool
     );
     let _ = writeln!(
         x,
@@ -107,8 +108,8 @@ fn render(info: &ControllerInfo, starts: &[f64], guid: &str) -> String {
     );
 
     let mut used: Vec<&units::Unit> = Vec::new();
-    for v in info.variables {
-        if let Some(name) = v.unit
+    for v in info.variables.iter() {
+        if let Some(name) = &v.unit
             && v.kind == Kind::Real
             && let Some(unit) = units::find(name)
             && !used.iter().any(|u| u.name == unit.name)
@@ -174,7 +175,7 @@ fn render(info: &ControllerInfo, starts: &[f64], guid: &str) -> String {
         );
     }
     x.push_str("    </Outputs>\n    <InitialUnknowns>\n");
-    for v in info.variables {
+    for v in info.variables.iter() {
         let initial_unknown = match v.causality {
             Causality::Output => v.initial() == Some(Initial::Calculated),
             Causality::CalculatedParameter => true,
@@ -189,7 +190,7 @@ fn render(info: &ControllerInfo, starts: &[f64], guid: &str) -> String {
 }
 
 /// The GUID for a description with the given start values: `{8-4-4-4-12}` hex of SHA-256.
-pub fn guid_for(info: &ControllerInfo, starts: &[f64]) -> String {
+pub fn guid_for(info: &ModelInfo, starts: &[f64]) -> String {
     let digest = Sha256::digest(render(info, starts, "").as_bytes());
     let h: String = digest.iter().take(16).map(|b| format!("{b:02x}")).collect();
     format!(
@@ -205,8 +206,8 @@ pub fn guid_for(info: &ControllerInfo, starts: &[f64]) -> String {
 /// Length of a GUID as written by [`guid_for`], `{8-4-4-4-12}`.
 pub const GUID_LEN: usize = 38;
 
-/// The GUID for the declared start values (cached, see [`ControllerInfo::guid_cache`]).
-pub fn default_guid(info: &ControllerInfo) -> &str {
+/// The GUID for the declared start values (cached, see [`ModelInfo::guid_cache`]).
+pub fn default_guid(info: &ModelInfo) -> &str {
     let bytes = info.guid_cache.get_or_init(|| {
         let mut cached = [0u8; GUID_LEN];
         for (slot, byte) in cached
@@ -222,6 +223,6 @@ pub fn default_guid(info: &ControllerInfo) -> &str {
 }
 
 /// The complete `modelDescription.xml` for the given start values.
-pub fn model_description(info: &ControllerInfo, starts: &[f64]) -> String {
+pub fn model_description(info: &ModelInfo, starts: &[f64]) -> String {
     render(info, starts, &guid_for(info, starts))
 }

@@ -1,0 +1,39 @@
+//! The FMI 2.0 Co-Simulation export layer every FMU family of this workspace is built on.
+//!
+//! A family (the controllers, the MuJoCo plants) supplies models: a [`model::Model`] (the
+//! behaviour) and a [`model::ModelInfo`] (the variable table and experiment defaults), and a
+//! [`model::Family`] that finds the model a master asks for by GUID. Everything FMI-specific is
+//! here, once:
+//!
+//! - [`capi`]: the `fmi2*` functions, exported by the family's cdylib through
+//!   [`export_fmi2!`]: pointer checks, panic containment, logging;
+//! - [`legality`]: the one table of which call is legal in which phase, checked in one place;
+//! - [`instance`]: the state machine around a model (settability, bounds, time, snapshots);
+//! - [`variables`], [`units`], [`description`]: the variable table, `modelDescription.xml` and
+//!   the GUID derived from it;
+//! - [`snapshot`]: the versioned, checked FMU-state byte format;
+//! - [`logging`], [`resources`]: the master's logger, `fmuResourceLocation`;
+//! - [`reference`], [`package`]: the variable documentation and the `.fmu` archive.
+
+#![cfg_attr(
+    not(test),
+    deny(clippy::unwrap_used, clippy::expect_used, clippy::panic, clippy::todo)
+)]
+
+pub mod capi;
+pub mod description;
+mod export;
+pub mod instance;
+pub mod legality;
+pub mod logging;
+pub mod model;
+pub mod package;
+pub mod reference;
+pub mod resources;
+pub mod snapshot;
+pub mod units;
+pub mod variables;
+
+/// The FMI 2.0 C types, from the crate the importer uses too, so both sides of the C API are
+/// written against one set of declarations.
+pub use fmi2_abi as fmi2;
