@@ -251,7 +251,7 @@ impl Variable {
     /// The same variable without a unit (a gain whose unit depends on another parameter, such as
     /// a fractional order).
     pub const fn without_unit(mut self) -> Self {
-        std::mem::forget(std::mem::replace(&mut self.unit, None));
+        std::mem::forget(self.unit.take());
         self
     }
 

@@ -152,7 +152,7 @@ impl PlantBuilder {
 }
 
 /// `h / timestep` as a whole number, or the error that explains why it is not one.
-fn substeps_for(path: &Path, h: f64, timestep: f64) -> Result<usize, PlantError> {
+pub(crate) fn substeps_for(path: &Path, h: f64, timestep: f64) -> Result<usize, PlantError> {
     let err = || PlantError::CommStep {
         path: path.to_owned(),
         comm_step: h,

@@ -36,6 +36,16 @@ impl InputDelay {
         }
     }
 
+    /// The pipelines, oldest value first (for flat snapshots).
+    pub(crate) fn queues(&self) -> impl Iterator<Item = &VecDeque<f64>> {
+        self.queues.iter()
+    }
+
+    /// Pipelines as [`queues`](Self::queues) returned them.
+    pub(crate) fn from_queues(queues: Vec<VecDeque<f64>>) -> Self {
+        Self { queues }
+    }
+
     /// Empties the pipelines back to zeros.
     pub(crate) fn clear(&mut self) {
         for q in &mut self.queues {

@@ -40,6 +40,6 @@ pub use builder::PlantBuilder;
 pub use disturbance::Disturbance;
 pub use error::PlantError;
 pub use perturb::Perturbation;
-pub use plant::Plant;
+pub use plant::{Plant, ScalarJoint};
 pub use signals::SignalInfo;
 pub use state::PlantState;

@@ -191,6 +191,18 @@ impl Plant {
     /// buffers), or a non-finite state or output. After a simulation error the plant stays
     /// failed until [`reset`](Self::reset).
     pub fn step(&mut self) -> Result<(), PlantError> {
+        self.step_substeps(self.substeps)
+    }
+
+    /// Advances one communication step of `substeps` MuJoCo steps instead of the configured
+    /// [`substeps`](Self::substeps): what a master with a variable communication step needs
+    /// (the plant FMUs). Everything else is as in [`step`](Self::step): the inputs are held, the
+    /// input delay advances by one communication step, and the outputs describe the end of the
+    /// step. With `substeps == self.substeps()` the two are the same computation, bit for bit.
+    ///
+    /// # Errors
+    /// As [`step`](Self::step).
+    pub fn step_substeps(&mut self, substeps: usize) -> Result<(), PlantError> {
         if let Some(e) = &self.failed {
             return Err(e.clone());
         }
@@ -200,15 +212,15 @@ impl Plant {
         self.check_inputs()?;
         self.delay.shift(&self.input_values, &mut self.applied);
         self.data.ctrl_mut().copy_from_slice(&self.applied);
-        let result = self.advance();
+        let result = self.advance(substeps);
         if let Err(e) = &result {
             self.failed = Some(e.clone());
         }
         result
     }
 
-    fn advance(&mut self) -> Result<(), PlantError> {
-        for i in 0..self.substeps {
+    fn advance(&mut self, substeps: usize) -> Result<(), PlantError> {
+        for i in 0..substeps {
             if !self.disturbances.is_empty() {
                 let t = self.data.time();
                 disturbance::apply(&self.disturbances, &mut self.data, t, self.timestep);
@@ -305,6 +317,56 @@ impl Plant {
     /// MuJoCo steps per communication step.
     pub fn substeps(&self) -> usize {
         self.substeps
+    }
+
+    /// The number of MuJoCo steps in a communication step of `h` seconds.
+    ///
+    /// # Errors
+    /// [`PlantError::CommStep`] naming both numbers when `h` is not a positive whole multiple
+    /// of [`timestep`](Self::timestep).
+    pub fn substeps_for(&self, h: f64) -> Result<usize, PlantError> {
+        crate::builder::substeps_for(&self.path, h, self.timestep)
+    }
+
+    /// The named bodies (world excluded), in model order: the targets of
+    /// [`Perturbation::ScaleBodyMass`](crate::Perturbation::ScaleBodyMass).
+    pub fn body_names(&self) -> Vec<String> {
+        let mut names = crate::names::all(self.data.model(), mjtObj::mjOBJ_BODY);
+        names.retain(|n| n != "world");
+        names
+    }
+
+    /// The named hinge and slide joints, in model order, with their nominal initial position
+    /// and Coulomb friction: the targets of initial conditions and
+    /// [`Perturbation::JointFriction`](crate::Perturbation::JointFriction).
+    pub fn scalar_joints(&self) -> Vec<ScalarJoint> {
+        let model = self.data.model();
+        (0..model.ffi().njnt.max(0) as usize)
+            .filter_map(|id| {
+                let t = model.jnt_type()[id];
+                let slide = t == mjtJoint::mjJNT_SLIDE;
+                if !(slide || t == mjtJoint::mjJNT_HINGE) {
+                    return None;
+                }
+                let name = model.id_to_name(mjtObj::mjOBJ_JOINT, id)?;
+                if name.is_empty() {
+                    return None;
+                }
+                let qadr = model.jnt_qposadr()[id] as usize;
+                let dadr = model.jnt_dofadr()[id] as usize;
+                Some(ScalarJoint {
+                    name: name.to_owned(),
+                    slide,
+                    initial_position: model.qpos0().get(qadr).copied().unwrap_or(0.0),
+                    friction: model.dof_frictionloss().get(dadr).copied().unwrap_or(0.0),
+                })
+            })
+            .collect()
+    }
+
+    /// Whether the model's gravity is not zero.
+    pub fn has_gravity(&self) -> bool {
+        self.data.model().opt().gravity.iter().any(|&g| g != 0.0)
     }
 
     /// The model's integration timestep in seconds.
@@ -457,6 +519,19 @@ impl Plant {
     pub fn data(&self) -> &MjData<Box<MjModel>> {
         &self.data
     }
+}
+
+/// A hinge or slide joint of the model, as [`Plant::scalar_joints`] lists it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ScalarJoint {
+    /// The joint's name in the model.
+    pub name: String,
+    /// A slide joint (position in m) rather than a hinge (rad).
+    pub slide: bool,
+    /// The model's initial position (`qpos0`), m or rad.
+    pub initial_position: f64,
+    /// The model's Coulomb friction (`frictionloss`), N or N·m.
+    pub friction: f64,
 }
 
 /// Everything [`PlantBuilder::build`] hands over.

@@ -21,6 +21,70 @@ pub struct PlantState {
     pub(crate) signature: u64,
 }
 
+impl PlantState {
+    /// The snapshot as one flat vector of numbers, for containers that store states as `f64`s
+    /// (the plant FMUs' versioned FMU-state format). Layout: the model signature's bits, then
+    /// MuJoCo's state, the held inputs and each input's delay pipeline, each preceded by its
+    /// length. [`from_f64s`](Self::from_f64s) reads it back exactly.
+    pub fn to_f64s(&self) -> Vec<f64> {
+        let mut v = vec![f64::from_bits(self.signature), self.mujoco.len() as f64];
+        v.extend_from_slice(&self.mujoco);
+        v.push(self.inputs.len() as f64);
+        v.extend_from_slice(&self.inputs);
+        for q in self.delay.queues() {
+            v.push(q.len() as f64);
+            v.extend(q.iter().copied());
+        }
+        v
+    }
+
+    /// Reads what [`to_f64s`](Self::to_f64s) wrote.
+    ///
+    /// # Errors
+    /// [`PlantError::StateMismatch`] when the vector is truncated, has trailing values or a
+    /// length field that is not a whole number.
+    pub fn from_f64s(v: &[f64]) -> Result<Self, PlantError> {
+        let bad = |why: &str| PlantError::StateMismatch {
+            reason: format!("flat plant state: {why}"),
+        };
+        let mut rest = v;
+        let mut take = |n: usize| -> Result<&[f64], PlantError> {
+            if rest.len() < n {
+                return Err(bad("truncated"));
+            }
+            let (head, tail) = rest.split_at(n);
+            rest = tail;
+            Ok(head)
+        };
+        let signature = take(1)?[0].to_bits();
+        let len = |x: f64| -> Result<usize, PlantError> {
+            if x.fract() == 0.0 && (0.0..=1e9).contains(&x) {
+                Ok(x as usize)
+            } else {
+                Err(bad("a length is not a whole number"))
+            }
+        };
+        let n = len(take(1)?[0])?;
+        let mujoco: Box<[f64]> = take(n)?.into();
+        let m = len(take(1)?[0])?;
+        let inputs = take(m)?.to_vec();
+        let mut queues = Vec::with_capacity(m);
+        for _ in 0..m {
+            let k = len(take(1)?[0])?;
+            queues.push(take(k)?.iter().copied().collect());
+        }
+        if !rest.is_empty() {
+            return Err(bad("trailing values"));
+        }
+        Ok(Self {
+            mujoco,
+            inputs,
+            delay: InputDelay::from_queues(queues),
+            signature,
+        })
+    }
+}
+
 impl Plant {
     /// Snapshot of the current state.
     pub fn save_state(&self) -> PlantState {
