@@ -90,7 +90,7 @@ impl Family for Controllers {
 /// The committed variable reference, `controller-fmu/VARIABLES.md`.
 pub const DOCUMENT: reference::Document<'static> = reference::Document {
     title: "Controller FMU variables",
-    regenerate: "cargo fmu --markdown controller-fmu/VARIABLES.md",
+    regenerate: "cargo fmu --docs",
     defaults: "the papers' values",
 };
 

@@ -57,6 +57,12 @@ fn run() -> Result<(), PackageError> {
                 };
                 *slot = Some(value.into());
             }
+            "--list" => {
+                for c in registry::CONTROLLERS {
+                    println!("{}", c.model_identifier);
+                }
+                return Ok(());
+            }
             "-h" | "--help" => {
                 println!("{USAGE}");
                 let known: Vec<&str> = registry::CONTROLLERS
@@ -97,7 +103,7 @@ fn run() -> Result<(), PackageError> {
     };
     let out = match out {
         Some(p) => p,
-        // <target>/release/package-fmus -> <target>/fmu
+        // <target>/release/package-controllers -> <target>/fmu
         None => std::env::current_exe()
             .ok()
             .and_then(|exe| Some(exe.parent()?.parent()?.join("fmu")))

@@ -1,0 +1,150 @@
+//! `cargo fmu`: every FMU of the workspace into `target/fmu/`, with one command.
+//!
+//! Each FMU family is a cdylib with its own packager executable (`package-controllers` in
+//! `controller-fmu`, `package-plants` in `plant-fmu`), because a packager links its family's
+//! library and two families' libraries cannot share one binary (both export the `fmi2*`
+//! symbols). This driver depends on neither: it builds both families in release mode with a
+//! nested `cargo build`, asks each packager which FMUs it makes (`--list`), and hands every
+//! request to the packager that owns it.
+//!
+//! ```text
+//! cargo fmu                        # every controller and plant FMU into target/fmu/
+//! cargo fmu pi crane3d             # only these
+//! cargo fmu --out dist/            # elsewhere
+//! cargo fmu pi --set Kp=3          # a tuned controller (parameter start values)
+//! cargo fmu --docs                 # regenerate controller-fmu/ and plant-fmu/VARIABLES.md
+//! ```
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, ExitCode};
+
+/// (cargo package, packager executable, committed variable reference) of each family.
+const FAMILIES: [(&str, &str, &str); 2] = [
+    (
+        "controller-fmu",
+        "package-controllers",
+        "controller-fmu/VARIABLES.md",
+    ),
+    ("plant-fmu", "package-plants", "plant-fmu/VARIABLES.md"),
+];
+
+const USAGE: &str = "usage: cargo fmu [MODEL_IDENTIFIER ...] [--out DIR] [--set NAME=VALUE ...]\n\
+       cargo fmu --docs\n\
+  Builds the controller and plant FMU libraries (release) and writes\n\
+  DIR/<MODEL_IDENTIFIER>.fmu (default DIR: target/fmu) for the named FMUs (default: all).\n\
+  --set gives a parameter of the named FMUs another start value (repeatable).\n\
+  --docs regenerates controller-fmu/VARIABLES.md and plant-fmu/VARIABLES.md instead.";
+
+/// The workspace root (this crate's parent folder, fixed at build time: `cargo fmu` is a
+/// development command of this repository).
+fn workspace() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .map_or_else(|| PathBuf::from("."), Path::to_path_buf)
+}
+
+/// Runs `cmd`, failing with `what` and the exit status when it does not succeed.
+fn run(cmd: &mut Command, what: &str) -> Result<String, String> {
+    let out = cmd
+        .output()
+        .map_err(|e| format!("{what}: cannot start {:?}: {e}", cmd.get_program()))?;
+    eprint!("{}", String::from_utf8_lossy(&out.stderr));
+    if !out.status.success() {
+        return Err(format!("{what} failed ({})", out.status));
+    }
+    Ok(String::from_utf8_lossy(&out.stdout).into_owned())
+}
+
+fn main_inner() -> Result<(), String> {
+    let mut ids: Vec<String> = Vec::new();
+    let mut forwarded: Vec<String> = Vec::new();
+    let mut docs = false;
+    let mut args = std::env::args().skip(1);
+    while let Some(arg) = args.next() {
+        match arg.as_str() {
+            "-h" | "--help" => {
+                println!("{USAGE}");
+                return Ok(());
+            }
+            "--docs" => docs = true,
+            "--out" | "--set" => {
+                let value = args
+                    .next()
+                    .ok_or_else(|| format!("{arg} needs a value\n{USAGE}"))?;
+                forwarded.extend([arg, value]);
+            }
+            s if s.starts_with('-') => return Err(format!("unknown option {s}\n{USAGE}")),
+            s => ids.push(s.to_owned()),
+        }
+    }
+
+    let root = workspace();
+    let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
+    let mut build = Command::new(&cargo);
+    build
+        .current_dir(&root)
+        .args(["build", "--release", "--quiet"]);
+    for (package, _, _) in FAMILIES {
+        build.args(["-p", package]);
+    }
+    run(&mut build, "cargo build --release of the FMU libraries")?;
+
+    // The packagers sit beside this executable (<target>/release/).
+    let bin_dir = std::env::current_exe()
+        .ok()
+        .and_then(|exe| exe.parent().map(Path::to_path_buf))
+        .ok_or("cannot locate the target directory")?;
+    let packager = |name: &str| {
+        let mut cmd = Command::new(bin_dir.join(name));
+        cmd.current_dir(&root);
+        cmd
+    };
+
+    if docs {
+        for (_, exe, doc) in FAMILIES {
+            print!("{}", run(packager(exe).args(["--markdown", doc]), exe)?);
+        }
+        return Ok(());
+    }
+
+    // Which family makes which FMU.
+    let mut owned: Vec<Vec<String>> = Vec::new();
+    for (_, exe, _) in FAMILIES {
+        let list = run(packager(exe).arg("--list"), exe)?;
+        owned.push(list.lines().map(str::to_owned).collect());
+    }
+    if let Some(unknown) = ids
+        .iter()
+        .find(|id| !owned.iter().flatten().any(|o| o == *id))
+    {
+        let all: Vec<&str> = owned.iter().flatten().map(String::as_str).collect();
+        return Err(format!(
+            "no FMU `{unknown}` (available: {})",
+            all.join(", ")
+        ));
+    }
+    let overrides = forwarded.iter().any(|a| a == "--set");
+    if overrides && ids.is_empty() {
+        return Err(
+            "--set needs the FMUs it applies to: name them, e.g. `cargo fmu pi --set Kp=3`".into(),
+        );
+    }
+    for ((_, exe, _), mine) in FAMILIES.iter().zip(&owned) {
+        let wanted: Vec<&String> = ids.iter().filter(|id| mine.contains(id)).collect();
+        if !ids.is_empty() && wanted.is_empty() {
+            continue;
+        }
+        print!("{}", run(packager(exe).args(wanted).args(&forwarded), exe)?);
+    }
+    Ok(())
+}
+
+fn main() -> ExitCode {
+    match main_inner() {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("cargo fmu: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}
