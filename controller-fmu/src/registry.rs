@@ -1,23 +1,14 @@
-//! The controllers this binary provides: one line per controller.
+//! The controllers this binary provides ([`CONTROLLERS`], declared by the one registry line in
+//! `controllers/mod.rs`) and how `fmi2Instantiate` finds them.
 
 use std::path::Path;
 
 use fmi2_export::model::{Family, Info, Instantiation};
 
 use crate::controller::ControllerInfo;
-use crate::controllers;
 use crate::{description, reference, resources};
 
-/// Every exported controller, in packaging order.
-pub static CONTROLLERS: &[&ControllerInfo] = &[
-    &controllers::pid::INFO,
-    &controllers::computed_torque::INFO,
-    &controllers::fo_lag::INFO,
-    &controllers::pi::INFO,
-    &controllers::fopi::INFO,
-    &controllers::pd::INFO,
-    &controllers::fopd::INFO,
-];
+pub use crate::controllers::CONTROLLERS;
 
 /// Looks a controller up by modelIdentifier.
 pub fn find(model_identifier: &str) -> Option<&'static ControllerInfo> {
