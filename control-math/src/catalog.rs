@@ -138,6 +138,15 @@ impl Controller {
         })
     }
 
+    /// What packaging this controller as an FMU takes: the FMU's model identifier and the
+    /// parameter start values under the FMU's variable names, or `None` for a general transfer
+    /// function (no FMU). The one mapping from a catalog value to a controller FMU: `cosim design
+    /// --fmu` packages with it, and `controller-fmu/tests/catalog.rs` checks every name against
+    /// the FMUs' own declarations.
+    pub fn fmu_parameters(&self) -> Option<(&'static str, Vec<(&'static str, f64)>)> {
+        Some((self.model_identifier()?, self.parameters()))
+    }
+
     /// Parameters under the FMUs' names (the papers' symbols).
     pub fn parameters(&self) -> Vec<(&'static str, f64)> {
         match self {

@@ -153,3 +153,51 @@ fn plant_only_run_writes_results() {
         "header + t = 0 … 0.1 s at 10 ms"
     );
 }
+
+/// `cosim design --fmu` packages through the `package-controllers` executable (a release build
+/// of controller-fmu, found from `target/debug/cosim` in `../release/`): the FMU carries the
+/// designed parameters.
+#[test]
+fn design_fmu_packages_the_designed_parameters() {
+    let dir = tempfile::tempdir().unwrap();
+    let fmu_dir = dir.path().join("fmu");
+    let out = cosim()
+        .args([
+            "design", "fopi", "--plant", "crane-y", "--pm", "43", "--json",
+        ])
+        .arg("--out-dir")
+        .arg(dir.path())
+        .arg("--fmu")
+        .arg(&fmu_dir)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        out.status.success(),
+        "{stderr}(the packager: `cargo build --release -p controller-fmu`)"
+    );
+    let json: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let fmu = PathBuf::from(json["fmu"].as_str().unwrap());
+    assert_eq!(fmu, fmu_dir.join("fopi.fmu"));
+    let mut z = zip::ZipArchive::new(std::fs::File::open(&fmu).unwrap()).unwrap();
+    let mut read = |name: &str| {
+        let mut s = String::new();
+        std::io::Read::read_to_string(&mut z.by_name(name).unwrap(), &mut s).unwrap();
+        s
+    };
+    assert!(read("modelDescription.xml").contains("modelIdentifier=\"fopi\""));
+    let starts = read("resources/start_values.txt");
+    for (name, value) in json["parameters"].as_object().unwrap() {
+        let value = value.as_f64().unwrap();
+        let line = starts
+            .lines()
+            .find_map(|l| l.strip_prefix(&format!("{name} = ")))
+            .unwrap_or_else(|| panic!("{name} missing from:\n{starts}"));
+        // serde_json's default float parsing may be an ulp off; the packager's is exact.
+        let packaged = line.trim().parse::<f64>().unwrap();
+        assert!(
+            (packaged - value).abs() <= f64::EPSILON * value.abs(),
+            "{name}: {packaged} packaged, {value} designed"
+        );
+    }
+}

@@ -222,19 +222,15 @@ pub(crate) fn write_bode(path: &Path, title: &str, c: &Tf, g: &Tf, w: f64) -> an
     Ok(())
 }
 
-/// Packages `c` as an FMU with its parameters as start values.
+/// Packages `c` as an FMU with its parameters as start values (through the packager executable,
+/// see [`super::package`]).
 pub(crate) fn package_fmu(c: &Controller, dir: &Path) -> anyhow::Result<PathBuf> {
-    let id = c
-        .model_identifier()
+    let (id, parameters) = c
+        .fmu_parameters()
         .ok_or_else(|| anyhow::anyhow!("a general transfer-function controller has no FMU"))?;
-    let overrides: Vec<(String, f64)> = c
-        .parameters()
-        .into_iter()
-        .map(|(n, v)| (n.to_string(), v))
-        .collect();
     std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
-    controller_fmu::package::package_controller(id, &overrides, None, dir)
-        .map_err(|e| anyhow::anyhow!("packaging the `{id}` FMU: {e}"))
+    super::package::package_controller(id, &parameters, dir)
+        .with_context(|| format!("packaging the `{id}` FMU"))
 }
 
 fn print_text(o: &DesignOutput) {

@@ -4,6 +4,7 @@ use clap::{Parser, Subcommand};
 
 pub mod analyze;
 pub mod design;
+pub mod package;
 pub mod reproduce;
 pub mod run;
 pub mod sweep;
