@@ -35,6 +35,7 @@ mod perturb;
 mod plant;
 mod signals;
 mod state;
+mod warnings;
 
 pub use builder::PlantBuilder;
 pub use disturbance::Disturbance;
@@ -43,3 +44,4 @@ pub use perturb::Perturbation;
 pub use plant::{Plant, ScalarJoint};
 pub use signals::SignalInfo;
 pub use state::PlantState;
+pub use warnings::keep_mujoco_log_out_of_the_working_directory;

@@ -225,16 +225,20 @@ impl Plant {
                 let t = self.data.time();
                 disturbance::apply(&self.disturbances, &mut self.data, t, self.timestep);
             }
+            // MuJoCo resets the data when it flags a state (time included): the failure is
+            // reported at the time of the state it flagged, taken before the call.
+            let t = self.data.time();
             if i == 0 && self.primed {
                 self.data.step2();
             } else {
                 self.data.step();
             }
-            self.check_warnings()?;
+            self.check_warnings(t)?;
         }
         self.primed = false;
+        let t = self.data.time();
         self.refresh();
-        self.check_warnings()?;
+        self.check_warnings(t)?;
         self.check_finite()
     }
 
@@ -265,14 +269,15 @@ impl Plant {
         }
     }
 
-    fn check_warnings(&mut self) -> Result<(), PlantError> {
+    /// The first new MuJoCo warning as an error at simulation time `time`.
+    fn check_warnings(&mut self, time: f64) -> Result<(), PlantError> {
         let warnings = self.data.warning();
         for (k, (seen, w)) in self.warnings_seen.iter_mut().zip(warnings).enumerate() {
             if w.number > *seen {
                 *seen = w.number;
                 return Err(PlantError::Simulation {
                     path: self.path.clone(),
-                    time: self.data.time(),
+                    time,
                     warning: WARNING_NAMES[k],
                     info: w.lastinfo,
                 });

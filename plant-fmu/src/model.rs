@@ -24,6 +24,8 @@ pub fn build(
     path: &std::path::Path,
     configure: impl FnOnce(mujoco_plant::PlantBuilder) -> mujoco_plant::PlantBuilder,
 ) -> Result<Plant, String> {
+    // Warnings become fmi2Error with the reason, not a MUJOCO_LOG.TXT in the host's folder.
+    mujoco_plant::keep_mujoco_log_out_of_the_working_directory();
     let _guard = COMPILE
         .lock()
         .unwrap_or_else(|poisoned| poisoned.into_inner());
@@ -38,6 +40,8 @@ pub struct PlantModel {
     path: PathBuf,
     layout: Arc<Layout>,
     plant: Option<Plant>,
+    /// The parameter values `plant` was built with.
+    built_with: Vec<f64>,
 }
 
 impl PlantModel {
@@ -47,6 +51,7 @@ impl PlantModel {
             path,
             layout,
             plant: None,
+            built_with: Vec::new(),
         }
     }
 
@@ -59,11 +64,13 @@ impl PlantModel {
 
 impl Model for PlantModel {
     fn configure(&mut self, values: &mut [f64]) -> Result<(), String> {
-        if self.plant.is_some() {
-            // Every parameter is fixed: a built plant is already configured.
+        // Every parameter is fixed, so they change only before initialization ends, when there is
+        // no dynamic state to keep: a plant built with other values is simply built again.
+        let l = &*self.layout;
+        let parameters = &values[l.mass_scale(0)..];
+        if self.plant.is_some() && self.built_with == parameters {
             return Ok(());
         }
-        let l = &*self.layout;
         let plant = build(&self.path, |mut b| {
             for (i, body) in l.bodies.iter().enumerate() {
                 let f = values[l.mass_scale(i)];
@@ -95,6 +102,7 @@ impl Model for PlantModel {
             }
             b
         })?;
+        self.built_with = parameters.to_vec();
         self.plant = Some(plant);
         Ok(())
     }
