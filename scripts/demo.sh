@@ -1,11 +1,14 @@
 #!/usr/bin/env bash
-# The main demo: sets everything up, builds the controller FMUs and `cosim`, and runs the
-# optimal PI controller of paper 002 against the MuJoCo model of the Inteco 3D crane.
+# The main demo: sets everything up, builds the FMUs and `cosim`, and runs the optimal PI
+# controller of paper 002 against the MuJoCo model of the Inteco 3D crane.
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 cd "$root"
 bash scripts/setup-mujoco.sh
-echo "demo: building the controller FMUs (target/fmu/*.fmu) and cosim ..." >&2
+echo "demo: building the controller and plant FMUs (target/fmu/*.fmu) and cosim;" >&2
+echo "demo: the first build compiles the workspace in release mode (a few minutes on 2 cores)," >&2
+echo "demo: later runs take seconds. Cargo shows its progress below." >&2
+cargo build --release -p fmu-build -p controller-fmu -p plant-fmu -p orchestrator
 cargo fmu
 cargo build --release --quiet -p orchestrator --bin cosim
 ./target/release/cosim run scenarios/crane_pi.toml --out results/crane_pi "$@"
