@@ -104,7 +104,8 @@ pub enum PlantError {
     Simulation {
         /// The model file.
         path: PathBuf,
-        /// Simulation time at which it was detected.
+        /// Simulation time of the state MuJoCo flagged (taken before MuJoCo's reset of the
+        /// data, which also resets the time).
         time: f64,
         /// MuJoCo's warning name, e.g. `mjWARN_BADQACC`.
         warning: &'static str,
