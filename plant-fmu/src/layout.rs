@@ -10,6 +10,8 @@
 //!    - `initial_position.<joint>` and `initial_velocity.<joint>` (hinge and slide joints; the
 //!      model's `qpos0` and 0 by default),
 //!    - `friction.<joint>` (Coulomb friction, the model's `frictionloss` by default),
+//!    - `load.<joint>` and `load_time.<joint>` (a step load: the generalized force `load` acts on
+//!      the joint from `load_time` on, as paper 001's load disturbance; 0 = none),
 //!    - `gravity` (Boolean; false switches the model's gravity off).
 //!
 //! Every default is neutral: with the declared start values the FMU is the model file as it is,
@@ -85,9 +87,19 @@ impl Layout {
         self.initial_velocity(self.joints.len()) + i
     }
 
+    /// Value reference of `load.<joints[i]>`.
+    pub fn load(&self, i: usize) -> usize {
+        self.friction(self.joints.len()) + i
+    }
+
+    /// Value reference of `load_time.<joints[i]>`.
+    pub fn load_time(&self, i: usize) -> usize {
+        self.load(self.joints.len()) + i
+    }
+
     /// Value reference of `gravity`.
     pub fn gravity(&self) -> usize {
-        self.friction(self.joints.len())
+        self.load_time(self.joints.len())
     }
 
     /// Number of variables.
@@ -214,17 +226,43 @@ pub fn variables(plant: &Plant, layout: &Layout, model: &str) -> Result<Vec<Vari
             format!("Initial velocity of joint `{}`", j.name),
         ));
     }
+    let force_unit = |j: &ScalarJoint| if j.slide { "N" } else { "N*m" };
     for j in &layout.joints {
         let mut v = parameter(
             format!("friction.{}", j.name),
             vars.len(),
             Kind::Real,
             j.friction,
-            Some(if j.slide { "N" } else { "N*m" }),
+            Some(force_unit(j)),
             format!(
                 "Coulomb friction on joint `{}` (MuJoCo frictionloss; default: the model's)",
                 j.name
             ),
+        );
+        v.min = Some(0.0);
+        vars.push(v);
+    }
+    for j in &layout.joints {
+        vars.push(parameter(
+            format!("load.{}", j.name),
+            vars.len(),
+            Kind::Real,
+            0.0,
+            Some(force_unit(j)),
+            format!(
+                "Step load on joint `{}`: a generalized force acting from load_time.{} on (0 = none)",
+                j.name, j.name
+            ),
+        ));
+    }
+    for j in &layout.joints {
+        let mut v = parameter(
+            format!("load_time.{}", j.name),
+            vars.len(),
+            Kind::Real,
+            0.0,
+            Some("s"),
+            format!("When the step load on joint `{}` starts", j.name),
         );
         v.min = Some(0.0);
         vars.push(v);

@@ -11,7 +11,7 @@ use std::path::PathBuf;
 use std::sync::{Arc, Mutex};
 
 use fmi2_export::model::Model;
-use mujoco_plant::{Perturbation, Plant, PlantState};
+use mujoco_plant::{Disturbance, Perturbation, Plant, PlantState};
 
 use crate::layout::Layout;
 
@@ -95,6 +95,13 @@ impl Model for PlantModel {
                         joint: j.name.clone(),
                         value: f,
                     });
+                }
+            }
+            for (i, j) in l.joints.iter().enumerate() {
+                let load = values[l.load(i)];
+                if load != 0.0 {
+                    let at = values[l.load_time(i)];
+                    b = b.disturbance(Disturbance::joint_step(j.name.clone(), at, load));
                 }
             }
             if values[l.gravity()] == 0.0 {

@@ -7,7 +7,7 @@ mod common;
 
 use common::*;
 use fmi2_export::variables::Kind;
-use mujoco_plant::{Perturbation, Plant};
+use mujoco_plant::{Disturbance, Perturbation, Plant};
 use plant_fmu::fmi2::*;
 
 /// Communication steps per comparison.
@@ -120,6 +120,9 @@ const CASES: [Case; 4] = [
             ("gravity", 0.0),
             ("friction.q1", 0.05),
             ("initial_velocity.q3", 0.5),
+            // Paper 001's load disturbance, within the 200 steps compared.
+            ("load.q1", 0.02),
+            ("load_time.q1", 0.05),
         ],
         build: |b| {
             b.perturb(Perturbation::JointFriction {
@@ -127,6 +130,7 @@ const CASES: [Case; 4] = [
                 value: 0.05,
             })
             .perturb(Perturbation::NoGravity)
+            .disturbance(Disturbance::joint_step("q1", 0.05, 0.02))
         },
         initial: |p| p.set_joint_velocity("q3", 0.5).unwrap(),
     },

@@ -99,6 +99,14 @@ fn expected(id: &str) -> Vec<Expected> {
         let name = format!("friction.{}", j.name);
         want.push(param(name, Kind::Real, Some(unit), j.friction));
     }
+    for j in &joints {
+        let unit = if j.slide { "N" } else { "N*m" };
+        want.push(param(format!("load.{}", j.name), Kind::Real, Some(unit), 0.0));
+    }
+    for j in &joints {
+        let name = format!("load_time.{}", j.name);
+        want.push(param(name, Kind::Real, Some("s"), 0.0));
+    }
     assert!(plant.has_gravity(), "{id}");
     want.push(param("gravity".into(), Kind::Boolean, None, 1.0));
     want

@@ -100,13 +100,18 @@ def run_like_the_engine(scenario: dict, base: Path) -> dict[str, np.ndarray]:
     steps = round(stop / h)
     plant_section = dict(scenario["plant"])
     model = Path(plant_section.pop("model"))
-    # Perturbations map onto the plant FMU's parameters; loads (joint/body forces) do not exist
-    # there, so a scenario with them cannot be mirrored.
+    # Perturbations map onto the plant FMU's parameters, and so do joint step loads
+    # (`load.<joint>` from `load_time.<joint>` on); other loads (impulses, body forces) are
+    # not parameters of the plant FMUs, so a scenario with them cannot be mirrored.
     starts = {}
     for group in ("initial_position", "initial_velocity", "mass_scale", "gain_scale",
                   "input_delay"):
         for key, value in plant_section.pop(group, {}).items():
             starts[f"{group}.{key}"] = value
+    for load in plant_section.pop("load", []):
+        assert load["kind"] == "joint_step", f"load this test cannot mirror: {load}"
+        starts[f"load.{load['joint']}"] = load["value"]
+        starts[f"load_time.{load['joint']}"] = load["time"]
     assert not plant_section, f"plant keys this test cannot mirror: {sorted(plant_section)}"
 
     unzipped: dict = {}
@@ -229,37 +234,38 @@ def test_fmpy_loop_reproduces_cosim_crane_pi(cosim_bin, tmp_path):
     assert abs(ours["plant.x"][-1] - 0.27) < 0.03 * 0.27
 
 
-def without_load(path: Path, tmp_path: Path) -> Path:
-    """A copy of the scenario without its `plant.load` entries, paths made absolute."""
-    text = path.read_text()
-    text, n = re.subn(r"(?m)^load\s*=.*\n", "", text)
-    assert n == 1, "expected one `load = [...]` line in [plant]"
-    text = text.replace('"../', f'"{path.parent}/../')
+def absolute_copy(path: Path, tmp_path: Path) -> Path:
+    """A copy of the scenario with its relative paths made absolute (so --out can be anywhere)."""
+    text = path.read_text().replace('"../', f'"{path.parent}/../')
     copy = tmp_path / path.name
     copy.write_text(text)
-    assert "load" not in tomllib.loads(text)["plant"]
     return copy
 
 
 def test_fmpy_loop_reproduces_cosim_neuroarm_pid_fast(cosim_bin, tmp_path):
-    """neuroarm_pid_fast, first second: computed torque + three λ-PIDs on neuroarm_torque.fmu.
+    """neuroarm_pid_fast, first 3 s: computed torque + three λ-PIDs on neuroarm_torque.fmu.
 
-    The scenario's load step on joint 1 (at 2 s) is a physical joint force (MuJoCo's
-    qfrc_applied), which the plant FMU does not expose: adding it onto the tau1 input instead
-    would be the same physics but not the same floating-point sums. So both sides run a copy of
-    the scenario without the load; everything else (q3(0) = π/4 through the FMU's
-    `initial_position.q3`, the PID parameters as start values, the references, λ = 0.1) is as
-    in the file. 1 s (1000 steps of 1 ms) covers the whole step response.
+    Everything is as in the file: q3(0) = π/4 through the FMU's `initial_position.q3`, the PID
+    parameters as start values, the references, λ = 0.1, and the load step on joint 1 at 2 s,
+    which the plant FMU applies as the native plant does (a joint force, MuJoCo's
+    qfrc_applied) through its `load.q1` / `load_time.q1` parameters. 3 s (3000 steps of 1 ms)
+    cover the step response and the load's rejection.
     """
-    copy = without_load(SCENARIOS / "neuroarm_pid_fast.toml", tmp_path)
+    copy = absolute_copy(SCENARIOS / "neuroarm_pid_fast.toml", tmp_path)
     scenario = tomllib.loads(copy.read_text())
-    scenario["run"]["stop_time"] = 1.0
-    theirs = cosim_run(cosim_bin, copy, tmp_path / "run", "--stop-time", "1")
+    assert scenario["plant"]["load"][0]["time"] < 3.0
+    scenario["run"]["stop_time"] = 3.0
+    theirs = cosim_run(cosim_bin, copy, tmp_path / "run", "--stop-time", "3")
     ours = run_like_the_engine(scenario, copy.parent)
     assert_reproduces(ours, theirs)
     assert ours["plant.q3"][0] == pytest.approx(np.pi / 4, abs=1e-15)
+    t = ours["time"]
     for j in (1, 2, 3):
-        assert abs(ours[f"plant.q{j}"][-1] - 1.0) < 0.05, f"q{j} does not approach qd = 1 rad"
+        settled = ours[f"plant.q{j}"][(t > 1.5) & (t < 2.0)]
+        assert np.all(abs(settled - 1.0) < 0.05), f"q{j} does not approach qd = 1 rad"
+    # The load moves joint 1 away from the reference, and the loop pulls it back.
+    q1 = ours["plant.q1"]
+    assert np.max(abs(q1[t > 2.0] - 1.0)) > np.max(abs(q1[(t > 1.5) & (t < 2.0)] - 1.0))
 
 
 # --- (b) libcosim's master --------------------------------------------------------------------
