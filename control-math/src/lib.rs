@@ -22,6 +22,7 @@ pub mod poly;
 pub mod response;
 pub mod statespace;
 pub mod tf;
+pub mod waveform;
 pub mod zpk;
 
 pub use error::{Error, Result};

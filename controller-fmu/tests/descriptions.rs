@@ -1,14 +1,18 @@
 //! The controllers' `modelDescription.xml` files are a published interface: importers cache
 //! them, and their GUIDs are how a binary recognizes its description. This pins every byte (as a
-//! SHA-256) and every GUID to the values before the export layer moved into `fmi2-export`, so a
-//! refactoring of the shared layer cannot change a controller FMU unnoticed. A deliberate
-//! interface change updates the table below, in the same commit as the change.
+//! SHA-256) and every GUID: the papers' seven controllers to the values before the export layer
+//! moved into `fmi2-export`, the signal sources (`waveform`, `sum`) to the values they were added
+//! with, so a refactoring of the shared layer cannot change a controller FMU unnoticed. A
+//! deliberate interface change updates the table below, in the same commit as the change; a new
+//! controller adds its row.
+
+use std::collections::BTreeSet;
 
 use controller_fmu::{description, registry};
 use sha2::{Digest, Sha256};
 
 /// (modelIdentifier, SHA-256 of modelDescription.xml, GUID) with the declared start values.
-const PINNED: [(&str, &str, &str); 7] = [
+const PINNED: [(&str, &str, &str); 9] = [
     (
         "computed_torque",
         "3fe7f9ec080e7b006e220ecd2a2e568d9628c1914d1b90b4f839475065e537d6",
@@ -44,11 +48,20 @@ const PINNED: [(&str, &str, &str); 7] = [
         "b25ae8757462aef4a7ac84925d71b7b6e8102dfda196d3d8abb76b2b4bd17a70",
         "{8b852d5e-7cf8-0b1d-283c-43e3137ecc89}",
     ),
+    (
+        "waveform",
+        "1a3aa2ee1fde279300feec380aba1f943d1dc521cb47aed7ff7a970921edb449",
+        "{f48bce0c-1944-6fa8-7a13-ab5f1a3e8a8b}",
+    ),
+    (
+        "sum",
+        "416522860e1f09386e8958a090b26e409e80b2a5ce729944fcb5ecbb7c283417",
+        "{0d37d81c-c603-3cd9-2acd-70f24c6e256f}",
+    ),
 ];
 
 #[test]
 fn descriptions_and_guids_are_byte_identical_to_the_pinned_ones() {
-    assert_eq!(PINNED.len(), registry::CONTROLLERS.len());
     for (id, sha, guid) in PINNED {
         let info = registry::find(id).unwrap_or_else(|| panic!("no controller {id}"));
         let xml = description::model_description(info, &info.start_values());
@@ -59,4 +72,18 @@ fn descriptions_and_guids_are_byte_identical_to_the_pinned_ones() {
         assert_eq!(digest, sha, "{id}: modelDescription.xml changed");
         assert_eq!(description::default_guid(info), guid, "{id}: GUID changed");
     }
+}
+
+#[test]
+fn every_registered_controller_is_pinned_once() {
+    let pinned: BTreeSet<&str> = PINNED.iter().map(|(id, ..)| *id).collect();
+    assert_eq!(pinned.len(), PINNED.len(), "a controller is pinned twice");
+    let registered: BTreeSet<&str> = registry::CONTROLLERS
+        .iter()
+        .map(|c| c.model_identifier.as_ref())
+        .collect();
+    assert_eq!(
+        registered, pinned,
+        "pin a new controller's description here when it is added"
+    );
 }

@@ -195,6 +195,7 @@ impl Instance {
             self.outputs_fresh = false;
         }
         if !self.outputs_fresh {
+            self.model.set_time(self.time);
             self.model.outputs(&mut self.values);
             for v in self.info.outputs() {
                 let x = self.values[v.vr as usize];

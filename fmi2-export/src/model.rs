@@ -31,6 +31,13 @@ pub trait Model: Send {
     /// Writes the outputs for the current state and inputs (direct feedthrough included).
     fn outputs(&self, values: &mut [f64]);
 
+    /// The instance time the next [`Model::outputs`] describes, given just before each
+    /// evaluation of the outputs: the start time (`fmi2SetupExperiment`'s `startTime`) until the
+    /// first step, `t + h` after `fmi2DoStep(t, h)` (with the master's
+    /// `currentCommunicationPoint` t). For models whose outputs depend on time explicitly (a
+    /// signal source); the default ignores it.
+    fn set_time(&mut self, _time: f64) {}
+
     /// Advances the state from t to t + h with the inputs held constant over the step
     /// (the zero-order hold every FMI 2.0 CS master applies when `canInterpolateInputs="false"`).
     fn step(&mut self, values: &[f64], h: f64) -> Result<(), String>;

@@ -16,4 +16,5 @@ macro_rules! register {
 }
 
 // The registry line: adding a controller is its file plus its name here (see the README).
-register!(pid, computed_torque, fo_lag, pi, fopi, pd, fopd);
+#[rustfmt::skip] // one line, however long it gets
+register!(pid, computed_torque, fo_lag, pi, fopi, pd, fopd, waveform, sum);
