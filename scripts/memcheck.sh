@@ -9,7 +9,7 @@ root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 cd "$root"
 command -v valgrind >/dev/null \
   || { echo "memcheck: valgrind is not installed (scripts/setup-system.sh installs it)" >&2; exit 1; }
-tests=(fuzz state_machine behaviour limits)
+tests=(fuzz state_machine behaviour limits sources)
 # The executables cargo built for those test targets, from its JSON build messages (no guessing
 # at hashed file names).
 mapfile -t binaries < <(

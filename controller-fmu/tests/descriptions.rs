@@ -50,8 +50,8 @@ const PINNED: [(&str, &str, &str); 9] = [
     ),
     (
         "waveform",
-        "1a3aa2ee1fde279300feec380aba1f943d1dc521cb47aed7ff7a970921edb449",
-        "{f48bce0c-1944-6fa8-7a13-ab5f1a3e8a8b}",
+        "fdad3bcda8baa84e99e4cec66ec1d5faaf904de5dab646d47f251601e9035235",
+        "{90578468-7319-2c4e-f95d-74a11f8033bd}",
     ),
     (
         "sum",

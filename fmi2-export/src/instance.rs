@@ -192,6 +192,9 @@ impl Instance {
         if !self.state_initialized {
             // Until initialization ends the initial state follows the latest inputs.
             self.model.initialize(&self.values);
+            if let Err(e) = self.model.check_initial_state() {
+                return fail(format!("initial state rejected: {e}"));
+            }
             self.outputs_fresh = false;
         }
         if !self.outputs_fresh {
@@ -371,6 +374,17 @@ impl Instance {
             return fail("the FMU state has the wrong number of values");
         }
         let initialized = !matches!(s.phase, Instantiated | InitializationMode);
+        if initialized && self.configured && self.same_parameters(&s.values) {
+            // The model is configured for exactly these parameters (the usual rollback of a
+            // master): only its dynamic state needs restoring. For a plant this saves
+            // rebuilding, i.e. recompiling its model file.
+            if let Err(e) = self.model.set_state(&s.state) {
+                return fail(format!("the FMU state does not fit this model: {e}"));
+            }
+            self.values.clone_from(&s.values);
+            self.state_initialized = true;
+            return self.finish_restore(s);
+        }
         let mut model = self.info.new.make();
         let mut values = s.values.clone();
         if initialized {
@@ -385,6 +399,23 @@ impl Instance {
         self.values = values;
         self.configured = initialized;
         self.state_initialized = initialized;
+        self.finish_restore(s)
+    }
+
+    /// Whether `values` holds the same parameter values as the instance.
+    fn same_parameters(&self, values: &[f64]) -> bool {
+        self.info
+            .variables
+            .iter()
+            .filter(|v| v.causality == Causality::Parameter)
+            .all(|v| {
+                let i = v.vr as usize;
+                self.values.get(i).map(|x| x.to_bits()) == values.get(i).map(|x| x.to_bits())
+            })
+    }
+
+    /// The time bookkeeping and phase of a restored snapshot.
+    fn finish_restore(&mut self, s: &Snapshot) -> Outcome {
         self.outputs_fresh = false;
         self.time = s.time;
         self.start_time = s.start_time;

@@ -28,6 +28,14 @@ pub trait Model: Send {
     /// Puts the dynamic state at its initial value, given the inputs at the start time.
     fn initialize(&mut self, values: &[f64]);
 
+    /// Whether the state [`Model::initialize`] produced is usable: a physics engine may reject
+    /// an initial condition (a plant's MuJoCo flags a huge initial velocity). An error fails the
+    /// call that needed the initial state (typically `fmi2ExitInitializationMode`) with the
+    /// reason. The default accepts every state.
+    fn check_initial_state(&self) -> Result<(), String> {
+        Ok(())
+    }
+
     /// Writes the outputs for the current state and inputs (direct feedthrough included).
     fn outputs(&self, values: &mut [f64]);
 

@@ -463,13 +463,14 @@ impl Plant {
     ///
     /// # Errors
     /// [`PlantError::UnknownObject`] when the model has no such hinge or slide joint,
-    /// [`PlantError::InvalidParameter`] for a non-finite value.
+    /// [`PlantError::InvalidParameter`] for a non-finite value, [`PlantError::Simulation`] /
+    /// [`PlantError::Diverged`] when MuJoCo rejects the resulting state (the plant is then
+    /// failed until [`reset`](Self::reset)).
     pub fn set_joint_position(&mut self, joint: &str, value: f64) -> Result<(), PlantError> {
         let adr = self.scalar_joint(joint)?.0;
         finite("joint position", value)?;
         self.data.qpos_mut()[adr] = value;
-        self.refresh();
-        Ok(())
+        self.refresh_checked()
     }
 
     /// Sets the velocity of the scalar joint `joint` and recomputes the outputs.
@@ -480,8 +481,20 @@ impl Plant {
         let adr = self.scalar_joint(joint)?.1;
         finite("joint velocity", value)?;
         self.data.qvel_mut()[adr] = value;
+        self.refresh_checked()
+    }
+
+    /// [`refresh`](Self::refresh) after a change of the state, failing (and leaving the plant
+    /// failed, as a failed step does) when MuJoCo rejects the new state: it flags and resets a
+    /// huge velocity, for example, which must not pass as the initial state asked for.
+    fn refresh_checked(&mut self) -> Result<(), PlantError> {
+        let t = self.data.time();
         self.refresh();
-        Ok(())
+        let result = self.check_warnings(t).and_then(|()| self.check_finite());
+        if let Err(e) = &result {
+            self.failed = Some(e.clone());
+        }
+        result
     }
 
     /// Position of the scalar joint `joint` at the current state.

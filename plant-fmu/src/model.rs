@@ -42,6 +42,8 @@ pub struct PlantModel {
     plant: Option<Plant>,
     /// The parameter values `plant` was built with.
     built_with: Vec<f64>,
+    /// Why the initial conditions could not be applied (MuJoCo rejected the state).
+    initial_error: Option<String>,
 }
 
 impl PlantModel {
@@ -52,6 +54,7 @@ impl PlantModel {
             layout,
             plant: None,
             built_with: Vec::new(),
+            initial_error: None,
         }
     }
 
@@ -121,16 +124,24 @@ impl Model for PlantModel {
         };
         // Idempotent (called again whenever an input changes during initialization): a joint
         // already where its parameter puts it is left alone.
-        for (i, j) in layout.joints.iter().enumerate() {
-            let q = values[layout.initial_position(i)];
-            if plant.joint_position(&j.name).ok() != Some(q) {
-                let _ = plant.set_joint_position(&j.name, q);
+        let mut apply = || -> Result<(), mujoco_plant::PlantError> {
+            for (i, j) in layout.joints.iter().enumerate() {
+                let q = values[layout.initial_position(i)];
+                if plant.joint_position(&j.name).ok() != Some(q) {
+                    plant.set_joint_position(&j.name, q)?;
+                }
+                let v = values[layout.initial_velocity(i)];
+                if v != 0.0 {
+                    plant.set_joint_velocity(&j.name, v)?;
+                }
             }
-            let v = values[layout.initial_velocity(i)];
-            if v != 0.0 {
-                let _ = plant.set_joint_velocity(&j.name, v);
-            }
-        }
+            Ok(())
+        };
+        self.initial_error = apply().err().map(|e| e.to_string());
+    }
+
+    fn check_initial_state(&self) -> Result<(), String> {
+        self.initial_error.clone().map_or(Ok(()), Err)
     }
 
     fn outputs(&self, values: &mut [f64]) {

@@ -197,3 +197,22 @@ fn a_wrong_guid_gives_null_naming_what_the_binary_provides() {
         "{err:?}"
     );
 }
+
+#[test]
+fn an_initial_state_mujoco_rejects_fails_initialization_with_the_reason() {
+    // A swing rate of 1e12 rad/s: MuJoCo flags the velocity (mjWARN_BADQVEL) as soon as the
+    // state is evaluated, and would reset it; it must not pass as the initial state asked for.
+    let fmu = Fmu::new("crane3d");
+    assert_eq!(fmu.setup(), FMI2_OK);
+    assert_eq!(fmu.enter(), FMI2_OK);
+    assert_eq!(fmu.set("initial_velocity.alpha", 1e12), FMI2_OK);
+    assert_eq!(fmu.exit(), FMI2_ERROR);
+    let errors = fmu.errors();
+    assert!(
+        errors.iter().any(|m| m.starts_with("fmi2ExitInitializationMode:")
+            && m.contains("initial state rejected")
+            && m.contains("mjWARN_BADQVEL")),
+        "{errors:?}"
+    );
+    assert_eq!(fmu.step(0.01), FMI2_ERROR);
+}

@@ -56,7 +56,7 @@ def test_interfaces():
     assert not [v for v in waveform.values() if v.causality == "input"]
     assert (waveform["kind"].type, waveform["kind"].variability) == ("Integer", "fixed")
     assert waveform["limited"].type == "Boolean"
-    assert (waveform["time"].unit, waveform["frequency"].unit, waveform["y"].unit) == ("s", "1/s", "1")
+    assert (waveform["time"].unit, waveform["frequency"].unit, waveform["y"].unit) == ("s", "Hz", "1")
     md = read_model_description(str(fmu_path("sum")))
     out = md.outputs[0]
     assert out.variable.name == "y"
