@@ -209,9 +209,11 @@ fn an_initial_state_mujoco_rejects_fails_initialization_with_the_reason() {
     assert_eq!(fmu.exit(), FMI2_ERROR);
     let errors = fmu.errors();
     assert!(
-        errors.iter().any(|m| m.starts_with("fmi2ExitInitializationMode:")
-            && m.contains("initial state rejected")
-            && m.contains("mjWARN_BADQVEL")),
+        errors
+            .iter()
+            .any(|m| m.starts_with("fmi2ExitInitializationMode:")
+                && m.contains("initial state rejected")
+                && m.contains("mjWARN_BADQVEL")),
         "{errors:?}"
     );
     assert_eq!(fmu.step(0.01), FMI2_ERROR);

@@ -101,7 +101,12 @@ fn expected(id: &str) -> Vec<Expected> {
     }
     for j in &joints {
         let unit = if j.slide { "N" } else { "N*m" };
-        want.push(param(format!("load.{}", j.name), Kind::Real, Some(unit), 0.0));
+        want.push(param(
+            format!("load.{}", j.name),
+            Kind::Real,
+            Some(unit),
+            0.0,
+        ));
     }
     for j in &joints {
         let name = format!("load_time.{}", j.name);

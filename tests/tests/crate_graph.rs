@@ -3,7 +3,6 @@
 //! the dependent binary (`cosim` loads FMUs itself) and tie the dependent to one FMU family; the
 //! FMU families are reached through their packagers and the export layer instead.
 
-
 #![allow(clippy::expect_used)]
 use std::collections::HashSet;
 use std::process::Command;
@@ -12,11 +11,21 @@ use std::process::Command;
 fn no_crate_depends_on_a_cdylib_crate() {
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
     let out = Command::new(cargo)
-        .args(["metadata", "--format-version", "1", "--no-deps", "--offline"])
+        .args([
+            "metadata",
+            "--format-version",
+            "1",
+            "--no-deps",
+            "--offline",
+        ])
         .current_dir(env!("CARGO_MANIFEST_DIR"))
         .output()
         .expect("cargo metadata runs");
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let meta: serde_json::Value = serde_json::from_slice(&out.stdout).expect("metadata is JSON");
     let packages = meta["packages"].as_array().expect("packages");
     let cdylibs: HashSet<&str> = packages
@@ -36,7 +45,10 @@ fn no_crate_depends_on_a_cdylib_crate() {
     assert_eq!(cdylibs, HashSet::from(["controller-fmu", "plant-fmu"]));
     for p in packages {
         for d in p["dependencies"].as_array().into_iter().flatten() {
-            let (from, to) = (p["name"].as_str().unwrap_or(""), d["name"].as_str().unwrap_or(""));
+            let (from, to) = (
+                p["name"].as_str().unwrap_or(""),
+                d["name"].as_str().unwrap_or(""),
+            );
             assert!(
                 !cdylibs.contains(to),
                 "`{from}` depends on the cdylib crate `{to}`: reach an FMU family through its \
