@@ -1,9 +1,12 @@
 //! Speed of the orchestrated loop against raw MuJoCo stepping, in one process.
 //!
 //! Baseline: mujoco-rs stepping the same model with the same substeps and nothing else. Then the
-//! plant API alone, the full engine (PI FMU through the C API + recording) without telemetry,
-//! and with Zenoh telemetry publishing every frame (with and without a subscriber). Reports
-//! steps/s and the ratio to the baseline; the architecture's target is ≥ 0.8 for the engine.
+//! plant API alone, the full engine (PI FMU through the C API + the observers of `cosim run`:
+//! CSV streamed to a file, metrics spill, plot decimation) without telemetry, and with Zenoh
+//! telemetry publishing every frame (with and without a subscriber). Each engine variant is
+//! timed from the first step to the last row handed to the observers (not the CSV's last write,
+//! the metrics' passes or the SVG after the loop). Reports steps/s and the ratio to the
+//! baseline; the architecture's target is ≥ 0.8 for the engine.
 //!
 //! Run: `cargo bench -p orchestrator --bench loop_speed` (needs `cargo fmu` first).
 
@@ -12,7 +15,11 @@ use std::time::{Duration, Instant};
 
 use mujoco_plant::Plant;
 use mujoco_rs::prelude::{MjData, MjModel};
-use orchestrator::engine::{Engine, Recording};
+use orchestrator::csv::CsvWriter;
+use orchestrator::engine::Engine;
+use orchestrator::metrics::{MetricsRecorder, metric_specs};
+use orchestrator::observer::{Observer, RecordingError};
+use orchestrator::plot::{Panel, PlotRecorder};
 use orchestrator::scenario::Scenario;
 use orchestrator::telemetry::{Telemetry, zenoh_config};
 use std::sync::Arc;
@@ -51,16 +58,44 @@ fn scenario(telemetry: bool, port: u16) -> Scenario {
     s
 }
 
+/// Notes when it saw the last row: the end of the loop, before the observers finish.
+struct LastRow(Option<Instant>);
+
+impl Observer for LastRow {
+    fn step(&mut self, _step: u64, _values: &[f64]) -> Result<(), RecordingError> {
+        self.0 = Some(Instant::now());
+        Ok(())
+    }
+}
+
 fn run_engine(s: &Scenario, telemetry: Option<&mut Telemetry>) -> Duration {
     let mut engine = Engine::new(s, false).unwrap_or_else(|e| panic!("{e:#}"));
-    let mut rec = Recording::default();
-    let t = Instant::now();
-    match telemetry {
-        Some(t) => engine.run(&mut rec, &mut |k, row| t.publish(k, row)),
-        None => engine.run(&mut rec, &mut |_, _| {}),
+    let dir = tempfile::tempdir().unwrap_or_else(|e| panic!("{e}"));
+    let mut csv = CsvWriter::new(dir.path().join("signals.csv"));
+    let mut metrics = MetricsRecorder::new(metric_specs(s), dir.path());
+    let panels = vec![
+        Panel {
+            title: "x".into(),
+            signals: vec!["ref.x".into(), "plant.x".into()],
+        },
+        Panel {
+            title: "inputs".into(),
+            signals: vec!["plant.ux".into(), "plant.uy".into(), "plant.uz".into()],
+        },
+    ];
+    let mut plot = PlotRecorder::new(panels, dir.path().join("plot.svg"));
+    let mut last = LastRow(None);
+    let mut observers: Vec<&mut dyn Observer> = vec![&mut csv, &mut metrics, &mut plot];
+    if let Some(t) = telemetry {
+        observers.push(t);
     }
-    .unwrap_or_else(|e| panic!("{e:#}"));
-    t.elapsed()
+    observers.push(&mut last);
+    let t = Instant::now();
+    engine
+        .run(&mut observers)
+        .unwrap_or_else(|e| panic!("{e:#}"));
+    drop(observers);
+    last.0.map_or(Duration::MAX, |end| end - t)
 }
 
 fn main() {
@@ -158,7 +193,7 @@ fn main() {
     let names = [
         "raw mujoco-rs (baseline)",
         "plant API",
-        "engine: PI FMU + recording",
+        "engine: PI FMU + streamed recording",
         "engine + Zenoh telemetry, no subscriber",
         "engine + Zenoh telemetry, 1 subscriber",
     ];

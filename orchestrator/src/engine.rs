@@ -10,14 +10,19 @@
 //! read; plant inputs = sum of the controller outputs driving them + disturbances at t; the row
 //! is recorded; the plant steps to t + h with those inputs held (zero-order hold). A controller
 //! therefore acts on the measurement of the same instant, with no extra sample of delay.
-
-use std::path::Path;
+//!
+//! Recording is the observers' business ([`crate::observer`]): each row goes to every observer
+//! as it is made and the engine keeps nothing, so memory does not grow with the run. A stop
+//! request ([`StopFlag`]) is honoured at the next communication point, which is recorded as the
+//! last row, like the row at the stop time (with the controller outputs of the step before).
 
 use anyhow::{Context, Result, anyhow, bail};
 use mujoco_plant::{Disturbance, Plant};
 
 use crate::fmi::model_description::VariableType;
 use crate::fmi::{Causality, Fmu, Instance, ModelDescription};
+use crate::interrupt::StopFlag;
+pub use crate::observer::{Ended, Observer, Outcome, Recording};
 use crate::scenario::{Load, ParameterValue, PlantSection, Scenario, Waveform};
 
 /// A named signal with its unit.
@@ -66,29 +71,6 @@ impl std::fmt::Debug for Engine {
             .field("signals", &self.signals.len())
             .field("steps", &self.steps)
             .finish_non_exhaustive()
-    }
-}
-
-/// What a run recorded: row-major samples, one row per communication point.
-#[derive(Debug, Clone, Default)]
-pub struct Recording {
-    pub signals: Vec<Signal>,
-    pub data: Vec<f64>,
-}
-
-impl Recording {
-    pub fn rows(&self) -> usize {
-        self.data.len().checked_div(self.signals.len()).unwrap_or(0)
-    }
-
-    pub fn column(&self, name: &str) -> Option<Vec<f64>> {
-        let j = self.signals.iter().position(|s| s.name == name)?;
-        Some(
-            self.data
-                .chunks_exact(self.signals.len())
-                .map(|row| row[j])
-                .collect(),
-        )
     }
 }
 
@@ -328,23 +310,49 @@ impl Engine {
         }
     }
 
-    /// Runs to the stop time. `observe(k, row)` sees every recorded row (telemetry, progress).
-    /// On an error the rows recorded so far stay in `recording`.
-    pub fn run(
+    /// Runs to the stop time, handing every row to the observers in order.
+    pub fn run(&mut self, observers: &mut [&mut dyn Observer]) -> Result<Ended> {
+        self.run_until(observers, &StopFlag::default())
+    }
+
+    /// Runs to the stop time or until `stop` is requested, whichever comes first. The
+    /// observers get `start`, one `step` per row and, however the run ends, `finish`. An error
+    /// (an FMU, the plant, an observer) ends the run; the rows before it were handed on.
+    pub fn run_until(
         &mut self,
-        recording: &mut Recording,
-        observe: &mut dyn FnMut(u64, &[f64]),
-    ) -> Result<()> {
-        recording.signals = self.signals.clone();
-        recording.data.clear();
-        recording
-            .data
-            .reserve((self.steps as usize + 1) * self.signals.len());
+        observers: &mut [&mut dyn Observer],
+        stop: &StopFlag,
+    ) -> Result<Ended> {
+        let result = self.step_all(observers, stop);
+        let outcome = match &result {
+            Ok(end) => Outcome::from(*end),
+            Err(e) => Outcome::Failed {
+                error: format!("{e:#}"),
+            },
+        };
+        let mut finished = Ok(());
+        for o in observers.iter_mut() {
+            let r = o.finish(&outcome);
+            if finished.is_ok() {
+                finished = r;
+            }
+        }
+        let end = result?;
+        finished.context("recording")?;
+        Ok(end)
+    }
+
+    fn step_all(&mut self, observers: &mut [&mut dyn Observer], stop: &StopFlag) -> Result<Ended> {
+        for o in observers.iter_mut() {
+            o.start(&self.signals).context("recording")?;
+        }
         let h = self.step;
-        for k in 0..=self.steps {
+        let mut k = 0u64;
+        let end = loop {
             let t = k as f64 * h;
             self.sample_sources(t);
-            let last = k == self.steps;
+            let interrupted = stop.requested().filter(|_| k < self.steps);
+            let last = k == self.steps || interrupted.is_some();
             if !last {
                 for c in &mut self.controllers {
                     gather(&self.bus, &c.input_sources, &mut c.input_buffer);
@@ -368,18 +376,25 @@ impl Engine {
                     self.plant.set_input(p.index, u);
                 }
             }
-            recording.data.extend_from_slice(&self.bus);
-            observe(k, &self.bus);
-            if !last {
-                self.plant
-                    .step()
-                    .with_context(|| format!("plant step at t = {t} s"))?;
+            for o in observers.iter_mut() {
+                o.step(k, &self.bus)
+                    .with_context(|| format!("recording at t = {t} s"))?;
             }
-        }
+            if last {
+                break match interrupted {
+                    Some(signal) => Ended::Interrupted { signal },
+                    None => Ended::Finished,
+                };
+            }
+            self.plant
+                .step()
+                .with_context(|| format!("plant step at t = {t} s"))?;
+            k += 1;
+        };
         for c in &mut self.controllers {
             c.instance.terminate()?;
         }
-        Ok(())
+        Ok(end)
     }
 }
 
@@ -500,33 +515,4 @@ fn gather(bus: &[f64], sources: &[usize], out: &mut [f64]) {
     for (o, &s) in out.iter_mut().zip(sources) {
         *o = bus[s];
     }
-}
-
-/// Writes the recording as CSV: header `name [unit]`, one row per communication point, values
-/// in Rust's shortest round-trip form (parsing them gives back the exact f64).
-pub fn write_csv(recording: &Recording, path: &Path) -> Result<()> {
-    use std::io::Write;
-    let file = std::fs::File::create(path)
-        .with_context(|| format!("cannot create '{}'", path.display()))?;
-    let mut w = std::io::BufWriter::new(file);
-    let header: Vec<String> = recording
-        .signals
-        .iter()
-        .map(|s| format!("{} [{}]", s.name, s.unit))
-        .collect();
-    writeln!(w, "{}", header.join(","))?;
-    let mut line = String::new();
-    for row in recording.data.chunks_exact(recording.signals.len().max(1)) {
-        line.clear();
-        for (j, v) in row.iter().enumerate() {
-            if j > 0 {
-                line.push(',');
-            }
-            line.push_str(&v.to_string());
-        }
-        writeln!(w, "{line}")?;
-    }
-    w.flush()
-        .with_context(|| format!("writing '{}'", path.display()))?;
-    Ok(())
 }

@@ -1,10 +1,13 @@
 //! Co-simulation engine: loads FMI 2.0 controller FMUs, steps them against a MuJoCo plant,
-//! records every signal, measures the response and publishes it over Zenoh.
+//! streams every signal to disk, measures the response and publishes it over Zenoh.
 
 pub mod cli;
+pub mod csv;
 pub mod engine;
 pub mod fmi;
+pub mod interrupt;
 pub mod metrics;
+pub mod observer;
 pub mod overrides;
 pub mod plot;
 pub mod runner;

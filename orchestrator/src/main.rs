@@ -6,7 +6,7 @@ use orchestrator::cli::Cli;
 fn main() -> std::process::ExitCode {
     let cli = Cli::parse();
     match orchestrator::cli::run(cli) {
-        Ok(()) => std::process::ExitCode::SUCCESS,
+        Ok(code) => code,
         Err(err) => {
             // `{:#}` prints the whole context chain on one line: "what failed: why".
             eprintln!("cosim: error: {err:#}");

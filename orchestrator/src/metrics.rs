@@ -16,8 +16,23 @@
 //!   rise and settling do not apply; a static offset the controller leaves (a PD's) does not
 //!   count against it.
 
+//!
+//! A long run's signals are not held in memory: [`MetricsRecorder`] (an observer) spills the
+//! measured signals (time, signal and reference of each `[[metrics]]` entry, as raw f64) to an
+//! unnamed temporary file beside the results and computes the metrics in two streaming passes
+//! over it when the run ends ([`StreamedStepMetrics`]), with the same floating-point operations
+//! in the same order as [`step_metrics`], so the values are bit for bit the same.
+
+use std::fs::File;
+use std::io::{BufReader, BufWriter, Read, Seek, Write};
+use std::path::PathBuf;
+
 use control_math::metrics;
 use serde::Serialize;
+
+use crate::engine::Signal;
+use crate::observer::{Observer, Outcome, RecordingError};
+use crate::scenario::{Scenario, Waveform};
 
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct StepMetrics {
@@ -109,9 +124,486 @@ fn settle(t: &[f64], k0: usize, step_time: f64, outside: impl Fn(usize) -> bool)
     }
 }
 
+/// One `[[metrics]]` entry, resolved: which signal against which reference, from when, and
+/// whether the reference steps (else it is a regulation problem; see [`step_metrics`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct MetricSpec {
+    pub signal: String,
+    pub reference: String,
+    pub step_time: f64,
+    pub reference_steps: bool,
+}
+
+/// The scenario's `[[metrics]]`: the step time is `from`, else the reference's start time.
+pub fn metric_specs(scenario: &Scenario) -> Vec<MetricSpec> {
+    scenario
+        .metrics
+        .iter()
+        .map(|m| {
+            let reference = scenario
+                .references
+                .iter()
+                .find(|rf| format!("ref.{}", rf.name) == m.reference);
+            MetricSpec {
+                signal: m.signal.clone(),
+                reference: m.reference.clone(),
+                step_time: m
+                    .from
+                    .unwrap_or_else(|| reference.map(|rf| rf.signal.start_time()).unwrap_or(0.0)),
+                reference_steps: reference
+                    .is_some_and(|rf| !matches!(rf.signal, Waveform::Constant { .. })),
+            }
+        })
+        .collect()
+}
+
+/// [`step_metrics`] in two streaming passes over the samples, in constant memory: feed every
+/// sample `(t, y, r)` in order to [`first_pass`](Self::first_pass), then the same samples again
+/// to [`second_pass`](Self::second_pass), then take [`result`](Self::result). The first pass
+/// finds the step's sample, the final values and the peak deviation; the second, which knows
+/// them, the integrals, the crossings and the settling times.
+#[derive(Debug, Clone)]
+pub struct StreamedStepMetrics {
+    step_time: f64,
+    reference_steps: bool,
+    // First pass.
+    n: u64,
+    k0: Option<u64>,
+    y_at_k0: f64,
+    y_first: f64,
+    peak_from_k0: f64,
+    peak_from_first: f64,
+    last_y: f64,
+    last_r: f64,
+    // Second pass.
+    second: Option<Second>,
+}
+
+#[derive(Debug, Clone)]
+struct Second {
+    k: u64,
+    k0: u64,
+    y0: f64,
+    peak: f64,
+    delta: f64,
+    sgn: f64,
+    /// Rise, settling and overshoot apply (the reference steps by a finite, non-zero Δ).
+    steps: bool,
+    prev: Option<(f64, f64, f64)>,
+    iae: f64,
+    ise: f64,
+    deviation: Settle,
+    rise_lo: Option<f64>,
+    rise_hi: Option<f64>,
+    settling: Settle,
+    y_os: f64,
+}
+
+/// The first sample after which a condition holds to the end of the record: the time of the
+/// first sample if it always held, `None` if the last sample is outside.
+#[derive(Debug, Clone, Copy)]
+struct Settle {
+    time: Option<f64>,
+    outside: bool,
+    seen: bool,
+}
+
+impl Settle {
+    fn new() -> Self {
+        Self {
+            time: None,
+            outside: false,
+            seen: false,
+        }
+    }
+
+    fn push(&mut self, time: f64, outside: bool) {
+        if outside {
+            self.time = None;
+            self.outside = true;
+        } else if self.outside || !self.seen {
+            self.time = Some(time);
+            self.outside = false;
+        }
+        self.seen = true;
+    }
+}
+
+impl StreamedStepMetrics {
+    pub fn new(step_time: f64, reference_steps: bool) -> Self {
+        Self {
+            step_time,
+            reference_steps,
+            n: 0,
+            k0: None,
+            y_at_k0: 0.0,
+            y_first: 0.0,
+            peak_from_k0: 0.0,
+            peak_from_first: 0.0,
+            last_y: 0.0,
+            last_r: 0.0,
+            second: None,
+        }
+    }
+
+    pub fn first_pass(&mut self, t: f64, y: f64, r: f64) {
+        if self.n == 0 {
+            self.y_first = y;
+        }
+        if self.k0.is_none() && t >= self.step_time {
+            self.k0 = Some(self.n);
+            self.y_at_k0 = y;
+        }
+        if self.k0.is_some() {
+            self.peak_from_k0 = self.peak_from_k0.max((y - self.y_at_k0).abs());
+        }
+        self.peak_from_first = self.peak_from_first.max((y - self.y_first).abs());
+        self.last_y = y;
+        self.last_r = r;
+        self.n += 1;
+    }
+
+    fn begin_second(&self) -> Second {
+        // As `step_metrics`: no sample at or after the step time means the whole record.
+        let (k0, y0, peak) = match self.k0 {
+            Some(k0) => (k0, self.y_at_k0, self.peak_from_k0),
+            None => (0, self.y_first, self.peak_from_first),
+        };
+        let delta = self.last_r - y0;
+        Second {
+            k: 0,
+            k0,
+            y0,
+            peak,
+            delta,
+            sgn: delta.signum(),
+            steps: self.reference_steps && delta != 0.0 && delta.is_finite(),
+            prev: None,
+            iae: std::iter::empty::<f64>().sum(),
+            ise: std::iter::empty::<f64>().sum(),
+            deviation: Settle::new(),
+            rise_lo: None,
+            rise_hi: None,
+            settling: Settle::new(),
+            y_os: f64::NEG_INFINITY,
+        }
+    }
+
+    pub fn second_pass(&mut self, t: f64, y: f64, r: f64) {
+        if self.second.is_none() {
+            self.second = Some(self.begin_second());
+        }
+        let Some(s) = self.second.as_mut() else {
+            return;
+        };
+        let k = s.k;
+        s.k += 1;
+        if k < s.k0 {
+            return;
+        }
+        // The window from the step on, time measured from the step (as `step_metrics`).
+        let tw = t - self.step_time;
+        let e = r - y;
+        let (ae, e2) = (e.abs(), e * e);
+        if let Some((tp, aep, e2p)) = s.prev {
+            s.iae += 0.5 * (tw - tp) * (aep + ae);
+            s.ise += 0.5 * (tw - tp) * (e2p + e2);
+        }
+        s.prev = Some((tw, ae, e2));
+        s.deviation.push(tw, (y - s.y0).abs() > 0.02 * s.peak);
+        if s.steps {
+            // control-math's `step_info` on z = y − y0 against Δ, band 2 %.
+            let z = y - s.y0;
+            let (delta, sgn) = (s.delta, s.sgn);
+            if s.rise_lo.is_none() && sgn * (z - 0.1 * delta) >= 0.0 {
+                s.rise_lo = Some(tw);
+            }
+            if s.rise_hi.is_none() && sgn * (z - 0.9 * delta) >= 0.0 {
+                s.rise_hi = Some(tw);
+            }
+            s.settling.push(tw, (z / delta - 1.0).abs() >= 0.02);
+            s.y_os = s.y_os.max(sgn * z);
+        }
+    }
+
+    /// The metrics, as [`step_metrics`] gives them for the same samples (`None` for fewer than
+    /// two samples).
+    pub fn result(&self) -> Option<StepMetrics> {
+        if self.n < 2 {
+            return None;
+        }
+        let fresh;
+        let s = match &self.second {
+            Some(s) => s,
+            None => {
+                fresh = self.begin_second();
+                &fresh
+            }
+        };
+        let r_final = self.last_r;
+        let mut m = StepMetrics {
+            signal: String::new(),
+            reference: String::new(),
+            unit: String::new(),
+            step_time: self.step_time,
+            final_reference: r_final,
+            final_value: self.last_y,
+            overshoot_percent: 0.0,
+            rise_time: None,
+            settling_time: None,
+            iae: s.iae,
+            ise: s.ise,
+            steady_state_error: r_final - self.last_y,
+            peak_deviation: s.peak,
+            deviation_settling_time: s.deviation.time,
+        };
+        if s.steps {
+            m.rise_time = match (s.rise_lo, s.rise_hi) {
+                (Some(lo), Some(hi)) => Some(hi - lo).filter(|v| v.is_finite()),
+                _ => None,
+            };
+            m.settling_time = s.settling.time.filter(|v| v.is_finite());
+            let dy = s.y_os.abs() - s.delta.abs();
+            m.overshoot_percent = if dy > 0.0 {
+                (100.0 * dy / s.delta).abs()
+            } else {
+                0.0
+            };
+        }
+        Some(m)
+    }
+}
+
+/// Computes the metrics of the scenario's `[[metrics]]` entries at the end of a run, holding
+/// only a row buffer in memory: an [`Observer`] that spills time, signal and reference of each
+/// entry to an unnamed temporary file in `spill_dir` and makes two passes over it at `finish`.
+/// Entries whose signals the run does not have are left out.
+#[derive(Debug)]
+pub struct MetricsRecorder {
+    specs: Vec<MetricSpec>,
+    spill_dir: PathBuf,
+    time: usize,
+    active: Vec<(usize, usize, usize)>,
+    units: Vec<String>,
+    spill: Option<BufWriter<File>>,
+    row: Vec<u8>,
+    results: Vec<StepMetrics>,
+}
+
+impl MetricsRecorder {
+    pub fn new(specs: Vec<MetricSpec>, spill_dir: impl Into<PathBuf>) -> Self {
+        Self {
+            specs,
+            spill_dir: spill_dir.into(),
+            time: 0,
+            active: Vec::new(),
+            units: Vec::new(),
+            spill: None,
+            row: Vec::new(),
+            results: Vec::new(),
+        }
+    }
+
+    /// The metrics, after `finish`.
+    pub fn metrics(&self) -> &[StepMetrics] {
+        &self.results
+    }
+
+    fn compute(&mut self, spill: BufWriter<File>) -> Result<(), RecordingError> {
+        let what = || format!("metrics spill file in '{}'", self.spill_dir.display());
+        let mut file = spill
+            .into_inner()
+            .map_err(|e| RecordingError::io(what(), e.into_error()))?;
+        let width = 1 + 2 * self.active.len();
+        let mut acc: Vec<StreamedStepMetrics> = self
+            .active
+            .iter()
+            .map(|&(i, _, _)| {
+                StreamedStepMetrics::new(self.specs[i].step_time, self.specs[i].reference_steps)
+            })
+            .collect();
+        for pass in 0..2 {
+            file.rewind().map_err(|e| RecordingError::io(what(), e))?;
+            let mut reader = BufReader::with_capacity(1 << 16, &mut file);
+            let mut bytes = vec![0u8; 8 * width];
+            let mut row = vec![0f64; width];
+            loop {
+                match reader.read_exact(&mut bytes) {
+                    Ok(()) => {}
+                    Err(e) if e.kind() == std::io::ErrorKind::UnexpectedEof => break,
+                    Err(e) => return Err(RecordingError::io(what(), e)),
+                }
+                for (v, b) in row.iter_mut().zip(bytes.chunks_exact(8)) {
+                    *v = f64::from_le_bytes([b[0], b[1], b[2], b[3], b[4], b[5], b[6], b[7]]);
+                }
+                for (j, a) in acc.iter_mut().enumerate() {
+                    let (t, y, r) = (row[0], row[1 + 2 * j], row[2 + 2 * j]);
+                    if pass == 0 {
+                        a.first_pass(t, y, r);
+                    } else {
+                        a.second_pass(t, y, r);
+                    }
+                }
+            }
+        }
+        self.results = acc
+            .iter()
+            .zip(&self.active)
+            .zip(&self.units)
+            .filter_map(|((a, &(i, _, _)), unit)| {
+                let mut m = a.result()?;
+                m.signal = self.specs[i].signal.clone();
+                m.reference = self.specs[i].reference.clone();
+                m.unit = unit.clone();
+                Some(m)
+            })
+            .collect();
+        Ok(())
+    }
+}
+
+impl Observer for MetricsRecorder {
+    fn start(&mut self, signals: &[Signal]) -> Result<(), RecordingError> {
+        let index = |name: &str| signals.iter().position(|s| s.name == name);
+        self.active.clear();
+        self.units.clear();
+        self.results.clear();
+        let Some(time) = index("time") else {
+            return Ok(());
+        };
+        self.time = time;
+        for (i, spec) in self.specs.iter().enumerate() {
+            if let (Some(y), Some(r)) = (index(&spec.signal), index(&spec.reference)) {
+                self.active.push((i, y, r));
+                self.units.push(signals[y].unit.clone());
+            }
+        }
+        if !self.active.is_empty() {
+            let file = tempfile::tempfile_in(&self.spill_dir).map_err(|e| {
+                RecordingError::io(
+                    format!(
+                        "cannot create a metrics spill file in '{}'",
+                        self.spill_dir.display()
+                    ),
+                    e,
+                )
+            })?;
+            self.spill = Some(BufWriter::with_capacity(1 << 16, file));
+        }
+        Ok(())
+    }
+
+    fn step(&mut self, _step: u64, values: &[f64]) -> Result<(), RecordingError> {
+        let Some(spill) = &mut self.spill else {
+            return Ok(());
+        };
+        self.row.clear();
+        self.row.extend_from_slice(&values[self.time].to_le_bytes());
+        for &(_, y, r) in &self.active {
+            self.row.extend_from_slice(&values[y].to_le_bytes());
+            self.row.extend_from_slice(&values[r].to_le_bytes());
+        }
+        spill.write_all(&self.row).map_err(|e| {
+            RecordingError::io(
+                format!(
+                    "writing the metrics spill file in '{}'",
+                    self.spill_dir.display()
+                ),
+                e,
+            )
+        })
+    }
+
+    fn finish(&mut self, _outcome: &Outcome) -> Result<(), RecordingError> {
+        match self.spill.take() {
+            Some(spill) => self.compute(spill),
+            None => Ok(()),
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The streamed metrics equal `step_metrics` bit for bit.
+    fn assert_streamed_equal(t: &[f64], y: &[f64], r: &[f64], step_time: f64, steps: bool) {
+        let mut s = StreamedStepMetrics::new(step_time, steps);
+        for ((&ti, &yi), &ri) in t.iter().zip(y).zip(r) {
+            s.first_pass(ti, yi, ri);
+        }
+        for ((&ti, &yi), &ri) in t.iter().zip(y).zip(r) {
+            s.second_pass(ti, yi, ri);
+        }
+        let bits = |m: Option<StepMetrics>| {
+            m.map(|m| {
+                let o = |v: Option<f64>| v.map(f64::to_bits);
+                (
+                    [
+                        m.step_time,
+                        m.final_reference,
+                        m.final_value,
+                        m.overshoot_percent,
+                    ]
+                    .map(f64::to_bits),
+                    [m.iae, m.ise, m.steady_state_error, m.peak_deviation].map(f64::to_bits),
+                    [
+                        o(m.rise_time),
+                        o(m.settling_time),
+                        o(m.deviation_settling_time),
+                    ],
+                )
+            })
+        };
+        assert_eq!(
+            bits(s.result()),
+            bits(step_metrics(t, y, r, step_time, steps)),
+            "step_time {step_time}, steps {steps}"
+        );
+    }
+
+    #[test]
+    fn streamed_metrics_are_bit_identical_to_step_metrics() {
+        let t: Vec<f64> = (0..=5000).map(|k| k as f64 * 0.002).collect();
+        let responses: Vec<Vec<f64>> = vec![
+            // Underdamped step at 0.5 s, a disturbance at 6 s, a flat start, a non-settling sine.
+            t.iter()
+                .map(|&ti| {
+                    let x = (ti - 0.5).max(0.0);
+                    let d = if ti > 6.0 {
+                        0.05 * (-(ti - 6.0)).exp()
+                    } else {
+                        0.0
+                    };
+                    0.27 * (1.0 - (-1.2 * x).exp() * (4.0 * x).cos()) + d
+                })
+                .collect(),
+            t.iter().map(|&ti| 0.5 * (3.0 * ti).sin()).collect(),
+            t.iter()
+                .map(|&ti| if ti < 2.0 { 0.0 } else { -1.0 + 1e-3 * ti })
+                .collect(),
+            vec![0.0; t.len()],
+        ];
+        let references = [
+            t.iter()
+                .map(|&ti| if ti < 0.5 { 0.0 } else { 0.27 })
+                .collect::<Vec<_>>(),
+            vec![1.0; t.len()],
+            vec![-1.0; t.len()],
+            vec![0.0; t.len()],
+        ];
+        for y in &responses {
+            for r in &references {
+                for step_time in [0.0, 0.5, 6.0, 9.999, 20.0] {
+                    for steps in [true, false] {
+                        assert_streamed_equal(&t, y, r, step_time, steps);
+                    }
+                }
+            }
+        }
+        assert_streamed_equal(&t[..1], &responses[0][..1], &references[0][..1], 0.0, true);
+        assert_streamed_equal(&t[..2], &responses[0][..2], &references[0][..2], 0.0, true);
+    }
 
     /// First-order lag y = 1 − e^(−t/τ): rise time τ·ln 9, settling τ·ln 50, IAE = τ, no overshoot.
     #[test]

@@ -1,5 +1,11 @@
-//! One complete run of a scenario: engine, telemetry, progress, and the results on disk.
-//! Shared by `cosim run` and `cosim sweep`.
+//! One complete run of a scenario: engine, observers (CSV, metrics, plot, telemetry, progress,
+//! pacing), and the results on disk. Shared by `cosim run` and `cosim sweep`.
+//!
+//! The results folder holds, from the start of the run: `run.json` with the state `running`,
+//! and `signals.csv`, streamed as the run goes ([`crate::csv`] says how often it is flushed).
+//! When the run ends — finished, failed, or interrupted by a stop request — the CSV is
+//! completed, the metrics of what ran are computed, `plot.svg` is drawn and `run.json` is
+//! rewritten with the outcome. Memory does not grow with the run's length.
 
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
@@ -7,10 +13,13 @@ use std::time::{Duration, Instant};
 use anyhow::{Context, Result, bail};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
-use crate::engine::{Engine, Recording, write_csv};
-use crate::metrics::{StepMetrics, step_metrics};
-use crate::plot::{Panel, plot_svg};
-use crate::scenario::{Scenario, Waveform};
+use crate::csv::CsvWriter;
+use crate::engine::{Ended, Engine, Recording, Signal};
+use crate::interrupt::{StopFlag, signal_name};
+use crate::metrics::{MetricsRecorder, StepMetrics, metric_specs, step_metrics};
+use crate::observer::{Observer, Outcome, Pacer, RecordingError};
+use crate::plot::{Curve, Panel, PlotRecorder};
+use crate::scenario::Scenario;
 use crate::telemetry::Telemetry;
 
 /// How to run (what the scenario file does not say).
@@ -24,28 +33,88 @@ pub struct RunOptions {
     /// Wait this long for a telemetry subscriber before stepping.
     pub wait_for_subscriber: Duration,
     pub progress: bool,
+    /// Stop at the next communication point once this is requested (`cosim run` sets it from
+    /// SIGINT and SIGTERM).
+    pub stop: StopFlag,
 }
 
-/// What a run produced. `outcome` is the run's own error (a failing FMU, an unstable plant):
-/// the files hold what was recorded up to it.
+impl RunOptions {
+    /// Into `out_dir`, as fast as possible, quietly, not stoppable from outside.
+    pub fn new(out_dir: impl Into<PathBuf>) -> Self {
+        Self {
+            out_dir: out_dir.into(),
+            debug_logging: false,
+            realtime: None,
+            wait_for_subscriber: Duration::ZERO,
+            progress: false,
+            stop: StopFlag::default(),
+        }
+    }
+}
+
+/// What a run produced. `outcome` is how the run ended: `Ok` when it finished or was
+/// interrupted, `Err` with the run's own error (a failing FMU, an unstable plant, a full disk);
+/// the files hold what was recorded up to then.
 #[derive(Debug)]
 pub struct RunReport {
-    pub recording: Recording,
     pub metrics: Vec<StepMetrics>,
-    pub outcome: Result<()>,
+    pub outcome: Result<Ended>,
+    /// Rows recorded (communication points t = 0, h, 2h, …).
+    pub rows: u64,
     pub wall: Duration,
     pub steps: u64,
     pub step: f64,
     pub csv: PathBuf,
     pub run_json: PathBuf,
     pub plot: PathBuf,
+    plot_data: PlotRecorder,
 }
 
 impl RunReport {
     /// Simulated seconds.
     pub fn simulated(&self) -> f64 {
-        self.recording.rows().saturating_sub(1) as f64 * self.step
+        self.rows.saturating_sub(1) as f64 * self.step
     }
+
+    /// The signal that interrupted the run, if one did.
+    pub fn interrupted(&self) -> Option<i32> {
+        match self.outcome {
+            Ok(Ended::Interrupted { signal }) => Some(signal),
+            _ => None,
+        }
+    }
+
+    /// A plotted signal (the measured ones, their references, the plant inputs), decimated to
+    /// the plot's resolution (every bucket's minimum and maximum).
+    pub fn curve(&self, name: &str) -> Option<Curve> {
+        self.plot_data.curve(name)
+    }
+}
+
+/// Advances the progress bar.
+struct Progress(ProgressBar);
+
+impl Observer for Progress {
+    fn step(&mut self, step: u64, _values: &[f64]) -> Result<(), RecordingError> {
+        if step.is_multiple_of(64) {
+            self.0.set_position(step);
+        }
+        Ok(())
+    }
+
+    fn finish(&mut self, _outcome: &Outcome) -> Result<(), RecordingError> {
+        self.0.finish_and_clear();
+        Ok(())
+    }
+}
+
+/// Writes `run.json` through a temporary file and a rename, so that a process killed meanwhile
+/// leaves the old or the new file, never half of one.
+fn write_run_json(path: &Path, value: &serde_json::Value) -> Result<()> {
+    let tmp = path.with_extension("json.tmp");
+    std::fs::write(&tmp, serde_json::to_string_pretty(value)?)
+        .and_then(|()| std::fs::rename(&tmp, path))
+        .with_context(|| format!("cannot write '{}'", path.display()))
 }
 
 /// Runs the scenario and writes `signals.csv`, `run.json` and `plot.svg` into `out_dir`.
@@ -64,6 +133,10 @@ pub fn execute(scenario: &Scenario, opts: &RunOptions) -> Result<RunReport> {
     })?;
     let mut engine = Engine::new(scenario, opts.debug_logging)?;
     let meta = run_metadata(scenario, &engine);
+    let run_json = opts.out_dir.join("run.json");
+    let mut summary = meta.clone();
+    summary["outcome"] = serde_json::json!({ "state": "running" });
+    write_run_json(&run_json, &summary)?;
 
     let mut telemetry = if scenario.telemetry.enabled {
         let names: Vec<String> = engine.signals().iter().map(|s| s.name.clone()).collect();
@@ -73,7 +146,10 @@ pub fn execute(scenario: &Scenario, opts: &RunOptions) -> Result<RunReport> {
             &names,
             meta.to_string(),
         )?;
-        if !opts.wait_for_subscriber.is_zero() && !t.wait_for_subscriber(opts.wait_for_subscriber) {
+        if !opts.wait_for_subscriber.is_zero()
+            && !t.wait_for_subscriber_until(opts.wait_for_subscriber, &opts.stop)
+            && opts.stop.requested().is_none()
+        {
             eprintln!(
                 "cosim: warning: no telemetry subscriber after {} s; running anyway",
                 opts.wait_for_subscriber.as_secs_f64()
@@ -84,67 +160,72 @@ pub fn execute(scenario: &Scenario, opts: &RunOptions) -> Result<RunReport> {
         None
     };
 
-    let progress = progress_bar(engine.steps(), opts.progress);
-    let started = Instant::now();
-    let pace = opts.realtime.map(|f| engine.step_size() / f);
-    let mut recording = Recording::default();
-    let outcome = engine.run(&mut recording, &mut |k, row| {
-        if let Some(t) = telemetry.as_mut() {
-            t.publish(k, row);
-        }
-        if k % 64 == 0 {
-            progress.set_position(k);
-        }
-        if let Some(dt) = pace {
-            let due = started + Duration::from_secs_f64(dt * k as f64);
-            if let Some(wait) = due.checked_duration_since(Instant::now()) {
-                std::thread::sleep(wait);
-            }
-        }
-    });
-    progress.finish_and_clear();
-    let wall = started.elapsed();
-
-    // Whatever happened, write what was recorded.
     let csv = opts.out_dir.join("signals.csv");
-    write_csv(&recording, &csv)?;
-    let metrics = compute_metrics(scenario, &recording);
     let plot = opts.out_dir.join("plot.svg");
-    if let Err(e) = plot_svg(&recording, &plot_panels(scenario, &engine), &plot) {
-        eprintln!("cosim: warning: {e:#}");
-    }
-    let state = if outcome.is_ok() {
-        "finished"
-    } else {
-        "failed"
+    let mut csv_writer = CsvWriter::new(&csv);
+    let mut metrics = MetricsRecorder::new(metric_specs(scenario), &opts.out_dir);
+    let mut plotter = PlotRecorder::new(plot_panels(scenario, &engine), &plot);
+    let mut progress = Progress(progress_bar(engine.steps(), opts.progress));
+    let mut pacer = match opts.realtime {
+        Some(f) => Some(Pacer::new(
+            Duration::try_from_secs_f64(engine.step_size() / f).map_err(|_| {
+                anyhow::anyhow!(
+                    "--realtime {f}: too slow for a step of {} s",
+                    engine.step_size()
+                )
+            })?,
+            opts.stop.clone(),
+        )),
+        None => None,
     };
-    let mut summary = meta;
+    let mut observers: Vec<&mut dyn Observer> =
+        vec![&mut csv_writer, &mut metrics, &mut plotter, &mut progress];
+    if let Some(t) = telemetry.as_mut() {
+        observers.push(t);
+    }
+    if let Some(p) = pacer.as_mut() {
+        observers.push(p);
+    }
+    let started = Instant::now();
+    let outcome = engine.run_until(&mut observers, &opts.stop);
+    let wall = started.elapsed();
+    drop(observers);
+    if let Some(w) = plotter.warning() {
+        eprintln!("cosim: warning: {w}");
+    }
+
+    let rows = csv_writer.rows();
+    let metrics = metrics.metrics().to_vec();
+    let state = match &outcome {
+        Ok(end) => Outcome::from(*end).state(),
+        Err(_) => "failed",
+    };
     summary["metrics"] = serde_json::to_value(&metrics)?;
     summary["outcome"] = serde_json::json!({
         "state": state,
         "error": outcome.as_ref().err().map(|e| format!("{e:#}")),
-        "rows": recording.rows(),
+        "rows": rows,
         "wall_time_s": wall.as_secs_f64(),
     });
-    let run_json = opts.out_dir.join("run.json");
-    std::fs::write(&run_json, serde_json::to_string_pretty(&summary)?)
-        .with_context(|| format!("cannot write '{}'", run_json.display()))?;
+    if let Ok(Ended::Interrupted { signal }) = outcome {
+        summary["outcome"]["signal"] = signal_name(signal).into();
+    }
+    write_run_json(&run_json, &summary)?;
     if let Some(t) = telemetry {
-        t.status(
-            &serde_json::json!({ "state": state, "metrics": metrics, "rows": recording.rows() }),
-        );
+        t.status(&serde_json::json!({ "state": state, "metrics": metrics, "rows": rows }));
         t.close()?;
     }
     Ok(RunReport {
-        recording,
         metrics,
         outcome,
+        rows,
         wall,
         steps: engine.steps(),
         step: engine.step_size(),
         csv,
         run_json,
         plot,
+        plot_data: plotter,
     })
 }
 
@@ -187,37 +268,32 @@ fn run_metadata(scenario: &Scenario, engine: &Engine) -> serde_json::Value {
     })
 }
 
-/// Step metrics of every `[[metrics]]` entry; the step time is the reference's start time.
+/// Step metrics of every `[[metrics]]` entry of an in-memory recording (what `execute` computes
+/// while streaming, from the same definitions); the step time is the reference's start time.
 pub fn compute_metrics(scenario: &Scenario, recording: &Recording) -> Vec<StepMetrics> {
     let Some(t) = recording.column("time") else {
         return Vec::new();
     };
-    scenario
-        .metrics
-        .iter()
+    metric_specs(scenario)
+        .into_iter()
         .filter_map(|m| {
             let y = recording.column(&m.signal)?;
             let r = recording.column(&m.reference)?;
-            let reference = scenario
-                .references
-                .iter()
-                .find(|rf| format!("ref.{}", rf.name) == m.reference);
-            let step_time = m
-                .from
-                .unwrap_or_else(|| reference.map(|rf| rf.signal.start_time()).unwrap_or(0.0));
-            let steps = reference.is_some_and(|rf| !matches!(rf.signal, Waveform::Constant { .. }));
-            let mut s = step_metrics(&t, &y, &r, step_time, steps)?;
-            s.signal = m.signal.clone();
-            s.reference = m.reference.clone();
-            s.unit = recording
-                .signals
-                .iter()
-                .find(|x| x.name == m.signal)
-                .map(|x| x.unit.clone())
-                .unwrap_or_default();
+            let mut s = step_metrics(&t, &y, &r, m.step_time, m.reference_steps)?;
+            s.unit = unit_of(&recording.signals, &m.signal);
+            s.signal = m.signal;
+            s.reference = m.reference;
             Some(s)
         })
         .collect()
+}
+
+fn unit_of(signals: &[Signal], name: &str) -> String {
+    signals
+        .iter()
+        .find(|x| x.name == name)
+        .map(|x| x.unit.clone())
+        .unwrap_or_default()
 }
 
 fn plot_panels(scenario: &Scenario, engine: &Engine) -> Vec<Panel> {

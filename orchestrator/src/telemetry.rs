@@ -8,7 +8,8 @@
 //!   signal is `time` in s). Encoding `application/octet-stream;cosim-frame-v1`.
 //! - `cosim/<run>/signal/<name>` — with `per_signal = true`: two little-endian `f64`, time and
 //!   value.
-//! - `cosim/<run>/status` — JSON `{"state": "running" | "finished" | "failed", ...}`.
+//! - `cosim/<run>/status` — JSON `{"state": "running" | "finished" | "interrupted" | "failed",
+//!   ...}`.
 //!
 //! Publishing is non-blocking (congestion control `Drop`): a slow subscriber never slows the
 //! co-simulation loop; frames carry their step index so a receiver can see any gap.
@@ -150,6 +151,15 @@ impl Telemetry {
     /// On a match the metadata is put again: a subscriber that was not connected at start
     /// receives it before the first frame.
     pub fn wait_for_subscriber(&self, timeout: Duration) -> bool {
+        self.wait_for_subscriber_until(timeout, &crate::interrupt::StopFlag::default())
+    }
+
+    /// As [`wait_for_subscriber`](Self::wait_for_subscriber), giving up early on a stop request.
+    pub fn wait_for_subscriber_until(
+        &self,
+        timeout: Duration,
+        stop: &crate::interrupt::StopFlag,
+    ) -> bool {
         let deadline = Instant::now() + timeout;
         loop {
             if self
@@ -166,7 +176,7 @@ impl Telemetry {
                     .wait();
                 return true;
             }
-            if Instant::now() >= deadline {
+            if Instant::now() >= deadline || stop.requested().is_some() {
                 return false;
             }
             std::thread::sleep(Duration::from_millis(20));
@@ -205,6 +215,16 @@ impl Telemetry {
             .wait()
             .map_err(|e| anyhow::anyhow!("{e}"))
             .context("telemetry: closing the Zenoh session")
+    }
+}
+
+/// Publishes each row as a frame. The final status, which carries the run's metrics, is put by
+/// whoever computes them ([`crate::runner::execute`], through [`Telemetry::status`]), so
+/// `finish` puts nothing.
+impl crate::observer::Observer for Telemetry {
+    fn step(&mut self, step: u64, values: &[f64]) -> Result<(), crate::observer::RecordingError> {
+        self.publish(step, values);
+        Ok(())
     }
 }
 

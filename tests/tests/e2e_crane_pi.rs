@@ -12,7 +12,7 @@ fn run_once() -> Recording {
     scenario.telemetry.enabled = false;
     let mut engine = Engine::new(&scenario, false).unwrap();
     let mut recording = Recording::default();
-    engine.run(&mut recording, &mut |_, _| {}).unwrap();
+    engine.run(&mut [&mut recording]).unwrap();
     recording
 }
 

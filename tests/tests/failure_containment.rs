@@ -3,8 +3,6 @@
 //! recorded up to then is on disk.
 #![allow(clippy::unwrap_used)]
 
-use std::time::Duration;
-
 use integration_tests::{built_fmu, repo_root};
 use orchestrator::overrides::parse_override;
 use orchestrator::runner::{RunOptions, execute};
@@ -21,13 +19,7 @@ fn failing_fmu_is_contained_and_the_recording_is_kept() {
         Scenario::load_with(repo_root().join("scenarios/crane_pi.toml"), &overrides).unwrap();
     scenario.telemetry.enabled = false;
     let dir = tempfile::tempdir().unwrap();
-    let opts = RunOptions {
-        out_dir: dir.path().to_path_buf(),
-        debug_logging: false,
-        realtime: None,
-        wait_for_subscriber: Duration::ZERO,
-        progress: false,
-    };
+    let opts = RunOptions::new(dir.path());
     let report = execute(&scenario, &opts).unwrap();
     let err = format!("{:#}", report.outcome.unwrap_err());
     assert!(

@@ -21,7 +21,7 @@ fn run(name: &str, overrides: &[&str]) -> (Scenario, Recording) {
     s.telemetry.enabled = false;
     let mut engine = Engine::new(&s, false).unwrap();
     let mut rec = Recording::default();
-    engine.run(&mut rec, &mut |_, _| {}).unwrap();
+    engine.run(&mut [&mut rec]).unwrap();
     (s, rec)
 }
 

@@ -54,14 +54,16 @@ pub enum Command {
     Reproduce(reproduce::Args),
 }
 
-/// Dispatches a parsed command line.
-pub fn run(cli: Cli) -> anyhow::Result<()> {
+/// Dispatches a parsed command line. The exit code is 0 but for an interrupted `run` or
+/// `sweep`: 128 + the signal's number (130 for SIGINT, 143 for SIGTERM).
+pub fn run(cli: Cli) -> anyhow::Result<std::process::ExitCode> {
+    let done = |r: anyhow::Result<()>| r.map(|()| std::process::ExitCode::SUCCESS);
     match cli.command {
         Command::Run(args) => run::run(args),
         Command::Sweep(args) => sweep::run(args),
-        Command::Watch(args) => watch::run(args),
-        Command::Design(args) => design::run(args),
-        Command::Analyze(args) => analyze::run(args),
-        Command::Reproduce(args) => reproduce::run(args),
+        Command::Watch(args) => done(watch::run(args)),
+        Command::Design(args) => done(design::run(args)),
+        Command::Analyze(args) => done(analyze::run(args)),
+        Command::Reproduce(args) => done(reproduce::run(args)),
     }
 }

@@ -1,10 +1,12 @@
 //! `cosim run SCENARIO`: one co-simulation run, with results on disk and telemetry on Zenoh.
 
 use std::path::PathBuf;
+use std::process::ExitCode;
 use std::time::Duration;
 
 use anyhow::{Context, Result};
 
+use crate::interrupt::{StopFlag, exit_status, signal_name};
 use crate::metrics::StepMetrics;
 use crate::overrides::parse_override;
 use crate::runner::{RunOptions, default_out_dir, execute};
@@ -17,6 +19,12 @@ the communication step, and writes to the results folder:
   run.json      scenario, signals with units, step-response metrics, outcome
   plot.svg      measured signals with their references, and the plant inputs
 It prints overshoot, 10-90 % rise time, 2 % settling time and IAE for each [[metrics]] entry.
+
+Results stream to disk while the run goes (signals.csv is flushed at least every 1024 rows or
+0.5 s), so memory does not grow with the run. SIGINT (Ctrl-C) or SIGTERM stops the run at the
+next communication point; the CSV, the metrics of what ran and plot.svg are written, run.json
+says \"state\": \"interrupted\", and cosim exits with 130 (SIGINT) or 143 (SIGTERM). A second
+signal exits at once. If the process dies, signals.csv is valid up to the last flushed row.
 
 SCENARIO FORMAT (TOML; paths relative to the scenario file):
   name = \"crane_pi\"
@@ -44,7 +52,7 @@ Signals: time, ref.<name>, plant.<output>, plant.<input> (as applied), <controll
 TELEMETRY (Zenoh, while the run goes on; see README \"Watching telemetry\"):
   cosim/<name>/meta     JSON metadata (signals, units); also answered to queries
   cosim/<name>/frame    little-endian u64 step index + one f64 per signal, in meta order
-  cosim/<name>/status   JSON {\"state\": \"running\" | \"finished\" | \"failed\"}";
+  cosim/<name>/status   JSON {\"state\": \"running\" | \"finished\" | \"interrupted\" | \"failed\"}";
 
 /// Arguments of `cosim run`.
 #[derive(Debug, clap::Args)]
@@ -89,7 +97,8 @@ pub struct Args {
     pub quiet: bool,
 }
 
-pub fn run(args: Args) -> Result<()> {
+/// Runs the scenario; the exit code is 0, or 128 + the signal's number for an interrupted run.
+pub fn run(args: Args) -> Result<ExitCode> {
     let overrides = args
         .set
         .iter()
@@ -109,12 +118,16 @@ pub fn run(args: Args) -> Result<()> {
     if !args.connect.is_empty() {
         scenario.telemetry.connect = args.connect.clone();
     }
+    let stop = StopFlag::new();
+    stop.on_signals()
+        .context("cannot install the SIGINT/SIGTERM handlers")?;
     let opts = RunOptions {
         out_dir: default_out_dir(&scenario, args.out.as_deref()),
         debug_logging: args.verbose,
         realtime: args.realtime,
         wait_for_subscriber: Duration::from_secs_f64(args.wait_for_subscriber.max(0.0)),
         progress: !args.quiet,
+        stop,
     };
     let report = execute(&scenario, &opts)
         .with_context(|| format!("scenario '{}'", args.scenario.display()))?;
@@ -142,7 +155,18 @@ pub fn run(args: Args) -> Result<()> {
             report.plot.display()
         );
     }
-    Ok(())
+    Ok(match report.interrupted() {
+        Some(signal) => {
+            eprintln!(
+                "cosim: interrupted by {} at t = {} s; what ran is in {}",
+                signal_name(signal),
+                report.simulated(),
+                opts.out_dir.display()
+            );
+            ExitCode::from(u8::try_from(exit_status(signal)).unwrap_or(1))
+        }
+        None => ExitCode::SUCCESS,
+    })
 }
 
 /// One line of response metrics: step metrics when the reference steps, the peak error and its

@@ -2,13 +2,15 @@
 //! summary table of the step metrics and an overlay plot.
 
 use std::path::PathBuf;
+use std::process::ExitCode;
 use std::sync::Mutex;
 use std::sync::atomic::{AtomicUsize, Ordering};
-use std::time::{Duration, Instant};
+use std::time::Instant;
 
 use anyhow::{Context, Result, anyhow, bail};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
+use crate::interrupt::{StopFlag, exit_status, signal_name};
 use crate::metrics::StepMetrics;
 use crate::overrides::{Override, parse_sweep};
 use crate::plot::{Curve, plot_overlay};
@@ -22,7 +24,9 @@ use crate::scenario::Scenario;
         product), in parallel, with telemetry off. Each run writes its own folder run-<i>/ \
         (signals.csv, run.json, plot.svg); the sweep folder gets sweep.csv (one row per run: \
         the swept values, the outcome and the step metrics of every [[metrics]] entry) and \
-        sweep.svg (the first measured signal of every run, overlaid).\n\n\
+        sweep.svg (the first measured signal of every run, overlaid). SIGINT or SIGTERM stops \
+        the runs going at their next communication point (they keep what ran), starts no \
+        more, writes the summary and exits with 130 or 143.\n\n\
         KEY is a dotted path into the scenario: tables by key, arrays of tables ([[controller]], \
         [[reference]], [[disturbance]] ...) by their name/target or index, e.g. \
         controller.pi_x.parameters.Kp, reference.x.signal.final, plant.gain_scale.<actuator>, \
@@ -53,11 +57,12 @@ pub struct Args {
 struct Outcome {
     values: Vec<toml::Value>,
     metrics: Vec<StepMetrics>,
+    /// How the run ended when it did not finish: `failed: …`, `interrupted by …`, `not run: …`.
     error: Option<String>,
     curve: Option<Curve>,
 }
 
-pub fn run(args: Args) -> Result<()> {
+pub fn run(args: Args) -> Result<ExitCode> {
     let axes: Vec<(String, Vec<toml::Value>)> = args
         .set
         .iter()
@@ -105,6 +110,9 @@ pub fn run(args: Args) -> Result<()> {
     {
         progress.set_style(style.progress_chars("=> "));
     }
+    let stop = StopFlag::new();
+    stop.on_signals()
+        .context("cannot install the SIGINT/SIGTERM handlers")?;
     let started = Instant::now();
     let next = AtomicUsize::new(0);
     let results: Vec<Mutex<Option<Outcome>>> = scenarios.iter().map(|_| Mutex::new(None)).collect();
@@ -117,12 +125,21 @@ pub fn run(args: Args) -> Result<()> {
                     let Some(scenario) = scenarios.get(i) else {
                         break;
                     };
+                    if let Some(signal) = stop.requested() {
+                        let error = format!("not run: {}", signal_name(signal));
+                        if let Ok(mut slot) = results[i].lock() {
+                            *slot = Some(Outcome {
+                                values: combos[i].clone(),
+                                metrics: Vec::new(),
+                                error: Some(error),
+                                curve: None,
+                            });
+                        }
+                        continue;
+                    }
                     let opts = RunOptions {
-                        out_dir: sweep_dir.join(format!("run-{i}")),
-                        debug_logging: false,
-                        realtime: None,
-                        wait_for_subscriber: Duration::ZERO,
-                        progress: false,
+                        stop: stop.clone(),
+                        ..RunOptions::new(sweep_dir.join(format!("run-{i}")))
                     };
                     let outcome = match execute(scenario, &opts) {
                         Ok(report) => Outcome {
@@ -130,17 +147,24 @@ pub fn run(args: Args) -> Result<()> {
                             curve: first_metric.as_ref().and_then(|name| {
                                 Some(Curve {
                                     label: label(&axes, &combos[i]),
-                                    t: report.recording.column("time")?,
-                                    y: report.recording.column(name)?,
+                                    ..report.curve(name)?
                                 })
                             }),
-                            error: report.outcome.err().map(|e| format!("{e:#}")),
+                            error: match (&report.outcome, report.interrupted()) {
+                                (Err(e), _) => Some(format!("failed: {e:#}")),
+                                (Ok(_), Some(signal)) => Some(format!(
+                                    "interrupted by {} at t = {} s",
+                                    signal_name(signal),
+                                    report.simulated()
+                                )),
+                                (Ok(_), None) => None,
+                            },
                             metrics: report.metrics,
                         },
                         Err(e) => Outcome {
                             values: combos[i].clone(),
                             metrics: Vec::new(),
-                            error: Some(format!("{e:#}")),
+                            error: Some(format!("failed: {e:#}")),
                             curve: None,
                         },
                     };
@@ -179,7 +203,7 @@ pub fn run(args: Args) -> Result<()> {
         );
         for (i, o) in outcomes.iter().enumerate() {
             let what = match (&o.error, o.metrics.first()) {
-                (Some(e), _) => format!("failed: {e}"),
+                (Some(e), _) => e.clone(),
                 (None, Some(m)) => format!(
                     "{}: final {:.4}, overshoot {:.1} %, settling {}, IAE {:.4}",
                     m.signal,
@@ -201,6 +225,16 @@ pub fn run(args: Args) -> Result<()> {
             svg.display()
         );
     }
+    if let Some(signal) = stop.requested() {
+        eprintln!(
+            "cosim: sweep interrupted by {}; the summary is in {}",
+            signal_name(signal),
+            csv.display()
+        );
+        return Ok(ExitCode::from(
+            u8::try_from(exit_status(signal)).unwrap_or(1),
+        ));
+    }
     let failed = outcomes.iter().filter(|o| o.error.is_some()).count();
     if failed > 0 {
         bail!(
@@ -209,7 +243,7 @@ pub fn run(args: Args) -> Result<()> {
             csv.display()
         );
     }
-    Ok(())
+    Ok(ExitCode::SUCCESS)
 }
 
 fn cartesian(axes: &[(String, Vec<toml::Value>)]) -> Vec<Vec<toml::Value>> {
@@ -251,6 +285,8 @@ fn write_summary(
             "settling [s]",
             "IAE",
             "ISE",
+            "peak deviation",
+            "deviation settling [s]",
         ] {
             header.push(format!("{} {field}", m.signal));
         }
@@ -260,13 +296,7 @@ fn write_summary(
     for (i, o) in outcomes.iter().enumerate() {
         let mut row: Vec<String> = vec![format!("run-{i}")];
         row.extend(o.values.iter().map(|v| csv_field(&v.to_string())));
-        row.push(csv_field(
-            o.error
-                .as_deref()
-                .map(|e| format!("failed: {e}"))
-                .as_deref()
-                .unwrap_or("finished"),
-        ));
+        row.push(csv_field(o.error.as_deref().unwrap_or("finished")));
         for (j, _) in base.metrics.iter().enumerate() {
             match o.metrics.get(j) {
                 Some(m) => row.extend([

@@ -138,8 +138,8 @@ pub fn run(args: Args) -> Result<()> {
                 if state == "finished" {
                     return Ok(());
                 }
-                if state == "failed" {
-                    return Err(anyhow!("run '{}' failed", args.run));
+                if state == "failed" || state == "interrupted" {
+                    return Err(anyhow!("run '{}' {state}", args.run));
                 }
             }
             Err(mpsc::RecvTimeoutError::Timeout) => {

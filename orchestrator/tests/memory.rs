@@ -1,0 +1,83 @@
+//! Peak memory of `cosim run` does not depend on the run's length: the NeuroArm scenario
+//! (1 ms steps, 19 signals) over 20 s and over ten times longer peaks at about the same RSS.
+//! (Holding every row in memory, as cosim did before streaming, costs about 0.3 MB per
+//! simulated second here: 23 MB at 20 s, 660 MB at 2000 s.)
+//!
+//! The peak is the child's `ru_maxrss` from `wait4`. The long run's length is
+//! `COSIM_RSS_STOP_TIME` (default 200 s); the measurement the README quotes is
+//! `COSIM_RSS_STOP_TIME=2000 cargo test -p orchestrator --test memory -- --nocapture`.
+#![allow(clippy::unwrap_used)]
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+
+fn repo() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .unwrap()
+        .to_path_buf()
+}
+
+/// Runs the NeuroArm scenario for `stop_time` s; returns the child's peak RSS in KiB.
+// The child is reaped by `wait4`, which std's `Child::wait` cannot replace: it gives the usage.
+#[allow(clippy::zombie_processes)]
+fn peak_rss_kib(stop_time: f64, out: &Path) -> i64 {
+    let child = Command::new(env!("CARGO_BIN_EXE_cosim"))
+        .arg("run")
+        .arg(repo().join("scenarios/neuroarm_pid.toml"))
+        .args(["--no-telemetry", "--quiet", "--set"])
+        .arg(format!("run.stop_time={stop_time:?}"))
+        .arg("--out")
+        .arg(out)
+        .stdout(Stdio::null())
+        .spawn()
+        .unwrap();
+    let pid = libc::pid_t::try_from(child.id()).unwrap();
+    let mut status = 0;
+    // SAFETY: an all-zero `rusage` is a valid value of the plain C struct.
+    let mut usage: libc::rusage = unsafe { std::mem::zeroed() };
+    // SAFETY: `pid` is our child, not yet waited for; the pointers are to live locals.
+    let waited = unsafe { libc::wait4(pid, &mut status, 0, &mut usage) };
+    assert_eq!(waited, pid, "wait4: {}", std::io::Error::last_os_error());
+    assert!(
+        libc::WIFEXITED(status) && libc::WEXITSTATUS(status) == 0,
+        "cosim failed (status {status:#x})"
+    );
+    usage.ru_maxrss
+}
+
+#[test]
+fn peak_memory_does_not_grow_with_the_run() {
+    for id in ["pid", "computed_torque"] {
+        let fmu = repo().join("target/fmu").join(format!("{id}.fmu"));
+        assert!(fmu.is_file(), "{} missing: run `cargo fmu`", fmu.display());
+    }
+    let long: f64 = std::env::var("COSIM_RSS_STOP_TIME")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(200.0);
+    let dir = tempfile::tempdir().unwrap();
+    let short_kib = peak_rss_kib(20.0, &dir.path().join("short"));
+    let long_kib = peak_rss_kib(long, &dir.path().join("long"));
+    let rows = std::fs::read(dir.path().join("long/signals.csv"))
+        .unwrap()
+        .iter()
+        .filter(|&&c| c == b'\n')
+        .count();
+    assert_eq!(
+        rows,
+        2 + (long * 1000.0).round() as usize,
+        "the header and the rows t = 0, 1 ms, …, stop time"
+    );
+    println!(
+        "peak RSS of `cosim run scenarios/neuroarm_pid.toml`: {:.1} MB at 20 s, {:.1} MB at {long} s",
+        short_kib as f64 / 1024.0,
+        long_kib as f64 / 1024.0
+    );
+    // A behavioural bound: 1.5 × the short run's peak plus 4 MB of slack. Ten times the rows
+    // in memory would be some 60 MB more.
+    assert!(
+        (long_kib as f64) < 1.5 * short_kib as f64 + 4096.0,
+        "peak RSS {long_kib} KiB at {long} s vs {short_kib} KiB at 20 s"
+    );
+}
