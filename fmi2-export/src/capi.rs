@@ -969,24 +969,6 @@ model_exchange_only!(fmi2GetNominalsOfContinuousStates(x_nominal: *mut fmi2Real,
 #[cfg(test)]
 mod tests {
     use super::*;
-    use std::sync::Mutex;
-
-    static SEEN: Mutex<Vec<(fmi2Status, String)>> = Mutex::new(Vec::new());
-
-    unsafe extern "C" fn record(
-        _env: fmi2ComponentEnvironment,
-        _name: fmi2String,
-        status: fmi2Status,
-        _category: fmi2String,
-        _format: fmi2String,
-        message: *const c_char,
-    ) {
-        // SAFETY: the FMU passes a NUL-terminated message as the argument of "%s".
-        let m = unsafe { CStr::from_ptr(message) }
-            .to_string_lossy()
-            .into_owned();
-        SEEN.lock().unwrap().push((status, m));
-    }
 
     /// A one-variable model: the smallest family the C layer can be driven with.
     struct Echo;
@@ -1042,24 +1024,8 @@ mod tests {
 
     #[test]
     fn a_panic_is_contained_logged_and_poisons_the_instance() {
-        type Fixed = unsafe extern "C" fn(
-            fmi2ComponentEnvironment,
-            fmi2String,
-            fmi2Status,
-            fmi2String,
-            fmi2String,
-            *const c_char,
-        );
-        // SAFETY: on x86-64 System V the variadic call passes the message in the sixth integer
-        // register, exactly where this fixed-argument function reads it.
-        let logger = unsafe { std::mem::transmute::<Fixed, fmi2CallbackLogger>(record) };
-        let cb = fmi2CallbackFunctions {
-            logger: Some(logger),
-            allocate_memory: None,
-            free_memory: None,
-            step_finished: None,
-            component_environment: std::ptr::null_mut(),
-        };
+        let log = crate::capture::Log::default();
+        let cb = crate::capture::callbacks(&log);
         let guid = CString::new(crate::description::default_guid(&ECHO)).unwrap();
         let c = unsafe {
             instantiate::<Family>(
@@ -1081,12 +1047,12 @@ mod tests {
         };
         assert_eq!(status, FMI2_FATAL);
         assert_eq!(unsafe { fmi2EnterInitializationMode(c) }, FMI2_FATAL);
-        let seen = SEEN.lock().unwrap().clone();
-        assert!(seen.iter().any(|(s, m)| *s == FMI2_FATAL
+        let seen = log.all();
+        assert!(seen.iter().any(|(s, _, m)| *s == FMI2_FATAL
             && m.starts_with("fmi2SetReal: internal error (panic contained)")));
         assert!(
             seen.iter()
-                .any(|(_, m)| m.contains("only fmi2FreeInstance is allowed"))
+                .any(|(_, _, m)| m.contains("only fmi2FreeInstance is allowed"))
         );
         unsafe { fmi2FreeInstance(c) };
     }

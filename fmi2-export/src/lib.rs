@@ -21,6 +21,7 @@
 )]
 
 pub mod capi;
+pub mod capture;
 pub mod description;
 mod export;
 pub mod instance;

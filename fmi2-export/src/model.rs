@@ -57,6 +57,16 @@ pub trait Model: Send {
     fn set_state(&mut self, state: &[f64]) -> Result<(), String>;
 }
 
+/// [`Model::set_state`] of a model without dynamic state (a static law, a signal source): only
+/// the empty state fits.
+pub fn restore_no_state(model: &str, state: &[f64]) -> Result<(), String> {
+    if state.is_empty() {
+        Ok(())
+    } else {
+        Err(format!("{model} has no state, got {} values", state.len()))
+    }
+}
+
 /// How instances of a model are created.
 pub enum Factory {
     /// A plain constructor (the model needs nothing but its parameters).

@@ -14,9 +14,12 @@
 //! Every number is printed in Rust's shortest round-trip form.
 
 use std::error::Error;
-use std::io::Write;
 
 use mujoco_plant::Plant;
+
+#[path = "common/trajectory_csv.rs"]
+mod trajectory_csv;
+use trajectory_csv::TrajectoryCsv;
 
 fn main() -> Result<(), Box<dyn Error>> {
     let args: Vec<String> = std::env::args().collect();
@@ -32,22 +35,9 @@ fn main() -> Result<(), Box<dyn Error>> {
         .split(',')
         .map(|name| plant.input_index(name.trim()))
         .collect::<Result<_, _>>()?;
-    let mut file = std::io::BufWriter::new(std::fs::File::create(out)?);
-    let header: Vec<&str> = std::iter::once("time")
-        .chain(plant.inputs().iter().map(|s| s.name.as_str()))
-        .chain(plant.outputs().iter().map(|s| s.name.as_str()))
-        .collect();
-    writeln!(file, "{}", header.join(","))?;
-    let mut row = |plant: &Plant, u: &[f64]| -> std::io::Result<()> {
-        let cells: Vec<String> = std::iter::once(plant.time())
-            .chain(u.iter().copied())
-            .chain(plant.output_values().iter().copied())
-            .map(|v| format!("{v:e}"))
-            .collect();
-        writeln!(file, "{}", cells.join(","))
-    };
+    let mut csv = TrajectoryCsv::create(out, &plant)?;
     let mut u = vec![0.0; plant.inputs().len()];
-    row(&plant, &u)?;
+    csv.row(&plant, &u)?;
     for (k, line) in lines.enumerate() {
         if line.trim().is_empty() {
             continue;
@@ -65,7 +55,7 @@ fn main() -> Result<(), Box<dyn Error>> {
             plant.set_input(i, v);
         }
         plant.step()?;
-        row(&plant, &u)?;
+        csv.row(&plant, &u)?;
     }
     Ok(())
 }

@@ -10,9 +10,12 @@
 //! that time, then every output; row 0 is the initial state with the inputs at 0.
 
 use std::error::Error;
-use std::io::Write;
 
 use mujoco_plant::Plant;
+
+#[path = "common/trajectory_csv.rs"]
+mod trajectory_csv;
+use trajectory_csv::TrajectoryCsv;
 
 fn main() -> Result<(), Box<dyn Error>> {
     let args: Vec<String> = std::env::args().collect();
@@ -32,21 +35,8 @@ fn main() -> Result<(), Box<dyn Error>> {
             }
         })
         .collect();
-    let mut file = std::io::BufWriter::new(std::fs::File::create(out)?);
-    let header: Vec<&str> = std::iter::once("time")
-        .chain(plant.inputs().iter().map(|s| s.name.as_str()))
-        .chain(plant.outputs().iter().map(|s| s.name.as_str()))
-        .collect();
-    writeln!(file, "{}", header.join(","))?;
-    let mut row = |plant: &Plant, u: &[f64]| -> std::io::Result<()> {
-        let cells: Vec<String> = std::iter::once(plant.time())
-            .chain(u.iter().copied())
-            .chain(plant.output_values().iter().copied())
-            .map(|v| format!("{v:e}"))
-            .collect();
-        writeln!(file, "{}", cells.join(","))
-    };
-    row(&plant, &vec![0.0; ranges.len()])?;
+    let mut csv = TrajectoryCsv::create(out, &plant)?;
+    csv.row(&plant, &vec![0.0; ranges.len()])?;
     let h = plant.comm_step();
     for k in 0..steps {
         let t = k as f64 * h;
@@ -62,7 +52,7 @@ fn main() -> Result<(), Box<dyn Error>> {
             plant.set_input(i, v);
         }
         plant.step()?;
-        row(&plant, &u)?;
+        csv.row(&plant, &u)?;
     }
     Ok(())
 }

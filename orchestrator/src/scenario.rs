@@ -159,124 +159,10 @@ impl std::fmt::Display for ParameterValue {
     }
 }
 
-/// A time function: the shape of references and disturbances.
-#[derive(Debug, Clone, Copy, Deserialize, PartialEq)]
-#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
-pub enum Waveform {
-    /// `value` for all t.
-    Constant { value: f64 },
-    /// `initial` before `time`, `final` from `time` on.
-    Step {
-        time: f64,
-        #[serde(default)]
-        initial: f64,
-        #[serde(rename = "final")]
-        final_value: f64,
-    },
-    /// `amplitude` for `duration` seconds from `time` (an impulse of area amplitude·duration).
-    Pulse {
-        time: f64,
-        duration: f64,
-        amplitude: f64,
-    },
-    /// `offset + amplitude·sin(2π·frequency·(t − time) + phase)` from `time` on, `offset` before.
-    Sine {
-        #[serde(default)]
-        time: f64,
-        amplitude: f64,
-        /// [Hz]
-        frequency: f64,
-        #[serde(default)]
-        phase: f64,
-        #[serde(default)]
-        offset: f64,
-    },
-    /// From 0 at `time`, rising at `slope` per second, held at `final` if given.
-    Ramp {
-        time: f64,
-        slope: f64,
-        #[serde(default, rename = "final")]
-        final_value: Option<f64>,
-    },
-}
-
-impl Waveform {
-    pub fn value(&self, t: f64) -> f64 {
-        match *self {
-            Waveform::Constant { value } => value,
-            Waveform::Step {
-                time,
-                initial,
-                final_value,
-            } => {
-                if t >= time {
-                    final_value
-                } else {
-                    initial
-                }
-            }
-            Waveform::Pulse {
-                time,
-                duration,
-                amplitude,
-            } => {
-                if t >= time && t < time + duration {
-                    amplitude
-                } else {
-                    0.0
-                }
-            }
-            Waveform::Sine {
-                time,
-                amplitude,
-                frequency,
-                phase,
-                offset,
-            } => {
-                if t >= time {
-                    offset
-                        + amplitude
-                            * (2.0 * std::f64::consts::PI * frequency * (t - time) + phase).sin()
-                } else {
-                    offset
-                }
-            }
-            Waveform::Ramp {
-                time,
-                slope,
-                final_value,
-            } => {
-                let v = if t >= time { slope * (t - time) } else { 0.0 };
-                match final_value {
-                    Some(f) if (slope >= 0.0 && v > f) || (slope < 0.0 && v < f) => f,
-                    _ => v,
-                }
-            }
-        }
-    }
-
-    /// The value the waveform settles at (used as the target of step metrics).
-    pub fn final_value(&self) -> f64 {
-        match *self {
-            Waveform::Constant { value } => value,
-            Waveform::Step { final_value, .. } => final_value,
-            Waveform::Pulse { .. } => 0.0,
-            Waveform::Sine { offset, .. } => offset,
-            Waveform::Ramp { final_value, .. } => final_value.unwrap_or(f64::NAN),
-        }
-    }
-
-    /// When the waveform starts changing (the start of a step response).
-    pub fn start_time(&self) -> f64 {
-        match *self {
-            Waveform::Constant { .. } => 0.0,
-            Waveform::Step { time, .. }
-            | Waveform::Pulse { time, .. }
-            | Waveform::Ramp { time, .. } => time,
-            Waveform::Sine { time, .. } => time,
-        }
-    }
-}
+/// A time function: the shape of references and disturbances. The one definition lives in
+/// control-math, which the `waveform` FMU evaluates too, so a reference exported as that FMU
+/// gives the same values as in the engine.
+pub use control_math::waveform::Waveform;
 
 /// A reference signal `ref.<name>`.
 #[derive(Debug, Clone, Deserialize)]
@@ -601,28 +487,6 @@ mod tests {
         let e =
             Scenario::parse(&MINIMAL.replace("step = 0.01", "step = 0.01\nstpo = 3")).unwrap_err();
         assert!(e.contains("stpo"), "{e}");
-    }
-
-    #[test]
-    fn waveforms() {
-        let s = Waveform::Step {
-            time: 1.0,
-            initial: 0.0,
-            final_value: 2.0,
-        };
-        assert_eq!((s.value(0.999), s.value(1.0)), (0.0, 2.0));
-        let p = Waveform::Pulse {
-            time: 1.0,
-            duration: 0.5,
-            amplitude: 3.0,
-        };
-        assert_eq!((p.value(0.9), p.value(1.2), p.value(1.5)), (0.0, 3.0, 0.0));
-        let r = Waveform::Ramp {
-            time: 1.0,
-            slope: 2.0,
-            final_value: Some(1.0),
-        };
-        assert_eq!((r.value(1.25), r.value(5.0)), (0.5, 1.0));
     }
 
     #[test]

@@ -374,11 +374,7 @@ impl Controller for ComputedTorque {
     }
 
     fn set_state(&mut self, s: &[f64]) -> Result<(), String> {
-        if s.is_empty() {
-            Ok(())
-        } else {
-            Err("computed_torque has no state".into())
-        }
+        fmi2_export::model::restore_no_state("computed_torque", s)
     }
 }
 

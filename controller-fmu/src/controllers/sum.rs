@@ -71,10 +71,6 @@ impl Controller for Sum {
     }
 
     fn set_state(&mut self, s: &[f64]) -> Result<(), String> {
-        if s.is_empty() {
-            Ok(())
-        } else {
-            Err(format!("the sum has no state, got {} values", s.len()))
-        }
+        fmi2_export::model::restore_no_state("the sum", s)
     }
 }

@@ -204,10 +204,6 @@ impl Controller for Source {
     }
 
     fn set_state(&mut self, s: &[f64]) -> Result<(), String> {
-        if s.is_empty() {
-            Ok(())
-        } else {
-            Err(format!("the waveform has no state, got {} values", s.len()))
-        }
+        fmi2_export::model::restore_no_state("the waveform", s)
     }
 }

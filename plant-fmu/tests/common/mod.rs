@@ -7,9 +7,9 @@
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use std::cell::Cell;
-use std::ffi::{CStr, CString, c_char, c_void};
+use std::ffi::CString;
 use std::path::{Path, PathBuf};
-use std::sync::{Mutex, OnceLock};
+use std::sync::OnceLock;
 
 use fmi2_export::description;
 use fmi2_export::model::ModelInfo;
@@ -66,70 +66,7 @@ pub fn native(id: &str, configure: impl FnOnce(PlantBuilder) -> PlantBuilder) ->
     plant_fmu::model::build(&models_dir().join(spec(id).file), configure).unwrap()
 }
 
-/// One logged message: (status, category, text).
-pub type Message = (fmi2Status, String, String);
-
-/// Messages received by one instance's logger.
-#[derive(Debug, Default)]
-pub struct Log(pub Mutex<Vec<Message>>);
-
-impl Log {
-    pub fn take(&self) -> Vec<Message> {
-        std::mem::take(&mut *self.0.lock().unwrap())
-    }
-    pub fn all(&self) -> Vec<Message> {
-        self.0.lock().unwrap().clone()
-    }
-    pub fn contains(&self, needle: &str) -> bool {
-        self.0
-            .lock()
-            .unwrap()
-            .iter()
-            .any(|(_, _, m)| m.contains(needle))
-    }
-}
-
-/// The logger, written with the message as a fixed sixth argument. The FMU always calls the
-/// variadic logger as (env, name, status, category, "%s", message); on x86-64 System V (the
-/// only platform the FMUs are built for) variadic and fixed arguments travel in the same
-/// registers, so this non-variadic function receives exactly that call.
-unsafe extern "C" fn record(
-    env: fmi2ComponentEnvironment,
-    _name: fmi2String,
-    status: fmi2Status,
-    category: fmi2String,
-    format: fmi2String,
-    message: *const c_char,
-) {
-    // SAFETY: env is the &Log we passed; strings are NUL-terminated by the FMU.
-    unsafe {
-        let log = &*(env as *const Log);
-        assert_eq!(CStr::from_ptr(format).to_str().unwrap(), "%s");
-        let cat = CStr::from_ptr(category).to_string_lossy().into_owned();
-        let msg = CStr::from_ptr(message).to_string_lossy().into_owned();
-        log.0.lock().unwrap().push((status, cat, msg));
-    }
-}
-
-pub fn callbacks(log: &Log) -> fmi2CallbackFunctions {
-    type Fixed = unsafe extern "C" fn(
-        fmi2ComponentEnvironment,
-        fmi2String,
-        fmi2Status,
-        fmi2String,
-        fmi2String,
-        *const c_char,
-    );
-    // SAFETY: see `record`.
-    let logger = unsafe { std::mem::transmute::<Fixed, fmi2CallbackLogger>(record) };
-    fmi2CallbackFunctions {
-        logger: Some(logger),
-        allocate_memory: None,
-        free_memory: None,
-        step_finished: None,
-        component_environment: log as *const Log as *mut c_void,
-    }
-}
+pub use fmi2_export::capture::{Log, Message, callbacks};
 
 /// `fmi2Instantiate` with a recording logger: the component (NULL on failure) and the log.
 pub fn instantiate_raw(
