@@ -13,7 +13,8 @@
 //!   the GUID derived from it;
 //! - [`snapshot`]: the versioned, checked FMU-state byte format;
 //! - [`logging`], [`resources`]: the master's logger, `fmuResourceLocation`;
-//! - [`reference`], [`package`]: the variable documentation and the `.fmu` archive.
+//! - [`reference`], [`package`], [`packager`]: the variable documentation, the `.fmu` archive and
+//!   the packager command every family ships.
 
 #![cfg_attr(
     not(test),
@@ -29,6 +30,7 @@ pub mod legality;
 pub mod logging;
 pub mod model;
 pub mod package;
+pub mod packager;
 pub mod reference;
 pub mod resources;
 pub mod snapshot;
