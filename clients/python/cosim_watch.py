@@ -71,7 +71,7 @@ def main():
     def on_status(sample):
         status = json.loads(sample.payload.to_bytes())
         print("status:", status.get("state"), flush=True)
-        if status.get("state") in ("finished", "failed"):
+        if status.get("state") in ("finished", "failed", "interrupted"):
             done.append(status)
 
     subs = [
