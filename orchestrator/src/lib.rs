@@ -12,4 +12,5 @@ pub mod overrides;
 pub mod plot;
 pub mod runner;
 pub mod scenario;
+pub mod ssp;
 pub mod telemetry;
