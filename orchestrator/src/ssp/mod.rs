@@ -12,6 +12,8 @@ use std::path::PathBuf;
 
 pub use crate::scenario::ParameterValue;
 
+pub mod read;
+
 /// One `.ssd` system, flattened (SSP 1.0 allows nested systems; they are not supported and
 /// reading one is an error naming it).
 #[derive(Debug, Clone, PartialEq)]
