@@ -106,7 +106,11 @@ fn main() {
         fmu.display()
     );
     let s = scenario(false, 0);
-    let model_path = s.plant.model.clone();
+    let model_path = s
+        .plant
+        .as_ref()
+        .map(|p| p.model.clone())
+        .unwrap_or_else(|| panic!("crane_pi.toml has a [plant]"));
     let step = s.run.step;
     let steps = (STOP_TIME / step).round() as usize;
     let substeps = Plant::builder(&model_path)

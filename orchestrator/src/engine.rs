@@ -1,29 +1,48 @@
-//! The co-simulation loop: references → controller FMUs → plant, at a fixed communication step.
+//! The co-simulation loop: a resolved [`System`] stepped at a fixed communication step.
 //!
 //! All signals live on one bus (a `Vec<f64>`), addressed by indices resolved once before the
-//! loop, so the loop itself does no lookups and no allocation. Bus layout, which is also the CSV
-//! column order and the telemetry frame layout:
-//! `time`, `ref.<name>`…, `plant.<output>`…, `<controller>.<output>`…, `plant.<input>`….
+//! loop ([`crate::system::wiring`]), so the loop itself does no lookups and no allocation. The
+//! bus layout is also the CSV column order and the telemetry frame layout: `time`, every
+//! component's outputs (components in declaration order), then the applied inputs. For today's
+//! scenarios: `time`, `ref.<name>`…, `plant.<output>`…, `<controller>.<output>`…,
+//! `plant.<input>`….
 //!
-//! Order within a step k (t = k·h): references at t; plant outputs at t (end state of the
-//! previous step); each controller gets its inputs, steps from t to t + h and its outputs are
-//! read; plant inputs = sum of the controller outputs driving them + disturbances at t; the row
-//! is recorded; the plant steps to t + h with those inputs held (zero-order hold). A controller
-//! therefore acts on the measurement of the same instant, with no extra sample of delay.
+//! Within a step k (t = k·h), **Gauss–Seidel** (the default): sources are sampled at t; each
+//! stepping component, in the wiring's order, gets its inputs from the bus (a sum of its
+//! connections and disturbances where there are several), steps from t to t + h and publishes
+//! its outputs *with* direct feedthrough at once, so the components after it see them; the row
+//! is recorded; then the outputs *without* direct feedthrough (a plant's sensors: the state at
+//! t + h) are published, for step k + 1. A native MuJoCo plant is such a component: its inputs
+//! are set in its turn, it steps after the row is recorded. A controller therefore acts on the
+//! measurement of the same instant, with no extra sample of delay. **Jacobi**: every component
+//! gets its inputs from the bus as it was at the start of the step, then all step, then all
+//! publish (libcosim's fixed-step master). A component with a step multiple m steps at every
+//! m-th base step by m·h; its outputs hold in between, those without feedthrough are published
+//! when its step ends.
+//!
+//! Set-up: the plants are built and the FMUs instantiated, their experiment set up and their
+//! parameters set in initialization mode; with the bus holding time 0, the sources at 0 and the
+//! native plants' outputs at 0, the FMUs leave initialization mode with their inputs set from
+//! the bus — first those whose outputs have no direct feedthrough (plant FMUs, waveforms), whose
+//! outputs are then published, then the others in declaration order.
 //!
 //! Recording is the observers' business ([`crate::observer`]): each row goes to every observer
 //! as it is made and the engine keeps nothing, so memory does not grow with the run. A stop
 //! request ([`StopFlag`]) is honoured at the next communication point, which is recorded as the
-//! last row, like the row at the stop time (with the controller outputs of the step before).
+//! last row, like the row at the stop time (with the outputs of the step before).
 
-use anyhow::{Context, Result, anyhow, bail};
-use mujoco_plant::{Disturbance, Plant};
+use mujoco_plant::{Disturbance, Plant, PlantError};
 
 use crate::fmi::model_description::VariableType;
-use crate::fmi::{Causality, Fmu, Instance, ModelDescription};
+use crate::fmi::{Causality, FmiError, Fmu, Instance, ModelDescription};
 use crate::interrupt::StopFlag;
+use crate::observer::RecordingError;
 pub use crate::observer::{Ended, Observer, Outcome, Recording};
 use crate::scenario::{Load, ParameterValue, PlantSection, Scenario, Waveform};
+use crate::system::model::{Algorithm, ComponentKind, Linear, PortRef, System};
+use crate::system::wiring::{
+    self, Interface, PortInfo, PortKind, PortType, Role, WiringError, source_interface,
+};
 
 /// A named signal with its unit.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
@@ -33,34 +52,239 @@ pub struct Signal {
     pub description: String,
 }
 
-struct Controller {
+/// Errors of building or running a system. Each says where (component, key, time).
+#[derive(Debug, thiserror::Error)]
+pub enum EngineError {
+    #[error(transparent)]
+    Wiring(#[from] WiringError),
+    #[error("{context}: {error}")]
+    Fmi { context: String, error: FmiError },
+    #[error("{context}: {error}")]
+    Plant { context: String, error: PlantError },
+    #[error("{context}: {message}")]
+    Invalid { context: String, message: String },
+    #[error("recording{at}: {error}")]
+    Recording { at: String, error: RecordingError },
+}
+
+type Result<T, E = EngineError> = std::result::Result<T, E>;
+
+fn fmi(context: impl FnOnce() -> String) -> impl FnOnce(FmiError) -> EngineError {
+    move |error| EngineError::Fmi {
+        context: context(),
+        error,
+    }
+}
+
+fn plant_err(context: impl FnOnce() -> String) -> impl FnOnce(PlantError) -> EngineError {
+    move |error| EngineError::Plant {
+        context: context(),
+        error,
+    }
+}
+
+/// How an input gets its value.
+#[derive(Debug)]
+enum Feed {
+    Direct(usize),
+    /// `0.0 + Σ terms`, then `+ Σ disturbances`, written to the column if it has one.
+    Sum {
+        terms: Vec<(usize, Option<Linear>)>,
+        disturbances: Vec<Waveform>,
+        column: Option<usize>,
+    },
+}
+
+impl Feed {
+    #[inline]
+    fn value(&self, bus: &mut [f64], t: f64) -> f64 {
+        match self {
+            Feed::Direct(slot) => bus[*slot],
+            Feed::Sum {
+                terms,
+                disturbances,
+                column,
+            } => {
+                let mut u = terms.iter().fold(0.0, |acc, &(s, tr)| {
+                    acc + match tr {
+                        None => bus[s],
+                        Some(l) => l.factor * bus[s] + l.offset,
+                    }
+                });
+                u += disturbances.iter().map(|d| d.value(t)).sum::<f64>();
+                if let Some(c) = column {
+                    bus[*c] = u;
+                }
+                u
+            }
+        }
+    }
+}
+
+/// Inputs or outputs of one FMI type of one FMU.
+#[derive(Debug, Default)]
+struct Values<T> {
+    vrs: Vec<u32>,
+    buffer: Vec<T>,
+    /// Inputs: where each value comes from.
+    feeds: Vec<Feed>,
+    /// Outputs: the bus slot of each value.
+    slots: Vec<usize>,
+}
+
+impl<T: Copy + Default> Values<T> {
+    fn push_input(&mut self, vr: u32, feed: Feed) {
+        self.vrs.push(vr);
+        self.buffer.push(T::default());
+        self.feeds.push(feed);
+    }
+
+    fn push_output(&mut self, vr: u32, slot: usize) {
+        self.vrs.push(vr);
+        self.buffer.push(T::default());
+        self.slots.push(slot);
+    }
+}
+
+/// The outputs of an FMU published at one moment.
+#[derive(Debug, Default)]
+struct Outputs {
+    real: Values<f64>,
+    integer: Values<i32>,
+    boolean: Values<i32>,
+}
+
+impl Outputs {
+    fn read(&mut self, instance: &mut Instance, bus: &mut [f64]) -> Result<(), FmiError> {
+        if !self.real.vrs.is_empty() {
+            instance.get_real(&self.real.vrs, &mut self.real.buffer)?;
+            for (slot, v) in self.real.slots.iter().zip(&self.real.buffer) {
+                bus[*slot] = *v;
+            }
+        }
+        if !self.integer.vrs.is_empty() {
+            instance.get_integer(&self.integer.vrs, &mut self.integer.buffer)?;
+            for (slot, v) in self.integer.slots.iter().zip(&self.integer.buffer) {
+                bus[*slot] = f64::from(*v);
+            }
+        }
+        if !self.boolean.vrs.is_empty() {
+            instance.get_boolean(&self.boolean.vrs, &mut self.boolean.buffer)?;
+            for (slot, v) in self.boolean.slots.iter().zip(&self.boolean.buffer) {
+                bus[*slot] = if *v != 0 { 1.0 } else { 0.0 };
+            }
+        }
+        Ok(())
+    }
+
+    fn is_empty(&self) -> bool {
+        self.real.vrs.is_empty() && self.integer.vrs.is_empty() && self.boolean.vrs.is_empty()
+    }
+}
+
+struct FmuUnit {
     instance: Instance,
-    input_vrs: Vec<u32>,
-    input_sources: Vec<usize>,
-    input_buffer: Vec<f64>,
-    output_vrs: Vec<u32>,
+    multiple: u64,
+    real_in: Values<f64>,
+    integer_in: Values<i32>,
+    boolean_in: Values<bool>,
+    /// Outputs with direct feedthrough: published when the FMU has stepped.
+    now: Outputs,
+    /// Outputs without: published when its step ends (after the row).
+    later: Outputs,
+}
+
+impl FmuUnit {
+    fn gather(&mut self, bus: &mut [f64], t: f64) {
+        for (b, f) in self.real_in.buffer.iter_mut().zip(&self.real_in.feeds) {
+            *b = f.value(bus, t);
+        }
+        for (b, f) in self
+            .integer_in
+            .buffer
+            .iter_mut()
+            .zip(&self.integer_in.feeds)
+        {
+            *b = f.value(bus, t) as i32;
+        }
+        for (b, f) in self
+            .boolean_in
+            .buffer
+            .iter_mut()
+            .zip(&self.boolean_in.feeds)
+        {
+            *b = f.value(bus, t) != 0.0;
+        }
+    }
+
+    fn set_inputs(&mut self) -> Result<(), FmiError> {
+        if !self.real_in.vrs.is_empty() {
+            self.instance
+                .set_real(&self.real_in.vrs, &self.real_in.buffer)?;
+        }
+        if !self.integer_in.vrs.is_empty() {
+            self.instance
+                .set_integer(&self.integer_in.vrs, &self.integer_in.buffer)?;
+        }
+        if !self.boolean_in.vrs.is_empty() {
+            self.instance
+                .set_boolean(&self.boolean_in.vrs, &self.boolean_in.buffer)?;
+        }
+        Ok(())
+    }
+}
+
+struct PlantUnit {
+    plant: Plant,
+    /// (plant input index, feed) for every input.
+    inputs: Vec<(usize, Feed)>,
     output_slots: Vec<usize>,
-    output_buffer: Vec<f64>,
 }
 
-struct PlantInput {
-    index: usize,
-    slot: usize,
-    sources: Vec<usize>,
-    disturbances: Vec<Waveform>,
+impl PlantUnit {
+    fn publish(&self, bus: &mut [f64]) {
+        for (slot, v) in self.output_slots.iter().zip(self.plant.output_values()) {
+            bus[*slot] = *v;
+        }
+    }
 }
 
-/// A scenario made ready to run: plant and FMUs loaded, connections resolved.
+enum Unit {
+    Fmu(Box<FmuUnit>),
+    Plant(Box<PlantUnit>),
+}
+
+/// What a component of a running engine is, for `run.json`.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct ComponentInfo {
+    pub name: String,
+    /// `fmu`, `plant` or `source`.
+    pub kind: &'static str,
+    /// The FMU file or the MJCF model.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub path: Option<String>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub step_multiple: Option<u64>,
+    /// MuJoCo substeps per communication step (native plants).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub substeps: Option<usize>,
+}
+
+/// A system made ready to run: plants and FMUs loaded, connections resolved.
 pub struct Engine {
     signals: Vec<Signal>,
     bus: Vec<f64>,
-    references: Vec<(usize, Waveform)>,
-    plant: Plant,
-    plant_output_slots: Vec<usize>,
-    plant_inputs: Vec<PlantInput>,
-    controllers: Vec<Controller>,
+    sources: Vec<(usize, Waveform)>,
+    /// The stepping components, in stepping order.
+    units: Vec<Unit>,
+    /// Their names (same order), for messages.
+    unit_names: Vec<String>,
+    algorithm: Algorithm,
     step: f64,
     steps: u64,
+    unconnected: Vec<PortRef>,
+    applied_inputs: Vec<usize>,
+    components: Vec<ComponentInfo>,
     // FMUs after the instances (field order = drop order): instances are freed before their library.
     _fmus: Vec<Fmu>,
 }
@@ -74,211 +298,328 @@ impl std::fmt::Debug for Engine {
     }
 }
 
+/// The interface of a loaded FMU: its Real, Integer and Boolean inputs and outputs, in
+/// variable order, with their direct feedthrough.
+pub fn fmu_interface(md: &ModelDescription) -> Interface {
+    let ports = md
+        .variables
+        .iter()
+        .filter_map(|v| {
+            let kind = match v.causality {
+                Causality::Input => PortKind::Input,
+                Causality::Output => PortKind::Output,
+                _ => return None,
+            };
+            let ty = match v.kind {
+                VariableType::Real { .. } => PortType::Real,
+                VariableType::Integer { .. } => PortType::Integer,
+                VariableType::Boolean { .. } => PortType::Boolean,
+                _ => return None,
+            };
+            Some(PortInfo {
+                name: v.name.clone(),
+                kind,
+                ty,
+                unit: v.unit().to_string(),
+                description: v.description.clone(),
+                depends_on: match kind {
+                    PortKind::Output => md
+                        .dependencies_of(&v.name)
+                        .map(|d| d.into_iter().map(str::to_string).collect()),
+                    PortKind::Input => None,
+                },
+            })
+        })
+        .collect();
+    Interface {
+        role: Role::Fmu,
+        ports,
+    }
+}
+
+/// The interface of a native plant: its sensors (no feedthrough) and actuators.
+pub fn plant_interface(plant: &Plant) -> Interface {
+    let mut ports: Vec<PortInfo> = plant
+        .outputs()
+        .iter()
+        .map(|o| PortInfo {
+            name: o.name.clone(),
+            kind: PortKind::Output,
+            ty: PortType::Real,
+            unit: o.unit.clone(),
+            description: o.description.clone(),
+            depends_on: Some(Vec::new()),
+        })
+        .collect();
+    ports.extend(plant.inputs().iter().map(|i| PortInfo {
+        name: i.name.clone(),
+        kind: PortKind::Input,
+        ty: PortType::Real,
+        unit: i.unit.clone(),
+        description: i.description.clone(),
+        depends_on: None,
+    }));
+    Interface {
+        role: Role::NativePlant,
+        ports,
+    }
+}
+
+/// A component while it is being set up.
+enum Loaded {
+    Source,
+    Fmu {
+        fmu: Box<Fmu>,
+        instance: Instance,
+        multiple: u32,
+    },
+    Plant(Box<Plant>),
+}
+
 impl Engine {
-    /// Loads the plant and the FMUs, instantiates and initialises the controllers.
+    /// Converts the scenario to its system and makes it ready to run.
     pub fn new(scenario: &Scenario, debug_logging: bool) -> Result<Self> {
-        let h = scenario.run.step;
-        let plant = build_plant(&scenario.plant, h)
-            .with_context(|| format!("plant '{}'", scenario.plant.model.display()))?;
-
-        let mut signals = vec![Signal {
-            name: "time".into(),
-            unit: "s".into(),
-            description: "simulation time".into(),
-        }];
-        let add = |signals: &mut Vec<Signal>, s: Signal| -> Result<usize> {
-            if signals.iter().any(|o| o.name == s.name) {
-                bail!("two signals are named '{}'", s.name);
-            }
-            signals.push(s);
-            Ok(signals.len() - 1)
-        };
-
-        let mut references = Vec::new();
-        for r in &scenario.references {
-            let slot = add(
-                &mut signals,
-                Signal {
-                    name: format!("ref.{}", r.name),
-                    unit: r.unit.clone(),
-                    description: "reference".into(),
-                },
-            )?;
-            references.push((slot, r.signal));
-        }
-        let mut plant_output_slots = Vec::new();
-        for o in plant.outputs() {
-            plant_output_slots.push(add(
-                &mut signals,
-                Signal {
-                    name: format!("plant.{}", o.name),
-                    unit: o.unit.clone(),
-                    description: o.description.clone(),
-                },
-            )?);
-        }
-
-        let mut fmus = Vec::new();
-        let mut controllers = Vec::new();
-        let mut pending_inputs = Vec::new();
-        for (i, c) in scenario.controllers.iter().enumerate() {
-            let fmu = Fmu::load(&c.fmu).with_context(|| format!("controller[{i}] '{}'", c.name))?;
-            let md = fmu.model_description().clone();
-            let mut instance = fmu
-                .instantiate(&c.name, debug_logging)
-                .with_context(|| format!("controller '{}'", c.name))?;
-            instance.setup_experiment(0.0, Some(scenario.run.stop_time))?;
-            instance.enter_initialization_mode()?;
-            for (name, value) in &c.parameters {
-                set_parameter(&mut instance, &md, name, *value).with_context(|| {
-                    format!(
-                        "controller '{}' ('{}'): parameters.{name} = {value}",
-                        c.name,
-                        c.fmu.display()
-                    )
-                })?;
-            }
-            let mut output_vrs = Vec::new();
-            let mut output_slots = Vec::new();
-            for var in md.with_causality(Causality::Output).filter(|v| v.is_real()) {
-                output_vrs.push(var.value_reference);
-                output_slots.push(add(
-                    &mut signals,
-                    Signal {
-                        name: format!("{}.{}", c.name, var.name),
-                        unit: var.unit().to_string(),
-                        description: var.description.clone(),
-                    },
-                )?);
-            }
-            for var_name in c.outputs.keys() {
-                if !md
-                    .with_causality(Causality::Output)
-                    .any(|v| &v.name == var_name)
-                {
-                    bail!(
-                        "controller '{}': outputs.{var_name}: '{}' has no output '{var_name}' (outputs: {})",
-                        c.name,
-                        c.fmu.display(),
-                        md.with_causality(Causality::Output)
-                            .map(|v| v.name.as_str())
-                            .collect::<Vec<_>>()
-                            .join(", ")
-                    );
-                }
-            }
-            let mut input_vrs = Vec::new();
-            let mut input_names = Vec::new();
-            for (var_name, source) in &c.inputs {
-                let var = md.variable(var_name).filter(|v| v.causality == Causality::Input && v.is_real()).ok_or_else(|| {
-                    anyhow!(
-                        "controller '{}': inputs.{var_name}: '{}' has no Real input '{var_name}' (inputs: {})",
-                        c.name,
-                        c.fmu.display(),
-                        md.with_causality(Causality::Input).map(|v| v.name.as_str()).collect::<Vec<_>>().join(", ")
-                    )
-                })?;
-                input_vrs.push(var.value_reference);
-                input_names.push((var_name.clone(), source.clone()));
-            }
-            pending_inputs.push(input_names);
-            controllers.push(Controller {
-                instance,
-                input_buffer: vec![0.0; input_vrs.len()],
-                input_vrs,
-                input_sources: Vec::new(),
-                output_buffer: vec![0.0; output_vrs.len()],
-                output_vrs,
-                output_slots,
-            });
-            fmus.push(fmu);
-        }
-
-        let mut plant_inputs = Vec::new();
-        for p in plant.inputs() {
-            let slot = add(
-                &mut signals,
-                Signal {
-                    name: format!("plant.{}", p.name),
-                    unit: p.unit.clone(),
-                    description: p.description.clone(),
-                },
-            )?;
-            let index = plant.input_index(&p.name)?;
-            plant_inputs.push(PlantInput {
-                index,
-                slot,
-                sources: Vec::new(),
-                disturbances: Vec::new(),
-            });
-        }
-        // `plant_inputs` holds every plant input in the plant's order, so its position is the
-        // plant's input index.
-        let plant_input_named = |target: &str, key: &str| -> Result<usize> {
-            let name = target.trim_start_matches("plant.");
-            plant
-                .input_index(name)
-                .with_context(|| format!("{key} = \"{target}\""))
-        };
-        for (i, c) in scenario.controllers.iter().enumerate() {
-            let md = fmus[i].model_description();
-            for (var_name, target) in &c.outputs {
-                let p = plant_input_named(
-                    target,
-                    &format!("controller '{}': outputs.{var_name}", c.name),
-                )?;
-                let out_pos = md
-                    .with_causality(Causality::Output)
-                    .filter(|v| v.is_real())
-                    .position(|v| &v.name == var_name)
-                    .ok_or_else(|| {
-                        anyhow!("controller '{}': output '{var_name}' is not Real", c.name)
-                    })?;
-                plant_inputs[p]
-                    .sources
-                    .push(controllers[i].output_slots[out_pos]);
-            }
-        }
-        for (i, d) in scenario.disturbances.iter().enumerate() {
-            let p = plant_input_named(&d.target, &format!("disturbance[{i}].target"))?;
-            plant_inputs[p].disturbances.push(d.signal);
-        }
-        for (i, inputs) in pending_inputs.into_iter().enumerate() {
-            for (var_name, source) in inputs {
-                let slot = signals.iter().position(|s| s.name == source).ok_or_else(|| {
-                    anyhow!(
-                        "controller '{}': inputs.{var_name} = \"{source}\": no such signal (signals: {})",
-                        scenario.controllers[i].name,
-                        signals.iter().map(|s| s.name.as_str()).collect::<Vec<_>>().join(", ")
-                    )
-                })?;
-                controllers[i].input_sources.push(slot);
-            }
-        }
-
-        let steps = (scenario.run.stop_time / h).round() as u64;
-        let mut engine = Self {
-            bus: vec![0.0; signals.len()],
-            signals,
-            references,
-            plant,
-            plant_output_slots,
-            plant_inputs,
-            controllers,
-            step: h,
-            steps,
-            _fmus: fmus,
-        };
-        // Inputs at t = 0 are set during initialisation, as FMI 2.0 intends.
-        engine.sample_sources(0.0);
-        for c in &mut engine.controllers {
-            gather(&engine.bus, &c.input_sources, &mut c.input_buffer);
-            c.instance.set_real(&c.input_vrs, &c.input_buffer)?;
-            c.instance.exit_initialization_mode()?;
-        }
-        Ok(engine)
+        Self::from_system(&scenario.system(), debug_logging)
     }
 
+    /// Loads the plants and the FMUs, resolves the wiring, initialises the FMUs.
+    pub fn from_system(system: &System, debug_logging: bool) -> Result<Self> {
+        let exp = system.experiment;
+        let h = exp.step;
+        let mut loaded = Vec::new();
+        let mut interfaces = Vec::new();
+        let mut components = Vec::new();
+        for (i, c) in system.components.iter().enumerate() {
+            match &c.kind {
+                ComponentKind::Source(_) => {
+                    interfaces.push(source_interface(&c.kind).unwrap_or(Interface {
+                        role: Role::Source,
+                        ports: Vec::new(),
+                    }));
+                    loaded.push(Loaded::Source);
+                    components.push(ComponentInfo {
+                        name: c.id.to_string(),
+                        kind: "source",
+                        path: None,
+                        step_multiple: None,
+                        substeps: None,
+                    });
+                }
+                ComponentKind::NativePlant(section) => {
+                    let plant = build_plant(section, h)?;
+                    interfaces.push(plant_interface(&plant));
+                    components.push(ComponentInfo {
+                        name: c.id.to_string(),
+                        kind: "plant",
+                        path: Some(section.model.display().to_string()),
+                        step_multiple: None,
+                        substeps: Some(plant.substeps()),
+                    });
+                    loaded.push(Loaded::Plant(Box::new(plant)));
+                }
+                ComponentKind::Fmu {
+                    path,
+                    parameters,
+                    step_multiple,
+                } => {
+                    let fmu =
+                        Fmu::load(path).map_err(fmi(|| format!("component[{i}] '{}'", c.id)))?;
+                    let md = fmu.model_description().clone();
+                    let ctx = || format!("component '{}'", c.id);
+                    let mut instance = fmu
+                        .instantiate(c.id.as_str(), debug_logging)
+                        .map_err(fmi(ctx))?;
+                    instance
+                        .setup_experiment(exp.start, Some(exp.stop))
+                        .map_err(fmi(ctx))?;
+                    instance.enter_initialization_mode().map_err(fmi(ctx))?;
+                    for (name, value) in parameters {
+                        set_parameter(&mut instance, &md, name, *value).map_err(|message| {
+                            EngineError::Invalid {
+                                context: format!(
+                                    "component '{}' ('{}'): parameters.{name} = {value}",
+                                    c.id,
+                                    path.display()
+                                ),
+                                message,
+                            }
+                        })?;
+                    }
+                    interfaces.push(fmu_interface(&md));
+                    components.push(ComponentInfo {
+                        name: c.id.to_string(),
+                        kind: "fmu",
+                        path: Some(path.display().to_string()),
+                        step_multiple: Some(u64::from(*step_multiple)),
+                        substeps: None,
+                    });
+                    loaded.push(Loaded::Fmu {
+                        fmu: Box::new(fmu),
+                        instance,
+                        multiple: (*step_multiple).max(1),
+                    });
+                }
+            }
+        }
+        let wiring = wiring::resolve(system, &interfaces)?;
+
+        let mut sources = Vec::new();
+        for (c, comp) in system.components.iter().enumerate() {
+            if let ComponentKind::Source(signals) = &comp.kind {
+                for (&(p, slot), _) in wiring.components[c].outputs.iter().zip(signals) {
+                    sources.push((slot, signals[p].signal));
+                }
+            }
+        }
+        let feed = |w: &wiring::InputWiring| match w.direct {
+            Some(slot) => Feed::Direct(slot),
+            None => Feed::Sum {
+                terms: w.terms.iter().map(|t| (t.slot, t.transform)).collect(),
+                disturbances: w.disturbances.clone(),
+                column: w.column,
+            },
+        };
+        let mut units: Vec<Option<Unit>> = Vec::new();
+        let mut fmus = Vec::new();
+        for (c, l) in loaded.into_iter().enumerate() {
+            let cw = &wiring.components[c];
+            let iface = &interfaces[c];
+            match l {
+                Loaded::Source => units.push(None),
+                Loaded::Plant(plant) => {
+                    let inputs = cw
+                        .inputs
+                        .iter()
+                        .map(|w| {
+                            let name = &iface.ports[w.port].name;
+                            plant
+                                .input_index(name)
+                                .map(|index| (index, feed(w)))
+                                .map_err(plant_err(|| format!("plant input '{name}'")))
+                        })
+                        .collect::<Result<Vec<_>>>()?;
+                    units.push(Some(Unit::Plant(Box::new(PlantUnit {
+                        plant: *plant,
+                        inputs,
+                        output_slots: cw.outputs.iter().map(|&(_, s)| s).collect(),
+                    }))));
+                }
+                Loaded::Fmu {
+                    fmu,
+                    instance,
+                    multiple,
+                } => {
+                    let md = fmu.model_description();
+                    let vr = |name: &str| md.variable(name).map_or(0, |v| v.value_reference);
+                    let mut unit = FmuUnit {
+                        instance,
+                        multiple: u64::from(multiple),
+                        real_in: Values::default(),
+                        integer_in: Values::default(),
+                        boolean_in: Values::default(),
+                        now: Outputs::default(),
+                        later: Outputs::default(),
+                    };
+                    for w in &cw.inputs {
+                        let port = &iface.ports[w.port];
+                        let r = vr(&port.name);
+                        match port.ty {
+                            PortType::Real => unit.real_in.push_input(r, feed(w)),
+                            PortType::Integer => unit.integer_in.push_input(r, feed(w)),
+                            PortType::Boolean => unit.boolean_in.push_input(r, feed(w)),
+                        }
+                    }
+                    for (&(p, slot), &ft) in cw.outputs.iter().zip(&cw.feedthrough) {
+                        let port = &iface.ports[p];
+                        let out = if ft { &mut unit.now } else { &mut unit.later };
+                        let r = vr(&port.name);
+                        match port.ty {
+                            PortType::Real => out.real.push_output(r, slot),
+                            PortType::Integer => out.integer.push_output(r, slot),
+                            PortType::Boolean => out.boolean.push_output(r, slot),
+                        }
+                    }
+                    units.push(Some(Unit::Fmu(Box::new(unit))));
+                    fmus.push(*fmu);
+                }
+            }
+        }
+
+        let applied_inputs = wiring
+            .components
+            .iter()
+            .flat_map(|c| c.inputs.iter().filter_map(|w| w.column))
+            .collect();
+        let steps = (exp.stop / h).round() as u64;
+        let mut bus = vec![0.0; wiring.signals.len()];
+        // Inputs at t = 0 are set during initialisation, as FMI 2.0 intends.
+        bus[0] = exp.start;
+        for (slot, w) in &sources {
+            bus[*slot] = w.value(exp.start);
+        }
+        for u in units.iter().flatten() {
+            if let Unit::Plant(p) = u {
+                p.publish(&mut bus);
+            }
+        }
+        // FMUs whose outputs all lack feedthrough (plant FMUs, waveforms) first, their outputs
+        // published; then the others, in declaration order.
+        for stateful_pass in [true, false] {
+            for u in units.iter_mut().flatten() {
+                let Unit::Fmu(f) = u else { continue };
+                if f.now.is_empty() != stateful_pass {
+                    continue;
+                }
+                f.gather(&mut bus, exp.start);
+                let name = f.instance.name().to_string();
+                f.set_inputs()
+                    .map_err(fmi(|| format!("component '{name}'")))?;
+                f.instance
+                    .exit_initialization_mode()
+                    .map_err(fmi(|| format!("component '{name}'")))?;
+                if stateful_pass {
+                    f.later
+                        .read(&mut f.instance, &mut bus)
+                        .map_err(fmi(|| format!("component '{name}'")))?;
+                }
+            }
+        }
+        for u in units.iter_mut().flatten() {
+            if let Unit::Fmu(f) = u {
+                let name = f.instance.name().to_string();
+                f.now
+                    .read(&mut f.instance, &mut bus)
+                    .and_then(|()| f.later.read(&mut f.instance, &mut bus))
+                    .map_err(fmi(|| format!("component '{name}'")))?;
+            }
+        }
+
+        let mut slots: Vec<Option<Unit>> = units;
+        let mut ordered = Vec::new();
+        let mut unit_names = Vec::new();
+        for &c in &wiring.order {
+            if let Some(u) = slots[c].take() {
+                ordered.push(u);
+                unit_names.push(system.components[c].id.to_string());
+            }
+        }
+        Ok(Self {
+            bus,
+            signals: wiring.signals,
+            sources,
+            units: ordered,
+            unit_names,
+            algorithm: exp.algorithm,
+            step: h,
+            steps,
+            unconnected: wiring.unconnected,
+            applied_inputs,
+            components,
+            _fmus: fmus,
+        })
+    }
+
+    /// The bus layout: the CSV's columns.
     pub fn signals(&self) -> &[Signal] {
         &self.signals
     }
@@ -292,22 +633,29 @@ impl Engine {
         self.step
     }
 
-    pub fn plant(&self) -> &Plant {
-        &self.plant
+    pub fn algorithm(&self) -> Algorithm {
+        self.algorithm
     }
 
-    fn sample_sources(&mut self, t: f64) {
-        self.bus[0] = t;
-        for (slot, w) in &self.references {
-            self.bus[*slot] = w.value(t);
-        }
-        for (slot, v) in self
-            .plant_output_slots
-            .iter()
-            .zip(self.plant.output_values())
-        {
-            self.bus[*slot] = *v;
-        }
+    /// Inputs no connection feeds (FMU inputs keep their start values; native plant inputs
+    /// are 0).
+    pub fn unconnected(&self) -> &[PortRef] {
+        &self.unconnected
+    }
+
+    /// The columns of applied inputs (every native plant input, every summed FMU input).
+    pub fn applied_inputs(&self) -> impl Iterator<Item = &Signal> {
+        self.applied_inputs.iter().map(|&i| &self.signals[i])
+    }
+
+    /// The components, in declaration order.
+    pub fn components(&self) -> &[ComponentInfo] {
+        &self.components
+    }
+
+    /// The names of the stepping components, in stepping order.
+    pub fn stepping_order(&self) -> &[String] {
+        &self.unit_names
     }
 
     /// Runs to the stop time, handing every row to the observers in order.
@@ -327,7 +675,7 @@ impl Engine {
         let outcome = match &result {
             Ok(end) => Outcome::from(*end),
             Err(e) => Outcome::Failed {
-                error: format!("{e:#}"),
+                error: e.to_string(),
             },
         };
         let mut finished = Ok(());
@@ -338,47 +686,68 @@ impl Engine {
             }
         }
         let end = result?;
-        finished.context("recording")?;
+        finished.map_err(|error| EngineError::Recording {
+            at: String::new(),
+            error,
+        })?;
         Ok(end)
     }
 
     fn step_all(&mut self, observers: &mut [&mut dyn Observer], stop: &StopFlag) -> Result<Ended> {
         for o in observers.iter_mut() {
-            o.start(&self.signals).context("recording")?;
+            o.start(&self.signals)
+                .map_err(|error| EngineError::Recording {
+                    at: String::new(),
+                    error,
+                })?;
         }
         let h = self.step;
+        let n = self.steps;
         let mut k = 0u64;
         let end = loop {
             let t = k as f64 * h;
-            self.sample_sources(t);
-            let interrupted = stop.requested().filter(|_| k < self.steps);
-            let last = k == self.steps || interrupted.is_some();
+            self.bus[0] = t;
+            for (slot, w) in &self.sources {
+                self.bus[*slot] = w.value(t);
+            }
+            let interrupted = stop.requested().filter(|_| k < n);
+            let last = k == n || interrupted.is_some();
             if !last {
-                for c in &mut self.controllers {
-                    gather(&self.bus, &c.input_sources, &mut c.input_buffer);
-                    c.instance
-                        .set_real(&c.input_vrs, &c.input_buffer)
-                        .with_context(|| format!("t = {t} s"))?;
-                    c.instance
-                        .do_step_at(t, h)
-                        .with_context(|| format!("t = {t} s"))?;
-                    c.instance
-                        .get_real(&c.output_vrs, &mut c.output_buffer)
-                        .with_context(|| format!("t = {t} s"))?;
-                    for (slot, v) in c.output_slots.iter().zip(&c.output_buffer) {
-                        self.bus[*slot] = *v;
+                match self.algorithm {
+                    Algorithm::GaussSeidel => {
+                        for u in &mut self.units {
+                            if active(u, k) {
+                                gather(u, &mut self.bus, t);
+                                step_unit(u, t, h, k, n)?;
+                                publish_now(u, &mut self.bus, t)?;
+                            }
+                        }
                     }
-                }
-                for p in &self.plant_inputs {
-                    let mut u = p.sources.iter().fold(0.0, |acc, &s| acc + self.bus[s]);
-                    u += p.disturbances.iter().map(|d| d.value(t)).sum::<f64>();
-                    self.bus[p.slot] = u;
-                    self.plant.set_input(p.index, u);
+                    Algorithm::Jacobi => {
+                        for u in &mut self.units {
+                            if active(u, k) {
+                                gather(u, &mut self.bus, t);
+                            }
+                        }
+                        for u in &mut self.units {
+                            if active(u, k) {
+                                step_unit(u, t, h, k, n)?;
+                            }
+                        }
+                        for u in &mut self.units {
+                            if active(u, k) {
+                                publish_now(u, &mut self.bus, t)?;
+                            }
+                        }
+                    }
                 }
             }
             for o in observers.iter_mut() {
                 o.step(k, &self.bus)
-                    .with_context(|| format!("recording at t = {t} s"))?;
+                    .map_err(|error| EngineError::Recording {
+                        at: format!(" at t = {t} s"),
+                        error,
+                    })?;
             }
             if last {
                 break match interrupted {
@@ -386,20 +755,97 @@ impl Engine {
                     None => Ended::Finished,
                 };
             }
-            self.plant
-                .step()
-                .with_context(|| format!("plant step at t = {t} s"))?;
+            for u in &mut self.units {
+                finish_step(u, &mut self.bus, t, k)?;
+            }
             k += 1;
         };
-        for c in &mut self.controllers {
-            c.instance.terminate()?;
+        for (u, name) in self.units.iter_mut().zip(&self.unit_names) {
+            if let Unit::Fmu(f) = u {
+                f.instance
+                    .terminate()
+                    .map_err(fmi(|| format!("component '{name}'")))?;
+            }
         }
         Ok(end)
     }
 }
 
+fn multiple(u: &Unit) -> u64 {
+    match u {
+        Unit::Fmu(f) => f.multiple,
+        Unit::Plant(_) => 1,
+    }
+}
+
+#[inline]
+fn active(u: &Unit, k: u64) -> bool {
+    let m = multiple(u);
+    m == 1 || k.is_multiple_of(m)
+}
+
+#[inline]
+fn gather(u: &mut Unit, bus: &mut [f64], t: f64) {
+    match u {
+        Unit::Fmu(f) => f.gather(bus, t),
+        Unit::Plant(p) => {
+            for (index, feed) in &p.inputs {
+                let v = feed.value(bus, t);
+                p.plant.set_input(*index, v);
+            }
+        }
+    }
+}
+
+/// Steps an FMU from t by its multiple of h (less at the end of the run); a native plant
+/// steps after the row ([`finish_step`]).
+#[inline]
+fn step_unit(u: &mut Unit, t: f64, h: f64, k: u64, n: u64) -> Result<()> {
+    if let Unit::Fmu(f) = u {
+        let at = || format!("t = {t} s");
+        f.set_inputs().map_err(fmi(at))?;
+        let m = f.multiple.min(n - k);
+        let dt = if m == 1 { h } else { m as f64 * h };
+        f.instance.do_step_at(t, dt).map_err(fmi(at))?;
+    }
+    Ok(())
+}
+
+#[inline]
+fn publish_now(u: &mut Unit, bus: &mut [f64], t: f64) -> Result<()> {
+    if let Unit::Fmu(f) = u {
+        f.now
+            .read(&mut f.instance, bus)
+            .map_err(fmi(|| format!("t = {t} s")))?;
+    }
+    Ok(())
+}
+
+/// After the row of step k: native plants step; outputs without feedthrough of the
+/// components whose step ends here are published.
+#[inline]
+fn finish_step(u: &mut Unit, bus: &mut [f64], t: f64, k: u64) -> Result<()> {
+    match u {
+        Unit::Plant(p) => {
+            p.plant
+                .step()
+                .map_err(plant_err(|| format!("plant step at t = {t} s")))?;
+            p.publish(bus);
+        }
+        Unit::Fmu(f) => {
+            if (f.multiple == 1 || (k + 1).is_multiple_of(f.multiple)) && !f.later.is_empty() {
+                f.later
+                    .read(&mut f.instance, bus)
+                    .map_err(fmi(|| format!("t = {t} s")))?;
+            }
+        }
+    }
+    Ok(())
+}
+
 /// Loads the plant with the scenario's perturbations and loads.
 fn build_plant(section: &PlantSection, h: f64) -> Result<Plant> {
+    let model = || format!("plant '{}'", section.model.display());
     let mut builder = Plant::builder(&section.model).comm_step(h);
     for (body, factor) in &section.mass_scale {
         builder = builder.scale_body_mass(body, *factor);
@@ -439,16 +885,16 @@ fn build_plant(section: &PlantSection, h: f64) -> Result<Plant> {
             } => Disturbance::body_impulse(body, time, impulse, angular_impulse),
         });
     }
-    let mut plant = builder.build()?;
+    let mut plant = builder.build().map_err(plant_err(model))?;
     for (joint, q) in &section.initial_position {
-        plant
-            .set_joint_position(joint, *q)
-            .with_context(|| format!("plant.initial_position.{joint}"))?;
+        plant.set_joint_position(joint, *q).map_err(plant_err(|| {
+            format!("{}: plant.initial_position.{joint}", model())
+        }))?;
     }
     for (joint, v) in &section.initial_velocity {
-        plant
-            .set_joint_velocity(joint, *v)
-            .with_context(|| format!("plant.initial_velocity.{joint}"))?;
+        plant.set_joint_velocity(joint, *v).map_err(plant_err(|| {
+            format!("{}: plant.initial_velocity.{joint}", model())
+        }))?;
     }
     Ok(plant)
 }
@@ -460,12 +906,12 @@ fn set_parameter(
     md: &ModelDescription,
     name: &str,
     value: ParameterValue,
-) -> Result<()> {
+) -> Result<(), String> {
     let var = md
         .variable(name)
         .filter(|v| v.causality == Causality::Parameter)
         .ok_or_else(|| {
-            anyhow!(
+            format!(
                 "the FMU has no parameter '{name}' (its parameters: {})",
                 md.with_causality(Causality::Parameter)
                     .map(|v| v.name.as_str())
@@ -475,21 +921,25 @@ fn set_parameter(
         })?;
     let vr = [var.value_reference];
     match (&var.kind, value) {
-        (VariableType::Real { .. }, ParameterValue::Real(x)) => instance.set_real(&vr, &[x])?,
+        (VariableType::Real { .. }, ParameterValue::Real(x)) => instance.set_real(&vr, &[x]),
         (VariableType::Real { .. }, ParameterValue::Integer(i)) => {
-            instance.set_real(&vr, &[i as f64])?
+            instance.set_real(&vr, &[i as f64])
         }
         (VariableType::Integer { .. }, ParameterValue::Integer(i)) => {
             let i =
-                i32::try_from(i).map_err(|_| anyhow!("{i} does not fit a 32-bit FMI Integer"))?;
-            instance.set_integer(&vr, &[i])?
+                i32::try_from(i).map_err(|_| format!("{i} does not fit a 32-bit FMI Integer"))?;
+            instance.set_integer(&vr, &[i])
         }
-        (VariableType::Boolean { .. }, ParameterValue::Bool(b)) => {
-            instance.set_boolean(&vr, &[b])?
+        (VariableType::Boolean { .. }, ParameterValue::Bool(b)) => instance.set_boolean(&vr, &[b]),
+        (kind, _) => {
+            return Err(format!(
+                "'{name}' is {}; write {}",
+                type_name(kind),
+                example(kind)
+            ));
         }
-        (kind, _) => bail!("'{name}' is {}; write {}", type_name(kind), example(kind)),
     }
-    Ok(())
+    .map_err(|e| e.to_string())
 }
 
 fn type_name(kind: &VariableType) -> &'static str {
@@ -508,11 +958,5 @@ fn example(kind: &VariableType) -> &'static str {
         VariableType::Integer { .. } => "a whole number such as 4",
         VariableType::Boolean { .. } => "true or false",
         _ => "another parameter",
-    }
-}
-
-fn gather(bus: &[f64], sources: &[usize], out: &mut [f64]) {
-    for (o, &s) in out.iter_mut().zip(sources) {
-        *o = bus[s];
     }
 }

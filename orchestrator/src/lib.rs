@@ -13,4 +13,5 @@ pub mod plot;
 pub mod runner;
 pub mod scenario;
 pub mod ssp;
+pub mod system;
 pub mod telemetry;

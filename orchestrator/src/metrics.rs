@@ -33,6 +33,7 @@ use serde::Serialize;
 use crate::engine::Signal;
 use crate::observer::{Observer, Outcome, RecordingError};
 use crate::scenario::{Scenario, Waveform};
+use crate::system::model::PortRef;
 
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct StepMetrics {
@@ -136,22 +137,21 @@ pub struct MetricSpec {
 
 /// The scenario's `[[metrics]]`: the step time is `from`, else the reference's start time.
 pub fn metric_specs(scenario: &Scenario) -> Vec<MetricSpec> {
+    let system = scenario.system();
     scenario
         .metrics
         .iter()
         .map(|m| {
-            let reference = scenario
-                .references
-                .iter()
-                .find(|rf| format!("ref.{}", rf.name) == m.reference);
+            let reference = PortRef::parse(&m.reference)
+                .and_then(|port| system.source_signal(&port))
+                .map(|s| s.signal);
             MetricSpec {
                 signal: m.signal.clone(),
                 reference: m.reference.clone(),
                 step_time: m
                     .from
-                    .unwrap_or_else(|| reference.map(|rf| rf.signal.start_time()).unwrap_or(0.0)),
-                reference_steps: reference
-                    .is_some_and(|rf| !matches!(rf.signal, Waveform::Constant { .. })),
+                    .unwrap_or_else(|| reference.map(|w| w.start_time()).unwrap_or(0.0)),
+                reference_steps: reference.is_some_and(|w| !matches!(w, Waveform::Constant { .. })),
             }
         })
         .collect()

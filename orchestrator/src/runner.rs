@@ -36,6 +36,8 @@ pub struct RunOptions {
     /// Stop at the next communication point once this is requested (`cosim run` sets it from
     /// SIGINT and SIGTERM).
     pub stop: StopFlag,
+    /// Print notices (the unconnected inputs) to stderr once, before the run.
+    pub notices: bool,
 }
 
 impl RunOptions {
@@ -48,6 +50,7 @@ impl RunOptions {
             wait_for_subscriber: Duration::ZERO,
             progress: false,
             stop: StopFlag::default(),
+            notices: false,
         }
     }
 }
@@ -132,6 +135,13 @@ pub fn execute(scenario: &Scenario, opts: &RunOptions) -> Result<RunReport> {
         )
     })?;
     let mut engine = Engine::new(scenario, opts.debug_logging)?;
+    if opts.notices && !engine.unconnected().is_empty() {
+        let names: Vec<String> = engine.unconnected().iter().map(|p| p.to_string()).collect();
+        eprintln!(
+            "cosim: note: unconnected inputs keep their start values (native plant inputs: 0): {}",
+            names.join(", ")
+        );
+    }
     let meta = run_metadata(scenario, &engine);
     let run_json = opts.out_dir.join("run.json");
     let mut summary = meta.clone();
@@ -187,7 +197,9 @@ pub fn execute(scenario: &Scenario, opts: &RunOptions) -> Result<RunReport> {
         observers.push(p);
     }
     let started = Instant::now();
-    let outcome = engine.run_until(&mut observers, &opts.stop);
+    let outcome = engine
+        .run_until(&mut observers, &opts.stop)
+        .map_err(anyhow::Error::from);
     let wall = started.elapsed();
     drop(observers);
     if let Some(w) = plotter.warning() {
@@ -255,11 +267,9 @@ fn run_metadata(scenario: &Scenario, engine: &Engine) -> serde_json::Value {
         "description": scenario.description,
         "step": engine.step_size(),
         "stop_time": scenario.run.stop_time,
-        "plant": scenario.plant.model.display().to_string(),
-        "substeps": engine.plant().substeps(),
-        "controllers": scenario.controllers.iter().map(|c| serde_json::json!({
-            "name": c.name, "fmu": c.fmu.display().to_string(), "parameters": c.parameters,
-        })).collect::<Vec<_>>(),
+        "algorithm": engine.algorithm(),
+        "components": engine.components(),
+        "stepping_order": engine.stepping_order(),
         "signals": engine.signals(),
         "frame": {
             "encoding": crate::telemetry::FRAME_SCHEMA,
@@ -305,15 +315,22 @@ fn plot_panels(scenario: &Scenario, engine: &Engine) -> Vec<Panel> {
             signals: vec![m.reference.clone(), m.signal.clone()],
         })
         .collect();
-    let inputs: Vec<String> = engine
-        .plant()
-        .inputs()
-        .iter()
-        .map(|i| format!("plant.{}", i.name))
-        .collect();
-    panels.push(Panel {
-        title: "plant inputs (as applied)".into(),
-        signals: inputs,
-    });
+    let inputs: Vec<String> = engine.applied_inputs().map(|s| s.name.clone()).collect();
+    if !inputs.is_empty() {
+        panels.push(Panel {
+            title: "inputs (as applied)".into(),
+            signals: inputs,
+        });
+    }
+    if panels.is_empty() {
+        // No metrics and no applied inputs (a system of FMUs only): every signal.
+        panels.push(Panel {
+            title: "signals".into(),
+            signals: engine.signals()[1..]
+                .iter()
+                .map(|s| s.name.clone())
+                .collect(),
+        });
+    }
     panels
 }

@@ -10,6 +10,7 @@ use std::path::{Path, PathBuf};
 use serde::Deserialize;
 
 use crate::overrides::{self, Override};
+use crate::system::model::PortRef;
 
 /// A parsed scenario, with paths resolved against the scenario file's folder.
 #[derive(Debug, Clone, Deserialize)]
@@ -20,9 +21,21 @@ pub struct Scenario {
     #[serde(default)]
     pub description: String,
     pub run: RunSection,
-    pub plant: PlantSection,
+    /// The native MuJoCo plant, component `plant` (optional: a system may have none, or
+    /// plants as `[[component]]` entries).
+    #[serde(default)]
+    pub plant: Option<PlantSection>,
     #[serde(default, rename = "controller")]
     pub controllers: Vec<ControllerSection>,
+    /// General form: FMU components, wired by `[[connection]]` entries.
+    #[serde(default, rename = "fmu")]
+    pub fmus: Vec<FmuSection>,
+    /// General form: components of any kind (an FMU or a native plant).
+    #[serde(default, rename = "component")]
+    pub components: Vec<ComponentSection>,
+    /// General form: output → input connections.
+    #[serde(default, rename = "connection")]
+    pub connections: Vec<ConnectionSection>,
     #[serde(default, rename = "reference")]
     pub references: Vec<ReferenceSection>,
     #[serde(default, rename = "disturbance")]
@@ -43,6 +56,60 @@ pub struct RunSection {
     /// Results folder, relative to the scenario file (default: `results/<name>` in the
     /// current directory).
     pub output_dir: Option<PathBuf>,
+    /// `gauss-seidel` (default: components step in the order of their connections) or
+    /// `jacobi` (every component steps from the values of the previous communication point).
+    #[serde(default)]
+    pub algorithm: Algorithm,
+}
+
+pub use crate::system::model::Algorithm;
+
+/// An FMU component of the general form (`[[fmu]]`).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FmuSection {
+    /// Component name; its variables are the signals `<name>.<variable>`.
+    pub name: String,
+    /// The `.fmu` file.
+    pub path: PathBuf,
+    /// Start values for parameters (by variable name).
+    #[serde(default)]
+    pub parameters: BTreeMap<String, ParameterValue>,
+    /// Step every this many base steps (a multi-rate system; default 1).
+    #[serde(default = "one")]
+    pub step_multiple: u32,
+}
+
+fn one() -> u32 {
+    1
+}
+
+/// A component of the general form (`[[component]]`): an FMU (`fmu = "…"`) or a native
+/// MuJoCo plant (`plant = { model = "…", <perturbations> }`).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ComponentSection {
+    pub name: String,
+    #[serde(default)]
+    pub fmu: Option<PathBuf>,
+    #[serde(default)]
+    pub plant: Option<PlantSection>,
+    /// FMU parameters.
+    #[serde(default)]
+    pub parameters: BTreeMap<String, ParameterValue>,
+    #[serde(default = "one")]
+    pub step_multiple: u32,
+}
+
+/// `from` (an output `<component>.<variable>`, or `time`) feeds `to` (an input), optionally
+/// through `factor · value + offset`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ConnectionSection {
+    pub from: String,
+    pub to: String,
+    pub factor: Option<f64>,
+    pub offset: Option<f64>,
 }
 
 /// The plant and the perturbations of a robustness study, applied without editing the MJCF.
@@ -135,9 +202,12 @@ pub struct ControllerSection {
     /// FMU input variable → signal feeding it (e.g. `y = "plant.x"`).
     #[serde(default)]
     pub inputs: BTreeMap<String, String>,
-    /// FMU output variable → plant input it drives (e.g. `u = "plant.ux"`).
+    /// FMU output variable → input it drives (e.g. `u = "plant.ux"`).
     #[serde(default)]
     pub outputs: BTreeMap<String, String>,
+    /// Step every this many base steps (default 1).
+    #[serde(default = "one")]
+    pub step_multiple: u32,
 }
 
 /// A parameter value as written in the scenario.
@@ -174,11 +244,11 @@ pub struct ReferenceSection {
     pub signal: Waveform,
 }
 
-/// A signal added to a plant input (an input disturbance, paper 002's 0.3 at t = 3 s).
+/// A signal added to an input (an input disturbance, paper 002's 0.3 at t = 3 s).
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct DisturbanceSection {
-    /// Plant input, `plant.<input>`.
+    /// An input, `<component>.<input>` (e.g. `plant.ux`).
     pub target: String,
     pub signal: Waveform,
 }
@@ -234,6 +304,9 @@ pub const ARRAY_TABLES: &[&str] = &[
     "metrics",
     "plant.point_mass",
     "plant.load",
+    "fmu",
+    "component",
+    "connection",
 ];
 
 /// Errors reading a scenario; each names the file, and the key where one is at fault.
@@ -312,9 +385,22 @@ impl Scenario {
                 base.join(p)
             }
         };
-        self.plant.model = resolve(&self.plant.model);
+        if let Some(plant) = &mut self.plant {
+            plant.model = resolve(&plant.model);
+        }
         for c in &mut self.controllers {
             c.fmu = resolve(&c.fmu);
+        }
+        for f in &mut self.fmus {
+            f.path = resolve(&f.path);
+        }
+        for c in &mut self.components {
+            if let Some(f) = &mut c.fmu {
+                *f = resolve(f);
+            }
+            if let Some(p) = &mut c.plant {
+                p.model = resolve(&p.model);
+            }
         }
         if let Some(dir) = &self.run.output_dir {
             self.run.output_dir = Some(resolve(dir));
@@ -350,37 +436,125 @@ impl Scenario {
                 "must be a number of seconds ≥ run.step",
             ));
         }
-        let mut names = std::collections::BTreeSet::new();
-        for (i, c) in self.controllers.iter().enumerate() {
-            if !valid_name(&c.name) || c.name == "plant" || c.name == "ref" || c.name == "time" {
-                return Err(invalid(
-                    &format!("controller[{i}].name"),
-                    format!("{:?}", c.name),
-                    "use letters, digits, '_' and '-', not 'plant', 'ref' or 'time'",
-                ));
-            }
-            if !names.insert(c.name.clone()) {
-                return Err(invalid(
-                    &format!("controller[{i}].name"),
-                    format!("{:?}", c.name),
-                    "controller names must be unique",
-                ));
-            }
-            for (var, target) in &c.outputs {
-                if !target.starts_with("plant.") {
+        let check_parameters = |at: &str,
+                                parameters: &BTreeMap<String, ParameterValue>|
+         -> Result<(), ScenarioError> {
+            for (var, value) in parameters {
+                if matches!(value, ParameterValue::Real(x) if !x.is_finite()) {
                     return Err(invalid(
-                        &format!("controller[{i}].outputs.{var}"),
-                        format!("{target:?}"),
-                        "an output drives a plant input: write \"plant.<input>\"",
+                        &format!("{at}.parameters.{var}"),
+                        value.to_string(),
+                        "parameters must be finite numbers",
                     ));
                 }
             }
-            for (var, value) in &c.parameters {
-                if matches!(value, ParameterValue::Real(x) if !x.is_finite()) {
+            Ok(())
+        };
+        let check_plant = |at: &str, p: &PlantSection| check_plant_with(&invalid, at, p);
+        let mut names = std::collections::BTreeSet::new();
+        let mut name = |key: String, n: &str| -> Result<(), ScenarioError> {
+            if !valid_name(n) || ["plant", "ref", "time"].contains(&n) {
+                return Err(invalid(
+                    &key,
+                    format!("{n:?}"),
+                    "use letters, digits, '_' and '-', not 'plant', 'ref' or 'time'",
+                ));
+            }
+            if !names.insert(n.to_string()) {
+                return Err(invalid(
+                    &key,
+                    format!("{n:?}"),
+                    "component names must be unique",
+                ));
+            }
+            Ok(())
+        };
+        let step_multiple = |key: String, m: u32| -> Result<(), ScenarioError> {
+            if m == 0 {
+                return Err(invalid(
+                    &key,
+                    "0".into(),
+                    "a step multiple is a whole number ≥ 1",
+                ));
+            }
+            Ok(())
+        };
+        for (i, c) in self.controllers.iter().enumerate() {
+            name(format!("controller[{i}].name"), &c.name)?;
+            step_multiple(format!("controller[{i}].step_multiple"), c.step_multiple)?;
+            for (var, target) in &c.outputs {
+                if PortRef::parse(target).is_none() {
                     return Err(invalid(
-                        &format!("controller[{i}].parameters.{var}"),
-                        value.to_string(),
-                        "parameters must be finite numbers",
+                        &format!("controller[{i}].outputs.{var}"),
+                        format!("{target:?}"),
+                        "an output drives an input: write \"<component>.<input>\", e.g. \"plant.ux\"",
+                    ));
+                }
+            }
+            for (var, source) in &c.inputs {
+                if source != "time" && PortRef::parse(source).is_none() {
+                    return Err(invalid(
+                        &format!("controller[{i}].inputs.{var}"),
+                        format!("{source:?}"),
+                        "an input is fed by a signal: write \"<component>.<output>\", e.g. \"plant.x\"",
+                    ));
+                }
+            }
+            check_parameters(&format!("controller[{i}]"), &c.parameters)?;
+        }
+        for (i, f) in self.fmus.iter().enumerate() {
+            name(format!("fmu[{i}].name"), &f.name)?;
+            step_multiple(format!("fmu[{i}].step_multiple"), f.step_multiple)?;
+            check_parameters(&format!("fmu[{i}]"), &f.parameters)?;
+        }
+        for (i, c) in self.components.iter().enumerate() {
+            name(format!("component[{i}].name"), &c.name)?;
+            step_multiple(format!("component[{i}].step_multiple"), c.step_multiple)?;
+            check_parameters(&format!("component[{i}]"), &c.parameters)?;
+            match (&c.fmu, &c.plant) {
+                (Some(_), None) => {}
+                (None, Some(p)) => {
+                    check_plant(&format!("component[{i}].plant"), p)?;
+                    if c.step_multiple != 1 || !c.parameters.is_empty() {
+                        return Err(invalid(
+                            &format!("component[{i}]"),
+                            format!("{:?}", c.name),
+                            "a native plant takes its perturbations inside `plant = {…}`, and steps at the base step",
+                        ));
+                    }
+                }
+                _ => {
+                    return Err(invalid(
+                        &format!("component[{i}]"),
+                        format!("{:?}", c.name),
+                        "give exactly one of `fmu = \"….fmu\"` and `plant = { model = \"….xml\" }`",
+                    ));
+                }
+            }
+        }
+        for (i, c) in self.connections.iter().enumerate() {
+            if c.from != "time" && PortRef::parse(&c.from).is_none() {
+                return Err(invalid(
+                    &format!("connection[{i}].from"),
+                    format!("{:?}", c.from),
+                    "write \"<component>.<output>\" (or \"time\")",
+                ));
+            }
+            if PortRef::parse(&c.to).is_none() {
+                return Err(invalid(
+                    &format!("connection[{i}].to"),
+                    format!("{:?}", c.to),
+                    "write \"<component>.<input>\"",
+                ));
+            }
+            for (key, v) in [("factor", c.factor), ("offset", c.offset)] {
+                if let Some(v) = v
+                    && !v.is_finite()
+                {
+                    return Err(invalid(
+                        &format!("connection[{i}].{key}"),
+                        v.to_string(),
+                        "must be a finite number",
                     ));
                 }
             }
@@ -396,40 +570,16 @@ impl Scenario {
             }
         }
         for (i, d) in self.disturbances.iter().enumerate() {
-            if !d.target.starts_with("plant.") {
+            if PortRef::parse(&d.target).is_none() {
                 return Err(invalid(
                     &format!("disturbance[{i}].target"),
                     format!("{:?}", d.target),
-                    "a disturbance is added to a plant input: write \"plant.<input>\"",
+                    "a disturbance is added to an input: write \"<component>.<input>\", e.g. \"plant.ux\"",
                 ));
             }
         }
-        for (body, f) in &self.plant.mass_scale {
-            if !(f.is_finite() && *f > 0.0) {
-                return Err(invalid(
-                    &format!("plant.mass_scale.{body}"),
-                    f.to_string(),
-                    "a mass factor must be a positive number (1.1 = +10 %)",
-                ));
-            }
-        }
-        for (actuator, f) in &self.plant.gain_scale {
-            if !f.is_finite() {
-                return Err(invalid(
-                    &format!("plant.gain_scale.{actuator}"),
-                    f.to_string(),
-                    "a gain factor must be a finite number",
-                ));
-            }
-        }
-        for (i, m) in self.plant.point_mass.iter().enumerate() {
-            if !(m.mass.is_finite() && m.mass > 0.0) {
-                return Err(invalid(
-                    &format!("plant.point_mass[{i}].mass"),
-                    m.mass.to_string(),
-                    "a point mass must be positive, in kg",
-                ));
-            }
+        if let Some(p) = &self.plant {
+            check_plant("plant", p)?;
         }
         if self.telemetry.mode != "peer" && self.telemetry.mode != "client" {
             return Err(invalid(
@@ -440,6 +590,49 @@ impl Scenario {
         }
         Ok(())
     }
+}
+
+impl Scenario {
+    /// The typed system this scenario describes (see [`crate::system`]).
+    pub fn system(&self) -> crate::system::model::System {
+        crate::system::from_scenario(self)
+    }
+}
+
+/// Checks the perturbations of a plant section at key `at`.
+fn check_plant_with(
+    invalid: &dyn Fn(&str, String, &str) -> ScenarioError,
+    at: &str,
+    p: &PlantSection,
+) -> Result<(), ScenarioError> {
+    for (body, f) in &p.mass_scale {
+        if !(f.is_finite() && *f > 0.0) {
+            return Err(invalid(
+                &format!("{at}.mass_scale.{body}"),
+                f.to_string(),
+                "a mass factor must be a positive number (1.1 = +10 %)",
+            ));
+        }
+    }
+    for (actuator, f) in &p.gain_scale {
+        if !f.is_finite() {
+            return Err(invalid(
+                &format!("{at}.gain_scale.{actuator}"),
+                f.to_string(),
+                "a gain factor must be a finite number",
+            ));
+        }
+    }
+    for (i, m) in p.point_mass.iter().enumerate() {
+        if !(m.mass.is_finite() && m.mass > 0.0) {
+            return Err(invalid(
+                &format!("{at}.point_mass[{i}].mass"),
+                m.mass.to_string(),
+                "a point mass must be positive, in kg",
+            ));
+        }
+    }
+    Ok(())
 }
 
 fn valid_name(s: &str) -> bool {

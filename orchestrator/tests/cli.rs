@@ -201,3 +201,52 @@ fn design_fmu_packages_the_designed_parameters() {
         );
     }
 }
+
+/// The plant-FMU example runs from the command line under both algorithms, and says once which
+/// inputs are left unconnected.
+#[test]
+fn general_form_runs_and_names_unconnected_inputs_once() {
+    for id in ["pi", "crane3d"] {
+        assert!(
+            repo().join(format!("target/fmu/{id}.fmu")).is_file(),
+            "run `cargo fmu` first"
+        );
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let scenario = repo().join("scenarios/crane_pi_plant_fmu.toml");
+    for algorithm in ["gauss-seidel", "jacobi"] {
+        let out = dir.path().join(algorithm);
+        let o = cosim()
+            .args([
+                "run",
+                scenario.to_str().unwrap(),
+                "--no-telemetry",
+                "--stop-time",
+                "0.5",
+            ])
+            .args(["--algorithm", algorithm, "--out", out.to_str().unwrap()])
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(o.status.success(), "{err}");
+        assert_eq!(err.matches("unconnected").count(), 1, "{err}");
+        assert!(err.contains("crane.uy, crane.uz"), "{err}");
+        let csv = std::fs::read_to_string(out.join("signals.csv")).unwrap();
+        assert!(
+            csv.starts_with("time [s],ref.x [m],pi_x.u [1],crane.x [m]"),
+            "{csv}"
+        );
+        let run: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(out.join("run.json")).unwrap()).unwrap();
+        assert_eq!(run["algorithm"], algorithm);
+        assert_eq!(run["stepping_order"], serde_json::json!(["pi_x", "crane"]));
+    }
+    let out = cosim().args(["run", "--help"]).output().unwrap();
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        text.contains("[[connection]]")
+            && text.contains("crane_pi_plant_fmu.toml")
+            && text.contains("fmu_chain.toml"),
+        "{text}"
+    );
+}

@@ -4,6 +4,7 @@ use clap::{Parser, Subcommand};
 
 pub mod analyze;
 pub mod design;
+pub mod export_ssp;
 pub mod package;
 pub mod reproduce;
 pub mod run;
@@ -30,6 +31,7 @@ pub mod watch;
         cosim design fopi --plant crane-y --alpha 0.7 --pm 43 --fmu target/fmu/tuned\n  \
         cosim analyze --controller pi:25.32,31.1 --plant crane-x --delay 0.1 --gain 2\n  \
         cosim reproduce --design                    # rewrite docs/reproduction.md\n  \
+        cosim export-ssp scenarios/crane_pi.toml -o crane_pi.ssp   # for libcosim, FMPy\n  \
         cosim run --help                            # scenario format and telemetry options"
 )]
 pub struct Cli {
@@ -52,6 +54,9 @@ pub enum Command {
     Analyze(analyze::Args),
     /// Recompute the papers' figures and write the reproduction report.
     Reproduce(reproduce::Args),
+    /// Write a scenario as a self-contained SSP 1.0 archive (.ssp) for libcosim, FMPy and others.
+    #[command(name = "export-ssp", long_about = export_ssp::LONG_ABOUT)]
+    ExportSsp(export_ssp::Args),
 }
 
 /// Dispatches a parsed command line. The exit code is 0 but for an interrupted `run` or
@@ -65,5 +70,6 @@ pub fn run(cli: Cli) -> anyhow::Result<std::process::ExitCode> {
         Command::Design(args) => done(design::run(args)),
         Command::Analyze(args) => done(analyze::run(args)),
         Command::Reproduce(args) => done(reproduce::run(args)),
+        Command::ExportSsp(args) => done(export_ssp::run(args)),
     }
 }

@@ -11,6 +11,7 @@ use crate::metrics::StepMetrics;
 use crate::overrides::parse_override;
 use crate::runner::{RunOptions, default_out_dir, execute};
 use crate::scenario::Scenario;
+use crate::system::model::Algorithm;
 
 pub const LONG_ABOUT: &str = "\
 Runs a scenario: loads the MuJoCo plant and the controller FMUs it names, steps them together at
@@ -29,7 +30,8 @@ signal exits at once. If the process dies, signals.csv is valid up to the last f
 SCENARIO FORMAT (TOML; paths relative to the scenario file):
   name = \"crane_pi\"
   [run]          stop_time = 10.0, step = 0.01, output_dir = \"../results/crane_pi\"
-  [plant]        model = \"../models/crane3d.xml\"
+                 algorithm = \"gauss-seidel\" (default) | \"jacobi\"
+  [plant]        model = \"../models/crane3d.xml\"            # the native plant, component `plant`
                  mass_scale = { link2 = 1.1 }, gain_scale = { ux = 2.0 }, input_delay = { ux = 5 }
                  initial_position = { q3 = 0.785 }, initial_velocity = { q1 = 0.0 }
   [[plant.point_mass]] body = \"magnet2\", mass = 0.002, pos = [0, 0, 0]
@@ -37,9 +39,9 @@ SCENARIO FORMAT (TOML; paths relative to the scenario file):
                  (also joint_impulse {impulse}, body_step {force, torque},
                   body_impulse {impulse, angular_impulse})
   [[controller]] name = \"pi_x\", fmu = \"../target/fmu/pi.fmu\"
-                 parameters = { Kp = 25.32, Ki = 31.1 }
+                 parameters = { Kp = 25.32, Ki = 31.1 }, step_multiple = 1
                  inputs  = { r = \"ref.x\", y = \"plant.x\" }   # FMU input  = signal
-                 outputs = { u = \"plant.ux\" }                 # FMU output -> plant input
+                 outputs = { u = \"plant.ux\" }                 # FMU output -> input
   [[reference]]  name = \"x\", unit = \"m\", signal = { kind = \"step\", time = 0.5, final = 0.27 }
   [[disturbance]] target = \"plant.ux\", signal = { kind = \"step\", time = 3.0, final = 0.3 }
   [[metrics]]    signal = \"plant.x\", reference = \"ref.x\"
@@ -47,7 +49,23 @@ SCENARIO FORMAT (TOML; paths relative to the scenario file):
                  connect = [], multicast_scouting = false, prefix = \"cosim\", per_signal = false
 Waveform kinds: constant {value}, step {time, initial, final}, pulse {time, duration, amplitude},
 sine {time, amplitude, frequency [Hz], phase, offset}, ramp {time, slope, final}.
-Signals: time, ref.<name>, plant.<output>, plant.<input> (as applied), <controller>.<output>.
+
+GENERAL FORM: any number of components, wired by connections (mixable with the above):
+  [[fmu]]        name = \"crane\", path = \"../target/fmu/crane3d.fmu\", parameters = {..},
+                 step_multiple = 10                          # steps every 10th base step
+  [[component]]  name = \"arm\", plant = { model = \"../models/neuroarm.xml\", mass_scale = {..} }
+                 (or fmu = \"….fmu\", parameters, step_multiple)
+  [[connection]] from = \"pi_x.u\", to = \"crane.ux\", factor = 1.0, offset = 0.0
+Any output (or `time`) feeds any input of the same type (Real, Integer, Boolean); fan-out is
+allowed, several connections into a Real input add up, disturbances add on after them. Units
+must match when both ends declare one. An unconnected input keeps its start value (said once).
+Gauss-Seidel steps the components in the order of the direct-feedthrough connections
+(<ModelStructure>), declaration order otherwise; a cycle of direct feedthrough is an error.
+Examples: scenarios/crane_pi_plant_fmu.toml (the crane as its plant FMU, no native plant),
+scenarios/fmu_chain.toml (FMUs only, a PI at 10x the base step).
+Signals (CSV columns): time, then every output as <component>.<variable> in declaration order
+(ref.<name>, plant.<output>, <controller>.<output>, <fmu>.<output>), then applied inputs:
+every native plant input and every FMU input fed by a sum or a disturbance.
 
 TELEMETRY (Zenoh, while the run goes on; see README \"Watching telemetry\"):
   cosim/<name>/meta     JSON metadata (signals, units); also answered to queries
@@ -89,6 +107,10 @@ pub struct Args {
     /// (1 = real time; useful while watching the telemetry).
     #[arg(long, value_name = "FACTOR")]
     pub realtime: Option<f64>,
+    /// Co-simulation algorithm (overrides run.algorithm): gauss-seidel steps the components in
+    /// the order of their connections, jacobi steps each from the previous communication point.
+    #[arg(long, value_name = "ALGORITHM", value_parser = ["gauss-seidel", "jacobi"])]
+    pub algorithm: Option<String>,
     /// Pass the FMUs' debug log messages to stderr.
     #[arg(short, long)]
     pub verbose: bool,
@@ -109,6 +131,9 @@ pub fn run(args: Args) -> Result<ExitCode> {
         scenario.run.stop_time = t;
         scenario.validate(&args.scenario)?;
     }
+    if let Some(a) = args.algorithm.as_deref().and_then(Algorithm::parse) {
+        scenario.run.algorithm = a;
+    }
     if args.no_telemetry {
         scenario.telemetry.enabled = false;
     }
@@ -128,6 +153,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
         wait_for_subscriber: Duration::from_secs_f64(args.wait_for_subscriber.max(0.0)),
         progress: !args.quiet,
         stop,
+        notices: !args.quiet,
     };
     let report = execute(&scenario, &opts)
         .with_context(|| format!("scenario '{}'", args.scenario.display()))?;

@@ -305,6 +305,50 @@ impl Instance {
         self.check("fmi2GetReal", status)
     }
 
+    /// One checked `fmi2GetXxx` call.
+    fn get_values<T>(
+        &mut self,
+        function: &'static str,
+        getter: unsafe extern "C" fn(
+            fmi2Component,
+            *const fmi2ValueReference,
+            usize,
+            *mut T,
+        ) -> fmi2Status,
+        vrs: &[u32],
+        values: &mut [T],
+    ) -> Result<(), FmiError> {
+        self.expect_state(
+            function,
+            &[
+                State::InitializationMode,
+                State::StepComplete,
+                State::Terminated,
+                State::Error,
+            ],
+        )?;
+        if vrs.len() != values.len() {
+            return Err(FmiError::Usage(format!(
+                "{function}: {} value references but {} values",
+                vrs.len(),
+                values.len()
+            )));
+        }
+        // SAFETY: both slices have vrs.len() elements; the component is live.
+        let status =
+            unsafe { getter(self.component, vrs.as_ptr(), vrs.len(), values.as_mut_ptr()) };
+        self.check(function, status)
+    }
+
+    pub fn get_integer(&mut self, vrs: &[u32], values: &mut [i32]) -> Result<(), FmiError> {
+        self.get_values("fmi2GetInteger", self.library.get_integer, vrs, values)
+    }
+
+    /// fmi2Boolean values (0 = false).
+    pub fn get_boolean(&mut self, vrs: &[u32], values: &mut [fmi2Boolean]) -> Result<(), FmiError> {
+        self.get_values("fmi2GetBoolean", self.library.get_boolean, vrs, values)
+    }
+
     /// Advances from the current communication point by `h`.
     pub fn do_step(&mut self, h: f64) -> Result<(), FmiError> {
         self.expect_state("fmi2DoStep", &[State::StepComplete])?;

@@ -4,9 +4,10 @@ use std::path::Path;
 
 use fmi2_abi::{
     fmi2DoStepTYPE, fmi2EnterInitializationModeTYPE, fmi2ExitInitializationModeTYPE,
-    fmi2FreeInstanceTYPE, fmi2GetRealTYPE, fmi2GetVersionTYPE, fmi2InstantiateTYPE, fmi2ResetTYPE,
-    fmi2SetBooleanTYPE, fmi2SetDebugLoggingTYPE, fmi2SetIntegerTYPE, fmi2SetRealTYPE,
-    fmi2SetupExperimentTYPE, fmi2TerminateTYPE,
+    fmi2FreeInstanceTYPE, fmi2GetBooleanTYPE, fmi2GetIntegerTYPE, fmi2GetRealTYPE,
+    fmi2GetVersionTYPE, fmi2InstantiateTYPE, fmi2ResetTYPE, fmi2SetBooleanTYPE,
+    fmi2SetDebugLoggingTYPE, fmi2SetIntegerTYPE, fmi2SetRealTYPE, fmi2SetupExperimentTYPE,
+    fmi2TerminateTYPE,
 };
 
 /// The resolved entry points. The `libloading::Library` is kept so the pointers stay valid.
@@ -20,6 +21,8 @@ pub struct Library {
     pub(crate) terminate: fmi2TerminateTYPE,
     pub(crate) reset: fmi2ResetTYPE,
     pub(crate) get_real: fmi2GetRealTYPE,
+    pub(crate) get_integer: fmi2GetIntegerTYPE,
+    pub(crate) get_boolean: fmi2GetBooleanTYPE,
     pub(crate) set_real: fmi2SetRealTYPE,
     pub(crate) set_integer: fmi2SetIntegerTYPE,
     pub(crate) set_boolean: fmi2SetBooleanTYPE,
@@ -64,6 +67,8 @@ impl Library {
                 terminate: *library.get(b"fmi2Terminate\0")?,
                 reset: *library.get(b"fmi2Reset\0")?,
                 get_real: *library.get(b"fmi2GetReal\0")?,
+                get_integer: *library.get(b"fmi2GetInteger\0")?,
+                get_boolean: *library.get(b"fmi2GetBoolean\0")?,
                 set_real: *library.get(b"fmi2SetReal\0")?,
                 set_integer: *library.get(b"fmi2SetInteger\0")?,
                 set_boolean: *library.get(b"fmi2SetBoolean\0")?,

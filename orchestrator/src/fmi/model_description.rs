@@ -64,6 +64,10 @@ pub struct ModelDescription {
     pub can_handle_variable_step: bool,
     pub variables: Vec<ScalarVariable>,
     pub default_experiment: DefaultExperiment,
+    /// `<ModelStructure><Outputs>`: per output (index into `variables`), the variables it
+    /// depends on directly (indices into `variables`); `None` when the `dependencies`
+    /// attribute is absent (the output may depend on every input).
+    pub output_dependencies: Vec<(usize, Option<Vec<usize>>)>,
 }
 
 impl ModelDescription {
@@ -102,7 +106,32 @@ impl ModelDescription {
             })
             .transpose()?
             .unwrap_or_default();
+        let mut output_dependencies = Vec::new();
+        if let Some(outputs) = child(&root, "ModelStructure").and_then(|ms| child(&ms, "Outputs")) {
+            for u in outputs.children().filter(|n| n.has_tag_name("Unknown")) {
+                let index = |text: &str| -> Result<usize, String> {
+                    text.parse::<usize>()
+                        .ok()
+                        .filter(|&i| i >= 1 && i <= variables.len())
+                        .map(|i| i - 1)
+                        .ok_or_else(|| {
+                            format!("<ModelStructure>: index \"{text}\" names no ScalarVariable")
+                        })
+                };
+                let output = index(required(&u, "index")?)?;
+                let dependencies = u
+                    .attribute("dependencies")
+                    .map(|d| {
+                        d.split_whitespace()
+                            .map(index)
+                            .collect::<Result<Vec<_>, _>>()
+                    })
+                    .transpose()?;
+                output_dependencies.push((output, dependencies));
+            }
+        }
         Ok(Self {
+            output_dependencies,
             fmi_version,
             model_name: required(&root, "modelName")?.to_string(),
             guid: required(&root, "guid")?.to_string(),
@@ -116,6 +145,22 @@ impl ModelDescription {
 
     pub fn variable(&self, name: &str) -> Option<&ScalarVariable> {
         self.variables.iter().find(|v| v.name == name)
+    }
+
+    /// The inputs output `name` depends on directly, by name; `None`: all inputs (no
+    /// `dependencies` given, or the output is not listed in `<ModelStructure>`).
+    pub fn dependencies_of(&self, name: &str) -> Option<Vec<&str>> {
+        let i = self.variables.iter().position(|v| v.name == name)?;
+        let (_, deps) = self.output_dependencies.iter().find(|(o, _)| *o == i)?;
+        deps.as_ref().map(|d| {
+            d.iter()
+                .map(|&j| self.variables[j].name.as_str())
+                .filter(|n| {
+                    self.variable(n)
+                        .is_some_and(|v| v.causality == Causality::Input)
+                })
+                .collect()
+        })
     }
 
     pub fn with_causality(&self, causality: Causality) -> impl Iterator<Item = &ScalarVariable> {
@@ -223,6 +268,7 @@ mod tests {
     <ScalarVariable name="r" valueReference="2" causality="input"><Real unit="m" start="0"/></ScalarVariable>
     <ScalarVariable name="u" valueReference="4" causality="output"><Real unit="1"/></ScalarVariable>
   </ModelVariables>
+  <ModelStructure><Outputs><Unknown index="3" dependencies="2"/></Outputs></ModelStructure>
 </fmiModelDescription>"#;
 
     #[test]
@@ -231,6 +277,7 @@ mod tests {
         assert_eq!(md.model_identifier, "pi");
         assert!(md.can_handle_variable_step);
         assert_eq!(md.default_experiment.step_size, Some(0.01));
+        assert_eq!(md.dependencies_of("u"), Some(vec!["r"]));
         let r = md.variable("r").unwrap();
         assert_eq!(
             (r.value_reference, r.causality, r.unit()),

@@ -12,7 +12,9 @@ use std::path::PathBuf;
 
 pub use crate::scenario::ParameterValue;
 
+pub mod export;
 pub mod read;
+pub mod write;
 
 /// One `.ssd` system, flattened (SSP 1.0 allows nested systems; they are not supported and
 /// reading one is an error naming it).

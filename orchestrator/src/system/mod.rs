@@ -1,0 +1,161 @@
+//! Systems: what the engine runs, in three steps kept apart.
+//!
+//! 1. [`model`]: the typed description — components (FMUs, native MuJoCo plants, sources),
+//!    connections between typed ports, additive disturbances, the experiment. A scenario file
+//!    becomes one with [`from_scenario`], whether it is written in today's form (`[plant]`,
+//!    `[[controller]]` with `inputs`/`outputs`, `[[reference]]`, `[[disturbance]]`) or in the
+//!    general form (`[[fmu]]`, `[[component]]`, `[[connection]]`), or a mix.
+//! 2. [`wiring`]: resolving the connections against the components' interfaces — types, units,
+//!    the bus layout, unconnected inputs, the Gauss–Seidel order, algebraic loops. Pure.
+//! 3. [`crate::engine::Engine`]: instantiates the components and steps them.
+//!
+//! Naming: every port is `<component>.<variable>`, which is also its CSV column. The legacy
+//! form maps onto it without renaming anything: the native plant is the component `plant`, the
+//! references are the outputs of one source component `ref`, a controller is a component of its
+//! name.
+
+pub mod model;
+pub mod wiring;
+
+use model::{
+    Component, ComponentId, ComponentKind, Connection, Disturbance, Experiment, Linear, PortRef,
+    Source, SourceSignal, System,
+};
+
+use crate::scenario::Scenario;
+
+/// The component name of the legacy `[plant]`.
+pub const PLANT: &str = "plant";
+/// The component name of the legacy `[[reference]]` entries.
+pub const REFERENCES: &str = "ref";
+
+fn source(text: &str) -> Source {
+    if text == "time" {
+        Source::Time
+    } else {
+        // Validated by `Scenario::validate`; a malformed one names no component.
+        Source::Port(PortRef::parse(text).unwrap_or_else(|| PortRef::new(text, "")))
+    }
+}
+
+fn port(text: &str) -> PortRef {
+    PortRef::parse(text).unwrap_or_else(|| PortRef::new(text, ""))
+}
+
+/// The system a (validated) scenario describes. Component order: `ref` (when there are
+/// references), `plant` (when there is one), the controllers, the `[[fmu]]` and the
+/// `[[component]]` entries, each in file order. Connections: each controller's `inputs` then
+/// `outputs` (in key order), controllers in file order, then the `[[connection]]` entries.
+pub fn from_scenario(scenario: &Scenario) -> System {
+    let mut components = Vec::new();
+    let mut connections = Vec::new();
+    if !scenario.references.is_empty() {
+        components.push(Component {
+            id: ComponentId::new(REFERENCES),
+            kind: ComponentKind::Source(
+                scenario
+                    .references
+                    .iter()
+                    .map(|r| SourceSignal {
+                        name: r.name.clone(),
+                        unit: r.unit.clone(),
+                        signal: r.signal,
+                    })
+                    .collect(),
+            ),
+        });
+    }
+    if let Some(plant) = &scenario.plant {
+        components.push(Component {
+            id: ComponentId::new(PLANT),
+            kind: ComponentKind::NativePlant(Box::new(plant.clone())),
+        });
+    }
+    for c in &scenario.controllers {
+        components.push(Component {
+            id: ComponentId::new(&c.name),
+            kind: ComponentKind::Fmu {
+                path: c.fmu.clone(),
+                parameters: c.parameters.iter().map(|(k, v)| (k.clone(), *v)).collect(),
+                step_multiple: c.step_multiple,
+            },
+        });
+        for (var, from) in &c.inputs {
+            connections.push(Connection {
+                from: source(from),
+                to: PortRef::new(&c.name, var),
+                transform: None,
+            });
+        }
+        for (var, to) in &c.outputs {
+            connections.push(Connection {
+                from: Source::Port(PortRef::new(&c.name, var)),
+                to: port(to),
+                transform: None,
+            });
+        }
+    }
+    for f in &scenario.fmus {
+        components.push(Component {
+            id: ComponentId::new(&f.name),
+            kind: ComponentKind::Fmu {
+                path: f.path.clone(),
+                parameters: f.parameters.iter().map(|(k, v)| (k.clone(), *v)).collect(),
+                step_multiple: f.step_multiple,
+            },
+        });
+    }
+    for c in &scenario.components {
+        let kind = match (&c.fmu, &c.plant) {
+            (_, Some(plant)) => ComponentKind::NativePlant(Box::new(plant.clone())),
+            (path, None) => ComponentKind::Fmu {
+                path: path.clone().unwrap_or_default(),
+                parameters: c.parameters.iter().map(|(k, v)| (k.clone(), *v)).collect(),
+                step_multiple: c.step_multiple,
+            },
+        };
+        components.push(Component {
+            id: ComponentId::new(&c.name),
+            kind,
+        });
+    }
+    for c in &scenario.connections {
+        connections.push(Connection {
+            from: source(&c.from),
+            to: port(&c.to),
+            transform: (c.factor.is_some() || c.offset.is_some()).then(|| Linear {
+                factor: c.factor.unwrap_or(1.0),
+                offset: c.offset.unwrap_or(0.0),
+            }),
+        });
+    }
+    let disturbances = scenario
+        .disturbances
+        .iter()
+        .map(|d| Disturbance {
+            to: port(&d.target),
+            signal: d.signal,
+        })
+        .collect();
+    System {
+        components,
+        connections,
+        disturbances,
+        experiment: Experiment {
+            start: 0.0,
+            stop: scenario.run.stop_time,
+            step: scenario.run.step,
+            algorithm: scenario.run.algorithm,
+        },
+    }
+}
+
+impl System {
+    /// The waveform behind a source's output (a reference), if `port` is one.
+    pub fn source_signal(&self, port: &PortRef) -> Option<&SourceSignal> {
+        match &self.component(&port.component)?.kind {
+            ComponentKind::Source(signals) => signals.iter().find(|s| s.name == port.variable),
+            _ => None,
+        }
+    }
+}
