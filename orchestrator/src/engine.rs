@@ -7,24 +7,35 @@
 //! scenarios: `time`, `ref.<name>`…, `plant.<output>`…, `<controller>.<output>`…,
 //! `plant.<input>`….
 //!
-//! Within a step k (t = k·h), **Gauss–Seidel** (the default): sources are sampled at t; each
+//! Within a step k (t = start + k·h), **Gauss–Seidel** (the default): sources are sampled at t; each
 //! stepping component, in the wiring's order, gets its inputs from the bus (a sum of its
 //! connections and disturbances where there are several), steps from t to t + h and publishes
 //! its outputs *with* direct feedthrough at once, so the components after it see them; the row
 //! is recorded; then the outputs *without* direct feedthrough (a plant's sensors: the state at
 //! t + h) are published, for step k + 1. A native MuJoCo plant is such a component: its inputs
 //! are set in its turn, it steps after the row is recorded. A controller therefore acts on the
-//! measurement of the same instant, with no extra sample of delay. **Jacobi**: every component
-//! gets its inputs from the bus as it was at the start of the step, then all step, then all
-//! publish (libcosim's fixed-step master). A component with a step multiple m steps at every
-//! m-th base step by m·h; its outputs hold in between, those without feedthrough are published
-//! when its step ends.
+//! measurement of the same instant, with no extra sample of delay. **Jacobi** is libcosim's
+//! fixed-step master (`fixed_step_algorithm`), so that an SSP runs step for step as in libcosim
+//! (tests/python/test_ssp_parity.py: identical doubles): every component gets its inputs from the
+//! bus as it was at the start of the step, then all step, the row is recorded, then all publish
+//! *all* their outputs (libcosim transfers every output after the step, and its observers see
+//! them at t_{k+1}: the row at t_k holds what was produced in the step before, i.e. the values in
+//! effect during step k). Three things differ from Gauss–Seidel beyond the order, each as
+//! libcosim does it: time is counted in integer nanoseconds, `t_k = k·h_ns / 1e9` and a step
+//! from t_k is `t_{k+m} − t_k` ([`Clock`]); in initialization mode, outputs are propagated to
+//! inputs in as many Jacobi iterations as there are FMUs before any FMU leaves it
+//! (`init_like_libcosim`; a controller feeding another, as NeuroArm's PIDs feed the computed
+//! torque, starts from its partner's initial output instead of 0); and feedthrough outputs are
+//! recorded after the row, as said. A component with a step multiple m steps at every m-th base
+//! step by m·h; its outputs hold in between, those without feedthrough (Jacobi: all) are
+//! published when its step ends (libcosim's decimation factor).
 //!
 //! Set-up: the plants are built and the FMUs instantiated, their experiment set up and their
 //! parameters set in initialization mode; with the bus holding time 0, the sources at 0 and the
 //! native plants' outputs at 0, the FMUs leave initialization mode with their inputs set from
-//! the bus — first those whose outputs have no direct feedthrough (plant FMUs, waveforms), whose
-//! outputs are then published, then the others in declaration order.
+//! the bus — Gauss–Seidel: first those whose outputs have no direct feedthrough (plant FMUs,
+//! waveforms), whose outputs are then published, then the others in declaration order; Jacobi:
+//! after libcosim's iterations (above).
 //!
 //! Recording is the observers' business ([`crate::observer`]): each row goes to every observer
 //! as it is made and the engine keeps nothing, so memory does not grow with the run. A stop
@@ -280,6 +291,7 @@ pub struct Engine {
     /// Their names (same order), for messages.
     unit_names: Vec<String>,
     algorithm: Algorithm,
+    clock: Clock,
     step: f64,
     steps: u64,
     unconnected: Vec<PortRef>,
@@ -550,7 +562,7 @@ impl Engine {
             .iter()
             .flat_map(|c| c.inputs.iter().filter_map(|w| w.column))
             .collect();
-        let steps = (exp.stop / h).round() as u64;
+        let steps = ((exp.stop - exp.start) / h).round() as u64;
         let mut bus = vec![0.0; wiring.signals.len()];
         // Inputs at t = 0 are set during initialisation, as FMI 2.0 intends.
         bus[0] = exp.start;
@@ -562,36 +574,9 @@ impl Engine {
                 p.publish(&mut bus);
             }
         }
-        // FMUs whose outputs all lack feedthrough (plant FMUs, waveforms) first, their outputs
-        // published; then the others, in declaration order.
-        for stateful_pass in [true, false] {
-            for u in units.iter_mut().flatten() {
-                let Unit::Fmu(f) = u else { continue };
-                if f.now.is_empty() != stateful_pass {
-                    continue;
-                }
-                f.gather(&mut bus, exp.start);
-                let name = f.instance.name().to_string();
-                f.set_inputs()
-                    .map_err(fmi(|| format!("component '{name}'")))?;
-                f.instance
-                    .exit_initialization_mode()
-                    .map_err(fmi(|| format!("component '{name}'")))?;
-                if stateful_pass {
-                    f.later
-                        .read(&mut f.instance, &mut bus)
-                        .map_err(fmi(|| format!("component '{name}'")))?;
-                }
-            }
-        }
-        for u in units.iter_mut().flatten() {
-            if let Unit::Fmu(f) = u {
-                let name = f.instance.name().to_string();
-                f.now
-                    .read(&mut f.instance, &mut bus)
-                    .and_then(|()| f.later.read(&mut f.instance, &mut bus))
-                    .map_err(fmi(|| format!("component '{name}'")))?;
-            }
+        match exp.algorithm {
+            Algorithm::GaussSeidel => init_in_passes(&mut units, &mut bus, exp.start)?,
+            Algorithm::Jacobi => init_like_libcosim(&mut units, &mut bus, exp.start)?,
         }
 
         let mut slots: Vec<Option<Unit>> = units;
@@ -610,6 +595,7 @@ impl Engine {
             units: ordered,
             unit_names,
             algorithm: exp.algorithm,
+            clock: Clock::new(exp.algorithm, exp.start, h),
             step: h,
             steps,
             unconnected: wiring.unconnected,
@@ -701,11 +687,11 @@ impl Engine {
                     error,
                 })?;
         }
-        let h = self.step;
+        let clock = self.clock;
         let n = self.steps;
         let mut k = 0u64;
         let end = loop {
-            let t = k as f64 * h;
+            let t = clock.at(k);
             self.bus[0] = t;
             for (slot, w) in &self.sources {
                 self.bus[*slot] = w.value(t);
@@ -718,7 +704,7 @@ impl Engine {
                         for u in &mut self.units {
                             if active(u, k) {
                                 gather(u, &mut self.bus, t);
-                                step_unit(u, t, h, k, n)?;
+                                step_unit(u, &clock, k, n)?;
                                 publish_now(u, &mut self.bus, t)?;
                             }
                         }
@@ -731,12 +717,7 @@ impl Engine {
                         }
                         for u in &mut self.units {
                             if active(u, k) {
-                                step_unit(u, t, h, k, n)?;
-                            }
-                        }
-                        for u in &mut self.units {
-                            if active(u, k) {
-                                publish_now(u, &mut self.bus, t)?;
+                                step_unit(u, &clock, k, n)?;
                             }
                         }
                     }
@@ -755,8 +736,9 @@ impl Engine {
                     None => Ended::Finished,
                 };
             }
+            let jacobi = self.algorithm == Algorithm::Jacobi;
             for u in &mut self.units {
-                finish_step(u, &mut self.bus, t, k)?;
+                finish_step(u, &mut self.bus, t, k, jacobi)?;
             }
             k += 1;
         };
@@ -769,6 +751,92 @@ impl Engine {
         }
         Ok(end)
     }
+}
+
+/// Gauss–Seidel's initialization: FMUs whose outputs all lack feedthrough (plant FMUs,
+/// waveforms) first, their outputs published; then the others, in declaration order; then every
+/// FMU's outputs are published.
+fn init_in_passes(units: &mut [Option<Unit>], bus: &mut [f64], start: f64) -> Result<()> {
+    // FMUs whose outputs all lack feedthrough (plant FMUs, waveforms) first, their outputs
+    // published; then the others, in declaration order.
+    for stateful_pass in [true, false] {
+        for u in units.iter_mut().flatten() {
+            let Unit::Fmu(f) = u else { continue };
+            if f.now.is_empty() != stateful_pass {
+                continue;
+            }
+            f.gather(bus, start);
+            let name = f.instance.name().to_string();
+            f.set_inputs()
+                .map_err(fmi(|| format!("component '{name}'")))?;
+            f.instance
+                .exit_initialization_mode()
+                .map_err(fmi(|| format!("component '{name}'")))?;
+            if stateful_pass {
+                f.later
+                    .read(&mut f.instance, bus)
+                    .map_err(fmi(|| format!("component '{name}'")))?;
+            }
+        }
+    }
+    for u in units.iter_mut().flatten() {
+        if let Unit::Fmu(f) = u {
+            let name = f.instance.name().to_string();
+            f.now
+                .read(&mut f.instance, bus)
+                .and_then(|()| f.later.read(&mut f.instance, bus))
+                .map_err(fmi(|| format!("component '{name}'")))?;
+        }
+    }
+
+    Ok(())
+}
+
+/// libcosim's initialization (`fixed_step_algorithm::initialize`): in initialization mode, as
+/// many iterations as there are FMUs; in each, every FMU first gets the inputs the previous
+/// iteration transferred (none in the first: they keep their start values), then all outputs
+/// are read onto the bus (a Jacobi iteration: every FMU sees the bus as the previous iteration
+/// left it). Then every FMU leaves initialization mode and its outputs are published.
+fn init_like_libcosim(units: &mut [Option<Unit>], bus: &mut [f64], start: f64) -> Result<()> {
+    let read_all = |f: &mut FmuUnit, bus: &mut [f64]| {
+        f.now
+            .read(&mut f.instance, bus)
+            .and_then(|()| f.later.read(&mut f.instance, bus))
+    };
+    let fmus = units
+        .iter()
+        .flatten()
+        .filter(|u| matches!(u, Unit::Fmu(_)))
+        .count();
+    for iteration in 0..fmus {
+        if iteration > 0 {
+            for u in units.iter_mut().flatten() {
+                if let Unit::Fmu(f) = u {
+                    f.gather(bus, start);
+                }
+            }
+        }
+        for u in units.iter_mut().flatten() {
+            if let Unit::Fmu(f) = u {
+                let name = f.instance.name().to_string();
+                if iteration > 0 {
+                    f.set_inputs()
+                        .map_err(fmi(|| format!("component '{name}' (initialization)")))?;
+                }
+                read_all(f, bus).map_err(fmi(|| format!("component '{name}' (initialization)")))?;
+            }
+        }
+    }
+    for u in units.iter_mut().flatten() {
+        if let Unit::Fmu(f) = u {
+            let name = f.instance.name().to_string();
+            f.instance
+                .exit_initialization_mode()
+                .and_then(|()| read_all(f, bus))
+                .map_err(fmi(|| format!("component '{name}'")))?;
+        }
+    }
+    Ok(())
 }
 
 fn multiple(u: &Unit) -> u64 {
@@ -797,16 +865,57 @@ fn gather(u: &mut Unit, bus: &mut [f64], t: f64) {
     }
 }
 
-/// Steps an FMU from t by its multiple of h (less at the end of the run); a native plant
+/// The communication points and steps. Gauss–Seidel: `t_k = start + k·h`, a step of m base
+/// steps is `m·h`. Jacobi, as libcosim counts time: in integer nanoseconds, `t_k = (start_ns +
+/// k·h_ns) / 1e9` and a step from `t_k` is `t_{k+m} − t_k` (its `to_double_time_point` and
+/// `to_double_duration`), so that `t_k + h_k` is exactly `t_{k+1}`. For a step that is a whole
+/// number of nanoseconds (`h_ns = round(h·1e9)`), these are libcosim's doubles bit for bit.
+#[derive(Debug, Clone, Copy)]
+struct Clock {
+    start: f64,
+    h: f64,
+    /// Jacobi: (start, h) in nanoseconds.
+    ns: Option<(i128, i128)>,
+}
+
+impl Clock {
+    fn new(algorithm: Algorithm, start: f64, h: f64) -> Self {
+        let ns = (algorithm == Algorithm::Jacobi)
+            .then(|| ((start * 1e9).round() as i128, (h * 1e9).round() as i128));
+        Self { start, h, ns }
+    }
+
+    #[inline]
+    fn at(&self, k: u64) -> f64 {
+        match self.ns {
+            None => self.start + k as f64 * self.h,
+            Some((start, h)) => (start + i128::from(k) * h) as f64 / 1e9,
+        }
+    }
+
+    /// The step of `m` base steps from `t_k`.
+    #[inline]
+    fn span(&self, k: u64, m: u64) -> f64 {
+        match self.ns {
+            None if m == 1 => self.h,
+            None => m as f64 * self.h,
+            Some(_) => self.at(k + m) - self.at(k),
+        }
+    }
+}
+
+/// Steps an FMU from t_k by its multiple of h (less at the end of the run); a native plant
 /// steps after the row ([`finish_step`]).
 #[inline]
-fn step_unit(u: &mut Unit, t: f64, h: f64, k: u64, n: u64) -> Result<()> {
+fn step_unit(u: &mut Unit, clock: &Clock, k: u64, n: u64) -> Result<()> {
     if let Unit::Fmu(f) = u {
+        let t = clock.at(k);
         let at = || format!("t = {t} s");
         f.set_inputs().map_err(fmi(at))?;
         let m = f.multiple.min(n - k);
-        let dt = if m == 1 { h } else { m as f64 * h };
-        f.instance.do_step_at(t, dt).map_err(fmi(at))?;
+        f.instance
+            .do_step_at(t, clock.span(k, m))
+            .map_err(fmi(at))?;
     }
     Ok(())
 }
@@ -822,9 +931,9 @@ fn publish_now(u: &mut Unit, bus: &mut [f64], t: f64) -> Result<()> {
 }
 
 /// After the row of step k: native plants step; outputs without feedthrough of the
-/// components whose step ends here are published.
+/// components whose step ends here are published (Jacobi: all their outputs).
 #[inline]
-fn finish_step(u: &mut Unit, bus: &mut [f64], t: f64, k: u64) -> Result<()> {
+fn finish_step(u: &mut Unit, bus: &mut [f64], t: f64, k: u64, jacobi: bool) -> Result<()> {
     match u {
         Unit::Plant(p) => {
             p.plant
@@ -833,10 +942,17 @@ fn finish_step(u: &mut Unit, bus: &mut [f64], t: f64, k: u64) -> Result<()> {
             p.publish(bus);
         }
         Unit::Fmu(f) => {
-            if (f.multiple == 1 || (k + 1).is_multiple_of(f.multiple)) && !f.later.is_empty() {
-                f.later
-                    .read(&mut f.instance, bus)
-                    .map_err(fmi(|| format!("t = {t} s")))?;
+            if f.multiple == 1 || (k + 1).is_multiple_of(f.multiple) {
+                if jacobi {
+                    f.now
+                        .read(&mut f.instance, bus)
+                        .map_err(fmi(|| format!("t = {t} s")))?;
+                }
+                if !f.later.is_empty() {
+                    f.later
+                        .read(&mut f.instance, bus)
+                        .map_err(fmi(|| format!("t = {t} s")))?;
+                }
             }
         }
     }

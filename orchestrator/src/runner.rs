@@ -16,11 +16,40 @@ use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use crate::csv::CsvWriter;
 use crate::engine::{Ended, Engine, Recording, Signal};
 use crate::interrupt::{StopFlag, signal_name};
+use crate::metrics::MetricSpec;
 use crate::metrics::{MetricsRecorder, StepMetrics, metric_specs, step_metrics};
 use crate::observer::{Observer, Outcome, Pacer, RecordingError};
 use crate::plot::{Curve, Panel, PlotRecorder};
-use crate::scenario::Scenario;
+use crate::scenario::{Scenario, TelemetrySection};
+use crate::system::model::System;
 use crate::telemetry::Telemetry;
+
+/// What one run runs: a system with its name, telemetry and metrics. A scenario makes one
+/// ([`Job::from_scenario`]); so does an SSP file (`cosim run system.ssp`), without metrics.
+#[derive(Debug, Clone)]
+pub struct Job {
+    /// The results folder's default name and the telemetry key.
+    pub name: String,
+    pub description: String,
+    pub system: System,
+    pub telemetry: TelemetrySection,
+    pub metrics: Vec<MetricSpec>,
+    /// What the run came from (`run.json`'s `source`): `scenario` or `ssp`.
+    pub source: &'static str,
+}
+
+impl Job {
+    pub fn from_scenario(scenario: &Scenario) -> Self {
+        Self {
+            name: scenario.name.clone(),
+            description: scenario.description.clone(),
+            system: scenario.system(),
+            telemetry: scenario.telemetry.clone(),
+            metrics: metric_specs(scenario),
+            source: "scenario",
+        }
+    }
+}
 
 /// How to run (what the scenario file does not say).
 #[derive(Debug, Clone)]
@@ -123,6 +152,11 @@ fn write_run_json(path: &Path, value: &serde_json::Value) -> Result<()> {
 /// Runs the scenario and writes `signals.csv`, `run.json` and `plot.svg` into `out_dir`.
 /// Errors before the first step (bad files, FMUs that do not load) are returned as `Err`.
 pub fn execute(scenario: &Scenario, opts: &RunOptions) -> Result<RunReport> {
+    execute_job(&Job::from_scenario(scenario), opts)
+}
+
+/// Runs a job (see [`execute`]).
+pub fn execute_job(job: &Job, opts: &RunOptions) -> Result<RunReport> {
     if let Some(f) = opts.realtime
         && !(f.is_finite() && f > 0.0)
     {
@@ -134,7 +168,7 @@ pub fn execute(scenario: &Scenario, opts: &RunOptions) -> Result<RunReport> {
             opts.out_dir.display()
         )
     })?;
-    let mut engine = Engine::new(scenario, opts.debug_logging)?;
+    let mut engine = Engine::from_system(&job.system, opts.debug_logging)?;
     if opts.notices && !engine.unconnected().is_empty() {
         let names: Vec<String> = engine.unconnected().iter().map(|p| p.to_string()).collect();
         eprintln!(
@@ -142,20 +176,15 @@ pub fn execute(scenario: &Scenario, opts: &RunOptions) -> Result<RunReport> {
             names.join(", ")
         );
     }
-    let meta = run_metadata(scenario, &engine);
+    let meta = run_metadata(job, &engine);
     let run_json = opts.out_dir.join("run.json");
     let mut summary = meta.clone();
     summary["outcome"] = serde_json::json!({ "state": "running" });
     write_run_json(&run_json, &summary)?;
 
-    let mut telemetry = if scenario.telemetry.enabled {
+    let mut telemetry = if job.telemetry.enabled {
         let names: Vec<String> = engine.signals().iter().map(|s| s.name.clone()).collect();
-        let t = Telemetry::start(
-            &scenario.telemetry,
-            &scenario.name,
-            &names,
-            meta.to_string(),
-        )?;
+        let t = Telemetry::start(&job.telemetry, &job.name, &names, meta.to_string())?;
         if !opts.wait_for_subscriber.is_zero()
             && !t.wait_for_subscriber_until(opts.wait_for_subscriber, &opts.stop)
             && opts.stop.requested().is_none()
@@ -173,8 +202,8 @@ pub fn execute(scenario: &Scenario, opts: &RunOptions) -> Result<RunReport> {
     let csv = opts.out_dir.join("signals.csv");
     let plot = opts.out_dir.join("plot.svg");
     let mut csv_writer = CsvWriter::new(&csv);
-    let mut metrics = MetricsRecorder::new(metric_specs(scenario), &opts.out_dir);
-    let mut plotter = PlotRecorder::new(plot_panels(scenario, &engine), &plot);
+    let mut metrics = MetricsRecorder::new(job.metrics.clone(), &opts.out_dir);
+    let mut plotter = PlotRecorder::new(plot_panels(&job.metrics, &engine), &plot);
     let mut progress = Progress(progress_bar(engine.steps(), opts.progress));
     let mut pacer = match opts.realtime {
         Some(f) => Some(Pacer::new(
@@ -261,12 +290,13 @@ fn progress_bar(steps: u64, visible: bool) -> ProgressBar {
     bar
 }
 
-fn run_metadata(scenario: &Scenario, engine: &Engine) -> serde_json::Value {
+fn run_metadata(job: &Job, engine: &Engine) -> serde_json::Value {
     serde_json::json!({
-        "name": scenario.name,
-        "description": scenario.description,
+        "name": job.name,
+        "description": job.description,
+        "source": job.source,
         "step": engine.step_size(),
-        "stop_time": scenario.run.stop_time,
+        "stop_time": job.system.experiment.stop,
         "algorithm": engine.algorithm(),
         "components": engine.components(),
         "stepping_order": engine.stepping_order(),
@@ -306,9 +336,8 @@ fn unit_of(signals: &[Signal], name: &str) -> String {
         .unwrap_or_default()
 }
 
-fn plot_panels(scenario: &Scenario, engine: &Engine) -> Vec<Panel> {
-    let mut panels: Vec<Panel> = scenario
-        .metrics
+fn plot_panels(metrics: &[MetricSpec], engine: &Engine) -> Vec<Panel> {
+    let mut panels: Vec<Panel> = metrics
         .iter()
         .map(|m| Panel {
             title: format!("{} and {}", m.signal, m.reference),

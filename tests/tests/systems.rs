@@ -149,15 +149,18 @@ fn jacobi_delays_a_feedthrough_chain_by_one_step() {
     let n = t.len() - 1;
     assert_eq!(gs.column("w.y").unwrap(), t);
     assert_eq!(gs.column("s2.y").unwrap()[..n], t[..n]);
-    // Jacobi: s1 reads w at t_k (a value of the state at t_k), s2 reads s1 of the step
-    // before: s2.y(t_k) = w(t_{k-1}).
+    // Jacobi, as libcosim: s1 reads w at t_k (a value of the state at t_k), s2 reads s1 of
+    // the step before, and every output is transferred (and recorded) when the step ends: the
+    // row at t_k holds what the components produced in the step before, s1.y(t_k) = w(t_{k-1})
+    // and s2.y(t_k) = s1.y(t_{k-1}).
+    let tj = jacobi.column("time").unwrap();
     let (s1, s2) = (
         jacobi.column("s1.y").unwrap(),
         jacobi.column("s2.y").unwrap(),
     );
-    assert_eq!(s1[..n], t[..n]);
-    assert_eq!(s2[0], 0.0);
-    for k in 1..t.len() - 1 {
+    assert_eq!((s1[0], s2[0]), (0.0, 0.0));
+    for k in 1..tj.len() {
+        assert_eq!(s1[k], tj[k - 1], "row {k}");
         assert_eq!(s2[k], s1[k - 1], "row {k}");
     }
 }

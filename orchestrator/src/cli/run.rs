@@ -9,13 +9,14 @@ use anyhow::{Context, Result};
 use crate::interrupt::{StopFlag, exit_status, signal_name};
 use crate::metrics::StepMetrics;
 use crate::overrides::parse_override;
-use crate::runner::{RunOptions, default_out_dir, execute};
-use crate::scenario::Scenario;
+use crate::runner::{Job, RunOptions, default_out_dir, execute_job};
+use crate::scenario::{Scenario, TelemetrySection};
+use crate::ssp;
 use crate::system::model::Algorithm;
 
 pub const LONG_ABOUT: &str = "\
-Runs a scenario: loads the MuJoCo plant and the controller FMUs it names, steps them together at
-the communication step, and writes to the results folder:
+Runs a scenario (TOML) or an SSP 1.0 system: loads the MuJoCo plant and the FMUs it names, steps
+them together at the communication step, and writes to the results folder:
   signals.csv   every signal per communication point; header `name [unit]`
   run.json      scenario, signals with units, step-response metrics, outcome
   plot.svg      measured signals with their references, and the plant inputs
@@ -67,6 +68,16 @@ Signals (CSV columns): time, then every output as <component>.<variable> in decl
 (ref.<name>, plant.<output>, <controller>.<output>, <fmu>.<output>), then applied inputs:
 every native plant input and every FMU input fed by a sum or a disturbance.
 
+SSP SYSTEMS: `cosim run system.ssp` (an archive, a folder holding SystemStructure.ssd, or an
+.ssd file; anything else is a scenario) runs the FMU components with their parameter bindings,
+wired by the connections (with their linear transformations), from the DefaultExperiment's
+startTime to its stopTime at the base step of libcosim's osp:FixedStepAlgorithm annotation; a
+component's osp:StepSizeHint must be a whole multiple of it. --stop-time and --step supply or
+override them. Results go to results/<system name> by default; there are no metrics, plot.svg
+shows every signal. --algorithm jacobi runs it as libcosim's fixed-step master does (integer-
+nanosecond time points, outputs propagated in initialization mode); cosim export-ssp writes one.
+--set does not apply to an SSP.
+
 TELEMETRY (Zenoh, while the run goes on; see README \"Watching telemetry\"):
   cosim/<name>/meta     JSON metadata (signals, units); also answered to queries
   cosim/<name>/frame    little-endian u64 step index + one f64 per signal, in meta order
@@ -77,16 +88,21 @@ TELEMETRY (Zenoh, while the run goes on; see README \"Watching telemetry\"):
 #[command(after_help = "Examples:\n  \
         cosim run scenarios/crane_pi.toml\n  \
         cosim run scenarios/crane_pi.toml --out /tmp/r --stop-time 5 --no-telemetry\n  \
-        cosim run scenarios/crane_pi.toml --listen tcp/127.0.0.1:7500 --wait-for-subscriber 5")]
+        cosim run scenarios/crane_pi.toml --listen tcp/127.0.0.1:7500 --wait-for-subscriber 5\n  \
+        cosim run crane_pi.ssp --algorithm jacobi --no-telemetry --out /tmp/ssp")]
 pub struct Args {
-    /// The scenario file (TOML).
+    /// The scenario file (TOML), or an SSP: an .ssp archive, an .ssd file or a folder holding
+    /// SystemStructure.ssd.
     pub scenario: PathBuf,
     /// Results folder (overrides run.output_dir; default results/<name>).
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
-    /// End time in seconds (overrides run.stop_time).
+    /// End time in seconds (overrides run.stop_time, or an SSP's stopTime).
     #[arg(long, value_name = "SECONDS")]
     pub stop_time: Option<f64>,
+    /// Communication step in seconds (overrides run.step, or an SSP's baseStepSize).
+    #[arg(long, value_name = "SECONDS")]
+    pub step: Option<f64>,
     /// Do not open a Zenoh session.
     #[arg(long)]
     pub no_telemetry: bool,
@@ -121,33 +137,76 @@ pub struct Args {
 
 /// Runs the scenario; the exit code is 0, or 128 + the signal's number for an interrupted run.
 pub fn run(args: Args) -> Result<ExitCode> {
-    let overrides = args
-        .set
-        .iter()
-        .map(|s| parse_override(s))
-        .collect::<Result<Vec<_>>>()?;
-    let mut scenario = Scenario::load_with(&args.scenario, &overrides)?;
-    if let Some(t) = args.stop_time {
-        scenario.run.stop_time = t;
-        scenario.validate(&args.scenario)?;
-    }
-    if let Some(a) = args.algorithm.as_deref().and_then(Algorithm::parse) {
-        scenario.run.algorithm = a;
-    }
-    if args.no_telemetry {
-        scenario.telemetry.enabled = false;
-    }
-    if !args.listen.is_empty() {
-        scenario.telemetry.listen = args.listen.clone();
-    }
-    if !args.connect.is_empty() {
-        scenario.telemetry.connect = args.connect.clone();
-    }
+    let algorithm = args.algorithm.as_deref().and_then(Algorithm::parse);
+    // An SSP: kept open (its extracted archive) until the run is over.
+    let mut opened = None;
+    let (job, out_dir) = if ssp::system::is_ssp(&args.scenario) {
+        if !args.set.is_empty() {
+            anyhow::bail!(
+                "{}: --set applies to scenario files only; fix: change the SSP's parameter \
+                 bindings, or export the scenario again with `cosim export-ssp --set`",
+                args.scenario.display()
+            );
+        }
+        let o = ssp::read::open(&args.scenario)?;
+        let system = ssp::system::to_system(
+            &o.system,
+            &args.scenario,
+            ssp::system::Overrides {
+                stop: args.stop_time,
+                step: args.step,
+                algorithm: algorithm.unwrap_or_default(),
+            },
+        )?;
+        let name = if o.system.name.is_empty() {
+            o.system.system.clone()
+        } else {
+            o.system.name.clone()
+        };
+        let mut telemetry = TelemetrySection::default();
+        configure_telemetry(&mut telemetry, &args);
+        let job = Job {
+            description: format!("SSP {}", args.scenario.display()),
+            name,
+            system,
+            telemetry,
+            metrics: Vec::new(),
+            source: "ssp",
+        };
+        opened = Some(o);
+        let out = args
+            .out
+            .clone()
+            .unwrap_or_else(|| PathBuf::from("results").join(&job.name));
+        (job, out)
+    } else {
+        let overrides = args
+            .set
+            .iter()
+            .map(|s| parse_override(s))
+            .collect::<Result<Vec<_>>>()?;
+        let mut scenario = Scenario::load_with(&args.scenario, &overrides)?;
+        if let Some(t) = args.stop_time {
+            scenario.run.stop_time = t;
+        }
+        if let Some(h) = args.step {
+            scenario.run.step = h;
+        }
+        if args.stop_time.is_some() || args.step.is_some() {
+            scenario.validate(&args.scenario)?;
+        }
+        if let Some(a) = algorithm {
+            scenario.run.algorithm = a;
+        }
+        configure_telemetry(&mut scenario.telemetry, &args);
+        let out = default_out_dir(&scenario, args.out.as_deref());
+        (Job::from_scenario(&scenario), out)
+    };
     let stop = StopFlag::new();
     stop.on_signals()
         .context("cannot install the SIGINT/SIGTERM handlers")?;
     let opts = RunOptions {
-        out_dir: default_out_dir(&scenario, args.out.as_deref()),
+        out_dir,
         debug_logging: args.verbose,
         realtime: args.realtime,
         wait_for_subscriber: Duration::from_secs_f64(args.wait_for_subscriber.max(0.0)),
@@ -155,15 +214,17 @@ pub fn run(args: Args) -> Result<ExitCode> {
         stop,
         notices: !args.quiet,
     };
-    let report = execute(&scenario, &opts)
-        .with_context(|| format!("scenario '{}'", args.scenario.display()))?;
+    let what = if opened.is_some() { "SSP" } else { "scenario" };
+    let report = execute_job(&job, &opts)
+        .with_context(|| format!("{what} '{}'", args.scenario.display()))?;
+    drop(opened);
     report.outcome.as_ref().map_err(|e| {
         anyhow::anyhow!("{e:#} (what was recorded is in {})", opts.out_dir.display())
     })?;
     if !args.quiet {
         println!(
             "{}: {} s simulated in {:.3} s ({:.0}× real time), {} steps of {} s",
-            scenario.name,
+            job.name,
             report.simulated(),
             report.wall.as_secs_f64(),
             report.simulated() / report.wall.as_secs_f64().max(1e-9),
@@ -193,6 +254,18 @@ pub fn run(args: Args) -> Result<ExitCode> {
         }
         None => ExitCode::SUCCESS,
     })
+}
+
+fn configure_telemetry(t: &mut TelemetrySection, args: &Args) {
+    if args.no_telemetry {
+        t.enabled = false;
+    }
+    if !args.listen.is_empty() {
+        t.listen = args.listen.clone();
+    }
+    if !args.connect.is_empty() {
+        t.connect = args.connect.clone();
+    }
 }
 
 /// One line of response metrics: step metrics when the reference steps, the peak error and its

@@ -109,6 +109,11 @@ impl Fmu {
                 path: path.clone(),
                 message,
             })?;
+        // Tolerated deviations from FMI 2.0 (see `model_description`): one line each, once per
+        // load, to stderr as cosim's other warnings.
+        for w in &model_description.warnings {
+            eprintln!("cosim: warning: FMU '{}': {w}", path.display());
+        }
         let binary = unpacked
             .path()
             .join("binaries")

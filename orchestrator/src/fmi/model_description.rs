@@ -1,4 +1,24 @@
 //! The parts of an FMI 2.0 modelDescription.xml the importer uses.
+//!
+//! Tolerance: real-world FMUs bend the standard, and FMPy and libcosim run them. A deviation the
+//! importer can run through correctly is recorded in [`ModelDescription::warnings`] (one line per
+//! deviation, naming it and what is assumed; `Fmu::load` prints them), and is not an error:
+//!
+//! - an input or parameter without a start value (FMI 2.0 requires one): the FMU's own initial
+//!   value applies until something sets it;
+//! - attributes on `<ScalarVariable>` that FMI 2.0 does not define: ignored;
+//! - child elements of `<fmiModelDescription>` that FMI 2.0 does not define: ignored
+//!   (`<VendorAnnotations>` is standard and needs no warning);
+//! - no `<ModelStructure>` (required): every output is taken to depend on every input, which is
+//!   also what an `<Unknown>` without `dependencies` means.
+//!
+//! Errors remain where running would be wrong or impossible: not XML, another root element, not
+//! FMI 2.0, no `<CoSimulation>`, a variable without name or valueReference, an unknown causality,
+//! variability or type, a number that is not one, an index in `<ModelStructure>` that names no
+//! variable, and two settable variables (inputs, parameters) of the same base type sharing a
+//! valueReference (setting one would overwrite the other). The same valueReference on variables
+//! of different base types is legal in FMI 2.0 (a reference is unique per base type), and so are
+//! aliases of the same type as long as at most one of them is settable.
 
 use fmi2_abi::XmlName;
 pub use fmi2_abi::{Causality, Variability};
@@ -43,6 +63,17 @@ impl ScalarVariable {
         }
     }
 
+    /// Whether the type element has a `start` attribute.
+    pub fn has_start(&self) -> bool {
+        match &self.kind {
+            VariableType::Real { start, .. } => start.is_some(),
+            VariableType::Integer { start } => start.is_some(),
+            VariableType::Boolean { start } => start.is_some(),
+            VariableType::String { start } => start.is_some(),
+            VariableType::Enumeration => true,
+        }
+    }
+
     pub fn is_real(&self) -> bool {
         matches!(self.kind, VariableType::Real { .. })
     }
@@ -68,6 +99,9 @@ pub struct ModelDescription {
     /// depends on directly (indices into `variables`); `None` when the `dependencies`
     /// attribute is absent (the output may depend on every input).
     pub output_dependencies: Vec<(usize, Option<Vec<usize>>)>,
+    /// The deviations from FMI 2.0 tolerated while parsing, one line each:
+    /// `<deviation>; <what is assumed>` (see the module documentation).
+    pub warnings: Vec<String>,
 }
 
 impl ModelDescription {
@@ -90,12 +124,59 @@ impl ModelDescription {
         let cs = child(&root, "CoSimulation").ok_or(
             "is not a Co-Simulation FMU (no <CoSimulation> element); only FMI 2.0 CS is supported",
         )?;
+        let mut warnings = Vec::new();
+        let unknown: Vec<String> = root
+            .children()
+            .filter(|n| n.is_element() && !ROOT_CHILDREN.contains(&n.tag_name().name()))
+            .map(|n| format!("<{}>", n.tag_name().name()))
+            .collect();
+        if !unknown.is_empty() {
+            warnings.push(format!(
+                "<fmiModelDescription> has elements FMI 2.0 does not define ({}); ignored",
+                unknown.join(", ")
+            ));
+        }
         let mut variables = Vec::new();
+        // Attributes FMI 2.0 does not define on <ScalarVariable>: name -> the variables.
+        let mut odd_attributes: Vec<(String, Vec<String>)> = Vec::new();
         if let Some(list) = child(&root, "ModelVariables") {
-            for sv in list.children().filter(|n| n.has_tag_name("ScalarVariable")) {
-                variables.push(parse_variable(&sv)?);
+            for (i, sv) in list
+                .children()
+                .filter(|n| n.has_tag_name("ScalarVariable"))
+                .enumerate()
+            {
+                let v = parse_variable(&sv, i + 1)?;
+                for a in sv.attributes() {
+                    if !SCALAR_VARIABLE_ATTRIBUTES.contains(&a.name()) {
+                        match odd_attributes.iter_mut().find(|(n, _)| n == a.name()) {
+                            Some((_, vars)) => vars.push(v.name.clone()),
+                            None => odd_attributes.push((a.name().into(), vec![v.name.clone()])),
+                        }
+                    }
+                }
+                variables.push(v);
             }
         }
+        for (attr, vars) in &odd_attributes {
+            warnings.push(format!(
+                "<ScalarVariable> attribute '{attr}' is not FMI 2.0 (on {}); ignored",
+                quoted(vars)
+            ));
+        }
+        let no_start: Vec<String> = variables
+            .iter()
+            .filter(|v| settable(v) && !v.has_start())
+            .map(|v| v.name.clone())
+            .collect();
+        if !no_start.is_empty() {
+            warnings.push(format!(
+                "{} {} no start value (FMI 2.0 requires one on inputs and parameters); the \
+                 FMU's own initial value applies until a connection or parameter sets it",
+                quoted(&no_start),
+                if no_start.len() == 1 { "has" } else { "have" }
+            ));
+        }
+        check_value_references(&variables)?;
         let default_experiment = child(&root, "DefaultExperiment")
             .map(|de| -> Result<DefaultExperiment, String> {
                 Ok(DefaultExperiment {
@@ -107,7 +188,15 @@ impl ModelDescription {
             .transpose()?
             .unwrap_or_default();
         let mut output_dependencies = Vec::new();
-        if let Some(outputs) = child(&root, "ModelStructure").and_then(|ms| child(&ms, "Outputs")) {
+        let model_structure = child(&root, "ModelStructure");
+        if model_structure.is_none() {
+            warnings.push(
+                "has no <ModelStructure> (FMI 2.0 requires one); every output is assumed to \
+                 depend directly on every input"
+                    .into(),
+            );
+        }
+        if let Some(outputs) = model_structure.and_then(|ms| child(&ms, "Outputs")) {
             for u in outputs.children().filter(|n| n.has_tag_name("Unknown")) {
                 let index = |text: &str| -> Result<usize, String> {
                     text.parse::<usize>()
@@ -140,6 +229,7 @@ impl ModelDescription {
                 == Some("true"),
             variables,
             default_experiment,
+            warnings,
         })
     }
 
@@ -168,6 +258,68 @@ impl ModelDescription {
             .iter()
             .filter(move |v| v.causality == causality)
     }
+}
+
+/// The child elements of `<fmiModelDescription>` in FMI 2.0.
+const ROOT_CHILDREN: &[&str] = &[
+    "ModelExchange",
+    "CoSimulation",
+    "UnitDefinitions",
+    "TypeDefinitions",
+    "LogCategories",
+    "DefaultExperiment",
+    "VendorAnnotations",
+    "ModelVariables",
+    "ModelStructure",
+];
+
+/// The attributes of `<ScalarVariable>` in FMI 2.0.
+const SCALAR_VARIABLE_ATTRIBUTES: &[&str] = &[
+    "name",
+    "valueReference",
+    "description",
+    "causality",
+    "variability",
+    "initial",
+    "canHandleMultipleSetPerTimeInstant",
+];
+
+/// `'a', 'b'`: names for a message.
+fn quoted(names: &[String]) -> String {
+    let q: Vec<String> = names.iter().map(|n| format!("'{n}'")).collect();
+    q.join(", ")
+}
+
+/// Whether the importer may set the variable: an input or a parameter.
+fn settable(v: &ScalarVariable) -> bool {
+    matches!(v.causality, Causality::Input | Causality::Parameter)
+}
+
+/// FMI 2.0 base types, whose valueReferences are separate: Integer and Enumeration share one.
+fn base_type(kind: &VariableType) -> &'static str {
+    match kind {
+        VariableType::Real { .. } => "Real",
+        VariableType::Integer { .. } | VariableType::Enumeration => "Integer",
+        VariableType::Boolean { .. } => "Boolean",
+        VariableType::String { .. } => "String",
+    }
+}
+
+/// Refuses two settable variables of one base type with the same valueReference: writing one
+/// would overwrite the other. Aliases with at most one settable member are legal FMI 2.0.
+fn check_value_references(variables: &[ScalarVariable]) -> Result<(), String> {
+    let mut seen: std::collections::HashMap<(&str, u32), &str> = Default::default();
+    for v in variables.iter().filter(|v| settable(v)) {
+        let key = (base_type(&v.kind), v.value_reference);
+        if let Some(first) = seen.insert(key, &v.name) {
+            return Err(format!(
+                "variables '{first}' and '{}' are both settable and share the {} \
+                 valueReference {}; setting one would overwrite the other",
+                v.name, key.0, key.1
+            ));
+        }
+    }
+    Ok(())
 }
 
 fn child<'a, 'i>(node: &roxmltree::Node<'a, 'i>, name: &str) -> Option<roxmltree::Node<'a, 'i>> {
@@ -211,8 +363,14 @@ fn vocabulary<T: XmlName + Default>(
     }
 }
 
-fn parse_variable(sv: &roxmltree::Node<'_, '_>) -> Result<ScalarVariable, String> {
-    let name = required(sv, "name")?.to_string();
+/// `<ScalarVariable>` number `index` (1-based, as `<ModelStructure>` counts).
+fn parse_variable(sv: &roxmltree::Node<'_, '_>, index: usize) -> Result<ScalarVariable, String> {
+    let name = sv
+        .attribute("name")
+        .ok_or_else(|| {
+            format!("<ScalarVariable> {index} (1-based) lacks the required attribute 'name'")
+        })?
+        .to_string();
     let vr_text = required(sv, "valueReference")?;
     let value_reference = vr_text.parse::<u32>().map_err(|_| {
         format!("variable '{name}': valueReference=\"{vr_text}\" is not an unsigned integer")
@@ -232,7 +390,16 @@ fn parse_variable(sv: &roxmltree::Node<'_, '_>) -> Result<ScalarVariable, String
             max: optional_f64(&type_node, "max").map_err(|e| format!("variable '{name}': {e}"))?,
         },
         "Integer" => VariableType::Integer {
-            start: type_node.attribute("start").and_then(|s| s.parse().ok()),
+            start: type_node
+                .attribute("start")
+                .map(|s| {
+                    s.trim().parse().map_err(|_| {
+                        format!(
+                            "variable '{name}': <Integer> attribute start=\"{s}\" is not an integer"
+                        )
+                    })
+                })
+                .transpose()?,
         },
         "Boolean" => VariableType::Boolean {
             start: type_node
@@ -316,5 +483,83 @@ mod tests {
         assert!(e.contains("only FMI 2.0"), "{e}");
         let e = ModelDescription::parse(&XML.replace("CoSimulation", "ModelExchange")).unwrap_err();
         assert!(e.contains("Co-Simulation"), "{e}");
+    }
+
+    /// A third party's modelDescription.xml (PythonFMU 0.7.0), see tests/fixtures/fmi/.
+    const PYTHONFMU: &str = include_str!("../../tests/fixtures/fmi/pythonfmu_lag.xml");
+
+    #[test]
+    fn a_pythonfmu_model_description_parses_without_warnings() {
+        let md = ModelDescription::parse(PYTHONFMU).unwrap();
+        assert_eq!(md.warnings, Vec::<String>::new());
+        assert_eq!(md.guid, "af473c56-f86c-11f1-b569-02fc00000001");
+        assert_eq!(md.dependencies_of("y"), None);
+        // Standard, so no warning either: a vendor annotation, no naming convention.
+        let md = ModelDescription::parse(
+            &PYTHONFMU
+                .replace(" variableNamingConvention=\"structured\"", "")
+                .replace(
+                    "<ModelVariables>",
+                    "<VendorAnnotations><Tool name=\"x\"><a b=\"c\"/></Tool></VendorAnnotations>\n<ModelVariables>",
+                ),
+        )
+        .unwrap();
+        assert_eq!(md.warnings, Vec::<String>::new());
+    }
+
+    fn one_warning(xml: &str) -> String {
+        let md = ModelDescription::parse(xml).unwrap();
+        assert_eq!(md.warnings.len(), 1, "{:?}", md.warnings);
+        md.warnings[0].clone()
+    }
+
+    #[test]
+    fn tolerated_deviations_give_one_warning_each() {
+        let w = one_warning(&PYTHONFMU.replace("<Real start=\"0\"/>", "<Real/>"));
+        assert!(w.starts_with("'u' has no start value"), "{w}");
+        let w = one_warning(&PYTHONFMU.replace(
+            "causality=\"input\"",
+            "causality=\"input\" vendorFlag=\"1\"",
+        ));
+        assert_eq!(
+            w,
+            "<ScalarVariable> attribute 'vendorFlag' is not FMI 2.0 (on 'u'); ignored"
+        );
+        let start = PYTHONFMU.find("\t<ModelStructure>").unwrap();
+        let end = PYTHONFMU.find("</fmiModelDescription>").unwrap();
+        let w = one_warning(&format!("{}{}", &PYTHONFMU[..start], &PYTHONFMU[end..]));
+        assert!(w.starts_with("has no <ModelStructure>"), "{w}");
+        let w = one_warning(&PYTHONFMU.replace("<ModelVariables>", "<Extras/><ModelVariables>"));
+        assert!(w.contains("(<Extras>); ignored"), "{w}");
+    }
+
+    #[test]
+    fn deviations_that_would_run_wrong_are_refused() {
+        let e = ModelDescription::parse(&PYTHONFMU.replace("name=\"y\" ", "")).unwrap_err();
+        assert_eq!(
+            e,
+            "<ScalarVariable> 3 (1-based) lacks the required attribute 'name'"
+        );
+        // Two settable Reals on one reference: refused. Different base types: legal FMI 2.0.
+        let e = ModelDescription::parse(
+            &PYTHONFMU.replace("valueReference=\"1\"", "valueReference=\"0\""),
+        )
+        .unwrap_err();
+        assert!(
+            e.contains("'T' and 'u'") && e.contains("Real valueReference 0"),
+            "{e}"
+        );
+        let md = ModelDescription::parse(
+            &PYTHONFMU
+                .replace("valueReference=\"1\"", "valueReference=\"0\"")
+                .replace("<Real start=\"0\"/>", "<Integer start=\"0\"/>"),
+        )
+        .unwrap();
+        assert_eq!(md.warnings, Vec::<String>::new());
+        let e = ModelDescription::parse(
+            &PYTHONFMU.replace("<Real start=\"0\"/>", "<Integer start=\"0.5\"/>"),
+        )
+        .unwrap_err();
+        assert!(e.contains("is not an integer"), "{e}");
     }
 }

@@ -14,6 +14,7 @@ pub use crate::scenario::ParameterValue;
 
 pub mod export;
 pub mod read;
+pub mod system;
 pub mod write;
 
 /// One `.ssd` system, flattened (SSP 1.0 allows nested systems; they are not supported and

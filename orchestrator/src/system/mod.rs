@@ -85,6 +85,7 @@ pub fn from_scenario(scenario: &Scenario) -> System {
                 from: source(from),
                 to: PortRef::new(&c.name, var),
                 transform: None,
+                check_units: true,
             });
         }
         for (var, to) in &c.outputs {
@@ -92,6 +93,7 @@ pub fn from_scenario(scenario: &Scenario) -> System {
                 from: Source::Port(PortRef::new(&c.name, var)),
                 to: port(to),
                 transform: None,
+                check_units: true,
             });
         }
     }
@@ -127,6 +129,7 @@ pub fn from_scenario(scenario: &Scenario) -> System {
                 factor: c.factor.unwrap_or(1.0),
                 offset: c.offset.unwrap_or(0.0),
             }),
+            check_units: true,
         });
     }
     let disturbances = scenario

@@ -88,6 +88,10 @@ pub struct Connection {
     pub from: Source,
     pub to: PortRef,
     pub transform: Option<Linear>,
+    /// Whether the units of the two ends must match (when both declare one). An SSP's
+    /// connections do not: the reader checked them against the `.ssd`'s connectors, where
+    /// `suppressUnitConversion="true"` passes a value between different units as it is.
+    pub check_units: bool,
 }
 
 /// A time function added onto an input, after the connections feeding it.

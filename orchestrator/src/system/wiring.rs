@@ -347,7 +347,8 @@ pub fn resolve(system: &System, interfaces: &[Interface]) -> Result<Wiring, Wiri
                 to_ty: to_port.ty.name(),
             });
         }
-        if !from_unit.is_empty()
+        if conn.check_units
+            && !from_unit.is_empty()
             && !to_port.unit.is_empty()
             && !same_unit(&from_unit, &to_port.unit)
         {
@@ -719,6 +720,7 @@ mod tests {
             },
             to: PortRef::parse(to).unwrap_or_else(|| panic!("{to}")),
             transform: None,
+            check_units: true,
         }
     }
 
