@@ -2,11 +2,15 @@
 """Runs the same SSP in `cosim run --algorithm jacobi` and in libcosim (libcosimpy) on this
 machine and prints µs per communication step for each.
 
-Systems: crane_pi exported with `cosim export-ssp` (5 FMUs, h = 10 ms, 10 s: 1000 steps), and
+Systems: crane_pi exported with `cosim export-ssp` (5 FMUs, h = 10 ms, run for 100 s: 10000 steps, so that a run
+lasts long enough to measure on a loaded machine), and
 chains of N pi.fmu instances (pi_i.u -> pi_{i+1}.r, h = 1 ms, 10 s: 10000 steps) for N = 1,
 10 and 100. cosim's time is the run loop (`run.json` outcome.wall_time_s: stepping and writing
 signals.csv), libcosim's the `simulate_until` call with a last-value observer; neither includes
-loading the FMUs. Each is the best of --repeat runs.
+loading the FMUs. The sum of the FMUs' own fmi2DoStep times comes from a separate
+`cosim run --profile` run (timing every call costs the clock's ~20 ns, which is subtracted), as
+does the observers' share of cosim's time (rec). The runs are interleaved (every repeat runs
+every system in each way) and each figure is the median (best) of --repeat runs.
 
     .venv/bin/python scripts/bench-ssp.py            # uses target/release/cosim
     .venv/bin/python scripts/bench-ssp.py --cosim target/debug/cosim --repeat 1
@@ -17,6 +21,7 @@ from __future__ import annotations
 import argparse
 import json
 import shutil
+import statistics
 import subprocess
 import sys
 import tempfile
@@ -73,14 +78,35 @@ def pi_chain(n: int, out: Path, stop: float = 10.0, step: float = 0.001) -> Path
     return path
 
 
-def cosim_us(cosim: Path, ssp: Path, out: Path) -> tuple[float, int]:
+def cosim_run(cosim: Path, ssp: Path, out: Path, profile: bool = False) -> dict:
     if out.exists():
         shutil.rmtree(out)
     subprocess.run([str(cosim), "run", str(ssp), "--algorithm", "jacobi", "--no-telemetry",
-                    "-q", "--out", str(out)], check=True)
-    run = json.loads((out / "run.json").read_text())
+                    "-q", "--out", str(out)] + (["--profile"] if profile else []),
+                   check=True, stdout=subprocess.DEVNULL)
+    return json.loads((out / "run.json").read_text())
+
+
+def cosim_us(cosim: Path, ssp: Path, out: Path) -> tuple[float, int]:
+    """µs per step of the run loop (stepping and recording), not profiled."""
+    run = cosim_run(cosim, ssp, out)
     steps = run["outcome"]["rows"] - 1
     return run["outcome"]["wall_time_s"] / steps * 1e6, steps
+
+
+def cosim_profile(cosim: Path, ssp: Path, out: Path) -> tuple[float, float, float]:
+    """From a `--profile` run: µs per step in the FMUs' own fmi2DoStep (summed over the FMUs,
+    less the clock's own cost per timed call), in the observers (recording), and the ratio of
+    that run's loop to its DoStep sum (the same run: no run-to-run noise; the loop less two
+    clock reads per timed call)."""
+    run = cosim_run(cosim, ssp, out, profile=True)
+    steps = run["outcome"]["rows"] - 1
+    p = run["profile"]
+    clock = p["clock_overhead_s"]
+    do_step = sum(max(0.0, c["total_s"] - c["calls"] * clock) for c in p["do_step"])
+    calls = sum(c["calls"] for c in p["do_step"]) + steps  # + the recording's timing
+    wall = run["outcome"]["wall_time_s"] - 2 * calls * clock
+    return do_step / steps * 1e6, p["recording_s"] / steps * 1e6, wall / do_step
 
 
 def libcosim_us(ssp: Path) -> tuple[float, int]:
@@ -104,7 +130,8 @@ def libcosim_us(ssp: Path) -> tuple[float, int]:
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--cosim", type=Path, default=ROOT / "target" / "release" / "cosim")
-    ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--repeat", type=int, default=5)
+    ap.add_argument("--no-libcosim", action="store_true", help="cosim only")
     args = ap.parse_args()
     for f in ["pi", "crane3d", "waveform", "sum"]:
         if not (FMU_DIR / f"{f}.fmu").is_file():
@@ -115,17 +142,55 @@ def main() -> int:
         tmp = Path(tmp)
         crane = tmp / "crane_pi.ssp"
         subprocess.run([str(args.cosim), "export-ssp", str(ROOT / "scenarios" / "crane_pi.toml"),
-                        "-o", str(crane), "-q"], check=True)
-        systems = [("crane_pi (5 FMUs)", crane)]
+                        "-o", str(crane), "-q", "--set", "run.stop_time=100"], check=True)
+        systems = [("crane_pi", crane)]
         systems += [(f"pi chain x{n}", pi_chain(n, tmp)) for n in (1, 10, 100)]
-        print(f"cosim: {args.cosim.relative_to(ROOT) if args.cosim.is_relative_to(ROOT) else args.cosim}"
-              f", best of {args.repeat}")
-        print(f"{'system':<20} {'steps':>6} {'cosim µs/step':>14} {'libcosim µs/step':>17}")
+        rows = {label: {"c": [], "d": [], "r": [], "l": [], "q": []} for label, _ in systems}
+        steps = {}
+        # Interleaved: every repeat runs every system once in each way, so that a load that
+        # comes and goes (CI on the same machine) spreads over all of them.
+        for _ in range(args.repeat):
+            for label, ssp in systems:
+                r = rows[label]
+                c, steps[label] = cosim_us(args.cosim, ssp, tmp / "out")
+                r["c"].append(c)
+                d, rec, q = cosim_profile(args.cosim, ssp, tmp / "out")
+                r["q"].append(q)
+                r["d"].append(d)
+                r["r"].append(rec)
+                if not args.no_libcosim:
+                    r["l"].append(libcosim_us(ssp)[0])
+        cosim_name = (args.cosim.relative_to(ROOT) if args.cosim.is_relative_to(ROOT)
+                      else args.cosim)
+        print(f"cosim: {cosim_name}; median (best) of {args.repeat} interleaved runs; "
+              "µs per communication step")
+        print("DoStep: the sum of the FMUs' own fmi2DoStep times (cosim run --profile), the "
+              "limit no master can beat; rec: the observers (CSV, plot, ...), part of cosim")
+        print(f"{'system':<14} {'FMUs':>4} {'conn':>4} {'steps':>6} {'cosim':>16} "
+              f"{'DoStep':>14} {'cosim/DoStep':>12} {'rec':>6} {'libcosim':>18} {'speed-up':>8} "
+              f"{'ns/FMU':>7} {'ns/conn':>7}")
         for label, ssp in systems:
-            c = min(cosim_us(args.cosim, ssp, tmp / "out")[0] for _ in range(args.repeat))
-            runs = [libcosim_us(ssp) for _ in range(args.repeat)]
-            lib, steps = min(r[0] for r in runs), runs[0][1]
-            print(f"{label:<20} {steps:>6} {c:>14.2f} {lib:>17.2f}")
+            r = rows[label]
+            text = zipfile.ZipFile(ssp).read("SystemStructure.ssd").decode()
+            fmus = text.count("<ssd:Component ")
+            conns = text.count("<ssd:Connection ")
+            c, cb = statistics.median(r["c"]), min(r["c"])
+            d, db = statistics.median(r["d"]), min(r["d"])
+            rec = statistics.median(r["r"])
+            overhead_ns = (c - d) * 1e3
+            per_fmu = f"{overhead_ns / fmus:7.0f}"
+            per_conn = f"{overhead_ns / conns:7.0f}" if conns else f"{'-':>7}"
+            if r["l"]:
+                lib, lb = statistics.median(r["l"]), min(r["l"])
+                libs, speed = f"{lib:9.2f} ({lb:7.2f})", f"{lib / c:7.1f}x"
+            else:
+                libs, speed = f"{'-':>18}", f"{'-':>8}"
+            print(f"{label:<14} {fmus:>4} {conns:>4} {steps[label]:>6} {c:7.2f} ({cb:6.2f}) "
+                  f"{d:6.2f} ({db:5.2f}) {statistics.median(r['q']):12.2f} {rec:6.2f} {libs} {speed} "
+                  f"{per_fmu} {per_conn}")
+        print("cosim/DoStep: in the --profile runs (loop / DoStep sum of the same run)")
+        print("ns/FMU, ns/conn: the master's overhead, (cosim - DoStep) per FMU and per "
+              "connection (the same overhead counted twice, not split)")
     return 0
 
 

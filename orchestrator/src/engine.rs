@@ -42,6 +42,10 @@
 //! request ([`StopFlag`]) is honoured at the next communication point, which is recorded as the
 //! last row, like the row at the stop time (with the outputs of the step before).
 
+use std::collections::HashMap;
+use std::path::PathBuf;
+use std::sync::Arc;
+
 use mujoco_plant::{Disturbance, Plant, PlantError};
 
 use crate::fmi::model_description::VariableType;
@@ -297,8 +301,10 @@ pub struct Engine {
     unconnected: Vec<PortRef>,
     applied_inputs: Vec<usize>,
     components: Vec<ComponentInfo>,
+    /// `Some` when profiling ([`Engine::set_profiling`]).
+    profile: Option<Profiling>,
     // FMUs after the instances (field order = drop order): instances are freed before their library.
-    _fmus: Vec<Fmu>,
+    _fmus: Vec<Arc<Fmu>>,
 }
 
 impl std::fmt::Debug for Engine {
@@ -381,7 +387,7 @@ pub fn plant_interface(plant: &Plant) -> Interface {
 enum Loaded {
     Source,
     Fmu {
-        fmu: Box<Fmu>,
+        fmu: Arc<Fmu>,
         instance: Instance,
         multiple: u32,
     },
@@ -401,6 +407,11 @@ impl Engine {
         let mut loaded = Vec::new();
         let mut interfaces = Vec::new();
         let mut components = Vec::new();
+        // One unpacked, loaded copy of each FMU file, instantiated as often as it is used
+        // (as libcosim does): 100 copies of the same binary would each take their own share
+        // of the instruction cache and TLB at every step. Not for an FMU that can be
+        // instantiated only once per process: each of its instances gets its own copy.
+        let mut shared: HashMap<PathBuf, Arc<Fmu>> = HashMap::new();
         for (i, c) in system.components.iter().enumerate() {
             match &c.kind {
                 ComponentKind::Source(_) => {
@@ -434,8 +445,19 @@ impl Engine {
                     parameters,
                     step_multiple,
                 } => {
-                    let fmu =
-                        Fmu::load(path).map_err(fmi(|| format!("component[{i}] '{}'", c.id)))?;
+                    let fmu = match shared.get(path) {
+                        Some(fmu) => Arc::clone(fmu),
+                        None => {
+                            let fmu = Arc::new(
+                                Fmu::load(path)
+                                    .map_err(fmi(|| format!("component[{i}] '{}'", c.id)))?,
+                            );
+                            if !fmu.model_description().instantiate_once {
+                                shared.insert(path.clone(), Arc::clone(&fmu));
+                            }
+                            fmu
+                        }
+                    };
                     let md = fmu.model_description().clone();
                     let ctx = || format!("component '{}'", c.id);
                     let mut instance = fmu
@@ -466,7 +488,7 @@ impl Engine {
                         substeps: None,
                     });
                     loaded.push(Loaded::Fmu {
-                        fmu: Box::new(fmu),
+                        fmu,
                         instance,
                         multiple: (*step_multiple).max(1),
                     });
@@ -552,7 +574,7 @@ impl Engine {
                         }
                     }
                     units.push(Some(Unit::Fmu(Box::new(unit))));
-                    fmus.push(*fmu);
+                    fmus.push(fmu);
                 }
             }
         }
@@ -601,6 +623,7 @@ impl Engine {
             unconnected: wiring.unconnected,
             applied_inputs,
             components,
+            profile: None,
             _fmus: fmus,
         })
     }
@@ -642,6 +665,36 @@ impl Engine {
     /// The names of the stepping components, in stepping order.
     pub fn stepping_order(&self) -> &[String] {
         &self.unit_names
+    }
+
+    /// Times every FMU's `fmi2DoStep` calls from now on (`true`; the totals restart at 0), or
+    /// stops (`false`). Off, stepping does not read the clock.
+    pub fn set_profiling(&mut self, on: bool) {
+        self.profile = on.then(|| Profiling {
+            do_step: vec![StepTime::default(); self.units.len()],
+            recording: std::time::Duration::ZERO,
+            clock_overhead: clock_overhead(),
+        });
+    }
+
+    /// What profiling measured, when it is on: the time spent in each FMU's `fmi2DoStep`, by
+    /// name in stepping order (native plants are not timed), and in the observers.
+    pub fn profile(&self) -> Option<Profile> {
+        let p = self.profile.as_ref()?;
+        let do_step: Vec<(String, StepTime)> = self
+            .units
+            .iter()
+            .zip(&self.unit_names)
+            .zip(&p.do_step)
+            .filter(|((u, _), _)| matches!(u, Unit::Fmu(_)))
+            .map(|((_, n), t)| (n.clone(), *t))
+            .collect();
+        Some(Profile {
+            do_step_total: do_step.iter().map(|(_, t)| t.total).sum(),
+            do_step,
+            recording: p.recording,
+            clock_overhead: p.clock_overhead,
+        })
     }
 
     /// Runs to the stop time, handing every row to the observers in order.
@@ -701,10 +754,11 @@ impl Engine {
             if !last {
                 match self.algorithm {
                     Algorithm::GaussSeidel => {
-                        for u in &mut self.units {
+                        for (i, u) in self.units.iter_mut().enumerate() {
                             if active(u, k) {
                                 gather(u, &mut self.bus, t);
-                                step_unit(u, &clock, k, n)?;
+                                let p = self.profile.as_mut().map(|p| &mut p.do_step[i]);
+                                step_unit(u, &clock, k, n, p)?;
                                 publish_now(u, &mut self.bus, t)?;
                             }
                         }
@@ -715,20 +769,25 @@ impl Engine {
                                 gather(u, &mut self.bus, t);
                             }
                         }
-                        for u in &mut self.units {
+                        for (i, u) in self.units.iter_mut().enumerate() {
                             if active(u, k) {
-                                step_unit(u, &clock, k, n)?;
+                                let p = self.profile.as_mut().map(|p| &mut p.do_step[i]);
+                                step_unit(u, &clock, k, n, p)?;
                             }
                         }
                     }
                 }
             }
+            let recording = self.profile.is_some().then(std::time::Instant::now);
             for o in observers.iter_mut() {
                 o.step(k, &self.bus)
                     .map_err(|error| EngineError::Recording {
                         at: format!(" at t = {t} s"),
                         error,
                     })?;
+            }
+            if let (Some(started), Some(p)) = (recording, self.profile.as_mut()) {
+                p.recording += started.elapsed();
             }
             if last {
                 break match interrupted {
@@ -906,18 +965,91 @@ impl Clock {
 
 /// Steps an FMU from t_k by its multiple of h (less at the end of the run); a native plant
 /// steps after the row ([`finish_step`]).
+/// With `profile`, the `fmi2DoStep` call is timed and added to it.
 #[inline]
-fn step_unit(u: &mut Unit, clock: &Clock, k: u64, n: u64) -> Result<()> {
+fn step_unit(
+    u: &mut Unit,
+    clock: &Clock,
+    k: u64,
+    n: u64,
+    profile: Option<&mut StepTime>,
+) -> Result<()> {
     if let Unit::Fmu(f) = u {
         let t = clock.at(k);
         let at = || format!("t = {t} s");
         f.set_inputs().map_err(fmi(at))?;
         let m = f.multiple.min(n - k);
-        f.instance
-            .do_step_at(t, clock.span(k, m))
-            .map_err(fmi(at))?;
+        let h = clock.span(k, m);
+        match profile {
+            None => f.instance.do_step_at(t, h),
+            Some(p) => {
+                let started = std::time::Instant::now();
+                let r = f.instance.do_step_at(t, h);
+                p.total += started.elapsed();
+                p.calls += 1;
+                r
+            }
+        }
+        .map_err(fmi(at))?;
     }
     Ok(())
+}
+
+#[derive(Debug)]
+struct Profiling {
+    /// Per unit, in stepping order.
+    do_step: Vec<StepTime>,
+    recording: std::time::Duration,
+    clock_overhead: std::time::Duration,
+}
+
+/// What timing nothing measures (the least of 1000 tries): each timed call includes about this.
+fn clock_overhead() -> std::time::Duration {
+    (0..1000)
+        .map(|_| std::time::Instant::now().elapsed())
+        .min()
+        .unwrap_or_default()
+}
+
+/// Where a profiled run's time went ([`Engine::set_profiling`]).
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct Profile {
+    /// Each FMU's `fmi2DoStep` calls, by name in stepping order.
+    #[serde(serialize_with = "by_name")]
+    pub do_step: Vec<(String, StepTime)>,
+    /// Their sum: no master can step faster than this.
+    #[serde(serialize_with = "as_secs", rename = "do_step_total_s")]
+    pub do_step_total: std::time::Duration,
+    /// Handing the rows to the observers (CSV, metrics, plot, telemetry, progress, pacing).
+    #[serde(serialize_with = "as_secs", rename = "recording_s")]
+    pub recording: std::time::Duration,
+    /// What timing an empty interval measures: each timed `fmi2DoStep` call includes about
+    /// this much of the clock's own cost (subtract `calls ×` it for cheap FMUs).
+    #[serde(serialize_with = "as_secs", rename = "clock_overhead_s")]
+    pub clock_overhead: std::time::Duration,
+}
+
+/// `[{"name", "total_s", "calls"}, …]`, in stepping order.
+fn by_name<S: serde::Serializer>(v: &[(String, StepTime)], s: S) -> Result<S::Ok, S::Error> {
+    #[derive(serde::Serialize)]
+    struct Entry<'a> {
+        name: &'a str,
+        #[serde(flatten)]
+        time: &'a StepTime,
+    }
+    s.collect_seq(v.iter().map(|(name, time)| Entry { name, time }))
+}
+
+/// The wall time spent in one component's `fmi2DoStep` calls.
+#[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize)]
+pub struct StepTime {
+    #[serde(serialize_with = "as_secs", rename = "total_s")]
+    pub total: std::time::Duration,
+    pub calls: u64,
+}
+
+fn as_secs<S: serde::Serializer>(d: &std::time::Duration, s: S) -> Result<S::Ok, S::Error> {
+    s.serialize_f64(d.as_secs_f64())
 }
 
 #[inline]

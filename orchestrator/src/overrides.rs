@@ -7,8 +7,26 @@
 //! `run.stop_time`. Values are TOML (`1.5`, `true`, `"text"`, `[0, 0, 0.1]`); anything that is
 //! not valid TOML is taken as a string.
 
-use anyhow::{Result, anyhow, bail};
 use toml::Value;
+
+/// Why an override could not be parsed or applied.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum OverrideError {
+    /// `path=` with nothing after the `=` (sweeps).
+    #[error("--set {text}: no values after '='")]
+    NoValues { text: String },
+    /// No `=` in the text.
+    #[error("--set {text:?}: write KEY=VALUE, e.g. controller.pi_x.parameters.Kp=20")]
+    NotAssignment { text: String },
+    /// The key is empty or has an empty segment.
+    #[error("--set {text:?}: '{path}' is not a dotted key such as run.stop_time")]
+    NotDottedKey { text: String, path: String },
+    /// The key does not fit the scenario document.
+    #[error("--set {path}: {message}")]
+    Apply { path: String, message: String },
+}
+
+type Result<T, E = OverrideError> = std::result::Result<T, E>;
 
 /// One override: a dotted path and the value to put there.
 #[derive(Debug, Clone, PartialEq)]
@@ -40,18 +58,25 @@ pub fn parse_sweep(text: &str) -> Result<(String, Vec<Value>)> {
         .map(parse_value)
         .collect();
     if values.is_empty() {
-        bail!("--set {text}: no values after '='");
+        return Err(OverrideError::NoValues {
+            text: text.to_string(),
+        });
     }
     Ok((path.to_string(), values))
 }
 
 fn split_assignment(text: &str) -> Result<(&str, &str)> {
-    let (path, value) = text.split_once('=').ok_or_else(|| {
-        anyhow!("--set {text:?}: write KEY=VALUE, e.g. controller.pi_x.parameters.Kp=20")
-    })?;
+    let (path, value) = text
+        .split_once('=')
+        .ok_or_else(|| OverrideError::NotAssignment {
+            text: text.to_string(),
+        })?;
     let path = path.trim();
     if path.is_empty() || path.split('.').any(str::is_empty) {
-        bail!("--set {text:?}: '{path}' is not a dotted key such as run.stop_time");
+        return Err(OverrideError::NotDottedKey {
+            text: text.to_string(),
+            path: path.to_string(),
+        });
     }
     Ok((path, value.trim()))
 }
@@ -88,8 +113,12 @@ fn split_top_level(text: &str) -> Vec<&str> {
 pub fn apply(doc: &mut toml::Table, overrides: &[Override], arrays: &[&str]) -> Result<()> {
     for o in overrides {
         let segments: Vec<&str> = o.path.split('.').collect();
-        set(doc, "", &segments, o.value.clone(), arrays)
-            .map_err(|e| anyhow!("--set {}: {e}", o.path))?;
+        set(doc, "", &segments, o.value.clone(), arrays).map_err(|message| {
+            OverrideError::Apply {
+                path: o.path.clone(),
+                message,
+            }
+        })?;
     }
     Ok(())
 }

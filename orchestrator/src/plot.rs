@@ -10,12 +10,23 @@
 
 use std::path::{Path, PathBuf};
 
-use anyhow::{Result, anyhow};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
 use crate::engine::Signal;
 use crate::observer::{Observer, Outcome, RecordingError};
+
+/// A plot that could not be drawn or written: the file and what the plotting backend said.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("plotting '{}': {message}", path.display())]
+pub struct PlotError {
+    /// The SVG file.
+    pub path: PathBuf,
+    /// The backend's message.
+    pub message: String,
+}
+
+type Result<T, E = PlotError> = std::result::Result<T, E>;
 
 /// Width of the SVG images in pixels.
 pub const WIDTH: u32 = 900;
@@ -354,8 +365,11 @@ pub fn plot_overlay(curves: &[Curve], title: &str, path: &Path) -> Result<()> {
     root.present().map_err(|e| plot_error(path, &e))
 }
 
-fn plot_error(path: &Path, e: &dyn std::fmt::Display) -> anyhow::Error {
-    anyhow!("plotting '{}': {e}", path.display())
+fn plot_error(path: &Path, e: &dyn std::fmt::Display) -> PlotError {
+    PlotError {
+        path: path.to_path_buf(),
+        message: e.to_string(),
+    }
 }
 
 type DrawResult =

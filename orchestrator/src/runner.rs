@@ -14,7 +14,7 @@ use anyhow::{Context, Result, bail};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 use crate::csv::CsvWriter;
-use crate::engine::{Ended, Engine, Recording, Signal};
+use crate::engine::{Ended, Engine, Profile, Recording, Signal};
 use crate::interrupt::{StopFlag, signal_name};
 use crate::metrics::MetricSpec;
 use crate::metrics::{MetricsRecorder, StepMetrics, metric_specs, step_metrics};
@@ -67,6 +67,9 @@ pub struct RunOptions {
     pub stop: StopFlag,
     /// Print notices (the unconnected inputs) to stderr once, before the run.
     pub notices: bool,
+    /// Time every FMU's `fmi2DoStep` and the recording ([`RunReport::profile`], `run.json`'s
+    /// `profile`). Off, stepping does not read the clock.
+    pub profile: bool,
 }
 
 impl RunOptions {
@@ -80,6 +83,7 @@ impl RunOptions {
             progress: false,
             stop: StopFlag::default(),
             notices: false,
+            profile: false,
         }
     }
 }
@@ -99,6 +103,8 @@ pub struct RunReport {
     pub csv: PathBuf,
     pub run_json: PathBuf,
     pub plot: PathBuf,
+    /// Where the stepping time went, when [`RunOptions::profile`] was set.
+    pub profile: Option<Profile>,
     plot_data: PlotRecorder,
 }
 
@@ -225,6 +231,7 @@ pub fn execute_job(job: &Job, opts: &RunOptions) -> Result<RunReport> {
     if let Some(p) = pacer.as_mut() {
         observers.push(p);
     }
+    engine.set_profiling(opts.profile);
     let started = Instant::now();
     let outcome = engine
         .run_until(&mut observers, &opts.stop)
@@ -251,6 +258,10 @@ pub fn execute_job(job: &Job, opts: &RunOptions) -> Result<RunReport> {
     if let Ok(Ended::Interrupted { signal }) = outcome {
         summary["outcome"]["signal"] = signal_name(signal).into();
     }
+    let profile = engine.profile();
+    if let Some(p) = &profile {
+        summary["profile"] = serde_json::to_value(p)?;
+    }
     write_run_json(&run_json, &summary)?;
     if let Some(t) = telemetry {
         t.status(&serde_json::json!({ "state": state, "metrics": metrics, "rows": rows }));
@@ -266,6 +277,7 @@ pub fn execute_job(job: &Job, opts: &RunOptions) -> Result<RunReport> {
         csv,
         run_json,
         plot,
+        profile,
         plot_data: plotter,
     })
 }

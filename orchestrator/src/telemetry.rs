@@ -16,7 +16,6 @@
 
 use std::time::{Duration, Instant};
 
-use anyhow::{Context, Result};
 use zenoh::Wait;
 use zenoh::bytes::Encoding;
 use zenoh::qos::CongestionControl;
@@ -25,6 +24,45 @@ use crate::scenario::TelemetrySection;
 
 /// Encoding schema of the frame payload; bump when the layout changes.
 pub const FRAME_SCHEMA: &str = "cosim-frame-v1";
+
+/// Why telemetry could not start or close; each message starts with `telemetry:`.
+#[derive(Debug, thiserror::Error)]
+pub enum TelemetryError {
+    /// A Zenoh configuration value that Zenoh rejects.
+    #[error("telemetry: invalid Zenoh setting {key} = {value}: {reason}")]
+    InvalidSetting {
+        key: String,
+        value: String,
+        reason: String,
+    },
+    /// The endpoints could not be written as JSON.
+    #[error(transparent)]
+    Json(#[from] serde_json::Error),
+    /// The session could not be opened (typically: the port is taken).
+    #[error(
+        "telemetry: cannot open a Zenoh session (listen {listen:?}, connect {connect:?}): \
+         {reason}; pick another port with --listen or turn telemetry off with --no-telemetry"
+    )]
+    Open {
+        listen: Vec<String>,
+        connect: Vec<String>,
+        reason: String,
+    },
+    /// A publisher or queryable could not be declared (`what` names it).
+    #[error("telemetry: cannot declare {what}: {reason}")]
+    Declare { what: String, reason: String },
+    /// The metadata could not be put.
+    #[error("telemetry: cannot put {key}: {reason}")]
+    Put { key: String, reason: String },
+    /// Closing the session failed.
+    #[error("telemetry: closing the Zenoh session")]
+    Close {
+        #[source]
+        source: zenoh::Error,
+    },
+}
+
+type Result<T, E = TelemetryError> = std::result::Result<T, E>;
 
 /// An open telemetry session for one run.
 pub struct Telemetry {
@@ -52,7 +90,11 @@ pub fn zenoh_config(cfg: &TelemetrySection) -> Result<zenoh::Config> {
     let set = |config: &mut zenoh::Config, key: &str, value: String| {
         config
             .insert_json5(key, &value)
-            .map_err(|e| anyhow::anyhow!("telemetry: invalid Zenoh setting {key} = {value}: {e}"))
+            .map_err(|e| TelemetryError::InvalidSetting {
+                key: key.to_string(),
+                value,
+                reason: e.to_string(),
+            })
     };
     set(&mut config, "mode", format!("{:?}", cfg.mode))?;
     set(
@@ -83,21 +125,23 @@ impl Telemetry {
         meta_json: String,
     ) -> Result<Self> {
         let config = zenoh_config(cfg)?;
-        let session = zenoh::open(config).wait().map_err(|e| {
-            anyhow::anyhow!(
-                "telemetry: cannot open a Zenoh session (listen {:?}, connect {:?}): {e}; \
-                 pick another port with --listen or turn telemetry off with --no-telemetry",
-                cfg.listen,
-                cfg.connect
-            )
-        })?;
+        let session = zenoh::open(config)
+            .wait()
+            .map_err(|e| TelemetryError::Open {
+                listen: cfg.listen.clone(),
+                connect: cfg.connect.clone(),
+                reason: e.to_string(),
+            })?;
         let base = format!("{}/{run}", cfg.prefix);
         let frame = session
             .declare_publisher(format!("{base}/frame"))
             .encoding(Encoding::APPLICATION_OCTET_STREAM.with_schema(FRAME_SCHEMA))
             .congestion_control(CongestionControl::Drop)
             .wait()
-            .map_err(|e| anyhow::anyhow!("telemetry: cannot declare {base}/frame: {e}"))?;
+            .map_err(|e| TelemetryError::Declare {
+                what: format!("{base}/frame"),
+                reason: e.to_string(),
+            })?;
         let mut per_signal = Vec::new();
         if cfg.per_signal {
             for name in signal_names {
@@ -106,8 +150,9 @@ impl Telemetry {
                     .encoding(Encoding::APPLICATION_OCTET_STREAM)
                     .congestion_control(CongestionControl::Drop)
                     .wait()
-                    .map_err(|e| {
-                        anyhow::anyhow!("telemetry: cannot declare {base}/signal/{name}: {e}")
+                    .map_err(|e| TelemetryError::Declare {
+                        what: format!("{base}/signal/{name}"),
+                        reason: e.to_string(),
                     })?;
                 per_signal.push(publisher);
             }
@@ -124,14 +169,18 @@ impl Telemetry {
                     .wait();
             })
             .wait()
-            .map_err(|e| {
-                anyhow::anyhow!("telemetry: cannot declare the queryable {meta_key}: {e}")
+            .map_err(|e| TelemetryError::Declare {
+                what: format!("the queryable {meta_key}"),
+                reason: e.to_string(),
             })?;
         session
             .put(&meta_key, meta_json.clone())
             .encoding(Encoding::APPLICATION_JSON)
             .wait()
-            .map_err(|e| anyhow::anyhow!("telemetry: cannot put {meta_key}: {e}"))?;
+            .map_err(|e| TelemetryError::Put {
+                key: meta_key.clone(),
+                reason: e.to_string(),
+            })?;
         let status_key = format!("{base}/status");
         let telemetry = Self {
             session,
@@ -213,8 +262,7 @@ impl Telemetry {
         self.session
             .close()
             .wait()
-            .map_err(|e| anyhow::anyhow!("{e}"))
-            .context("telemetry: closing the Zenoh session")
+            .map_err(|source| TelemetryError::Close { source })
     }
 }
 

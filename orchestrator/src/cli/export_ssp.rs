@@ -71,7 +71,7 @@ pub fn run(args: Args) -> Result<()> {
         .set
         .iter()
         .map(|s| parse_override(s))
-        .collect::<Result<Vec<_>>>()?;
+        .collect::<Result<Vec<_>, _>>()?;
     let scenario = Scenario::load_with(&args.scenario, &overrides)?;
     let exported = export_to(&scenario, &args.out)?;
     if !args.quiet {

@@ -127,6 +127,11 @@ pub struct Args {
     /// the order of their connections, jacobi steps each from the previous communication point.
     #[arg(long, value_name = "ALGORITHM", value_parser = ["gauss-seidel", "jacobi"])]
     pub algorithm: Option<String>,
+    /// Time every FMU's fmi2DoStep calls and the recording; print the totals at the end and
+    /// write them to run.json under "profile" (the sum of the DoStep times is the physical
+    /// limit: no master steps faster than its components).
+    #[arg(long)]
+    pub profile: bool,
     /// Pass the FMUs' debug log messages to stderr.
     #[arg(short, long)]
     pub verbose: bool,
@@ -184,7 +189,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
             .set
             .iter()
             .map(|s| parse_override(s))
-            .collect::<Result<Vec<_>>>()?;
+            .collect::<Result<Vec<_>, _>>()?;
         let mut scenario = Scenario::load_with(&args.scenario, &overrides)?;
         if let Some(t) = args.stop_time {
             scenario.run.stop_time = t;
@@ -213,6 +218,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
         progress: !args.quiet,
         stop,
         notices: !args.quiet,
+        profile: args.profile,
     };
     let what = if opened.is_some() { "SSP" } else { "scenario" };
     let report = execute_job(&job, &opts)
@@ -242,6 +248,9 @@ pub fn run(args: Args) -> Result<ExitCode> {
             report.plot.display()
         );
     }
+    if let Some(p) = &report.profile {
+        print_profile(p, report.rows.saturating_sub(1), report.wall);
+    }
     Ok(match report.interrupted() {
         Some(signal) => {
             eprintln!(
@@ -254,6 +263,33 @@ pub fn run(args: Args) -> Result<ExitCode> {
         }
         None => ExitCode::SUCCESS,
     })
+}
+
+/// The `--profile` totals (printed even with --quiet: they were asked for).
+fn print_profile(p: &crate::engine::Profile, steps: u64, wall: Duration) {
+    let per_step = |d: Duration| d.as_secs_f64() * 1e6 / steps.max(1) as f64;
+    println!("profile: µs per communication step ({steps} steps)");
+    for (name, t) in &p.do_step {
+        println!(
+            "  {name:<24} fmi2DoStep {:>10.3} ({} calls, {:.3} s)",
+            per_step(t.total),
+            t.calls,
+            t.total.as_secs_f64()
+        );
+    }
+    let loop_ = per_step(wall);
+    let sum = per_step(p.do_step_total);
+    let rec = per_step(p.recording);
+    println!(
+        "  sum of fmi2DoStep         {sum:>10.3}  (each timed call includes ~{} ns of the clock)",
+        p.clock_overhead.as_nanos()
+    );
+    println!("  recording (observers)     {rec:>10.3}");
+    println!(
+        "  run loop                  {loop_:>10.3}  ({:.2}× the fmi2DoStep sum; {:.3} µs master overhead)",
+        loop_ / sum.max(1e-12),
+        loop_ - sum - rec
+    );
 }
 
 fn configure_telemetry(t: &mut TelemetrySection, args: &Args) {

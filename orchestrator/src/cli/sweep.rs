@@ -67,7 +67,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
         .set
         .iter()
         .map(|s| parse_sweep(s))
-        .collect::<Result<_>>()?;
+        .collect::<Result<_, _>>()?;
     let combos = cartesian(&axes);
     // Fail early, once, on a bad key or value: check every combination parses and validates.
     let base = Scenario::load(&args.scenario)?;

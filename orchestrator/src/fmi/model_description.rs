@@ -93,6 +93,9 @@ pub struct ModelDescription {
     pub guid: String,
     pub model_identifier: String,
     pub can_handle_variable_step: bool,
+    /// `canBeInstantiatedOnlyOncePerProcess`: a second instance needs its own copy of the
+    /// binary.
+    pub instantiate_once: bool,
     pub variables: Vec<ScalarVariable>,
     pub default_experiment: DefaultExperiment,
     /// `<ModelStructure><Outputs>`: per output (index into `variables`), the variables it
@@ -227,6 +230,7 @@ impl ModelDescription {
             model_identifier: required(&cs, "modelIdentifier")?.to_string(),
             can_handle_variable_step: cs.attribute("canHandleVariableCommunicationStepSize")
                 == Some("true"),
+            instantiate_once: cs.attribute("canBeInstantiatedOnlyOncePerProcess") == Some("true"),
             variables,
             default_experiment,
             warnings,

@@ -13,9 +13,7 @@
 //! The algorithm is the caller's (libcosim's fixed-step master is Jacobi; `cosim run` defaults
 //! to Gauss–Seidel, `--algorithm jacobi` reproduces libcosim).
 
-use std::path::Path;
-
-use anyhow::{Result, bail};
+use std::path::{Path, PathBuf};
 
 use super::SystemFile;
 use crate::system::model::{
@@ -31,42 +29,84 @@ pub struct Overrides {
     pub algorithm: Algorithm,
 }
 
+/// Why an SSP system cannot be run as it is: each names the file and the fix.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SystemError {
+    /// No stop time in the file nor from the caller.
+    #[error(
+        "{}: the DefaultExperiment has no stopTime; fix: pass --stop-time SECONDS or add \
+         stopTime=\"…\" to <ssd:DefaultExperiment>",
+        file.display()
+    )]
+    NoStopTime { file: PathBuf },
+    /// No base step in the file nor from the caller.
+    #[error(
+        "{}: no base step (osp:FixedStepAlgorithm baseStepSize); fix: pass --step SECONDS or \
+         add <ssc:Annotation type=\"com.opensimulationplatform\"><osp:Algorithm>\
+         <osp:FixedStepAlgorithm baseStepSize=\"…\"/></osp:Algorithm></ssc:Annotation> to \
+         <ssd:DefaultExperiment>",
+        file.display()
+    )]
+    NoBaseStep { file: PathBuf },
+    /// The base step is not positive and finite.
+    #[error("{}: base step {step} s; fix: a positive step (--step)", file.display())]
+    BadStep { file: PathBuf, step: f64 },
+    /// The stop time is not after the start time.
+    #[error(
+        "{}: stop time {stop} s is not after the start time {start} s; fix: a later \
+         stopTime (--stop-time)",
+        file.display()
+    )]
+    BadStopTime {
+        file: PathBuf,
+        stop: f64,
+        start: f64,
+    },
+    /// A component's step size hint is not a whole multiple of the base step.
+    #[error(
+        "{}: component '{component}': osp:StepSizeHint {hint} s is not a whole multiple \
+         of the base step {step} s; fix: a hint of k·{step} s",
+        file.display()
+    )]
+    FractionalHint {
+        file: PathBuf,
+        component: String,
+        hint: f64,
+        step: f64,
+    },
+}
+
 /// Relative tolerance for a step size hint to count as a whole multiple of the base step.
 const WHOLE: f64 = 1e-9;
 
 /// The system an SSP file describes (`file` names it in errors).
-pub fn to_system(ssp: &SystemFile, file: &Path, overrides: Overrides) -> Result<System> {
+pub fn to_system(
+    ssp: &SystemFile,
+    file: &Path,
+    overrides: Overrides,
+) -> Result<System, SystemError> {
+    let file_buf = || file.to_path_buf();
     let stop = match overrides.stop.or(ssp.experiment.stop) {
         Some(t) => t,
-        None => bail!(
-            "{}: the DefaultExperiment has no stopTime; fix: pass --stop-time SECONDS or add \
-             stopTime=\"…\" to <ssd:DefaultExperiment>",
-            file.display()
-        ),
+        None => return Err(SystemError::NoStopTime { file: file_buf() }),
     };
     let step = match overrides.step.or(ssp.experiment.base_step) {
         Some(h) => h,
-        None => bail!(
-            "{}: no base step (osp:FixedStepAlgorithm baseStepSize); fix: pass --step SECONDS or \
-             add <ssc:Annotation type=\"com.opensimulationplatform\"><osp:Algorithm>\
-             <osp:FixedStepAlgorithm baseStepSize=\"…\"/></osp:Algorithm></ssc:Annotation> to \
-             <ssd:DefaultExperiment>",
-            file.display()
-        ),
+        None => return Err(SystemError::NoBaseStep { file: file_buf() }),
     };
     let start = ssp.experiment.start;
     if !(step.is_finite() && step > 0.0) {
-        bail!(
-            "{}: base step {step} s; fix: a positive step (--step)",
-            file.display()
-        );
+        return Err(SystemError::BadStep {
+            file: file_buf(),
+            step,
+        });
     }
     if !(stop.is_finite() && stop > start) {
-        bail!(
-            "{}: stop time {stop} s is not after the start time {start} s; fix: a later \
-             stopTime (--stop-time)",
-            file.display()
-        );
+        return Err(SystemError::BadStopTime {
+            file: file_buf(),
+            stop,
+            start,
+        });
     }
     let mut components = Vec::with_capacity(ssp.components.len());
     for c in &ssp.components {
@@ -78,12 +118,12 @@ pub fn to_system(ssp: &SystemFile, file: &Path, overrides: Overrides) -> Result<
                     && m <= f64::from(u32::MAX)
                     && (hint - m * step).abs() <= WHOLE * hint)
                 {
-                    bail!(
-                        "{}: component '{}': osp:StepSizeHint {hint} s is not a whole multiple \
-                         of the base step {step} s; fix: a hint of k·{step} s",
-                        file.display(),
-                        c.name
-                    );
+                    return Err(SystemError::FractionalHint {
+                        file: file_buf(),
+                        component: c.name.clone(),
+                        hint,
+                        step,
+                    });
                 }
                 m as u32
             }

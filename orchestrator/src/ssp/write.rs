@@ -38,11 +38,69 @@ use std::fmt::Write as _;
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
 
-use anyhow::{Context, Result, bail};
 use zip::CompressionMethod;
+use zip::result::ZipError;
 use zip::write::SimpleFileOptions;
 
 use super::{Component, ConnectorType, Experiment, ParameterValue, SystemFile};
+
+/// Why an `.ssp` archive could not be written.
+#[derive(Debug, thiserror::Error)]
+pub enum WriteError {
+    /// An entry name that is absolute, has `..`, `.`, an empty segment or a backslash.
+    #[error("archive entry '{name}': use a relative path with forward slashes, no '..'")]
+    BadEntryName { name: String },
+    /// An entry name given twice (or the system file's own name).
+    #[error("archive entry '{name}' appears twice")]
+    DuplicateEntry { name: String },
+    /// A component whose source is not among the FMUs.
+    #[error("component '{component}': its source '{source_name}' is not among the archive's FMUs")]
+    MissingSource {
+        component: String,
+        source_name: String,
+    },
+    /// The output's folder does not exist.
+    #[error(
+        "cannot write '{}': the folder '{}' does not exist",
+        out.display(),
+        dir.display()
+    )]
+    NoFolder { out: PathBuf, dir: PathBuf },
+    /// The temporary file beside the output could not be created.
+    #[error("cannot write in '{}'", dir.display())]
+    TempFile {
+        dir: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+    /// An FMU could not be read.
+    #[error("cannot read FMU '{}'", path.display())]
+    ReadFmu {
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+    /// The archive could not be finished.
+    #[error("cannot write '{}'", out.display())]
+    Finish {
+        out: PathBuf,
+        #[source]
+        source: ZipError,
+    },
+    /// The finished archive could not be moved to the output.
+    #[error("cannot write '{}'", out.display())]
+    Persist {
+        out: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+    /// Writing an entry of the archive.
+    #[error(transparent)]
+    Zip(#[from] ZipError),
+    /// Writing an entry's bytes.
+    #[error(transparent)]
+    Io(#[from] std::io::Error),
+}
 
 /// The namespace of the SSP 1.0 system structure description.
 pub const NS_SSD: &str = "http://ssp-standard.org/SSP1/SystemStructureDescription";
@@ -278,7 +336,11 @@ fn esc(s: &str) -> String {
 ///
 /// Errors: a name that is absolute, has `..`, a backslash or appears twice; a component whose
 /// source is not among the FMUs; an FMU that cannot be read; the output folder not writable.
-pub fn write_archive(system: &SystemFile, fmus: &[(String, PathBuf)], out: &Path) -> Result<()> {
+pub fn write_archive(
+    system: &SystemFile,
+    fmus: &[(String, PathBuf)],
+    out: &Path,
+) -> Result<(), WriteError> {
     let mut names = BTreeSet::new();
     for (name, _) in fmus {
         if name.is_empty()
@@ -288,19 +350,19 @@ pub fn write_archive(system: &SystemFile, fmus: &[(String, PathBuf)], out: &Path
                 .split('/')
                 .any(|p| p == ".." || p == "." || p.is_empty())
         {
-            bail!("archive entry '{name}': use a relative path with forward slashes, no '..'");
+            return Err(WriteError::BadEntryName { name: name.clone() });
         }
         if name == SSD_NAME || !names.insert(name.as_str()) {
-            bail!("archive entry '{name}' appears twice");
+            return Err(WriteError::DuplicateEntry { name: name.clone() });
         }
     }
     for c in &system.components {
         let s = source(&c.source);
         if !names.contains(s.as_str()) {
-            bail!(
-                "component '{}': its source '{s}' is not among the archive's FMUs",
-                c.name
-            );
+            return Err(WriteError::MissingSource {
+                component: c.name.clone(),
+                source_name: s,
+            });
         }
     }
     let ssd = write_ssd(system);
@@ -309,17 +371,19 @@ pub fn write_archive(system: &SystemFile, fmus: &[(String, PathBuf)], out: &Path
         _ => PathBuf::from("."),
     };
     if !dir.is_dir() {
-        bail!(
-            "cannot write '{}': the folder '{}' does not exist",
-            out.display(),
-            dir.display()
-        );
+        return Err(WriteError::NoFolder {
+            out: out.to_path_buf(),
+            dir,
+        });
     }
     let tmp = tempfile::Builder::new()
         .prefix(".cosim-ssp-")
         .suffix(".tmp")
         .tempfile_in(&dir)
-        .with_context(|| format!("cannot write in '{}'", dir.display()))?;
+        .map_err(|source| WriteError::TempFile {
+            dir: dir.clone(),
+            source,
+        })?;
     {
         let mut zip = zip::ZipWriter::new(tmp.as_file());
         let opts = |method| {
@@ -331,18 +395,23 @@ pub fn write_archive(system: &SystemFile, fmus: &[(String, PathBuf)], out: &Path
         zip.start_file(SSD_NAME, opts(CompressionMethod::Deflated))?;
         zip.write_all(ssd.as_bytes())?;
         for (name, path) in fmus {
-            let bytes = std::fs::read(path)
-                .with_context(|| format!("cannot read FMU '{}'", path.display()))?;
+            let bytes = std::fs::read(path).map_err(|source| WriteError::ReadFmu {
+                path: path.clone(),
+                source,
+            })?;
             // An FMU is a zip already: storing it again costs nothing and loads faster.
             zip.start_file(name.as_str(), opts(CompressionMethod::Stored))?;
             zip.write_all(&bytes)?;
         }
-        zip.finish()
-            .with_context(|| format!("cannot write '{}'", out.display()))?;
+        zip.finish().map_err(|source| WriteError::Finish {
+            out: out.to_path_buf(),
+            source,
+        })?;
     }
-    tmp.persist(out)
-        .map_err(|e| e.error)
-        .with_context(|| format!("cannot write '{}'", out.display()))?;
+    tmp.persist(out).map_err(|e| WriteError::Persist {
+        out: out.to_path_buf(),
+        source: e.error,
+    })?;
     Ok(())
 }
 
