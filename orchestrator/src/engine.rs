@@ -1155,18 +1155,7 @@ fn set_parameter(
     name: &str,
     value: ParameterValue,
 ) -> Result<(), String> {
-    let var = md
-        .variable(name)
-        .filter(|v| v.causality == Causality::Parameter)
-        .ok_or_else(|| {
-            format!(
-                "the FMU has no parameter '{name}' (its parameters: {})",
-                md.with_causality(Causality::Parameter)
-                    .map(|v| v.name.as_str())
-                    .collect::<Vec<_>>()
-                    .join(", ")
-            )
-        })?;
+    let var = md.parameter(name)?;
     let vr = [var.value_reference];
     match (&var.kind, value) {
         (VariableType::Real { .. }, ParameterValue::Real(x)) => instance.set_real(&vr, &[x]),

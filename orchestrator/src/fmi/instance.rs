@@ -282,27 +282,7 @@ impl Instance {
     }
 
     pub fn get_real(&mut self, vrs: &[u32], values: &mut [f64]) -> Result<(), FmiError> {
-        self.expect_state(
-            "fmi2GetReal",
-            &[
-                State::InitializationMode,
-                State::StepComplete,
-                State::Terminated,
-                State::Error,
-            ],
-        )?;
-        if vrs.len() != values.len() {
-            return Err(FmiError::Usage(format!(
-                "fmi2GetReal: {} value references but {} values",
-                vrs.len(),
-                values.len()
-            )));
-        }
-        // SAFETY: both slices have vrs.len() elements.
-        let status = unsafe {
-            (self.library.get_real)(self.component, vrs.as_ptr(), vrs.len(), values.as_mut_ptr())
-        };
-        self.check("fmi2GetReal", status)
+        self.get_values("fmi2GetReal", self.library.get_real, vrs, values)
     }
 
     /// One checked `fmi2GetXxx` call.

@@ -241,6 +241,21 @@ impl ModelDescription {
         self.variables.iter().find(|v| v.name == name)
     }
 
+    /// The parameter called `name`, or the message that lists the parameters there are.
+    pub fn parameter(&self, name: &str) -> Result<&ScalarVariable, String> {
+        self.variable(name)
+            .filter(|v| v.causality == Causality::Parameter)
+            .ok_or_else(|| {
+                format!(
+                    "the FMU has no parameter '{name}' (its parameters: {})",
+                    self.with_causality(Causality::Parameter)
+                        .map(|v| v.name.as_str())
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                )
+            })
+    }
+
     /// The inputs output `name` depends on directly, by name; `None`: all inputs (no
     /// `dependencies` given, or the output is not listed in `<ModelStructure>`).
     pub fn dependencies_of(&self, name: &str) -> Option<Vec<&str>> {

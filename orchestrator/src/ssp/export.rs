@@ -714,18 +714,7 @@ fn plant_parameters(
 
 /// A scenario value as the type the FMU declares for parameter `name`.
 fn typed(md: &ModelDescription, name: &str, value: ParameterValue) -> Result<ParameterValue> {
-    let var = md
-        .variable(name)
-        .filter(|v| v.causality == Causality::Parameter)
-        .ok_or_else(|| {
-            anyhow!(
-                "the FMU has no parameter '{name}' (its parameters: {})",
-                md.with_causality(Causality::Parameter)
-                    .map(|v| v.name.as_str())
-                    .collect::<Vec<_>>()
-                    .join(", ")
-            )
-        })?;
+    let var = md.parameter(name).map_err(|e| anyhow!(e))?;
     Ok(match (&var.kind, value) {
         (VariableType::Real { .. }, ParameterValue::Real(x)) => ParameterValue::Real(x),
         (VariableType::Real { .. }, ParameterValue::Integer(i)) => ParameterValue::Real(i as f64),
