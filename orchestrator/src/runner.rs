@@ -10,11 +10,10 @@
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
-use anyhow::{Context, Result, bail};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 use crate::csv::CsvWriter;
-use crate::engine::{Ended, Engine, Profile, Recording, Signal};
+use crate::engine::{Ended, Engine, EngineError, Profile, Recording, Signal};
 use crate::interrupt::{StopFlag, signal_name};
 use crate::metrics::MetricSpec;
 use crate::metrics::{MetricsRecorder, StepMetrics, metric_specs, step_metrics};
@@ -22,7 +21,34 @@ use crate::observer::{Observer, Outcome, Pacer, RecordingError};
 use crate::plot::{Curve, Panel, PlotRecorder};
 use crate::scenario::{Scenario, TelemetrySection};
 use crate::system::model::System;
-use crate::telemetry::Telemetry;
+use crate::telemetry::{Telemetry, TelemetryError};
+
+/// Why a run could not start, or its results could not be written. A run that started and
+/// then failed is not one of these: its error is [`RunReport::outcome`], next to what it
+/// recorded.
+#[derive(Debug, thiserror::Error)]
+pub enum RunError {
+    #[error("--realtime {factor}: the factor must be a positive number (1 = real time)")]
+    Realtime { factor: f64 },
+    #[error("--realtime {factor}: too slow for a step of {step} s (use a larger factor)")]
+    RealtimeTooSlow { factor: f64, step: f64 },
+    #[error("cannot create the results folder '{}'", path.display())]
+    ResultsFolder {
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+    #[error("cannot write '{}'", path.display())]
+    Write {
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+    #[error(transparent)]
+    Engine(#[from] EngineError),
+    #[error(transparent)]
+    Telemetry(#[from] TelemetryError),
+}
 
 /// What one run runs: a system with its name, telemetry and metrics. A scenario makes one
 /// ([`Job::from_scenario`]); so does an SSP file (`cosim run system.ssp`), without metrics.
@@ -94,7 +120,7 @@ impl RunOptions {
 #[derive(Debug)]
 pub struct RunReport {
     pub metrics: Vec<StepMetrics>,
-    pub outcome: Result<Ended>,
+    pub outcome: Result<Ended, EngineError>,
     /// Rows recorded (communication points t = 0, h, 2h, …).
     pub rows: u64,
     pub wall: Duration,
@@ -148,37 +174,48 @@ impl Observer for Progress {
 
 /// Writes `run.json` through a temporary file and a rename, so that a process killed meanwhile
 /// leaves the old or the new file, never half of one.
-fn write_run_json(path: &Path, value: &serde_json::Value) -> Result<()> {
+fn write_run_json(path: &Path, value: &serde_json::Value) -> Result<(), RunError> {
     let tmp = path.with_extension("json.tmp");
-    std::fs::write(&tmp, serde_json::to_string_pretty(value)?)
+    // A `Value` always serializes: its keys are strings.
+    let text = serde_json::to_string_pretty(value).unwrap_or_default();
+    std::fs::write(&tmp, text)
         .and_then(|()| std::fs::rename(&tmp, path))
-        .with_context(|| format!("cannot write '{}'", path.display()))
+        .map_err(|source| RunError::Write {
+            path: path.to_path_buf(),
+            source,
+        })
 }
 
 /// Runs the scenario and writes `signals.csv`, `run.json` and `plot.svg` into `out_dir`.
 /// Errors before the first step (bad files, FMUs that do not load) are returned as `Err`.
-pub fn execute(scenario: &Scenario, opts: &RunOptions) -> Result<RunReport> {
+pub fn execute(scenario: &Scenario, opts: &RunOptions) -> Result<RunReport, RunError> {
     execute_job(&Job::from_scenario(scenario), opts)
 }
 
 /// Runs a job (see [`execute`]).
-pub fn execute_job(job: &Job, opts: &RunOptions) -> Result<RunReport> {
+pub fn execute_job(job: &Job, opts: &RunOptions) -> Result<RunReport, RunError> {
     if let Some(f) = opts.realtime
         && !(f.is_finite() && f > 0.0)
     {
-        bail!("--realtime {f}: the factor must be a positive number (1 = real time)");
+        return Err(RunError::Realtime { factor: f });
     }
-    std::fs::create_dir_all(&opts.out_dir).with_context(|| {
-        format!(
-            "cannot create the results folder '{}'",
-            opts.out_dir.display()
-        )
+    std::fs::create_dir_all(&opts.out_dir).map_err(|source| RunError::ResultsFolder {
+        path: opts.out_dir.clone(),
+        source,
     })?;
     let mut engine = Engine::from_system(&job.system, opts.debug_logging)?;
     if opts.notices && !engine.unconnected().is_empty() {
         let names: Vec<String> = engine.unconnected().iter().map(|p| p.to_string()).collect();
+        let native = engine.components().iter().any(|c| {
+            c.kind == "plant" && engine.unconnected().iter().any(|p| p.component.0 == c.name)
+        });
         eprintln!(
-            "cosim: note: unconnected inputs keep their start values (native plant inputs: 0): {}",
+            "cosim: note: unconnected inputs keep their start values{}: {}",
+            if native {
+                " (native plant inputs: 0)"
+            } else {
+                ""
+            },
             names.join(", ")
         );
     }
@@ -214,10 +251,10 @@ pub fn execute_job(job: &Job, opts: &RunOptions) -> Result<RunReport> {
     let mut pacer = match opts.realtime {
         Some(f) => Some(Pacer::new(
             Duration::try_from_secs_f64(engine.step_size() / f).map_err(|_| {
-                anyhow::anyhow!(
-                    "--realtime {f}: too slow for a step of {} s",
-                    engine.step_size()
-                )
+                RunError::RealtimeTooSlow {
+                    factor: f,
+                    step: engine.step_size(),
+                }
             })?,
             opts.stop.clone(),
         )),
@@ -233,9 +270,7 @@ pub fn execute_job(job: &Job, opts: &RunOptions) -> Result<RunReport> {
     }
     engine.set_profiling(opts.profile);
     let started = Instant::now();
-    let outcome = engine
-        .run_until(&mut observers, &opts.stop)
-        .map_err(anyhow::Error::from);
+    let outcome = engine.run_until(&mut observers, &opts.stop);
     let wall = started.elapsed();
     drop(observers);
     if let Some(w) = plotter.warning() {
@@ -248,10 +283,10 @@ pub fn execute_job(job: &Job, opts: &RunOptions) -> Result<RunReport> {
         Ok(end) => Outcome::from(*end).state(),
         Err(_) => "failed",
     };
-    summary["metrics"] = serde_json::to_value(&metrics)?;
+    summary["metrics"] = serde_json::json!(metrics);
     summary["outcome"] = serde_json::json!({
         "state": state,
-        "error": outcome.as_ref().err().map(|e| format!("{e:#}")),
+        "error": outcome.as_ref().err().map(ToString::to_string),
         "rows": rows,
         "wall_time_s": wall.as_secs_f64(),
     });
@@ -260,7 +295,7 @@ pub fn execute_job(job: &Job, opts: &RunOptions) -> Result<RunReport> {
     }
     let profile = engine.profile();
     if let Some(p) = &profile {
-        summary["profile"] = serde_json::to_value(p)?;
+        summary["profile"] = serde_json::json!(p);
     }
     write_run_json(&run_json, &summary)?;
     if let Some(t) = telemetry {

@@ -81,7 +81,9 @@ use std::collections::{BTreeMap, BTreeSet};
 use std::io::Read as _;
 use std::path::{Path, PathBuf};
 
-use anyhow::{Context, Result, anyhow, bail};
+use zip::result::ZipError;
+
+use super::write::WriteError;
 
 use super::{
     Component, Connection, Connector, ConnectorKind, ConnectorType, Experiment, ParameterValue,
@@ -93,6 +95,71 @@ use crate::scenario::{Load, PlantSection, Scenario, Waveform};
 
 /// The name of the plant's component.
 pub const PLANT: &str = "plant";
+
+/// Why a scenario could not be exported. Every message names the scenario key or the file at
+/// fault and the fix; [`ExportError::At`] adds where an inner error arose.
+#[derive(Debug, thiserror::Error)]
+pub enum ExportError {
+    /// The scenario uses something the exported system cannot express.
+    #[error("{0}")]
+    Unsupported(String),
+    /// A key names a component, signal or variable that does not exist, or a name is taken.
+    #[error("{0}")]
+    Invalid(String),
+    /// An FMU the export needs is not built, or was built from other model files.
+    #[error("{0}")]
+    Fmu(String),
+    /// A file could not be read.
+    #[error("cannot read '{}'", path.display())]
+    Read {
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+    /// An FMU file is not a readable zip archive.
+    #[error("'{}' is not an FMU (zip) file", path.display())]
+    NotZip {
+        path: PathBuf,
+        #[source]
+        source: ZipError,
+    },
+    /// An FMU's `modelDescription.xml` is missing or invalid.
+    #[error("'{}': {message}", path.display())]
+    Description { path: PathBuf, message: String },
+    /// The archive could not be written.
+    #[error(transparent)]
+    Write(#[from] WriteError),
+    /// An error with the key or file where it arose; `{:#}` prints "context: error".
+    #[error("{context}")]
+    At {
+        context: String,
+        #[source]
+        inner: Box<ExportError>,
+    },
+}
+
+type Result<T, E = ExportError> = std::result::Result<T, E>;
+
+/// Adds the key or file where an error arose (the typed counterpart of anyhow's context).
+trait At<T> {
+    fn at(self, context: impl FnOnce() -> String) -> Result<T>;
+}
+
+impl<T> At<T> for Result<T> {
+    fn at(self, context: impl FnOnce() -> String) -> Result<T> {
+        self.map_err(|inner| ExportError::At {
+            context: context(),
+            inner: Box::new(inner),
+        })
+    }
+}
+
+/// `Err(ExportError::$kind(format!(…)))`, returned.
+macro_rules! fail {
+    ($kind:ident, $($fmt:tt)*) => {
+        return Err(ExportError::$kind(format!($($fmt)*)))
+    };
+}
 
 /// A scenario as an SSP system and the FMU files its components name.
 #[derive(Debug, Clone, PartialEq)]
@@ -121,7 +188,8 @@ pub fn export(scenario: &Scenario) -> Result<Exported> {
         ("connection", scenario.connections.len()),
     ] {
         if n > 0 {
-            bail!(
+            fail!(
+                Unsupported,
                 "{key}[0]: export-ssp exports the scenario form with [plant], [[controller]], \
                  [[reference]] and [[disturbance]]; [[fmu]], [[component]] and [[connection]] \
                  are not exported yet"
@@ -129,7 +197,10 @@ pub fn export(scenario: &Scenario) -> Result<Exported> {
         }
     }
     let plant = scenario.plant.as_ref().ok_or_else(|| {
-        anyhow!("the scenario has no [plant]: export-ssp exports it as its plant FMU and needs one")
+        ExportError::Unsupported(
+            "the scenario has no [plant]: export-ssp exports it as its plant FMU and needs one"
+                .into(),
+        )
     })?;
     let h = scenario.run.step;
     let mut b = Builder {
@@ -149,7 +220,10 @@ pub fn export(scenario: &Scenario) -> Result<Exported> {
         if names.insert(name.clone()) {
             Ok(name)
         } else {
-            bail!("{who}: the exported system already has a component named '{name}' (rename it)")
+            fail!(
+                Invalid,
+                "{who}: the exported system already has a component named '{name}' (rename it)"
+            )
         }
     };
 
@@ -166,12 +240,11 @@ pub fn export(scenario: &Scenario) -> Result<Exported> {
     for (i, c) in scenario.controllers.iter().enumerate() {
         let key = format!("controller[{i}]");
         let name = claim(c.name.clone(), &format!("{key}.name"))?;
-        let md = describe(&c.fmu).with_context(|| format!("{key} '{}'", c.name))?;
+        let md = describe(&c.fmu).at(|| format!("{key} '{}'", c.name))?;
         let mut parameters = Vec::new();
         for (p, value) in &c.parameters {
-            let v = typed(&md, p, *value).with_context(|| {
-                format!("{key} '{}' ('{}'): parameters.{p}", c.name, c.fmu.display())
-            })?;
+            let v = typed(&md, p, *value)
+                .at(|| format!("{key} '{}' ('{}'): parameters.{p}", c.name, c.fmu.display()))?;
             parameters.push((p.clone(), v));
         }
         let source = b.add_fmu(&c.fmu);
@@ -192,19 +265,23 @@ pub fn export(scenario: &Scenario) -> Result<Exported> {
     let mut feeds: BTreeMap<(String, String), Vec<Feed>> = BTreeMap::new();
     let target = |t: &str, key: &str| -> Result<(String, String)> {
         let (comp, var) = t.split_once('.').ok_or_else(|| {
-            anyhow!("{key} = \"{t}\": write \"<component>.<input>\", e.g. \"plant.ux\"")
+            ExportError::Invalid(format!(
+                "{key} = \"{t}\": write \"<component>.<input>\", e.g. \"plant.ux\""
+            ))
         })?;
         let md = mds.get(comp).ok_or_else(|| {
-            anyhow!("{key} = \"{t}\": no component '{comp}' (plant or a [[controller]])")
+            ExportError::Invalid(format!(
+                "{key} = \"{t}\": no component '{comp}' (plant or a [[controller]])"
+            ))
         })?;
-        real_variable(md, var, Causality::Input).with_context(|| format!("{key} = \"{t}\""))?;
+        real_variable(md, var, Causality::Input).at(|| format!("{key} = \"{t}\""))?;
         Ok((comp.to_string(), var.to_string()))
     };
     for (i, c) in scenario.controllers.iter().enumerate() {
         for (var, t) in &c.outputs {
             let key = format!("controller[{i}].outputs.{var}");
             real_variable(&mds[&c.name], var, Causality::Output)
-                .with_context(|| format!("{key} ('{}')", c.fmu.display()))?;
+                .at(|| format!("{key} ('{}')", c.fmu.display()))?;
             let to = target(t, &key)?;
             feeds
                 .entry(to)
@@ -223,7 +300,7 @@ pub fn export(scenario: &Scenario) -> Result<Exported> {
         for (var, signal) in &c.inputs {
             let key = format!("controller[{i}].inputs.{var}");
             real_variable(&mds[&c.name], var, Causality::Input)
-                .with_context(|| format!("{key} ('{}')", c.fmu.display()))?;
+                .at(|| format!("{key} ('{}')", c.fmu.display()))?;
             feeds
                 .entry((c.name.clone(), var.clone()))
                 .or_default()
@@ -340,29 +417,36 @@ fn signal_port(
     drivers: &BTreeMap<String, (String, String)>,
 ) -> Result<(String, String)> {
     let Some((comp, var)) = signal.split_once('.') else {
-        bail!(
+        fail!(
+            Invalid,
             "{key} = \"{signal}\": no such signal (use time, ref.<name>, plant.<output>, \
              plant.<input> or <controller>.<output>)"
         );
     };
     if comp == "ref" {
-        let name = refs
-            .get(var)
-            .ok_or_else(|| anyhow!("{key} = \"{signal}\": no [[reference]] is named '{var}'"))?;
+        let name = refs.get(var).ok_or_else(|| {
+            ExportError::Invalid(format!(
+                "{key} = \"{signal}\": no [[reference]] is named '{var}'"
+            ))
+        })?;
         return Ok((name.clone(), "y".into()));
     }
     let md = mds.get(comp).ok_or_else(|| {
-        anyhow!("{key} = \"{signal}\": no component '{comp}' (ref, plant or a [[controller]])")
+        ExportError::Invalid(format!(
+            "{key} = \"{signal}\": no component '{comp}' (ref, plant or a [[controller]])"
+        ))
     })?;
     if real_variable(md, var, Causality::Output).is_ok() {
         return Ok((comp.to_string(), var.to_string()));
     }
     if comp == PLANT && real_variable(md, var, Causality::Input).is_ok() {
         return drivers.get(var).cloned().ok_or_else(|| {
-            anyhow!("{key} = \"{signal}\": nothing drives the plant input '{var}'")
+            ExportError::Invalid(format!(
+                "{key} = \"{signal}\": nothing drives the plant input '{var}'"
+            ))
         });
     }
-    real_variable(md, var, Causality::Output).with_context(|| format!("{key} = \"{signal}\""))?;
+    real_variable(md, var, Causality::Output).at(|| format!("{key} = \"{signal}\""))?;
     unreachable!("real_variable failed above")
 }
 
@@ -409,11 +493,11 @@ impl Builder {
 
     fn source_fmu(&self, file: &str, what: &str) -> Result<PathBuf> {
         find(&self.dirs, file).ok_or_else(|| {
-            anyhow!(
+            ExportError::Fmu(format!(
                 "{what} need the signal-source FMU '{file}', not found in {}: build it with \
                  `cargo fmu waveform sum`",
                 shown(&self.dirs)
-            )
+            ))
         })
     }
 
@@ -421,15 +505,17 @@ impl Builder {
         let stem = model
             .file_stem()
             .map(|s| s.to_string_lossy().into_owned())
-            .ok_or_else(|| anyhow!("plant.model '{}' names no file", model.display()))?;
+            .ok_or_else(|| {
+                ExportError::Invalid(format!("plant.model '{}' names no file", model.display()))
+            })?;
         let file = format!("{stem}.fmu");
         let fmu = find(&self.dirs, &file).ok_or_else(|| {
-            anyhow!(
+            ExportError::Fmu(format!(
                 "plant.model '{}': its plant FMU '{file}' is not in {}: build it with `cargo fmu \
                  {stem}` (plant FMUs exist for the models of plant-fmu's registry)",
                 model.display(),
                 shown(&self.dirs)
-            )
+            ))
         })?;
         check_model_files(&fmu, model, &stem)?;
         Ok(fmu)
@@ -442,7 +528,7 @@ impl Builder {
             .into_iter()
             .map(|(p, v)| Ok((p.to_string(), typed(&md, p, v)?)))
             .collect::<Result<Vec<_>>>()
-            .with_context(|| format!("'{}' does not fit this export", fmu.display()))?;
+            .at(|| format!("'{}' does not fit this export", fmu.display()))?;
         let source = self.add_fmu(&fmu);
         self.components.push(Pending {
             name: name.into(),
@@ -458,8 +544,7 @@ impl Builder {
         let fmu = self.source_fmu("sum.fmu", "disturbances on a driven plant input")?;
         let md = describe(&fmu)?;
         for v in ["a", "b"] {
-            real_variable(&md, v, Causality::Input)
-                .with_context(|| format!("'{}'", fmu.display()))?;
+            real_variable(&md, v, Causality::Input).at(|| format!("'{}'", fmu.display()))?;
         }
         let source = self.add_fmu(&fmu);
         self.components.push(Pending {
@@ -612,7 +697,8 @@ fn plant_parameters(
     md: &ModelDescription,
 ) -> Result<Vec<(String, ParameterValue)>> {
     if !plant.point_mass.is_empty() {
-        bail!(
+        fail!(
+            Unsupported,
             "plant.point_mass[0] (body '{}'): the plant FMU has no parameter for a point mass, so \
              this scenario cannot be exported; add the mass to the MJCF model instead",
             plant.point_mass[0].body
@@ -674,7 +760,8 @@ fn plant_parameters(
         match load {
             Load::JointStep { joint, time, value } => {
                 if !loaded.insert(joint.clone()) {
-                    bail!(
+                    fail!(
+                        Unsupported,
                         "{key}: a second joint_step load on joint '{joint}'; the plant FMU has one \
                          step load per joint (load.{joint}, load_time.{joint}): merge them"
                     );
@@ -696,7 +783,8 @@ fn plant_parameters(
                     Load::BodyStep { .. } => "body_step",
                     _ => "body_impulse",
                 };
-                bail!(
+                fail!(
+                    Unsupported,
                     "{key} (kind = \"{kind}\"): the plant FMU has no parameter for this load, so \
                      this scenario cannot be exported; only joint_step loads are (load.<joint>, \
                      load_time.<joint>)"
@@ -706,7 +794,7 @@ fn plant_parameters(
     }
     out.into_iter()
         .map(|(name, value, key)| {
-            let v = typed(md, &name, value).with_context(|| key.clone())?;
+            let v = typed(md, &name, value).at(|| key.clone())?;
             Ok((name, v))
         })
         .collect()
@@ -714,12 +802,16 @@ fn plant_parameters(
 
 /// A scenario value as the type the FMU declares for parameter `name`.
 fn typed(md: &ModelDescription, name: &str, value: ParameterValue) -> Result<ParameterValue> {
-    let var = md.parameter(name).map_err(|e| anyhow!(e))?;
+    let var = md
+        .parameter(name)
+        .map_err(|e| ExportError::Invalid(e.to_string()))?;
     Ok(match (&var.kind, value) {
         (VariableType::Real { .. }, ParameterValue::Real(x)) => ParameterValue::Real(x),
         (VariableType::Real { .. }, ParameterValue::Integer(i)) => ParameterValue::Real(i as f64),
         (VariableType::Integer { .. }, ParameterValue::Integer(i)) => {
-            i32::try_from(i).map_err(|_| anyhow!("{i} does not fit a 32-bit FMI Integer"))?;
+            i32::try_from(i).map_err(|_| {
+                ExportError::Invalid(format!("{i} does not fit a 32-bit FMI Integer"))
+            })?;
             ParameterValue::Integer(i)
         }
         (VariableType::Boolean { .. }, ParameterValue::Bool(b)) => ParameterValue::Bool(b),
@@ -730,7 +822,7 @@ fn typed(md: &ModelDescription, name: &str, value: ParameterValue) -> Result<Par
                 VariableType::Boolean { .. } => "a Boolean: write true or false",
                 _ => "neither Real, Integer nor Boolean, not settable from a scenario",
             };
-            bail!("{v} does not fit '{name}', which is {want}")
+            fail!(Invalid, "{v} does not fit '{name}', which is {want}")
         }
     })
 }
@@ -743,7 +835,8 @@ fn real_variable(md: &ModelDescription, name: &str, causality: Causality) -> Res
     {
         return Ok(());
     }
-    bail!(
+    fail!(
+        Invalid,
         "'{}' has no Real {} '{name}' (its {0} variables: {})",
         md.model_identifier,
         fmi2_abi::XmlName::xml(causality),
@@ -756,38 +849,57 @@ fn real_variable(md: &ModelDescription, name: &str, causality: Causality) -> Res
 
 /// Reads the `modelDescription.xml` of an FMU file.
 pub fn describe(fmu: &Path) -> Result<ModelDescription> {
+    let description = |message: String| ExportError::Description {
+        path: fmu.to_path_buf(),
+        message,
+    };
     let xml = read_entry(fmu, "modelDescription.xml")?
-        .ok_or_else(|| anyhow!("'{}' has no modelDescription.xml", fmu.display()))?;
+        .ok_or_else(|| description("it has no modelDescription.xml".into()))?;
     let xml = String::from_utf8(xml)
-        .map_err(|_| anyhow!("'{}': modelDescription.xml is not UTF-8", fmu.display()))?;
-    ModelDescription::parse(&xml).map_err(|e| anyhow!("'{}': {e}", fmu.display()))
+        .map_err(|_| description("modelDescription.xml is not UTF-8".into()))?;
+    ModelDescription::parse(&xml).map_err(|e| description(e.to_string()))
 }
 
 /// One entry of a zip file, `None` if absent.
 fn read_entry(zip_path: &Path, name: &str) -> Result<Option<Vec<u8>>> {
-    let file = std::fs::File::open(zip_path)
-        .with_context(|| format!("cannot open '{}'", zip_path.display()))?;
-    let mut archive = zip::ZipArchive::new(file)
-        .with_context(|| format!("'{}' is not an FMU (zip) file", zip_path.display()))?;
+    let mut archive = open_zip(zip_path)?;
     let mut entry = match archive.by_name(name) {
         Ok(e) => e,
-        Err(zip::result::ZipError::FileNotFound) => return Ok(None),
-        Err(e) => return Err(e).with_context(|| format!("'{}': {name}", zip_path.display())),
+        Err(ZipError::FileNotFound) => return Ok(None),
+        Err(source) => {
+            return Err(ExportError::NotZip {
+                path: zip_path.to_path_buf(),
+                source,
+            });
+        }
     };
     let mut bytes = Vec::new();
     entry
         .read_to_end(&mut bytes)
-        .with_context(|| format!("'{}': {name}", zip_path.display()))?;
+        .map_err(|source| ExportError::Read {
+            path: zip_path.to_path_buf(),
+            source,
+        })
+        .at(|| format!("entry {name}"))?;
     Ok(Some(bytes))
+}
+
+/// Opens an FMU (or any zip) file.
+fn open_zip(path: &Path) -> Result<zip::ZipArchive<std::fs::File>> {
+    let file = std::fs::File::open(path).map_err(|source| ExportError::Read {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    zip::ZipArchive::new(file).map_err(|source| ExportError::NotZip {
+        path: path.to_path_buf(),
+        source,
+    })
 }
 
 /// Refuses a plant FMU whose model files differ from the scenario's (a stale build, or a
 /// scenario model edited since).
 fn check_model_files(fmu: &Path, model: &Path, stem: &str) -> Result<()> {
-    let file =
-        std::fs::File::open(fmu).with_context(|| format!("cannot open '{}'", fmu.display()))?;
-    let archive = zip::ZipArchive::new(file)
-        .with_context(|| format!("'{}' is not an FMU (zip) file", fmu.display()))?;
+    let archive = open_zip(fmu)?;
     let dir = model.parent().unwrap_or(Path::new("."));
     let main = model
         .file_name()
@@ -800,7 +912,8 @@ fn check_model_files(fmu: &Path, model: &Path, stem: &str) -> Result<()> {
         .map(str::to_string)
         .collect();
     if !carried.contains(&main) {
-        bail!(
+        fail!(
+            Fmu,
             "'{}' is not the plant FMU of plant.model '{}' (it carries no resources/{main})",
             fmu.display(),
             model.display()
@@ -811,11 +924,14 @@ fn check_model_files(fmu: &Path, model: &Path, stem: &str) -> Result<()> {
         if !here.is_file() {
             continue;
         }
-        let ours =
-            std::fs::read(&here).with_context(|| format!("cannot read '{}'", here.display()))?;
+        let ours = std::fs::read(&here).map_err(|source| ExportError::Read {
+            path: here.clone(),
+            source,
+        })?;
         let theirs = read_entry(fmu, &format!("resources/{name}"))?.unwrap_or_default();
         if ours != theirs {
-            bail!(
+            fail!(
+                Fmu,
                 "'{}' was built from another {name} than '{}': rebuild it with `cargo fmu {stem}`",
                 fmu.display(),
                 here.display()
