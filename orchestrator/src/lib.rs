@@ -13,5 +13,6 @@ pub mod plot;
 pub mod runner;
 pub mod scenario;
 pub mod ssp;
+pub mod study;
 pub mod system;
 pub mod telemetry;

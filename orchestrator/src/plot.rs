@@ -11,6 +11,7 @@
 use std::path::{Path, PathBuf};
 
 use plotters::coord::Shift;
+use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 
 use crate::engine::Signal;
@@ -365,6 +366,97 @@ pub fn plot_overlay(curves: &[Curve], title: &str, path: &Path) -> Result<()> {
     root.present().map_err(|e| plot_error(path, &e))
 }
 
+/// Draws an envelope, as in the papers' robustness figures: the band `(t, min, max)` of a
+/// signal over many runs, shaded, with the nominal run's curve on top.
+pub fn plot_envelope(
+    band: &[(f64, f64, f64)],
+    nominal: Option<&Curve>,
+    title: &str,
+    path: &Path,
+) -> Result<()> {
+    let root = SVGBackend::new(path, (WIDTH, 480)).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| plot_error(path, &e))?;
+    draw_envelope(&root, band, nominal, title).map_err(|e| plot_error(path, &e))?;
+    root.present().map_err(|e| plot_error(path, &e))
+}
+
+type TimeChart<'a, 'b> =
+    ChartContext<'a, SVGBackend<'b>, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+
+/// A titled chart over `t0..t1` s and `lo..hi` (padded by 8 %), with its mesh drawn.
+fn time_chart<'a, 'b>(
+    area: &'a DrawingArea<SVGBackend<'b>, Shift>,
+    title: &str,
+    (t0, t1): (f64, f64),
+    (lo, hi): (f64, f64),
+) -> Result<TimeChart<'a, 'b>, DrawingAreaErrorKind<<SVGBackend<'b> as DrawingBackend>::ErrorType>>
+{
+    let pad = ((hi - lo) * 0.08).max(1e-9);
+    let mut chart = ChartBuilder::on(area)
+        .caption(title, ("sans-serif", 18))
+        .margin(10)
+        .x_label_area_size(35)
+        .y_label_area_size(60)
+        .build_cartesian_2d(t0..t1, (lo - pad)..(hi + pad))?;
+    chart.configure_mesh().x_desc("time [s]").draw()?;
+    Ok(chart)
+}
+
+fn draw_legend<'a, 'b: 'a>(chart: &mut TimeChart<'a, 'b>) -> DrawResult {
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::LowerRight)
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .draw()
+}
+
+fn draw_envelope(
+    area: &DrawingArea<SVGBackend<'_>, Shift>,
+    band: &[(f64, f64, f64)],
+    nominal: Option<&Curve>,
+    title: &str,
+) -> DrawResult {
+    let nominal_points = nominal.map(|c| c.t.iter().copied().zip(c.y.iter().copied()));
+    let t0 = band.first().map_or(0.0, |p| p.0).min(0.0);
+    let t1 = band.last().map_or(1.0, |p| p.0);
+    let (mut lo, mut hi) = band
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), p| {
+            (l.min(p.1), h.max(p.2))
+        });
+    if let Some(points) = nominal_points.clone() {
+        for (_, y) in points.filter(|(_, y)| y.is_finite()) {
+            lo = lo.min(y);
+            hi = hi.max(y);
+        }
+    }
+    if !(t1 > t0 && lo.is_finite() && hi.is_finite()) {
+        return Ok(());
+    }
+    let mut chart = time_chart(area, title, (t0, t1), (lo, hi))?;
+    let shade = COLORS[0].mix(0.3);
+    let outline: Vec<(f64, f64)> = band
+        .iter()
+        .map(|p| (p.0, p.2))
+        .chain(band.iter().rev().map(|p| (p.0, p.1)))
+        .collect();
+    chart
+        .draw_series(std::iter::once(Polygon::new(outline, shade.filled())))?
+        .label(format!("range of the runs ({} columns)", band.len()))
+        .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 20, y + 5)], shade.filled()));
+    if let Some(points) = nominal_points {
+        let color = COLORS[1];
+        chart
+            .draw_series(LineSeries::new(points, color.stroke_width(2)))?
+            .label("nominal")
+            .legend(move |(x, y)| {
+                PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
+            });
+    }
+    draw_legend(&mut chart)
+}
+
 fn plot_error(path: &Path, e: &dyn std::fmt::Display) -> PlotError {
     PlotError {
         path: path.to_path_buf(),
@@ -396,14 +488,7 @@ fn draw_panel(
     if !(t0.is_finite() && t1 > t0 && lo.is_finite()) {
         return Ok(());
     }
-    let pad = ((hi - lo) * 0.08).max(1e-9);
-    let mut chart = ChartBuilder::on(area)
-        .caption(title, ("sans-serif", 18))
-        .margin(10)
-        .x_label_area_size(35)
-        .y_label_area_size(60)
-        .build_cartesian_2d(t0..t1, (lo - pad)..(hi + pad))?;
-    chart.configure_mesh().x_desc("time [s]").draw()?;
+    let mut chart = time_chart(area, title, (t0, t1), (lo, hi))?;
     let columns = chart.plotting_area().dim_in_pixel().0;
     for (i, c) in curves.iter().enumerate() {
         let color = COLORS[i % COLORS.len()];
@@ -417,12 +502,7 @@ fn draw_panel(
                 PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
             });
     }
-    chart
-        .configure_series_labels()
-        .position(SeriesLabelPosition::LowerRight)
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .draw()
+    draw_legend(&mut chart)
 }
 
 #[cfg(test)]

@@ -6,6 +6,10 @@
 //! The peak is the child's `ru_maxrss` from `wait4`. The long run's length is
 //! `COSIM_RSS_STOP_TIME` (default 200 s); the measurement the README quotes is
 //! `COSIM_RSS_STOP_TIME=2000 cargo test -p orchestrator --test memory -- --nocapture`.
+//!
+//! The same holds for `cosim sweep` over the number of runs: results stream to disk, one
+//! folder per run, and the merge holds a few numbers per run. The large sweep's size is
+//! `COSIM_RSS_SWEEP_RUNS` (default 1000; the README quotes 10 000).
 #![allow(clippy::unwrap_used)]
 
 use std::path::{Path, PathBuf};
@@ -19,19 +23,22 @@ fn repo() -> PathBuf {
 }
 
 /// Runs the NeuroArm scenario for `stop_time` s; returns the child's peak RSS in KiB.
-// The child is reaped by `wait4`, which std's `Child::wait` cannot replace: it gives the usage.
-#[allow(clippy::zombie_processes)]
 fn peak_rss_kib(stop_time: f64, out: &Path) -> i64 {
-    let child = Command::new(env!("CARGO_BIN_EXE_cosim"))
-        .arg("run")
+    let mut c = Command::new(env!("CARGO_BIN_EXE_cosim"));
+    c.arg("run")
         .arg(repo().join("scenarios/neuroarm_pid.toml"))
         .args(["--no-telemetry", "--quiet", "--set"])
         .arg(format!("run.stop_time={stop_time:?}"))
         .arg("--out")
-        .arg(out)
-        .stdout(Stdio::null())
-        .spawn()
-        .unwrap();
+        .arg(out);
+    peak_rss_of(c)
+}
+
+/// Runs the command; returns the child's peak RSS in KiB.
+// The child is reaped by `wait4`, which std's `Child::wait` cannot replace: it gives the usage.
+#[allow(clippy::zombie_processes)]
+fn peak_rss_of(mut command: Command) -> i64 {
+    let child = command.stdout(Stdio::null()).spawn().unwrap();
     let pid = libc::pid_t::try_from(child.id()).unwrap();
     let mut status = 0;
     // SAFETY: an all-zero `rusage` is a valid value of the plain C struct.
@@ -79,5 +86,52 @@ fn peak_memory_does_not_grow_with_the_run() {
     assert!(
         (long_kib as f64) < 1.5 * short_kib as f64 + 4096.0,
         "peak RSS {long_kib} KiB at {long} s vs {short_kib} KiB at 20 s"
+    );
+}
+
+/// Peak RSS of a `cosim sweep` of `runs` short crane runs (each 5 communication steps).
+fn sweep_peak_rss_kib(runs: usize, dir: &Path) -> i64 {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_cosim"));
+    c.arg("sweep")
+        .arg(repo().join("scenarios/crane_pi.toml"))
+        .args(["--set", "run.stop_time=0.05", "--sample"])
+        .arg("plant.gain_scale.ux=uniform(0.5,2)")
+        .args([
+            "--runs",
+            &runs.to_string(),
+            "--summary-only",
+            "--quiet",
+            "--out",
+        ])
+        .arg(dir);
+    peak_rss_of(c)
+}
+
+#[test]
+fn peak_memory_of_a_sweep_does_not_grow_with_its_runs() {
+    let many: usize = std::env::var("COSIM_RSS_SWEEP_RUNS")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(1000);
+    let dir = tempfile::tempdir().unwrap();
+    let few_kib = sweep_peak_rss_kib(100, &dir.path().join("few"));
+    let many_kib = sweep_peak_rss_kib(many, &dir.path().join("many"));
+    let rows = std::fs::read_to_string(dir.path().join("many/sweep.csv"))
+        .unwrap()
+        .lines()
+        .filter(|l| l.contains(",finished,"))
+        .count();
+    assert_eq!(rows, many + 1, "every run and the nominal one finished");
+    println!(
+        "peak RSS of `cosim sweep` (crane_pi, 0.05 s runs): {:.1} MB at 100 runs, {:.1} MB at \
+         {many} runs",
+        few_kib as f64 / 1024.0,
+        many_kib as f64 / 1024.0
+    );
+    // What grows with the runs is the plan and the merge's metric values: some hundred bytes
+    // per run, 1 MB at 10 000 runs; a curve per run held in memory would be 16 kB each.
+    assert!(
+        (many_kib as f64) < 1.2 * few_kib as f64 + 4096.0,
+        "peak RSS {many_kib} KiB at {many} runs vs {few_kib} KiB at 100"
     );
 }

@@ -1,326 +1,379 @@
-//! `cosim sweep`: the same scenario over a grid of overridden keys, run in parallel, with a
-//! summary table of the step metrics and an overlay plot.
+//! `cosim sweep`: robustness studies as plans. `plan` writes the runs, `run` executes a shard
+//! of them (on this machine, a Slurm array task, a Kubernetes Indexed Job or a Dask worker),
+//! `merge` combines the shards; `cosim sweep SCENARIO …` does all three on the local cores.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
-use std::sync::Mutex;
-use std::sync::atomic::{AtomicUsize, Ordering};
-use std::time::Instant;
 
-use anyhow::{Context, Result, anyhow, bail};
-use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use anyhow::{Context, Result};
 
 use crate::interrupt::{StopFlag, exit_status, signal_name};
-use crate::metrics::StepMetrics;
-use crate::overrides::{Override, parse_sweep};
-use crate::plot::{Curve, plot_overlay};
-use crate::runner::{RunOptions, default_out_dir, execute};
+use crate::runner::default_out_dir;
 use crate::scenario::Scenario;
+use crate::study::design::Design;
+use crate::study::execute::{FIELDS, ShardOptions, run_shard};
+use crate::study::merge::{MergeReport, label, merge};
+use crate::study::plan::Plan;
+use crate::study::shard::Shard;
 
 /// Arguments of `cosim sweep`.
 #[derive(Debug, clap::Args)]
 #[command(
-    long_about = "Runs a scenario once per combination of the --set values (their Cartesian \
-        product), in parallel, with telemetry off. Each run writes its own folder run-<i>/ \
-        (signals.csv, run.json, plot.svg); the sweep folder gets sweep.csv (one row per run: \
-        the swept values, the outcome and the step metrics of every [[metrics]] entry) and \
-        sweep.svg (the first measured signal of every run, overlaid). SIGINT or SIGTERM stops \
-        the runs going at their next communication point (they keep what ran), starts no \
-        more, writes the summary and exits with 130 or 143.\n\n\
-        KEY is a dotted path into the scenario: tables by key, arrays of tables ([[controller]], \
-        [[reference]], [[disturbance]] ...) by their name/target or index, e.g. \
-        controller.pi_x.parameters.Kp, reference.x.signal.final, plant.gain_scale.<actuator>, \
-        plant.mass_scale.<body>, plant.input_delay.<input>, run.step. VALUES are TOML values \
-        separated by commas.",
+    args_conflicts_with_subcommands = true,
+    subcommand_negates_reqs = true,
+    long_about = "Runs a scenario many times with overridden keys: a grid (--set KEY=V1,V2,…, \
+        every combination) and/or seeded random samples (--sample KEY=DISTRIBUTION, --runs N, \
+        --seed S, --lhs). Random designs also run the scenario as it is (run `nominal`). Runs go \
+        in parallel with telemetry off, each into its own folder <out>/<id>/ (result.json, \
+        run.json, signals.csv, plot.svg). The sweep folder gets plan.json, sweep.csv (one row \
+        per run: the values, the outcome and its reason, the metrics of every [[metrics]] \
+        entry, the wall time), summary.csv and summary.md (per metric: min, 5/50/95 % \
+        percentiles, max, failure rate; the worst runs), envelope.svg (the band of the first \
+        measured signal over the runs, the nominal run on top) and, for up to 24 runs, \
+        sweep.svg (every run overlaid).\n\n\
+        A run that goes unstable or whose FMU fails is a result (outcome unstable, fmu-failed, \
+        failed), never the end of the sweep. SIGINT or SIGTERM stops the runs going at their \
+        next communication point, writes the summary of what ran and exits with 130 or 143; \
+        --resume continues it.\n\n\
+        On a cluster, split the steps: `cosim sweep plan` writes the plan, `cosim sweep run \
+        plan.json --shard I/N` runs one shard (I/N also from a Slurm array or a Kubernetes \
+        Indexed Job), `cosim sweep merge` combines the shard folders into the same result as a \
+        local sweep.\n\n\
+        KEY is a dotted path into the scenario: tables by key, arrays of tables \
+        ([[controller]], [[reference]], [[disturbance]] ...) by their name/target or index, \
+        e.g. controller.pi_x.parameters.Kp, reference.x.signal.final, \
+        plant.gain_scale.<actuator>, plant.mass_scale.<body>, plant.input_delay.<input> \
+        (communication steps), run.step. DISTRIBUTION is uniform(a,b), normal(mu,sigma), loguniform(a,b), randint(a,b) (whole \
+        numbers a…b, for Integer keys) or choice(v1,v2,…). VALUES are TOML values separated by \
+        commas.",
     after_help = "Examples:\n  \
         cosim sweep scenarios/crane_pi.toml --set plant.gain_scale.ux=1,2,4,8\n  \
-        cosim sweep scenarios/crane_pi.toml --set controller.pi_x.parameters.Kp=10,25.32 \\\n      \
-            --set controller.pi_x.parameters.Ki=15,31.1 --jobs 2"
+        cosim sweep scenarios/crane_pi.toml --sample plant.gain_scale.ux=loguniform(1,8) \\\n      \
+            --sample plant.input_delay.ux=randint(0,20) --runs 200 --seed 1\n  \
+        cosim sweep plan scenarios/neuroarm_pid.toml --sample plant.mass_scale.link1=uniform(0.7,1.3) \\\n      \
+            --runs 200 --lhs -o plan.json\n  \
+        cosim sweep run plan.json --shard 0/4 --out shards/0\n  \
+        cosim sweep merge shards/* -o result"
 )]
 pub struct Args {
-    /// The scenario file (TOML).
-    pub scenario: PathBuf,
-    /// KEY=V1,V2,… (repeatable; the runs are the Cartesian product).
-    #[arg(long, value_name = "KEY=VALUES", required = true)]
+    #[command(subcommand)]
+    pub step: Option<Step>,
+    #[command(flatten)]
+    pub local: LocalArgs,
+}
+
+/// The steps of a sweep, for running them apart.
+#[derive(Debug, clap::Subcommand)]
+pub enum Step {
+    /// Writes the deterministic list of runs (ids, overrides, the scenario's hash).
+    Plan(PlanArgs),
+    /// Runs one shard of a plan, resumably (finished runs are skipped).
+    Run(RunArgs),
+    /// Combines shard folders into sweep.csv, the summary and the plots.
+    Merge(MergeArgs),
+}
+
+/// What varies.
+#[derive(Debug, clap::Args)]
+pub struct DesignArgs {
+    /// KEY=V1,V2,… (repeatable; every combination runs).
+    #[arg(long, value_name = "KEY=VALUES")]
     pub set: Vec<String>,
-    /// Parallel runs (default: the number of cores).
-    #[arg(long, short)]
-    pub jobs: Option<usize>,
+    /// KEY=DISTRIBUTION (repeatable), e.g. plant.gain_scale.ux=uniform(0.5,2).
+    #[arg(long, value_name = "KEY=DIST")]
+    pub sample: Vec<String>,
+    /// Random runs (per grid point) [default: 100 with --sample].
+    #[arg(long, value_name = "N")]
+    pub runs: Option<usize>,
+    /// Seed of the random design: the same seed gives the same runs.
+    #[arg(long, value_name = "S", default_value_t = 0)]
+    pub seed: u64,
+    /// Latin-hypercube sampling: every key's range cut into N strata, one run in each.
+    #[arg(long)]
+    pub lhs: bool,
+}
+
+impl DesignArgs {
+    fn design(&self) -> Result<Design> {
+        Ok(Design::parse(
+            &self.set,
+            &self.sample,
+            self.runs,
+            self.seed,
+            self.lhs,
+        )?)
+    }
+}
+
+/// `cosim sweep SCENARIO …`: plan, run on the local cores, merge.
+#[derive(Debug, clap::Args)]
+pub struct LocalArgs {
+    /// The scenario file (TOML).
+    #[arg(required = true)]
+    pub scenario: Option<PathBuf>,
+    #[command(flatten)]
+    pub design: DesignArgs,
+    #[command(flatten)]
+    pub exec: ExecArgs,
     /// Sweep folder (default results/<name>-sweep).
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
+    /// Continue an interrupted sweep in its folder (same plan), skipping finished runs.
+    #[arg(long)]
+    pub resume: bool,
+}
+
+/// How runs execute.
+#[derive(Debug, clap::Args)]
+pub struct ExecArgs {
+    /// Parallel runs (default: the number of cores).
+    #[arg(long, short)]
+    pub jobs: Option<usize>,
+    /// Keep only each run's result.json and run.json (not signals.csv and plot.svg): for
+    /// studies of thousands of runs.
+    #[arg(long)]
+    pub summary_only: bool,
     /// No progress bar and no table.
     #[arg(short, long)]
     pub quiet: bool,
 }
 
-struct Outcome {
-    values: Vec<toml::Value>,
-    metrics: Vec<StepMetrics>,
-    /// How the run ended when it did not finish: `failed: …`, `interrupted by …`, `not run: …`.
-    error: Option<String>,
-    curve: Option<Curve>,
+impl ExecArgs {
+    fn options(&self, stop: &StopFlag) -> ShardOptions {
+        ShardOptions {
+            jobs: self
+                .jobs
+                .unwrap_or_else(|| {
+                    std::thread::available_parallelism()
+                        .map(|n| n.get())
+                        .unwrap_or(1)
+                })
+                .max(1),
+            keep_run_files: !self.summary_only,
+            progress: !self.quiet,
+            stop: stop.clone(),
+        }
+    }
+}
+
+/// `cosim sweep plan`.
+#[derive(Debug, clap::Args)]
+pub struct PlanArgs {
+    /// The scenario file (TOML).
+    pub scenario: PathBuf,
+    #[command(flatten)]
+    pub design: DesignArgs,
+    /// The plan file to write.
+    #[arg(short, long, value_name = "plan.json")]
+    pub out: PathBuf,
+}
+
+/// `cosim sweep run`.
+#[derive(Debug, clap::Args)]
+#[command(
+    after_help = "The shard, when --shard is not given: a Slurm array task's \
+    SLURM_ARRAY_TASK_ID (less SLURM_ARRAY_TASK_MIN) of SLURM_ARRAY_TASK_COUNT, or a Kubernetes \
+    Indexed Job's JOB_COMPLETION_INDEX of --shards N; else every run."
+)]
+pub struct RunArgs {
+    /// The plan file (`cosim sweep plan`).
+    pub plan: PathBuf,
+    /// I/N: the runs at positions k with k mod N = I.
+    #[arg(long, value_name = "I/N")]
+    pub shard: Option<String>,
+    /// N, when I comes from JOB_COMPLETION_INDEX.
+    #[arg(long, value_name = "N")]
+    pub shards: Option<usize>,
+    /// The shard's folder (shards may share one).
+    #[arg(short, long, value_name = "DIR")]
+    pub out: PathBuf,
+    /// The scenario at another path than the plan's (a copy on this machine); its content
+    /// must be the planned one.
+    #[arg(long, value_name = "FILE")]
+    pub scenario: Option<PathBuf>,
+    #[command(flatten)]
+    pub exec: ExecArgs,
+}
+
+/// `cosim sweep merge`.
+#[derive(Debug, clap::Args)]
+pub struct MergeArgs {
+    /// The shards' folders.
+    #[arg(required = true)]
+    pub dirs: Vec<PathBuf>,
+    /// The result folder.
+    #[arg(short, long, value_name = "DIR")]
+    pub out: PathBuf,
+    /// No table.
+    #[arg(short, long)]
+    pub quiet: bool,
 }
 
 pub fn run(args: Args) -> Result<ExitCode> {
-    let axes: Vec<(String, Vec<toml::Value>)> = args
-        .set
-        .iter()
-        .map(|s| parse_sweep(s))
-        .collect::<Result<_, _>>()?;
-    let combos = cartesian(&axes);
-    // Fail early, once, on a bad key or value: check every combination parses and validates.
-    let base = Scenario::load(&args.scenario)?;
-    let sweep_dir = args.out.clone().unwrap_or_else(|| {
-        let d = default_out_dir(&base, None);
-        d.with_file_name(format!("{}-sweep", base.name))
-    });
-    let scenarios: Vec<Scenario> = combos
-        .iter()
-        .map(|values| {
-            let overrides: Vec<Override> = axes
-                .iter()
-                .zip(values)
-                .map(|((path, _), v)| Override {
-                    path: path.clone(),
-                    value: v.clone(),
-                })
-                .collect();
-            let mut s = Scenario::load_with(&args.scenario, &overrides)?;
-            s.telemetry.enabled = false;
-            Ok(s)
-        })
-        .collect::<Result<_>>()?;
-    std::fs::create_dir_all(&sweep_dir)
-        .with_context(|| format!("cannot create '{}'", sweep_dir.display()))?;
-
-    let jobs = args
-        .jobs
-        .unwrap_or_else(|| {
-            std::thread::available_parallelism()
-                .map(|n| n.get())
-                .unwrap_or(1)
-        })
-        .max(1);
-    let progress = ProgressBar::new(scenarios.len() as u64);
-    if args.quiet {
-        progress.set_draw_target(ProgressDrawTarget::hidden());
-    } else if let Ok(style) =
-        ProgressStyle::with_template("{spinner} [{bar:40}] {pos}/{len} runs ({eta} left)")
-    {
-        progress.set_style(style.progress_chars("=> "));
+    match args.step {
+        Some(Step::Plan(a)) => plan(a),
+        Some(Step::Run(a)) => run_step(a),
+        Some(Step::Merge(a)) => merge_step(a),
+        None => local(args.local),
     }
+}
+
+fn plan(args: PlanArgs) -> Result<ExitCode> {
+    let plan = Plan::make(&args.scenario, args.design.design()?)
+        .with_context(|| format!("scenario '{}'", args.scenario.display()))?;
+    plan.write(&args.out)?;
+    println!(
+        "{}: {} runs of {} varying {}",
+        args.out.display(),
+        plan.runs.len(),
+        args.scenario.display(),
+        plan.keys.join(", ")
+    );
+    Ok(ExitCode::SUCCESS)
+}
+
+fn stop_flag() -> Result<StopFlag> {
     let stop = StopFlag::new();
     stop.on_signals()
         .context("cannot install the SIGINT/SIGTERM handlers")?;
-    let started = Instant::now();
-    let next = AtomicUsize::new(0);
-    let results: Vec<Mutex<Option<Outcome>>> = scenarios.iter().map(|_| Mutex::new(None)).collect();
-    let first_metric = base.metrics.first().map(|m| m.signal.clone());
-    std::thread::scope(|scope| {
-        for _ in 0..jobs.min(scenarios.len()) {
-            scope.spawn(|| {
-                loop {
-                    let i = next.fetch_add(1, Ordering::Relaxed);
-                    let Some(scenario) = scenarios.get(i) else {
-                        break;
-                    };
-                    if let Some(signal) = stop.requested() {
-                        let error = format!("not run: {}", signal_name(signal));
-                        if let Ok(mut slot) = results[i].lock() {
-                            *slot = Some(Outcome {
-                                values: combos[i].clone(),
-                                metrics: Vec::new(),
-                                error: Some(error),
-                                curve: None,
-                            });
-                        }
-                        continue;
-                    }
-                    let opts = RunOptions {
-                        stop: stop.clone(),
-                        ..RunOptions::new(sweep_dir.join(format!("run-{i}")))
-                    };
-                    let outcome = match execute(scenario, &opts) {
-                        Ok(report) => Outcome {
-                            values: combos[i].clone(),
-                            curve: first_metric.as_ref().and_then(|name| {
-                                Some(Curve {
-                                    label: label(&axes, &combos[i]),
-                                    ..report.curve(name)?
-                                })
-                            }),
-                            error: match (&report.outcome, report.interrupted()) {
-                                (Err(e), _) => Some(format!("failed: {e:#}")),
-                                (Ok(_), Some(signal)) => Some(format!(
-                                    "interrupted by {} at t = {} s",
-                                    signal_name(signal),
-                                    report.simulated()
-                                )),
-                                (Ok(_), None) => None,
-                            },
-                            metrics: report.metrics,
-                        },
-                        Err(e) => Outcome {
-                            values: combos[i].clone(),
-                            metrics: Vec::new(),
-                            error: Some(format!("failed: {e:#}")),
-                            curve: None,
-                        },
-                    };
-                    if let Ok(mut slot) = results[i].lock() {
-                        *slot = Some(outcome);
-                    }
-                    progress.inc(1);
-                }
-            });
-        }
-    });
-    progress.finish_and_clear();
-    let outcomes: Vec<Outcome> = results
-        .into_iter()
-        .map(|m| {
-            m.into_inner()
-                .ok()
-                .flatten()
-                .ok_or_else(|| anyhow!("a sweep worker panicked"))
-        })
-        .collect::<Result<_>>()?;
+    Ok(stop)
+}
 
-    let csv = sweep_dir.join("sweep.csv");
-    write_summary(&csv, &axes, &base, &outcomes)?;
-    let svg = sweep_dir.join("sweep.svg");
-    let curves: Vec<Curve> = outcomes.iter().filter_map(|o| o.curve.clone()).collect();
-    if let (Some(name), false) = (&first_metric, curves.is_empty()) {
-        plot_overlay(&curves, &format!("{name} across the sweep"), &svg)?;
+fn interrupted(stop: &StopFlag, what: &str) -> Option<ExitCode> {
+    let signal = stop.requested()?;
+    eprintln!("cosim: {what} interrupted by {}", signal_name(signal));
+    Some(ExitCode::from(
+        u8::try_from(exit_status(signal)).unwrap_or(1),
+    ))
+}
+
+fn run_step(args: RunArgs) -> Result<ExitCode> {
+    let plan = Plan::load(&args.plan)?;
+    let scenario = plan.check_scenario(&args.plan, args.scenario.as_deref())?;
+    let shard = Shard::resolve(args.shard.as_deref(), args.shards, |k| {
+        std::env::var(k).ok()
+    })?;
+    let stop = stop_flag()?;
+    let started = std::time::Instant::now();
+    let report = run_shard(
+        &plan,
+        &scenario,
+        shard,
+        &args.out,
+        &args.exec.options(&stop),
+    )?;
+    if !args.exec.quiet {
+        println!(
+            "shard {shard} of {}: {} runs in {:.2} s ({} done before, skipped; {} did not \
+             finish) in {}",
+            args.plan.display(),
+            report.ran,
+            started.elapsed().as_secs_f64(),
+            report.skipped,
+            report.failed,
+            args.out.display()
+        );
     }
+    Ok(interrupted(&stop, &format!("shard {shard}")).unwrap_or(ExitCode::SUCCESS))
+}
+
+fn merge_step(args: MergeArgs) -> Result<ExitCode> {
+    let report = merge(&args.dirs, &args.out, false)?;
     if !args.quiet {
-        println!(
-            "{}: {} runs on {jobs} threads in {:.2} s",
-            base.name,
-            outcomes.len(),
-            started.elapsed().as_secs_f64()
-        );
-        for (i, o) in outcomes.iter().enumerate() {
-            let what = match (&o.error, o.metrics.first()) {
-                (Some(e), _) => e.clone(),
-                (None, Some(m)) => format!(
-                    "{}: final {:.4}, overshoot {:.1} %, settling {}, IAE {:.4}",
-                    m.signal,
-                    m.final_value,
-                    m.overshoot_percent,
-                    m.settling_time
-                        .map(|s| format!("{s:.3} s"))
-                        .unwrap_or_else(|| "not reached".into()),
-                    m.iae
-                ),
-                (None, None) => "finished".into(),
-            };
-            println!("  run-{i} {}: {what}", label(&axes, &o.values));
-        }
-        println!(
-            "results: {} ({}, {})",
-            sweep_dir.display(),
-            csv.display(),
-            svg.display()
-        );
-    }
-    if let Some(signal) = stop.requested() {
-        eprintln!(
-            "cosim: sweep interrupted by {}; the summary is in {}",
-            signal_name(signal),
-            csv.display()
-        );
-        return Ok(ExitCode::from(
-            u8::try_from(exit_status(signal)).unwrap_or(1),
-        ));
-    }
-    let failed = outcomes.iter().filter(|o| o.error.is_some()).count();
-    if failed > 0 {
-        bail!(
-            "{failed} of {} runs failed (see {})",
-            outcomes.len(),
-            csv.display()
-        );
+        print_report(&report, &args.out);
     }
     Ok(ExitCode::SUCCESS)
 }
 
-fn cartesian(axes: &[(String, Vec<toml::Value>)]) -> Vec<Vec<toml::Value>> {
-    axes.iter().fold(vec![Vec::new()], |acc, (_, values)| {
-        acc.iter()
-            .flat_map(|prefix| {
-                values.iter().map(move |v| {
-                    let mut p = prefix.clone();
-                    p.push(v.clone());
-                    p
-                })
-            })
-            .collect()
-    })
+fn local(args: LocalArgs) -> Result<ExitCode> {
+    let Some(scenario) = args.scenario else {
+        anyhow::bail!("give the scenario file: cosim sweep SCENARIO --set KEY=V1,V2");
+    };
+    let base = Scenario::load(&scenario)?;
+    let sweep_dir = args.out.clone().unwrap_or_else(|| {
+        let d = default_out_dir(&base, None);
+        d.with_file_name(format!("{}-sweep", base.name))
+    });
+    let plan = Plan::make(&scenario, args.design.design()?)
+        .with_context(|| format!("scenario '{}'", scenario.display()))?;
+    if !args.resume {
+        clear_previous(&sweep_dir)?;
+    }
+    let stop = stop_flag()?;
+    let opts = args.exec.options(&stop);
+    let started = std::time::Instant::now();
+    run_shard(&plan, &plan.scenario, Shard::ALL, &sweep_dir, &opts)?;
+    let elapsed = started.elapsed().as_secs_f64();
+    let report = merge(
+        std::slice::from_ref(&sweep_dir),
+        &sweep_dir,
+        stop.requested().is_some(),
+    )?;
+    if !args.exec.quiet {
+        println!(
+            "{}: {} runs on {} threads in {elapsed:.2} s",
+            base.name, report.runs, opts.jobs
+        );
+        print_report(&report, &sweep_dir);
+    }
+    Ok(interrupted(&stop, "sweep").unwrap_or(ExitCode::SUCCESS))
 }
 
-fn label(axes: &[(String, Vec<toml::Value>)], values: &[toml::Value]) -> String {
-    axes.iter()
-        .zip(values)
-        .map(|((path, _), v)| format!("{}={v}", path.rsplit('.').next().unwrap_or(path)))
-        .collect::<Vec<_>>()
-        .join(" ")
-}
-
-fn write_summary(
-    path: &std::path::Path,
-    axes: &[(String, Vec<toml::Value>)],
-    base: &Scenario,
-    outcomes: &[Outcome],
-) -> Result<()> {
-    let mut header: Vec<String> = vec!["run".into()];
-    header.extend(axes.iter().map(|(p, _)| p.clone()));
-    header.push("outcome".into());
-    for m in &base.metrics {
-        for field in [
-            "final",
-            "overshoot [%]",
-            "rise [s]",
-            "settling [s]",
-            "IAE",
-            "ISE",
-            "peak deviation",
-            "deviation settling [s]",
-        ] {
-            header.push(format!("{} {field}", m.signal));
+/// Removes the runs of the sweep last written into `dir` (its plan.json names them), so a new
+/// sweep starts clean; other files in the folder stay.
+fn clear_previous(dir: &Path) -> Result<()> {
+    let plan_file = dir.join("plan.json");
+    let Ok(old) = Plan::load(&plan_file) else {
+        // No plan (or not one we can read): remove the result folders of run ids we would
+        // write, nothing else.
+        return Ok(());
+    };
+    for run in &old.runs {
+        let folder = dir.join(&run.id);
+        if folder.is_dir() {
+            std::fs::remove_dir_all(&folder)
+                .with_context(|| format!("cannot remove '{}'", folder.display()))?;
         }
     }
-    let mut text = header.join(",") + "\n";
-    let opt = |v: Option<f64>| v.map(|x| x.to_string()).unwrap_or_default();
-    for (i, o) in outcomes.iter().enumerate() {
-        let mut row: Vec<String> = vec![format!("run-{i}")];
-        row.extend(o.values.iter().map(|v| csv_field(&v.to_string())));
-        row.push(csv_field(o.error.as_deref().unwrap_or("finished")));
-        for (j, _) in base.metrics.iter().enumerate() {
-            match o.metrics.get(j) {
-                Some(m) => row.extend([
-                    m.final_value.to_string(),
-                    m.overshoot_percent.to_string(),
-                    opt(m.rise_time),
-                    opt(m.settling_time),
-                    m.iae.to_string(),
-                    m.ise.to_string(),
-                    m.peak_deviation.to_string(),
-                    opt(m.deviation_settling_time),
-                ]),
-                None => row.extend(std::iter::repeat_n(String::new(), 8)),
+    std::fs::remove_file(&plan_file)
+        .with_context(|| format!("cannot remove '{}'", plan_file.display()))?;
+    Ok(())
+}
+
+fn print_report(report: &MergeReport, dir: &Path) {
+    for r in &report.table {
+        let what = match (&r.reason, &r.first_metric) {
+            (Some(e), _) => format!("{}: {e}", r.outcome),
+            (None, Some((signal, v))) => {
+                let f = |i: usize| v[i].map_or_else(|| "–".into(), |x| format!("{x:.4}"));
+                format!(
+                    "{signal}: final {}, overshoot {} %, settling {}, IAE {}",
+                    f(0),
+                    v[1].map_or_else(|| "–".into(), |x| format!("{x:.1}")),
+                    v[3].map_or_else(|| "not reached".into(), |s| format!("{s:.3} s")),
+                    f(4)
+                )
             }
-        }
-        text += &(row.join(",") + "\n");
+            (None, None) => r.outcome.clone(),
+        };
+        println!("  {} {}: {what}", r.id, label(&r.overrides));
     }
-    std::fs::write(path, text).with_context(|| format!("cannot write '{}'", path.display()))
-}
-
-fn csv_field(s: &str) -> String {
-    if s.contains([',', '"', '\n']) {
-        format!("\"{}\"", s.replace('"', "\"\""))
-    } else {
-        s.to_string()
-    }
+    let counts: Vec<String> = report
+        .outcomes
+        .iter()
+        .map(|(o, n)| format!("{n} {o}"))
+        .collect();
+    println!(
+        "outcomes: {} of {} runs ({} metric fields each); results: {} ({}, {}{})",
+        counts.join(", "),
+        report.runs,
+        FIELDS.len(),
+        dir.display(),
+        report.csv.display(),
+        report.summary.display(),
+        report
+            .envelope
+            .as_ref()
+            .map_or_else(String::new, |e| format!(", {}", e.display()))
+    );
 }
