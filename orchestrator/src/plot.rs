@@ -366,17 +366,24 @@ pub fn plot_overlay(curves: &[Curve], title: &str, path: &Path) -> Result<()> {
     root.present().map_err(|e| plot_error(path, &e))
 }
 
-/// Draws an envelope, as in the papers' robustness figures: the band `(t, min, max)` of a
-/// signal over many runs, shaded, with the nominal run's curve on top.
-pub fn plot_envelope(
-    band: &[(f64, f64, f64)],
-    nominal: Option<&Curve>,
-    title: &str,
-    path: &Path,
-) -> Result<()> {
-    let root = SVGBackend::new(path, (WIDTH, 480)).into_drawing_area();
+/// One panel of an envelope plot.
+#[derive(Debug, Clone)]
+pub struct EnvelopePanel {
+    pub title: String,
+    /// `(t, min, max)` per time column.
+    pub band: Vec<(f64, f64, f64)>,
+    pub band_label: String,
+    pub nominal: Option<Curve>,
+}
+
+/// Draws envelopes, as in the papers' robustness figures: per panel, the band of a signal over
+/// many runs, shaded, with the nominal run's curve on top.
+pub fn plot_envelope(panels: &[EnvelopePanel], path: &Path) -> Result<()> {
+    let root = SVGBackend::new(path, (WIDTH, 360 * panels.len() as u32)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| plot_error(path, &e))?;
-    draw_envelope(&root, band, nominal, title).map_err(|e| plot_error(path, &e))?;
+    for (panel, area) in panels.iter().zip(root.split_evenly((panels.len(), 1))) {
+        draw_envelope(&area, panel).map_err(|e| plot_error(path, &e))?;
+    }
     root.present().map_err(|e| plot_error(path, &e))
 }
 
@@ -411,12 +418,9 @@ fn draw_legend<'a, 'b: 'a>(chart: &mut TimeChart<'a, 'b>) -> DrawResult {
         .draw()
 }
 
-fn draw_envelope(
-    area: &DrawingArea<SVGBackend<'_>, Shift>,
-    band: &[(f64, f64, f64)],
-    nominal: Option<&Curve>,
-    title: &str,
-) -> DrawResult {
+fn draw_envelope(area: &DrawingArea<SVGBackend<'_>, Shift>, panel: &EnvelopePanel) -> DrawResult {
+    let (band, title) = (&panel.band, panel.title.as_str());
+    let nominal = panel.nominal.as_ref();
     let nominal_points = nominal.map(|c| c.t.iter().copied().zip(c.y.iter().copied()));
     let t0 = band.first().map_or(0.0, |p| p.0).min(0.0);
     let t1 = band.last().map_or(1.0, |p| p.0);
@@ -443,7 +447,7 @@ fn draw_envelope(
         .collect();
     chart
         .draw_series(std::iter::once(Polygon::new(outline, shade.filled())))?
-        .label(format!("range of the runs ({} columns)", band.len()))
+        .label(panel.band_label.clone())
         .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 20, y + 5)], shade.filled()));
     if let Some(points) = nominal_points {
         let color = COLORS[1];

@@ -23,7 +23,8 @@ use crate::study::shard::Shard;
     subcommand_negates_reqs = true,
     long_about = "Runs a scenario many times with overridden keys: a grid (--set KEY=V1,V2,…, \
         every combination) and/or seeded random samples (--sample KEY=DISTRIBUTION, --runs N, \
-        --seed S, --lhs). Random designs also run the scenario as it is (run `nominal`). Runs go \
+        --seed S, --lhs). Random designs also run the scenario without random perturbation (run `nominal`, with the \
+        --set values; one per grid point). Runs go \
         in parallel with telemetry off, each into its own folder <out>/<id>/ (result.json, \
         run.json, signals.csv, plot.svg). The sweep folder gets plan.json, sweep.csv (one row \
         per run: the values, the outcome and its reason, the metrics of every [[metrics]] \

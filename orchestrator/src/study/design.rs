@@ -225,6 +225,16 @@ impl Design {
             .collect()
     }
 
+    /// The nominal runs of a random design: each grid point (or the scenario as it is, when
+    /// there is no grid) without random perturbation, in the order of the grid's keys.
+    pub fn nominals(&self) -> Vec<Vec<Value>> {
+        if self.samples.is_empty() {
+            Vec::new()
+        } else {
+            cartesian(&self.grid)
+        }
+    }
+
     /// The runs' values, in the order of [`keys`](Self::keys): every grid point (the last
     /// axis varying fastest) with the same `runs` random samples (common random numbers, so
     /// that grid points compare on equal perturbations).

@@ -27,7 +27,7 @@ use crate::scenario::Scenario;
 pub const RESULT: &str = "result.json";
 /// Points kept of the measured signal per run (two per column: its minimum and maximum), for
 /// the envelope plot: fine enough for a figure, small enough for 10 000 runs.
-const CURVE_COLUMNS: u32 = 200;
+pub const CURVE_COLUMNS: u32 = 200;
 
 /// How a run ended.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
@@ -110,12 +110,13 @@ impl MetricRow {
     }
 }
 
-/// The measured signal of a run, reduced to [`CURVE_COLUMNS`] columns.
+/// A measured signal of a run, reduced to [`CURVE_COLUMNS`] columns, in single precision
+/// (for plots: a 10 000-run study's results stay some 10 kB per signal and run).
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct StoredCurve {
     pub signal: String,
-    pub t: Vec<f64>,
-    pub y: Vec<f64>,
+    pub t: Vec<f32>,
+    pub y: Vec<f32>,
 }
 
 /// One run's `result.json`.
@@ -136,7 +137,8 @@ pub struct RunResult {
     pub wall_s: f64,
     /// When the run started (ns since the Unix epoch): a resumed shard leaves it unchanged.
     pub started_unix_ns: u64,
-    pub curve: Option<StoredCurve>,
+    /// Every `[[metrics]]` signal, in their order.
+    pub curves: Vec<StoredCurve>,
 }
 
 impl RunResult {
@@ -310,7 +312,7 @@ fn execute_one(
         rows: 0,
         wall_s: 0.0,
         started_unix_ns,
-        curve: None,
+        curves: Vec::new(),
     };
     match Scenario::load_with(scenario_path, &run.overrides()) {
         Err(e) => {
@@ -342,19 +344,24 @@ fn execute_one(
                     result.metrics = report.metrics.iter().map(MetricRow::of).collect();
                     result.rows = report.rows;
                     result.wall_s = report.wall.as_secs_f64();
-                    result.curve = scenario.metrics.first().and_then(|m| {
-                        let c = report.curve(&m.signal)?;
-                        let t1 = c.t.last().copied()?;
-                        let (t, y) = per_pixel_column(&c.t, &c.y, 0.0, t1, CURVE_COLUMNS)
-                            .into_iter()
-                            .filter(|(t, y)| t.is_finite() && y.is_finite())
-                            .unzip();
-                        Some(StoredCurve {
-                            signal: m.signal.clone(),
-                            t,
-                            y,
+                    result.curves = scenario
+                        .metrics
+                        .iter()
+                        .filter_map(|m| {
+                            let c = report.curve(&m.signal)?;
+                            let t1 = c.t.last().copied()?;
+                            let (t, y) = per_pixel_column(&c.t, &c.y, 0.0, t1, CURVE_COLUMNS)
+                                .into_iter()
+                                .filter(|(t, y)| t.is_finite() && y.is_finite())
+                                .map(|(t, y)| (t as f32, y as f32))
+                                .unzip();
+                            Some(StoredCurve {
+                                signal: m.signal.clone(),
+                                t,
+                                y,
+                            })
                         })
-                    });
+                        .collect();
                     if !opts.keep_run_files {
                         for f in [&report.csv, &report.plot] {
                             // Absent already is as good as removed.

@@ -15,14 +15,16 @@ use super::StudyError;
 use super::execute::{FIELDS, RunOutcome, RunResult, result_files};
 use super::plan::Plan;
 use super::stats::{Quantiles, quantiles};
-use crate::plot::{Curve, plot_envelope, plot_overlay};
+use crate::plot::{Curve, EnvelopePanel, plot_envelope, plot_overlay};
 
 /// Runs of at most this many get `sweep.svg`, every run overlaid.
 const OVERLAY_RUNS: usize = 24;
 /// Rows of the worst-runs table.
 const WORST: usize = 10;
-/// Columns of the envelope.
-const ENVELOPE_COLUMNS: usize = 400;
+/// The IAE's place in [`FIELDS`].
+const IAE: usize = 4;
+/// Columns of the envelope: those of the stored curves, so that each run column fills one.
+const ENVELOPE_COLUMNS: usize = super::execute::CURVE_COLUMNS as usize;
 
 /// One run as the merge saw it (for the command's table, when the sweep is small).
 #[derive(Debug, Clone)]
@@ -109,8 +111,8 @@ pub fn merge(dirs: &[PathBuf], out: &Path, allow_missing: bool) -> Result<MergeR
                 ));
                 continue;
             }
-            if let Some(c) = &r.curve {
-                t_end = c.t.iter().copied().fold(t_end, f64::max);
+            for c in &r.curves {
+                t_end = c.t.iter().map(|&t| f64::from(t)).fold(t_end, f64::max);
             }
             shards.insert(r.shard.clone());
             if names.is_none() && !r.metrics.is_empty() {
@@ -156,13 +158,15 @@ pub fn merge(dirs: &[PathBuf], out: &Path, allow_missing: bool) -> Result<MergeR
     // [metric][field][run]
     let mut values: Vec<Vec<Vec<f64>>> = vec![vec![Vec::new(); FIELDS.len()]; names.len()];
     let mut outcomes: BTreeMap<String, usize> = BTreeMap::new();
-    let mut worst: Vec<(f64, MergedRun)> = Vec::new();
-    let mut band = Band::new(t_end);
-    let mut nominal: Option<Curve> = None;
+    // Per run: its position in the plan, whether it finished, and each metric's IAE.
+    let mut iae: Vec<(usize, bool, Vec<Option<f64>>)> = Vec::new();
+    // Per metric signal: the band over the finished runs and the nominal run's curve.
+    let mut bands: Vec<Band> = names.iter().map(|_| Band::new(t_end)).collect();
+    let mut nominals: Vec<Option<Curve>> = vec![None; names.len()];
     let mut overlay: Vec<Curve> = Vec::new();
     let mut table = Vec::new();
     let small = plan.runs.len() <= OVERLAY_RUNS;
-    for run in &plan.runs {
+    for (k, run) in plan.runs.iter().enumerate() {
         let result = match found.get(&run.id) {
             Some(file) => Some(RunResult::load(file)?),
             None => None,
@@ -181,22 +185,22 @@ pub fn merge(dirs: &[PathBuf], out: &Path, allow_missing: bool) -> Result<MergeR
                     }
                 }
             }
-            if let Some(c) = &r.curve {
+            for (j, c) in r.curves.iter().enumerate().take(names.len()) {
                 let curve = Curve {
                     label: label(&r.overrides),
-                    t: c.t.clone(),
-                    y: c.y.clone(),
+                    t: c.t.iter().map(|&t| f64::from(t)).collect(),
+                    y: c.y.iter().map(|&y| f64::from(y)).collect(),
                 };
                 if r.outcome == RunOutcome::Finished {
-                    band.add(&curve);
+                    bands[j].add(&curve);
                 }
-                if r.id == "nominal" {
-                    nominal = Some(Curve {
+                if nominals[j].is_none() && r.id.starts_with("nominal") {
+                    nominals[j] = Some(Curve {
                         label: "nominal".into(),
                         ..curve.clone()
                     });
                 }
-                if small {
+                if small && j == 0 {
                     overlay.push(curve);
                 }
             }
@@ -211,17 +215,12 @@ pub fn merge(dirs: &[PathBuf], out: &Path, allow_missing: bool) -> Result<MergeR
                 .and_then(|r| r.metrics.first())
                 .map(|m| (m.signal.clone(), m.values.clone())),
         };
-        // Worst: runs that did not finish first, then the largest IAE of the first metric.
-        let score = match (&result, &merged.first_metric) {
-            (Some(r), _) if r.outcome != RunOutcome::Finished => f64::INFINITY,
-            (None, _) => f64::NEG_INFINITY,
-            (_, Some((_, v))) => v[4].unwrap_or(f64::INFINITY),
-            _ => f64::NEG_INFINITY,
-        };
-        if score > f64::NEG_INFINITY {
-            worst.push((score, merged.clone()));
-            worst.sort_by(|a, b| b.0.total_cmp(&a.0));
-            worst.truncate(WORST);
+        if let Some(r) = &result {
+            iae.push((
+                k,
+                r.outcome == RunOutcome::Finished,
+                r.metrics.iter().map(|m| m.values[IAE]).collect(),
+            ));
         }
         csv.row(&plan.keys, &merged, result.as_ref(), names.len())?;
         if small {
@@ -237,6 +236,7 @@ pub fn merge(dirs: &[PathBuf], out: &Path, allow_missing: bool) -> Result<MergeR
     let runs = plan.runs.len();
     let summary = out.join("summary.csv");
     write_summary_csv(&summary, &names, &stats, runs)?;
+    let worst = worst_runs(&iae, &stats);
     write_summary_md(
         &out.join("summary.md"),
         &plan,
@@ -244,20 +244,33 @@ pub fn merge(dirs: &[PathBuf], out: &Path, allow_missing: bool) -> Result<MergeR
         &stats,
         &outcomes,
         &worst,
+        |k| {
+            iae.iter()
+                .find(|(i, _, _)| *i == k)
+                .map(|(_, _, v)| v.clone())
+                .unwrap_or_default()
+        },
     )?;
     let signal = plan_signal(&names);
-    let envelope = match band.points() {
-        Some(points) => {
-            let path = out.join("envelope.svg");
-            plot_envelope(
-                &points,
-                nominal.as_ref(),
-                &format!("{signal}: every finished run's range, the nominal run on top"),
-                &path,
-            )?;
-            Some(path)
-        }
-        None => None,
+    let panels: Vec<EnvelopePanel> = names
+        .iter()
+        .zip(&bands)
+        .zip(nominals)
+        .filter_map(|(((signal, unit), band), nominal)| {
+            Some(EnvelopePanel {
+                title: format!("{signal} [{unit}]: every finished run's range, nominal on top"),
+                band: band.points()?,
+                band_label: format!("range of the {} finished runs", band.runs),
+                nominal,
+            })
+        })
+        .collect();
+    let envelope = if panels.is_empty() {
+        None
+    } else {
+        let path = out.join("envelope.svg");
+        plot_envelope(&panels, &path)?;
+        Some(path)
     };
     if small && !overlay.is_empty() {
         plot_overlay(
@@ -365,6 +378,7 @@ pub fn label(overrides: &BTreeMap<String, toml::Value>) -> String {
 /// The minimum and maximum of the finished runs' curves per time column.
 struct Band {
     t_end: f64,
+    runs: usize,
     lo: Vec<f64>,
     hi: Vec<f64>,
 }
@@ -373,6 +387,7 @@ impl Band {
     fn new(t_end: f64) -> Self {
         Self {
             t_end,
+            runs: 0,
             lo: vec![f64::INFINITY; ENVELOPE_COLUMNS],
             hi: vec![f64::NEG_INFINITY; ENVELOPE_COLUMNS],
         }
@@ -382,6 +397,7 @@ impl Band {
         if self.t_end <= 0.0 {
             return;
         }
+        self.runs += 1;
         for (&t, &y) in c.t.iter().zip(&c.y) {
             let k = ((t / self.t_end) * ENVELOPE_COLUMNS as f64) as usize;
             let k = k.min(ENVELOPE_COLUMNS - 1);
@@ -527,13 +543,42 @@ fn failure_rate(n: usize, runs: usize) -> f64 {
     }
 }
 
+/// The [`WORST`] runs as (plan position, score): runs that did not finish first (score ∞),
+/// then by the largest over the metrics of IAE / median IAE.
+fn worst_runs(
+    iae: &[(usize, bool, Vec<Option<f64>>)],
+    stats: &[Vec<Quantiles>],
+) -> Vec<(usize, f64)> {
+    let medians: Vec<Option<f64>> = stats.iter().map(|f| f[IAE].p50).collect();
+    let mut scored: Vec<(usize, f64)> = iae
+        .iter()
+        .map(|(k, finished, values)| {
+            let score = if *finished {
+                values
+                    .iter()
+                    .zip(&medians)
+                    .filter_map(|(v, m)| Some(v.as_ref()? / m.filter(|m| *m > 0.0)?))
+                    .fold(0.0, f64::max)
+            } else {
+                f64::INFINITY
+            };
+            (*k, score)
+        })
+        .collect();
+    // Stable: equal scores keep plan order.
+    scored.sort_by(|a, b| b.1.total_cmp(&a.1));
+    scored.truncate(WORST);
+    scored
+}
+
 fn write_summary_md(
     path: &Path,
     plan: &Plan,
     names: &[(String, String)],
     stats: &[Vec<Quantiles>],
     outcomes: &BTreeMap<String, usize>,
-    worst: &[(f64, MergedRun)],
+    worst: &[(usize, f64)],
+    iae_of: impl Fn(usize) -> Vec<Option<f64>>,
 ) -> Result<(), StudyError> {
     let runs = plan.runs.len();
     let g = |x: Option<f64>| x.map_or_else(|| "–".into(), |x| format!("{x:.4}"));
@@ -566,20 +611,25 @@ fn write_summary_md(
             );
         }
     }
-    md += &format!(
-        "\n## The worst runs\n\nRuns that did not finish first, then by the largest IAE of \
-         {}.\n\n| run | parameters | outcome | IAE |\n|---|---|---|---:|\n",
-        plan_signal(names)
-    );
-    for (_, r) in worst {
-        let iae = r.first_metric.as_ref().and_then(|(_, v)| v[4]);
-        md += &format!(
-            "| {} | {} | {} | {} |\n",
-            r.id,
-            label(&r.overrides),
-            r.outcome,
-            g(iae)
-        );
+    md += "\n## The worst runs\n\nRuns that did not finish first, then by their worst IAE \
+           relative to the median run's (the largest over the metrics of IAE / median IAE).\n\n\
+           | run | parameters | IAE / median |";
+    for (signal, _) in names {
+        md += &format!(" IAE {signal} |");
+    }
+    md += &format!("\n|---|---|---:|{}\n", "---:|".repeat(names.len()));
+    for &(k, score) in worst {
+        let run = &plan.runs[k];
+        let score = if score.is_finite() {
+            format!("{score:.2}")
+        } else {
+            "did not finish".into()
+        };
+        md += &format!("| {} | {} | {score} |", run.id, label(&run.overrides));
+        for v in iae_of(k) {
+            md += &format!(" {} |", g(v));
+        }
+        md += "\n";
     }
     std::fs::write(path, md).map_err(|source| StudyError::Write {
         path: path.to_path_buf(),

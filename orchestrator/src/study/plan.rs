@@ -29,7 +29,8 @@ pub const VERSION: u32 = 1;
 /// One run of a plan.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct PlannedRun {
-    /// `nominal` (the scenario as it is, in random designs) or `run-<i>`.
+    /// `run-<i>`, or in random designs `nominal` (the scenario with the grid's values but no
+    /// random perturbation; `nominal-<g>` per grid point when the grid has several).
     pub id: String,
     /// Key → value, applied as `--set` overrides.
     pub overrides: BTreeMap<String, Value>,
@@ -81,10 +82,15 @@ impl Plan {
         let scenario_sha256 = file_sha256(&absolute)?;
         let keys = design.keys();
         let mut runs = Vec::new();
-        if !design.samples.is_empty() {
+        let nominals = design.nominals();
+        for (g, values) in nominals.iter().enumerate() {
             runs.push(PlannedRun {
-                id: "nominal".into(),
-                overrides: BTreeMap::new(),
+                id: if nominals.len() == 1 {
+                    "nominal".into()
+                } else {
+                    format!("nominal-{g}")
+                },
+                overrides: keys.iter().cloned().zip(values.iter().cloned()).collect(),
             });
         }
         for (i, values) in design.expand().into_iter().enumerate() {
@@ -104,7 +110,7 @@ impl Plan {
             };
             let scenario = Scenario::load_with(&absolute, &run.overrides())
                 .map_err(|e| fail(e.to_string()))?;
-            if k == usize::from(!design.samples.is_empty()) {
+            if k == nominals.len() {
                 Engine::from_system(&scenario.system(), false)
                     .map_err(|e| fail(format!("scenario '{}': {e}", absolute.display())))?;
             }
