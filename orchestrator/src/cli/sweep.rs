@@ -304,6 +304,8 @@ fn local(args: LocalArgs) -> Result<ExitCode> {
     let opts = args.exec.options(&stop);
     let started = std::time::Instant::now();
     run_shard(&plan, &plan.scenario, Shard::ALL, &sweep_dir, &opts)?;
+    // The merge reads the plan from the folder: one copy in memory, not two.
+    drop(plan);
     let elapsed = started.elapsed().as_secs_f64();
     let report = merge(
         std::slice::from_ref(&sweep_dir),

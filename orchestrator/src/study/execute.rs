@@ -4,17 +4,15 @@
 //! start. A run's failure (an unstable plant, a failing FMU) is its result, never the
 //! shard's: outcomes are data.
 
-use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::time::{SystemTime, UNIX_EPOCH};
 
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
-use toml::Value;
 
 use super::StudyError;
-use super::plan::{Plan, PlannedRun, write_atomically};
+use super::plan::{Overrides, Plan, PlannedRun, write_atomically};
 use super::shard::Shard;
 use crate::engine::EngineError;
 use crate::interrupt::StopFlag;
@@ -126,7 +124,7 @@ pub struct RunResult {
     pub id: String,
     /// The shard that ran it, `I/N`.
     pub shard: String,
-    pub overrides: BTreeMap<String, Value>,
+    pub overrides: Overrides,
     pub outcome: RunOutcome,
     /// Why it did not finish.
     pub reason: Option<String>,
@@ -246,6 +244,7 @@ pub fn run_shard(
                         continue;
                     }
                     let done = execute_one(plan, scenario, shard, run, &out.join(&run.id), opts);
+                    release_freed_memory();
                     if let Ok(mut t) = tally.lock() {
                         match &done {
                             Ok(Some(outcome)) => {
@@ -272,6 +271,19 @@ pub fn run_shard(
         return Err(e);
     }
     tally.into_inner().map_err(|_| StudyError::Worker)
+}
+
+/// Hands the memory a finished run freed back to the system. Each run allocates and frees
+/// the plant's MuJoCo arena (13.6 MB for the crane) among small long-lived allocations; glibc
+/// keeps such freed pages, and a shard's peak RSS then creeps up with its number of runs
+/// (measured: 24.6 MB after 3 000 crane runs against 15.1 MB after 100). `malloc_trim` returns
+/// them, so the peak stays that of one run.
+fn release_freed_memory() {
+    #[cfg(all(target_os = "linux", target_env = "gnu"))]
+    // SAFETY: malloc_trim only releases free memory of the allocator; it takes no pointers.
+    unsafe {
+        libc::malloc_trim(0);
+    }
 }
 
 /// Writes `plan.json` into the folder, or checks that the one there is this plan's.
@@ -381,17 +393,20 @@ fn execute_one(
     Ok(Some(result.outcome))
 }
 
-/// The folders of a shard output that hold a result, in name order.
-pub fn result_files(dir: &Path) -> Result<Vec<PathBuf>, StudyError> {
-    let entries = std::fs::read_dir(dir).map_err(|source| StudyError::Read {
+/// The result files in a shard's folder, read lazily (a folder may hold 10 000 runs).
+pub fn result_files(
+    dir: &Path,
+) -> Result<impl Iterator<Item = Result<PathBuf, StudyError>> + '_, StudyError> {
+    let read = |source| StudyError::Read {
         path: dir.to_path_buf(),
         source,
-    })?;
-    let mut files: Vec<PathBuf> = entries
-        .filter_map(Result::ok)
-        .map(|e| e.path().join(RESULT))
-        .filter(|p| p.is_file())
-        .collect();
-    files.sort();
-    Ok(files)
+    };
+    let entries = std::fs::read_dir(dir).map_err(read)?;
+    Ok(entries.filter_map(move |e| match e {
+        Err(source) => Some(Err(read(source))),
+        Ok(e) => {
+            let p = e.path().join(RESULT);
+            p.is_file().then_some(Ok(p))
+        }
+    }))
 }

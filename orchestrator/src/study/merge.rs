@@ -7,13 +7,13 @@
 //! The merge reads one result at a time: what it holds grows with the number of runs only by
 //! a few numbers per run (the metric values whose percentiles it computes).
 
-use std::collections::{BTreeMap, BTreeSet};
+use std::collections::{BTreeMap, BTreeSet, HashMap};
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
 
 use super::StudyError;
-use super::execute::{FIELDS, RunOutcome, RunResult, result_files};
-use super::plan::Plan;
+use super::execute::{FIELDS, RESULT, RunOutcome, RunResult, result_files};
+use super::plan::{Overrides, Plan};
 use super::stats::{Quantiles, quantiles};
 use crate::plot::{Curve, EnvelopePanel, plot_envelope, plot_overlay};
 
@@ -30,7 +30,7 @@ const ENVELOPE_COLUMNS: usize = super::execute::CURVE_COLUMNS as usize;
 #[derive(Debug, Clone)]
 pub struct MergedRun {
     pub id: String,
-    pub overrides: BTreeMap<String, toml::Value>,
+    pub overrides: Overrides,
     /// `finished`, `unstable`, `fmu-failed`, `failed` or `not run`.
     pub outcome: String,
     pub reason: Option<String>,
@@ -71,8 +71,16 @@ pub fn merge(dirs: &[PathBuf], out: &Path, allow_missing: bool) -> Result<MergeR
         },
         e => e,
     })?;
-    // Pass 1: which file holds each run; every problem at once.
-    let mut found: BTreeMap<String, PathBuf> = BTreeMap::new();
+    // Pass 1: which folder holds each run (by its position in the plan); every problem at
+    // once. Only a folder index per run is kept.
+    let index: HashMap<&str, usize> = plan
+        .runs
+        .iter()
+        .enumerate()
+        .map(|(k, r)| (r.id.as_str(), k))
+        .collect();
+    let mut found: Vec<Option<usize>> = vec![None; plan.runs.len()];
+    let mut folders: Vec<&PathBuf> = Vec::new();
     let mut problems: Vec<String> = Vec::new();
     let mut shards: BTreeSet<String> = BTreeSet::new();
     let mut t_end: f64 = 0.0;
@@ -101,20 +109,28 @@ pub fn merge(dirs: &[PathBuf], out: &Path, allow_missing: bool) -> Result<MergeR
             }
             Err(e) => return Err(e),
         }
+        let d = folders.len();
+        folders.push(dir);
         for file in result_files(dir)? {
+            let file = file?;
             let r = RunResult::load(&file)?;
-            if r.plan_sha256 != plan.plan_sha256 || plan.run(&r.id).is_none() {
-                problems.push(format!(
-                    "foreign run '{}' (of plan {})",
-                    file.display(),
-                    short(&r.plan_sha256)
-                ));
-                continue;
-            }
+            let k = match index.get(r.id.as_str()) {
+                Some(&k) if r.plan_sha256 == plan.plan_sha256 => k,
+                _ => {
+                    problems.push(format!(
+                        "foreign run '{}' (of plan {})",
+                        file.display(),
+                        short(&r.plan_sha256)
+                    ));
+                    continue;
+                }
+            };
             for c in &r.curves {
                 t_end = c.t.iter().map(|&t| f64::from(t)).fold(t_end, f64::max);
             }
-            shards.insert(r.shard.clone());
+            if !shards.contains(&r.shard) {
+                shards.insert(r.shard.clone());
+            }
             if names.is_none() && !r.metrics.is_empty() {
                 names = Some(
                     r.metrics
@@ -123,21 +139,24 @@ pub fn merge(dirs: &[PathBuf], out: &Path, allow_missing: bool) -> Result<MergeR
                         .collect(),
                 );
             }
-            if let Some(other) = found.insert(r.id.clone(), file.clone()) {
+            if let Some(other) = found[k].replace(d) {
                 problems.push(format!(
                     "run '{}' twice: '{}' and '{}'",
                     r.id,
-                    other.display(),
+                    folders[other].join(&r.id).display(),
                     file.display()
                 ));
             }
         }
     }
+    // Directory order is the filesystem's: sort, so the message is the same everywhere.
+    problems.sort();
     let missing: Vec<&str> = plan
         .runs
         .iter()
-        .filter(|r| !found.contains_key(&r.id))
-        .map(|r| r.id.as_str())
+        .zip(&found)
+        .filter(|(_, f)| f.is_none())
+        .map(|(r, _)| r.id.as_str())
         .collect();
     if !missing.is_empty() && !allow_missing {
         problems.push(missing_problem(&plan, &missing, &shards));
@@ -167,8 +186,8 @@ pub fn merge(dirs: &[PathBuf], out: &Path, allow_missing: bool) -> Result<MergeR
     let mut table = Vec::new();
     let small = plan.runs.len() <= OVERLAY_RUNS;
     for (k, run) in plan.runs.iter().enumerate() {
-        let result = match found.get(&run.id) {
-            Some(file) => Some(RunResult::load(file)?),
+        let result = match found[k] {
+            Some(d) => Some(RunResult::load(&folders[d].join(&run.id).join(RESULT))?),
             None => None,
         };
         let outcome = result
@@ -353,7 +372,7 @@ pub fn value_text(v: &toml::Value) -> String {
 
 /// `key=value …`, each key shortened to its last segment, or to its last two where the last
 /// one is not unique (`gain_scale.ux`, `input_delay.ux`).
-pub fn label(overrides: &BTreeMap<String, toml::Value>) -> String {
+pub fn label(overrides: &Overrides) -> String {
     if overrides.is_empty() {
         return "nominal".into();
     }
@@ -643,7 +662,7 @@ mod tests {
 
     #[test]
     fn labels_are_short_and_unambiguous() {
-        let o: BTreeMap<String, toml::Value> = [
+        let o: Overrides = [
             ("plant.gain_scale.ux".to_string(), toml::Value::Float(1e300)),
             ("plant.input_delay.ux".to_string(), toml::Value::Integer(3)),
             (
@@ -653,7 +672,7 @@ mod tests {
         ]
         .into_iter()
         .collect();
-        assert_eq!(label(&o), "Kp=2.5 gain_scale.ux=1e300 input_delay.ux=3");
-        assert_eq!(label(&BTreeMap::new()), "nominal");
+        assert_eq!(label(&o), "gain_scale.ux=1e300 input_delay.ux=3 Kp=2.5");
+        assert_eq!(label(&Overrides::default()), "nominal");
     }
 }

@@ -9,7 +9,6 @@
 //! it, so a merge can tell a run of this plan from a run of another, and a damaged or edited
 //! plan file is refused.
 
-use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use sha2::{Digest, Sha256};
@@ -26,6 +25,69 @@ pub const FORMAT: &str = "cosim-sweep-plan";
 /// The plan format's version.
 pub const VERSION: u32 = 1;
 
+/// A run's overrides in the order of the plan's keys (a JSON object in files). A list, not a
+/// map: a plan of 10 000 runs holds 10 000 of them.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Overrides(pub Vec<(String, Value)>);
+
+impl Overrides {
+    pub fn get(&self, key: &str) -> Option<&Value> {
+        self.0.iter().find(|(k, _)| k == key).map(|(_, v)| v)
+    }
+
+    pub fn iter(&self) -> impl Iterator<Item = &(String, Value)> {
+        self.0.iter()
+    }
+
+    pub fn keys(&self) -> impl Iterator<Item = &String> {
+        self.0.iter().map(|(k, _)| k)
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.0.is_empty()
+    }
+}
+
+impl FromIterator<(String, Value)> for Overrides {
+    fn from_iter<I: IntoIterator<Item = (String, Value)>>(iter: I) -> Self {
+        Self(iter.into_iter().collect())
+    }
+}
+
+impl serde::Serialize for Overrides {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::SerializeMap;
+        let mut map = s.serialize_map(Some(self.0.len()))?;
+        for (k, v) in &self.0 {
+            map.serialize_entry(k, v)?;
+        }
+        map.end()
+    }
+}
+
+impl<'de> serde::Deserialize<'de> for Overrides {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct Visit;
+        impl<'de> serde::de::Visitor<'de> for Visit {
+            type Value = Overrides;
+            fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                f.write_str("an object of overrides, key to value")
+            }
+            fn visit_map<A: serde::de::MapAccess<'de>>(
+                self,
+                mut m: A,
+            ) -> Result<Overrides, A::Error> {
+                let mut v = Vec::new();
+                while let Some(entry) = m.next_entry()? {
+                    v.push(entry);
+                }
+                Ok(Overrides(v))
+            }
+        }
+        d.deserialize_map(Visit)
+    }
+}
+
 /// One run of a plan.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct PlannedRun {
@@ -33,7 +95,7 @@ pub struct PlannedRun {
     /// random perturbation; `nominal-<g>` per grid point when the grid has several).
     pub id: String,
     /// Key → value, applied as `--set` overrides.
-    pub overrides: BTreeMap<String, Value>,
+    pub overrides: Overrides,
 }
 
 impl PlannedRun {
@@ -157,20 +219,27 @@ impl Plan {
             path: path.to_path_buf(),
             source,
         })?;
-        let value: serde_json::Value = serde_json::from_str(&text)
+        // The header first, so that another file or version gets its own message; then the
+        // plan straight from the text (no JSON tree: a plan may list 10 000 runs).
+        #[derive(serde::Deserialize)]
+        struct Header {
+            format: Option<String>,
+            version: Option<serde_json::Value>,
+        }
+        let header: Header = serde_json::from_str(&text)
             .map_err(|e| bad(format!("not JSON ({e}), so not a sweep plan")))?;
-        if value.get("format").and_then(|f| f.as_str()) != Some(FORMAT) {
+        if header.format.as_deref() != Some(FORMAT) {
             return Err(bad(format!(
                 "not a sweep plan (no \"format\": \"{FORMAT}\")"
             )));
         }
-        if value.get("version").and_then(|v| v.as_u64()) != Some(u64::from(VERSION)) {
+        if header.version.as_ref().and_then(serde_json::Value::as_u64) != Some(u64::from(VERSION)) {
             return Err(bad(format!(
                 "plan format version {} is not {VERSION}, the version this cosim reads",
-                value.get("version").unwrap_or(&serde_json::Value::Null)
+                header.version.unwrap_or(serde_json::Value::Null)
             )));
         }
-        let plan: Self = serde_json::from_value(value).map_err(|e| bad(e.to_string()))?;
+        let plan: Self = serde_json::from_str(&text).map_err(|e| bad(e.to_string()))?;
         if plan.content_hash() != plan.plan_sha256 {
             return Err(bad(
                 "its runs do not match its plan_sha256, so it was edited or damaged".into(),
