@@ -27,6 +27,7 @@ pub mod watch;
         cosim run scenarios/crane_pi.toml           # run, write results/crane_pi/\n  \
         cosim run scenarios/crane_pi.toml --no-telemetry\n  \
         cosim sweep scenarios/crane_pi.toml --set plant.gain_scale.ux=1,2,4,8\n  \
+        cosim sweep scenarios/crane_pi.toml --sample 'plant.gain_scale.ux=loguniform(1,8)' --runs 200\n  \
         cosim watch crane_pi                        # live signals of a running scenario\n  \
         cosim design fopi --plant crane-y --alpha 0.7 --pm 43 --fmu target/fmu/tuned\n  \
         cosim analyze --controller pi:25.32,31.1 --plant crane-x --delay 0.1 --gain 2\n  \
@@ -44,7 +45,7 @@ pub enum Command {
     /// Run a scenario: FMUs + MuJoCo plant, write CSV and metrics, publish telemetry.
     #[command(long_about = run::LONG_ABOUT)]
     Run(run::Args),
-    /// Run a scenario over a grid of parameter values, in parallel, and compare the metrics.
+    /// Robustness studies: a grid or Monte Carlo design, run here or as shards of a plan.
     Sweep(sweep::Args),
     /// Watch a running scenario's signals over Zenoh.
     Watch(watch::Args),
