@@ -6,6 +6,7 @@ use crate::catalog::Controller;
 use crate::error::Result;
 use crate::margins::{Band, Margins, Peak, margins, mp, ms, noise_gain, phase_slope, q_measure};
 use crate::metrics::{StepInfo, iae, ise, step_info};
+use crate::nyquist::nyquist_stability;
 use crate::response::{Signals, Structure, closed_loop, simulate};
 use crate::tf::Tf;
 use serde::Serialize;
@@ -25,9 +26,16 @@ pub struct LoopReport {
     pub mn: Option<f64>,
     /// dφ/dω at the gain crossover (rad·s).
     pub phase_slope_at_wgc: Option<f64>,
-    /// Closed-loop stability (from the closed-loop poles; irrational loops through the accurate
-    /// rational approximation).
+    /// Closed-loop stability: the Nyquist criterion on the exact loop ([`crate::nyquist`]),
+    /// sound for fractional orders and delays.
     pub stable: bool,
+    /// Closed-loop poles in the right half plane (the Nyquist count).
+    pub unstable_poles: usize,
+    /// How `stable` was decided.
+    pub stability_method: &'static str,
+    /// The delay margin of a stable loop (s); `None` when the closed loop is already unstable:
+    /// no added delay makes it stable, so it has no delay margin.
+    pub delay_margin: Option<f64>,
 }
 
 /// Analyses `c` on `g` in the frequency domain on `band`. With `approx`, fractional operators and
@@ -51,21 +59,37 @@ pub fn analyze(
         Some(ki) => Some(q_measure(&ct, &gt, ki, band)?),
         None => None,
     };
-    let (cl, _) = closed_loop(
-        &gt,
-        &Structure::ErrorFeedback {
-            c: ct.clone(),
-            prefilter: None,
-        },
-        &ApproxOptions::accurate(),
-    )?;
+    // The Nyquist criterion needs a strictly proper loop and a contour clear of closed-loop
+    // poles; where it cannot decide, the poles of the accurate rational approximation do.
+    let (stable, unstable_poles, stability_method) = match nyquist_stability(&l) {
+        Ok(n) => (n.stable(), n.closed_loop_rhp_poles, "Nyquist criterion on the exact loop"),
+        Err(_) => {
+            let (cl, _) = closed_loop(
+                &gt,
+                &Structure::ErrorFeedback {
+                    c: ct.clone(),
+                    prefilter: None,
+                },
+                &ApproxOptions::accurate(),
+            )?;
+            let poles = cl.unstable_pole_count();
+            (
+                poles == 0,
+                poles,
+                "closed-loop poles of the accurate rational approximation",
+            )
+        }
+    };
     Ok(LoopReport {
+        stable,
+        unstable_poles,
+        stability_method,
+        delay_margin: stable.then_some(m.delay_margin),
         ms: ms(&l, band)?,
         mp: mp(&l, band)?,
         q,
         mn: noise_gain(&ct, &gt).ok(),
         phase_slope_at_wgc: slope,
-        stable: cl.is_stable(),
         margins: m,
     })
 }

@@ -16,6 +16,7 @@ pub mod jet;
 pub mod margins;
 pub mod metrics;
 pub mod numeric;
+pub mod nyquist;
 pub mod papers;
 pub mod plot;
 pub mod poly;

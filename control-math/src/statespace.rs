@@ -197,7 +197,12 @@ impl Ss {
 
     /// True if every eigenvalue of A has a negative real part.
     pub fn is_stable(&self) -> bool {
-        self.poles().iter().all(|p| p.re < 0.0)
+        self.unstable_pole_count() == 0
+    }
+
+    /// Eigenvalues of A with a real part ≥ 0.
+    pub fn unstable_pole_count(&self) -> usize {
+        self.poles().iter().filter(|p| p.re >= 0.0).count()
     }
 
     /// Exact zero-order-hold discretisation at step `h`: `(e^{Ah}, ∫₀ʰ e^{Aτ}dτ B)`, from the

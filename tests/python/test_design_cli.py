@@ -220,3 +220,56 @@ def test_analyze_step_metrics_match_python_control_step_info(cosim_bin, tmp_path
     st = out["cases"][0]["step"]
     assert st["reference"]["overshoot"] < 1e-9 and abs(st["iae"] - 1.875) < 1e-4
     assert abs(st["load_iae"] - 0.5) < 1e-4
+
+
+def oustaloup(alpha, wb, wh, n):
+    """Oustaloup's approximation of s**alpha on [wb, wh] with 2n+1 zeros and poles."""
+    k = np.arange(-n, n + 1)
+    wz = wb * (wh / wb) ** ((k + n + 0.5 * (1 - alpha)) / (2 * n + 1))
+    wp = wb * (wh / wb) ** ((k + n + 0.5 * (1 + alpha)) / (2 * n + 1))
+    return ct.zpk(-wz, -wp, wh ** alpha)
+
+
+def rhp_closed_loop_poles(L):
+    return int(np.sum(np.real(ct.poles(ct.feedback(ct.ss(L)))) > 0))
+
+
+@pytest.mark.parametrize("design,controller,plant,band", [
+    (["fopi", "--plant", "crane-y", "--alpha", "0.7", "--pm", "43"], "fopi", "crane-y", (1e-3, 1e5)),
+    (["fopd", "--plant", "beam", "--wcg", "250", "--pm", "65"], "fopd", "beam", (0.25, 2.5e5)),
+])
+def test_fractional_verdicts_agree_with_python_control_on_oustaloup_approximations(
+        cosim_bin, tmp_path, design, controller, plant, band):
+    """Paper 002 Table 4's FOPI and paper 003 eq. 16's FO-PD are stable (an eigenvalue test on a
+    70-cell approximation once called them unstable). Our verdict comes from the Nyquist criterion
+    on the exact loop; python-control's closed-loop poles of Oustaloup approximations (order 10,
+    band two decades past every crossover) must agree with it at 0.9x and 1.1x of our exact gain
+    and delay margins, the delay as a 10th-order Pade approximant."""
+    out = cosim(cosim_bin, "design", *design, "--json", "--out-dir", str(tmp_path))
+    p, a = out["controller"], out["achieved"]
+    assert a["stable"] and a["unstable_poles"] == 0
+    if controller == "fopi":
+        spec = f"fopi:{p['kp']},{p['ki']},{p['alpha']}"
+        C = p["kp"] + p["ki"] * oustaloup(-p["alpha"], *band, 10)
+        G = ct.tf([0.3176], [0.1066, 1, 0])
+    else:
+        spec = f"fopd:{p['kp']},{p['kd']},{p['mu']}"
+        C = p["kp"] * (1 + p["kd"] * oustaloup(p["mu"], *band, 10))
+        G = ct.tf([1.245], [1, 1.14, 9025])
+    assert rhp_closed_loop_poles(C * G) == 0
+    gm, dm = a["margins"]["gain_margin"], a["delay_margin"]
+    cases = []
+    if gm is not None:  # an infinite gain margin is null in JSON
+        cases += [(0.9 * gm, 0.0), (1.1 * gm, 0.0)]
+    cases += [(1.0, 0.9 * dm), (1.0, 1.1 * dm)]
+    for gain, delay in cases:
+        run = cosim(cosim_bin, "analyze", "--controller", spec, "--plant", plant, "--gain", str(gain),
+                    "--delay", str(delay), "--json")["cases"]
+        r = next(c["report"] for c in run if c["gain"] == gain and c["delay"] == delay)
+        L = C * G * gain
+        if delay > 0:
+            L = L * ct.tf(*ct.pade(delay, 10))
+        reference = rhp_closed_loop_poles(L)
+        assert r["stable"] == (reference == 0), (gain, delay, r["unstable_poles"], reference)
+        # An unstable loop has no delay margin (null in JSON).
+        assert (r["delay_margin"] is None) == (not r["stable"])

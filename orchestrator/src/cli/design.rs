@@ -270,7 +270,11 @@ pub(crate) fn print_report(r: &LoopReport) {
         m.phase_margin_deg,
         f(m.gain_crossover)
     );
-    println!("  delay margin  {:.6} s", m.delay_margin);
+    match r.delay_margin {
+        Some(dm) if dm.is_finite() => println!("  delay margin  {dm:.6} s"),
+        Some(_) => println!("  delay margin  ∞ (no gain crossover)"),
+        None => println!("  delay margin  none: the closed loop is unstable without added delay"),
+    }
     println!(
         "  Ms {:.4} (ω {:.4})   Mp {:.4} (ω {:.4})",
         r.ms.value, r.ms.omega, r.mp.value, r.mp.omega
@@ -282,10 +286,14 @@ pub(crate) fn print_report(r: &LoopReport) {
         println!("  Mn {mn:.4}");
     }
     println!("  dφ/dω at ω_gc {}", f(r.phase_slope_at_wgc));
-    println!(
-        "  closed loop {}",
-        if r.stable { "stable" } else { "UNSTABLE" }
-    );
+    if r.stable {
+        println!("  closed loop stable ({})", r.stability_method);
+    } else {
+        println!(
+            "  closed loop UNSTABLE: {} pole(s) in the right half plane ({})",
+            r.unstable_poles, r.stability_method
+        );
+    }
 }
 
 /// Runs `cosim design`.
