@@ -62,7 +62,11 @@ pub fn analyze(
     // The Nyquist criterion needs a strictly proper loop and a contour clear of closed-loop
     // poles; where it cannot decide, the poles of the accurate rational approximation do.
     let (stable, unstable_poles, stability_method) = match nyquist_stability(&l) {
-        Ok(n) => (n.stable(), n.closed_loop_rhp_poles, "Nyquist criterion on the exact loop"),
+        Ok(n) => (
+            n.stable(),
+            n.closed_loop_rhp_poles,
+            "Nyquist criterion on the exact loop",
+        ),
         Err(_) => {
             let (cl, _) = closed_loop(
                 &gt,

@@ -63,7 +63,13 @@ pub fn nyquist_stability(l: &Tf) -> Result<NyquistStability> {
     let mut tracker = Tracker::new(f(Complex64::new(0.0, radius)));
     // Down the positive imaginary axis, in ln ω.
     let (u0, u1) = (radius.ln(), EPSILON.ln());
-    follow(&f, &mut tracker, |u: f64| Complex64::new(0.0, u.exp()), u0, u1)?;
+    follow(
+        &f,
+        &mut tracker,
+        |u: f64| Complex64::new(0.0, u.exp()),
+        u0,
+        u1,
+    )?;
     let upper = tracker.turned;
     let min_axis = tracker.min_norm;
     // Around the origin: θ from π/2 to −π/2.
@@ -291,7 +297,11 @@ mod tests {
         ))
         .unwrap_or_else(|e| panic!("{e}"));
         assert_eq!(
-            (stable.open_loop_rhp_poles, stable.encirclements, stable.closed_loop_rhp_poles),
+            (
+                stable.open_loop_rhp_poles,
+                stable.encirclements,
+                stable.closed_loop_rhp_poles
+            ),
             (1, -1, 0)
         );
         let unstable = rational(&[0.5], &[1.0, -1.0]).series(rational(&[1.0], &[0.01, 1.0]));

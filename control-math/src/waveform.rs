@@ -50,6 +50,26 @@ pub enum Waveform {
 }
 
 impl Waveform {
+    /// Whether the waveform changes at [`start_time`](Self::start_time): a step that steps, a
+    /// pulse, sine or ramp that is not zero. (A constant, or a step from 0 to 0, is no event.)
+    pub fn changes(&self) -> bool {
+        match *self {
+            Waveform::Constant { .. } => false,
+            Waveform::Step {
+                initial,
+                final_value,
+                ..
+            } => initial != final_value,
+            Waveform::Pulse {
+                amplitude,
+                duration,
+                ..
+            } => amplitude != 0.0 && duration > 0.0,
+            Waveform::Sine { amplitude, .. } => amplitude != 0.0,
+            Waveform::Ramp { slope, .. } => slope != 0.0,
+        }
+    }
+
     /// The value at time `t`. Every jump is closed on the right: a step is `final` at
     /// `t == time`, a pulse is `amplitude` at `t == time` and 0 at `t == time + duration`.
     pub fn value(&self, t: f64) -> f64 {

@@ -51,7 +51,10 @@ fn check_margins(c: &Controller, g: &Tf, w: f64) {
     } else {
         // The phase never reaches −180°: no gain destabilises the loop.
         for k in [0.01, 100.0] {
-            assert!(stable(c, g, k, 0.0), "gain ×{k} with an infinite gain margin");
+            assert!(
+                stable(c, g, k, 0.0),
+                "gain ×{k} with an infinite gain margin"
+            );
         }
     }
     assert!(stable(c, g, 1.0, 0.99 * dm), "delay 0.99 DM");

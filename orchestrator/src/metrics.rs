@@ -40,7 +40,13 @@ pub struct StepMetrics {
     pub signal: String,
     pub reference: String,
     pub unit: String,
+    /// What the window judges: the reference step, or the disturbance (a `[[disturbance]]` or
+    /// a plant load) that starts it.
+    pub event: String,
     pub step_time: f64,
+    /// Where the window ends: the next event (a disturbance or a load), `None` for the end of
+    /// the record. A reference step's metrics stop where the next event begins.
+    pub window_end: Option<f64>,
     pub final_reference: f64,
     pub final_value: f64,
     pub overshoot_percent: f64,
@@ -81,7 +87,9 @@ pub fn step_metrics(
         signal: String::new(),
         reference: String::new(),
         unit: String::new(),
+        event: String::new(),
         step_time,
+        window_end: None,
         final_reference: r_final,
         final_value: y[n - 1],
         overshoot_percent: 0.0,
@@ -133,28 +141,121 @@ pub struct MetricSpec {
     pub reference: String,
     pub step_time: f64,
     pub reference_steps: bool,
+    /// Samples at or after this time are not in the window (the next event), else the end.
+    pub window_end: Option<f64>,
+    /// `reference step`, or the disturbance's name.
+    pub event: String,
 }
 
-/// The scenario's `[[metrics]]`: the step time is `from`, else the reference's start time.
+impl MetricSpec {
+    /// Whether a sample at time `t` is in the window (the samples before `step_time` count:
+    /// they hold the value the step starts from).
+    pub fn holds(&self, t: f64) -> bool {
+        self.window_end.is_none_or(|end| t < end)
+    }
+
+    /// The `[[metrics]]` entry's own window (not a disturbance window opened by a later
+    /// event).
+    pub fn is_own_window(&self) -> bool {
+        is_own_window(&self.event)
+    }
+}
+
+impl StepMetrics {
+    /// The name of this entry's columns in a sweep: the signal, and for a disturbance window
+    /// opened by a later event, when it starts (`plant.q1 after 10 s`).
+    pub fn label(&self) -> String {
+        if is_own_window(&self.event) {
+            self.signal.clone()
+        } else {
+            format!("{} after {} s", self.signal, self.step_time)
+        }
+    }
+}
+
+fn is_own_window(event: &str) -> bool {
+    event == REFERENCE_STEP || event == REGULATION
+}
+
+/// The event of a reference step's window.
+pub const REFERENCE_STEP: &str = "reference step";
+/// The event of a regulation entry's window (a constant reference).
+pub const REGULATION: &str = "regulation";
+
+/// The scenario's events: every disturbance that changes at a time (a step that steps, a
+/// pulse, ramp or sine that is not zero; not a constant) and every plant load, as (time,
+/// name), in time order.
+pub fn events(scenario: &Scenario) -> Vec<(f64, String)> {
+    let mut out: Vec<(f64, String)> = Vec::new();
+    for (i, d) in scenario.disturbances.iter().enumerate() {
+        if d.signal.changes() {
+            out.push((
+                d.signal.start_time(),
+                format!("disturbance[{i}] on {}", d.target),
+            ));
+        }
+    }
+    if let Some(p) = &scenario.plant {
+        for (i, load) in p.load.iter().enumerate() {
+            out.push((
+                load.time(),
+                format!("plant.load[{i}] ({})", load.describe()),
+            ));
+        }
+    }
+    out.sort_by(|a, b| a.0.total_cmp(&b.0));
+    out
+}
+
+/// The scenario's `[[metrics]]`, cut at the scenario's events: each entry's window runs from
+/// its step time (`from`, else the reference's start time) to the first event after it, and
+/// every later event opens a disturbance window of its own on the same signal (peak
+/// deviation, recovery, IAE) up to the event after it. The entries' own windows come first, in
+/// their order, then the disturbance windows.
 pub fn metric_specs(scenario: &Scenario) -> Vec<MetricSpec> {
     let system = scenario.system();
-    scenario
-        .metrics
-        .iter()
-        .map(|m| {
-            let reference = PortRef::parse(&m.reference)
-                .and_then(|port| system.source_signal(&port))
-                .map(|s| s.signal);
-            MetricSpec {
+    let events = events(scenario);
+    let next_after = |t: f64| events.iter().map(|e| e.0).find(|&e| e > t);
+    let mut own = Vec::new();
+    let mut later = Vec::new();
+    for m in &scenario.metrics {
+        let reference = PortRef::parse(&m.reference)
+            .and_then(|port| system.source_signal(&port))
+            .map(|s| s.signal);
+        let reference_steps = reference.is_some_and(|w| !matches!(w, Waveform::Constant { .. }));
+        let step_time = m
+            .from
+            .unwrap_or_else(|| reference.map(|w| w.start_time()).unwrap_or(0.0));
+        own.push(MetricSpec {
+            signal: m.signal.clone(),
+            reference: m.reference.clone(),
+            step_time,
+            reference_steps,
+            window_end: next_after(step_time),
+            event: if reference_steps {
+                REFERENCE_STEP.to_string()
+            } else {
+                REGULATION.to_string()
+            },
+        });
+        let mut last = f64::NEG_INFINITY;
+        for (t, name) in events.iter().filter(|e| e.0 > step_time) {
+            if *t == last {
+                continue; // two events at once share one window
+            }
+            last = *t;
+            later.push(MetricSpec {
                 signal: m.signal.clone(),
                 reference: m.reference.clone(),
-                step_time: m
-                    .from
-                    .unwrap_or_else(|| reference.map(|w| w.start_time()).unwrap_or(0.0)),
-                reference_steps: reference.is_some_and(|w| !matches!(w, Waveform::Constant { .. })),
-            }
-        })
-        .collect()
+                step_time: *t,
+                reference_steps: false,
+                window_end: next_after(*t),
+                event: name.clone(),
+            });
+        }
+    }
+    own.extend(later);
+    own
 }
 
 /// [`step_metrics`] in two streaming passes over the samples, in constant memory: feed every
@@ -244,6 +345,12 @@ impl StreamedStepMetrics {
             last_r: 0.0,
             second: None,
         }
+    }
+
+    /// Whether a sample at or after the step time was seen (a window that opens after the
+    /// record ends has none).
+    pub fn reached_step(&self) -> bool {
+        self.k0.is_some()
     }
 
     pub fn first_pass(&mut self, t: f64, y: f64, r: f64) {
@@ -345,7 +452,9 @@ impl StreamedStepMetrics {
             signal: String::new(),
             reference: String::new(),
             unit: String::new(),
+            event: String::new(),
             step_time: self.step_time,
+            window_end: None,
             final_reference: r_final,
             final_value: self.last_y,
             overshoot_percent: 0.0,
@@ -422,6 +531,11 @@ impl MetricsRecorder {
                 StreamedStepMetrics::new(self.specs[i].step_time, self.specs[i].reference_steps)
             })
             .collect();
+        let windows: Vec<&MetricSpec> = self
+            .active
+            .iter()
+            .map(|&(i, _, _)| &self.specs[i])
+            .collect();
         for pass in 0..2 {
             file.rewind().map_err(|e| RecordingError::io(what(), e))?;
             let mut reader = BufReader::with_capacity(1 << 16, &mut file);
@@ -438,6 +552,9 @@ impl MetricsRecorder {
                 }
                 for (j, a) in acc.iter_mut().enumerate() {
                     let (t, y, r) = (row[0], row[1 + 2 * j], row[2 + 2 * j]);
+                    if !windows[j].holds(t) {
+                        continue;
+                    }
                     if pass == 0 {
                         a.first_pass(t, y, r);
                     } else {
@@ -451,9 +568,15 @@ impl MetricsRecorder {
             .zip(&self.active)
             .zip(&self.units)
             .filter_map(|((a, &(i, _, _)), unit)| {
+                let spec = &self.specs[i];
+                if !spec.is_own_window() && !a.reached_step() {
+                    return None; // a disturbance after the record's end
+                }
                 let mut m = a.result()?;
-                m.signal = self.specs[i].signal.clone();
-                m.reference = self.specs[i].reference.clone();
+                m.signal = spec.signal.clone();
+                m.reference = spec.reference.clone();
+                m.event = spec.event.clone();
+                m.window_end = spec.window_end;
                 m.unit = unit.clone();
                 Some(m)
             })

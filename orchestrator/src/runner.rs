@@ -366,8 +366,14 @@ pub fn compute_metrics(scenario: &Scenario, recording: &Recording) -> Vec<StepMe
         .filter_map(|m| {
             let y = recording.column(&m.signal)?;
             let r = recording.column(&m.reference)?;
-            let mut s = step_metrics(&t, &y, &r, m.step_time, m.reference_steps)?;
+            if !m.is_own_window() && t.last().is_none_or(|&end| end < m.step_time) {
+                return None; // a disturbance after the record's end
+            }
+            let n = t.iter().take_while(|&&ti| m.holds(ti)).count();
+            let mut s = step_metrics(&t[..n], &y[..n], &r[..n], m.step_time, m.reference_steps)?;
             s.unit = unit_of(&recording.signals, &m.signal);
+            s.window_end = m.window_end;
+            s.event = m.event;
             s.signal = m.signal;
             s.reference = m.reference;
             Some(s)
@@ -386,6 +392,7 @@ fn unit_of(signals: &[Signal], name: &str) -> String {
 fn plot_panels(metrics: &[MetricSpec], engine: &Engine) -> Vec<Panel> {
     let mut panels: Vec<Panel> = metrics
         .iter()
+        .filter(|m| m.is_own_window())
         .map(|m| Panel {
             title: format!("{} and {}", m.signal, m.reference),
             signals: vec![m.reference.clone(), m.signal.clone()],

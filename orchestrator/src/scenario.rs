@@ -188,6 +188,28 @@ pub enum Load {
     },
 }
 
+impl Load {
+    /// When the load starts.
+    pub fn time(&self) -> f64 {
+        match self {
+            Load::JointStep { time, .. }
+            | Load::JointImpulse { time, .. }
+            | Load::BodyStep { time, .. }
+            | Load::BodyImpulse { time, .. } => *time,
+        }
+    }
+
+    /// "joint_step on q1" and the like.
+    pub fn describe(&self) -> String {
+        match self {
+            Load::JointStep { joint, .. } => format!("joint_step on {joint}"),
+            Load::JointImpulse { joint, .. } => format!("joint_impulse on {joint}"),
+            Load::BodyStep { body, .. } => format!("body_step on {body}"),
+            Load::BodyImpulse { body, .. } => format!("body_impulse on {body}"),
+        }
+    }
+}
+
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ControllerSection {

@@ -74,15 +74,22 @@ def test_crane_pi_run_csv_metrics_and_zenoh(tmp_path, cosim_bin):
     assert abs(sum(tail) / len(tail) - 0.27) < 0.27 * 0.01, f"x does not settle at the 0.27 m reference"
     assert abs(final_x - 0.27) < 0.27 * 0.03, f"final x {final_x} m does not reach the 0.27 m reference"
 
-    # Metrics in run.json agree with the CSV.
+    # Metrics in run.json agree with the CSV. The reference step's window runs from 0.5 s to the
+    # disturbance at 5 s; the disturbance gets its own window, from 5 s to the end.
     run = json.loads((out / "run.json").read_text())
-    m = run["metrics"][0]
-    assert m["signal"] == "plant.x" and abs(m["final_value"] - final_x) == 0.0
+    step, dist = run["metrics"]
+    assert step["signal"] == "plant.x" and step["event"] == "reference step" and step["window_end"] == 5.0
+    assert dist["event"] == "disturbance[0] on plant.ux" and dist["step_time"] == 5.0 and dist["window_end"] is None
     t = [r[0] for r in rows]
     e = [abs(r[ir] - r[ix]) for r in rows]
+    k5 = next(k for k, tk in enumerate(t) if tk >= 5.0)
+    assert step["final_value"] == rows[k5 - 1][ix] and dist["final_value"] == final_x
     k0 = next(k for k, tk in enumerate(t) if tk >= 0.5)  # IAE from the reference step on
-    iae = sum(0.5 * (t[k] - t[k - 1]) * (e[k] + e[k - 1]) for k in range(k0 + 1, len(t)))
-    assert abs(m["iae"] - iae) < 1e-9 * max(1.0, iae)
+    iae = sum(0.5 * (t[k] - t[k - 1]) * (e[k] + e[k - 1]) for k in range(k0 + 1, k5))
+    assert abs(step["iae"] - iae) < 1e-9 * max(1.0, iae)
+    # The disturbance's peak deviation is from x(5 s).
+    peak = max(abs(r[ix] - rows[k5][ix]) for r in rows[k5:])
+    assert abs(dist["peak_deviation"] - peak) < 1e-12
     assert (out / "plot.svg").stat().st_size > 1000
 
     # Zenoh: every frame arrived, decodes to exactly the CSV values, in the meta's signal order.

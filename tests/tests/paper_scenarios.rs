@@ -38,7 +38,11 @@ fn neuroarm_computed_torque_pid_tracks_and_is_robust_to_heavier_links() {
         ][..],
     ] {
         let (s, rec) = run("neuroarm_pid_fast.toml", overrides);
-        for m in compute_metrics(&s, &rec) {
+        // The reference steps' windows (until the load step at 10 s).
+        for m in compute_metrics(&s, &rec)
+            .into_iter()
+            .filter(|m| m.event == "reference step")
+        {
             assert!(
                 (m.final_value - 1.0).abs() < 1e-3,
                 "{overrides:?}: {} ends at {}",
@@ -59,6 +63,26 @@ fn neuroarm_computed_torque_pid_tracks_and_is_robust_to_heavier_links() {
             );
         }
     }
+}
+
+/// Paper 001 (λ = 0.5, a unit load on joint 1 at 10 s): the reference step's metrics end where
+/// the load begins, so its overshoot is the step's (none), and the load gets its own window.
+#[test]
+fn neuroarm_reference_step_and_load_have_their_own_windows() {
+    let (s, rec) = run("neuroarm_pid.toml", &[]);
+    let m = compute_metrics(&s, &rec);
+    let q1 = |event: &str| {
+        m.iter()
+            .find(|m| m.signal == "plant.q1" && m.event.starts_with(event))
+    };
+    let step = q1("reference step").unwrap();
+    assert_eq!(step.window_end, Some(10.0));
+    assert!(step.overshoot_percent < 0.1, "{step:?}");
+    let load = q1("plant.load[0]").unwrap();
+    assert_eq!((load.step_time, load.window_end), (10.0, None));
+    // The load swings q1 by about 0.23 rad and the PID's integral brings it back.
+    assert!((0.1..0.5).contains(&load.peak_deviation), "{load:?}");
+    assert!(load.deviation_settling_time.is_some(), "{load:?}");
 }
 
 /// Paper 003: the beam's free vibration after a coil-2 hit rings for more than 6 s; the PD and

@@ -312,11 +312,24 @@ pub fn print_metrics(m: &StepMetrics) {
             .unwrap_or_else(|| "not reached".into())
     };
     let u = &m.unit;
-    if (m.final_reference - m.final_value).abs() <= f64::EPSILON && m.peak_deviation == 0.0 {
+    let until = m
+        .window_end
+        .map_or_else(String::new, |e| format!(" until {e} s"));
+    if !m.label().eq(&m.signal) {
+        println!(
+            "  {} after {} at {} s{until}: peak deviation {:.4e} {u}, back within 2 % of it after {}, IAE {:.4e} {u}·s",
+            m.signal,
+            m.event,
+            m.step_time,
+            m.peak_deviation,
+            secs(m.deviation_settling_time),
+            m.iae
+        );
+    } else if (m.final_reference - m.final_value).abs() <= f64::EPSILON && m.peak_deviation == 0.0 {
         println!("  {} vs {}: no error", m.signal, m.reference);
     } else if m.rise_time.is_some() || m.overshoot_percent > 0.0 {
         println!(
-            "  {} vs {}: final {:.4} {u} (target {:.4}), overshoot {:.1} %, rise {}, settling (2 %) {}, IAE {:.4} {u}·s",
+            "  {} vs {}{until}: final {:.4} {u} (target {:.4}), overshoot {:.1} %, rise {}, settling (2 %) {}, IAE {:.4} {u}·s",
             m.signal,
             m.reference,
             m.final_value,
@@ -328,7 +341,7 @@ pub fn print_metrics(m: &StepMetrics) {
         );
     } else {
         println!(
-            "  {} vs {} from {} s: peak deviation {:.4e} {u}, back within 2 % of it after {}, final error {:.4e} {u}, IAE {:.4e} {u}·s",
+            "  {} vs {} from {} s{until}: peak deviation {:.4e} {u}, back within 2 % of it after {}, final error {:.4e} {u}, IAE {:.4e} {u}·s",
             m.signal,
             m.reference,
             m.step_time,

@@ -101,7 +101,7 @@ impl MetricRow {
         .map(|v| v.and_then(finite))
         .collect();
         Self {
-            signal: m.signal.clone(),
+            signal: m.label(),
             unit: m.unit.clone(),
             values,
         }
