@@ -15,6 +15,7 @@ use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use crate::csv::CsvWriter;
 use crate::engine::{Ended, Engine, EngineError, Profile, Recording, Signal};
 use crate::interrupt::{StopFlag, signal_name};
+use crate::mcap::McapRecorder;
 use crate::metrics::MetricSpec;
 use crate::metrics::{MetricsRecorder, StepMetrics, metric_specs, step_metrics};
 use crate::observer::{Observer, Outcome, Pacer, RecordingError};
@@ -48,6 +49,9 @@ pub enum RunError {
     Engine(#[from] EngineError),
     #[error(transparent)]
     Telemetry(#[from] TelemetryError),
+    /// A results file written at the end (`run.mcap`) could not be completed.
+    #[error(transparent)]
+    Recording(#[from] RecordingError),
 }
 
 /// What one run runs: a system with its name, telemetry and metrics. A scenario makes one
@@ -62,6 +66,8 @@ pub struct Job {
     pub metrics: Vec<MetricSpec>,
     /// What the run came from (`run.json`'s `source`): `scenario` or `ssp`.
     pub source: &'static str,
+    /// Write `run.mcap` ([`crate::mcap`]).
+    pub mcap: bool,
 }
 
 impl Job {
@@ -73,6 +79,7 @@ impl Job {
             telemetry: scenario.telemetry.clone(),
             metrics: metric_specs(scenario),
             source: "scenario",
+            mcap: scenario.run.mcap,
         }
     }
 }
@@ -129,6 +136,8 @@ pub struct RunReport {
     pub csv: PathBuf,
     pub run_json: PathBuf,
     pub plot: PathBuf,
+    /// `run.mcap`, when the job writes one.
+    pub mcap: Option<PathBuf>,
     /// Where the stepping time went, when [`RunOptions::profile`] was set.
     pub profile: Option<Profile>,
     plot_data: PlotRecorder,
@@ -248,6 +257,9 @@ pub fn execute_job(job: &Job, opts: &RunOptions) -> Result<RunReport, RunError> 
     let mut metrics = MetricsRecorder::new(job.metrics.clone(), &opts.out_dir);
     let mut plotter = PlotRecorder::new(plot_panels(&job.metrics, &engine), &plot);
     let mut progress = Progress(progress_bar(engine.steps(), opts.progress));
+    let mut mcap = job
+        .mcap
+        .then(|| McapRecorder::new(opts.out_dir.join("run.mcap"), &meta));
     let mut pacer = match opts.realtime {
         Some(f) => Some(Pacer::new(
             Duration::try_from_secs_f64(engine.step_size() / f).map_err(|_| {
@@ -264,6 +276,9 @@ pub fn execute_job(job: &Job, opts: &RunOptions) -> Result<RunReport, RunError> 
         vec![&mut csv_writer, &mut metrics, &mut plotter, &mut progress];
     if let Some(t) = telemetry.as_mut() {
         observers.push(t);
+    }
+    if let Some(m) = mcap.as_mut() {
+        observers.push(m);
     }
     if let Some(p) = pacer.as_mut() {
         observers.push(p);
@@ -293,6 +308,13 @@ pub fn execute_job(job: &Job, opts: &RunOptions) -> Result<RunReport, RunError> 
     if let Ok(Ended::Interrupted { signal }) = outcome {
         summary["outcome"]["signal"] = signal_name(signal).into();
     }
+    let mcap_path = match mcap.as_mut() {
+        Some(m) => {
+            m.close(&metrics, state)?;
+            Some(m.path().to_path_buf())
+        }
+        None => None,
+    };
     let profile = engine.profile();
     if let Some(p) = &profile {
         summary["profile"] = serde_json::json!(p);
@@ -312,6 +334,7 @@ pub fn execute_job(job: &Job, opts: &RunOptions) -> Result<RunReport, RunError> 
         csv,
         run_json,
         plot,
+        mcap: mcap_path,
         profile,
         plot_data: plotter,
     })

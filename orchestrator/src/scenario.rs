@@ -60,6 +60,14 @@ pub struct RunSection {
     /// `jacobi` (every component steps from the values of the previous communication point).
     #[serde(default)]
     pub algorithm: Algorithm,
+    /// Write `run.mcap` beside `signals.csv` (for Foxglove, PlotJuggler, Rerun); `cosim run
+    /// --no-mcap` turns it off.
+    #[serde(default = "yes")]
+    pub mcap: bool,
+}
+
+fn yes() -> bool {
+    true
 }
 
 pub use crate::system::model::Algorithm;

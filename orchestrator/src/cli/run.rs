@@ -106,6 +106,9 @@ pub struct Args {
     /// Do not open a Zenoh session.
     #[arg(long)]
     pub no_telemetry: bool,
+    /// Do not write run.mcap (the scenario's run.mcap = false does the same).
+    #[arg(long)]
+    pub no_mcap: bool,
     /// Zenoh endpoint to listen on, e.g. tcp/127.0.0.1:7447 (repeatable; overrides telemetry.listen).
     #[arg(long, value_name = "ENDPOINT")]
     pub listen: Vec<String>,
@@ -177,6 +180,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
             telemetry,
             metrics: Vec::new(),
             source: "ssp",
+            mcap: !args.no_mcap,
         };
         opened = Some(o);
         let out = args
@@ -205,6 +209,9 @@ pub fn run(args: Args) -> Result<ExitCode> {
         }
         configure_telemetry(&mut scenario.telemetry, &args);
         let out = default_out_dir(&scenario, args.out.as_deref());
+        if args.no_mcap {
+            scenario.run.mcap = false;
+        }
         (Job::from_scenario(&scenario), out)
     };
     let stop = StopFlag::new();
@@ -241,11 +248,15 @@ pub fn run(args: Args) -> Result<ExitCode> {
             print_metrics(m);
         }
         println!(
-            "results: {}  ({}, {}, {})",
+            "results: {}  ({}, {}, {}{})",
             opts.out_dir.display(),
             report.csv.display(),
             report.run_json.display(),
-            report.plot.display()
+            report.plot.display(),
+            report
+                .mcap
+                .as_ref()
+                .map_or_else(String::new, |m| format!(", {}", m.display()))
         );
     }
     if let Some(p) = &report.profile {

@@ -333,6 +333,8 @@ fn execute_one(
         }
         Ok(mut scenario) => {
             scenario.telemetry.enabled = false;
+            // A study's runs are read through their results, not watched: no run.mcap.
+            scenario.run.mcap = false;
             let run_opts = RunOptions {
                 stop: opts.stop.clone(),
                 ..RunOptions::new(folder)
