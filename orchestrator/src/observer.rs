@@ -2,8 +2,8 @@
 //! through one interface, as libcosim's observers do. The CSV writer ([`crate::csv::CsvWriter`]),
 //! the step-response metrics ([`crate::metrics::MetricsRecorder`]), the plot decimator
 //! ([`crate::plot::PlotRecorder`]), the Zenoh telemetry ([`crate::telemetry::Telemetry`]), the
-//! progress bar and the real-time pacing are observers; so is the in-memory [`Recording`] that
-//! tests use. An MCAP writer would be one more.
+//! progress bar, the real-time pacing and the MCAP writer ([`crate::mcap::McapRecorder`]) are
+//! observers; so is the in-memory [`Recording`] that tests use.
 //!
 //! Life cycle of one run ([`crate::engine::Engine::run`]): `start` once with the bus layout,
 //! `step` once per communication point (k = 0, 1, …, with the bus values in the order of the
