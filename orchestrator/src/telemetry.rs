@@ -115,6 +115,45 @@ pub fn zenoh_config(cfg: &TelemetrySection) -> Result<zenoh::Config> {
     Ok(config)
 }
 
+/// Opens the Zenoh session. A peer whose listen endpoint is taken (another `cosim run` on this
+/// machine listens there) joins that run's network instead: it connects to the endpoint and
+/// listens on a free port of the same address, so subscribers of the first run see both runs,
+/// each under its own key.
+fn open_session(cfg: &TelemetrySection) -> Result<zenoh::Session> {
+    let open = |cfg: &TelemetrySection| -> Result<zenoh::Session> {
+        zenoh::open(zenoh_config(cfg)?)
+            .wait()
+            .map_err(|e| TelemetryError::Open {
+                listen: cfg.listen.clone(),
+                connect: cfg.connect.clone(),
+                reason: e.to_string(),
+            })
+    };
+    match open(cfg) {
+        Err(TelemetryError::Open { reason, .. })
+            if cfg.mode == "peer" && !cfg.listen.is_empty() && reason.contains("in use") =>
+        {
+            let mut joined = cfg.clone();
+            joined.connect.extend(cfg.listen.iter().cloned());
+            joined.listen = cfg.listen.iter().map(|e| any_port(e)).collect();
+            eprintln!(
+                "cosim: note: {} is taken (another cosim run?): joining its Zenoh network",
+                cfg.listen.join(", ")
+            );
+            open(&joined)
+        }
+        other => other,
+    }
+}
+
+/// `tcp/127.0.0.1:7447` → `tcp/127.0.0.1:0` (a free port chosen by the system).
+fn any_port(endpoint: &str) -> String {
+    match endpoint.rsplit_once(':') {
+        Some((address, port)) if port.chars().all(|c| c.is_ascii_digit()) => format!("{address}:0"),
+        _ => endpoint.to_string(),
+    }
+}
+
 impl Telemetry {
     /// Opens the session, declares the publishers and the metadata queryable, and puts the
     /// metadata once.
@@ -124,14 +163,7 @@ impl Telemetry {
         signal_names: &[String],
         meta_json: String,
     ) -> Result<Self> {
-        let config = zenoh_config(cfg)?;
-        let session = zenoh::open(config)
-            .wait()
-            .map_err(|e| TelemetryError::Open {
-                listen: cfg.listen.clone(),
-                connect: cfg.connect.clone(),
-                reason: e.to_string(),
-            })?;
+        let session = open_session(cfg)?;
         let base = format!("{}/{run}", cfg.prefix);
         let frame = session
             .declare_publisher(format!("{base}/frame"))
