@@ -120,6 +120,11 @@ pub fn zenoh_config(cfg: &TelemetrySection) -> Result<zenoh::Config> {
 /// listens on a free port of the same address, so subscribers of the first run see both runs,
 /// each under its own key.
 fn open_session(cfg: &TelemetrySection) -> Result<zenoh::Session> {
+    for endpoint in cfg.listen.iter().chain(&cfg.connect) {
+        if let Some(warning) = exposure_warning(endpoint) {
+            eprintln!("cosim: warning: {warning}");
+        }
+    }
     let open = |cfg: &TelemetrySection| -> Result<zenoh::Session> {
         zenoh::open(zenoh_config(cfg)?)
             .wait()
@@ -144,6 +149,30 @@ fn open_session(cfg: &TelemetrySection) -> Result<zenoh::Session> {
         }
         other => other,
     }
+}
+
+/// A warning for an endpoint that leaves the machine unencrypted: a `tcp/` or `udp/` endpoint
+/// whose host is not a loopback address (`127.x`, `::1`, `localhost`).
+pub fn exposure_warning(endpoint: &str) -> Option<String> {
+    let (proto, rest) = endpoint.split_once('/')?;
+    if !matches!(proto, "tcp" | "udp" | "ws") {
+        return None;
+    }
+    let host = rest
+        .rsplit_once(':')
+        .map_or(rest, |(h, _)| h)
+        .trim_start_matches('[')
+        .trim_end_matches(']');
+    let loopback = host == "localhost"
+        || host
+            .parse::<std::net::IpAddr>()
+            .is_ok_and(|ip| ip.is_loopback());
+    (!loopback).then(|| {
+        format!(
+            "Zenoh endpoint {endpoint} is not on loopback and not encrypted: anyone on that \
+             network can read and publish this run's keys (keep to 127.0.0.1, or use TLS)"
+        )
+    })
 }
 
 /// `tcp/127.0.0.1:7447` → `tcp/127.0.0.1:0` (a free port chosen by the system).
@@ -333,6 +362,29 @@ pub fn decode_frame(bytes: &[u8]) -> Option<(u64, Vec<f64>)> {
 
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn endpoints_off_loopback_without_tls_are_warned_of() {
+        use super::exposure_warning;
+        for quiet in [
+            "tcp/127.0.0.1:7447",
+            "tcp/[::1]:7447",
+            "tcp/localhost:7447",
+            "tls/10.0.0.2:7447",
+        ] {
+            assert_eq!(exposure_warning(quiet), None, "{quiet}");
+        }
+        for loud in [
+            "tcp/0.0.0.0:7447",
+            "tcp/10.0.0.2:7447",
+            "udp/192.168.1.5:7447",
+        ] {
+            assert!(
+                exposure_warning(loud).is_some_and(|w| w.contains(loud)),
+                "{loud}"
+            );
+        }
+    }
+
     use super::*;
 
     #[test]

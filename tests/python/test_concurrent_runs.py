@@ -51,3 +51,44 @@ def test_a_second_run_joins_the_first_runs_network(cosim_bin, tmp_path):
     # Both runs' frames arrived (the second's from its start; congestion control may drop a few).
     assert counts.get("cosim/second/frame", 0) > 500, counts
     assert counts.get("cosim/first/frame", 0) > 100, counts
+
+
+def test_a_client_run_publishes_through_a_router(cosim_bin, tmp_path):
+    """Client mode through a router: a Python zenoh session in router mode on loopback; cosim
+    runs as a client connected to it (listening nowhere); a second client subscribed at the
+    router gets every frame and the metadata."""
+    built(FMU_DIR / "pi.fmu", "cargo fmu")
+    port = free_port()
+    endpoint = f"tcp/127.0.0.1:{port}"
+    router_conf = zenoh.Config()
+    router_conf.insert_json5("mode", '"router"')
+    router_conf.insert_json5("listen/endpoints", json.dumps([endpoint]))
+    router_conf.insert_json5("scouting/multicast/enabled", "false")
+    client_conf = zenoh.Config()
+    client_conf.insert_json5("mode", '"client"')
+    client_conf.insert_json5("connect/endpoints", json.dumps([endpoint]))
+    client_conf.insert_json5("scouting/multicast/enabled", "false")
+    frames, metas, lock = [], [], threading.Lock()
+
+    def on_frame(sample):
+        with lock:
+            frames.append(bytes(sample.payload.to_bytes()))
+
+    with zenoh.open(router_conf), zenoh.open(client_conf) as client:
+        subs = [client.declare_subscriber("cosim/routed/frame", on_frame),
+                client.declare_subscriber("cosim/routed/meta", lambda s: metas.append(s.payload.to_bytes()))]
+        p = subprocess.run(
+            [str(cosim_bin), "run", str(ROOT / "scenarios" / "crane_pi.toml"), "--set", "name=routed",
+             "--set", 'telemetry.mode="client"', "--set", "telemetry.listen=[]", "--connect", endpoint,
+             "--wait-for-subscriber", "20", "--realtime", "10", "--quiet", "--out", str(tmp_path / "run")],
+            capture_output=True, text=True, timeout=120)
+        deadline = time.time() + 10
+        while len(frames) < 1001 and time.time() < deadline:
+            time.sleep(0.05)
+        for s in subs:
+            s.undeclare()
+    assert p.returncode == 0, p.stderr
+    assert metas and json.loads(metas[0])["name"] == "routed"
+    # Paced at 10x real time the loop never outruns the network: every frame arrives.
+    steps = sorted(int.from_bytes(f[:8], "little") for f in frames)
+    assert steps == list(range(1001)), f"{len(steps)} frames"
