@@ -310,6 +310,23 @@ pub struct TelemetrySection {
     pub prefix: String,
     /// Also publish each signal on its own key `…/signal/<name>`.
     pub per_signal: bool,
+    /// TLS for `tls/host:port` endpoints.
+    pub tls: Option<TlsSection>,
+}
+
+/// Zenoh TLS (`[telemetry.tls]`): the certificate and key this run presents, and the CA it
+/// trusts; with `mutual`, peers must present a certificate of that CA too (mutual TLS).
+#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct TlsSection {
+    /// PEM certificate (chain) of this run.
+    pub certificate: PathBuf,
+    /// PEM private key of that certificate.
+    pub private_key: PathBuf,
+    /// PEM certificate of the CA that signs the peers' (and routers') certificates.
+    pub root_ca: PathBuf,
+    #[serde(default)]
+    pub mutual: bool,
 }
 
 impl Default for TelemetrySection {
@@ -322,6 +339,7 @@ impl Default for TelemetrySection {
             multicast_scouting: false,
             prefix: "cosim".into(),
             per_signal: false,
+            tls: None,
         }
     }
 }

@@ -112,6 +112,28 @@ pub fn zenoh_config(cfg: &TelemetrySection) -> Result<zenoh::Config> {
         "scouting/multicast/enabled",
         cfg.multicast_scouting.to_string(),
     )?;
+    if let Some(tls) = &cfg.tls {
+        let path = |p: &std::path::Path| serde_json::to_string(&p.display().to_string());
+        let (cert, key, ca) = (
+            path(&tls.certificate)?,
+            path(&tls.private_key)?,
+            path(&tls.root_ca)?,
+        );
+        for (k, v) in [
+            ("listen_certificate", &cert),
+            ("listen_private_key", &key),
+            ("connect_certificate", &cert),
+            ("connect_private_key", &key),
+            ("root_ca_certificate", &ca),
+        ] {
+            set(&mut config, &format!("transport/link/tls/{k}"), v.clone())?;
+        }
+        set(
+            &mut config,
+            "transport/link/tls/enable_mtls",
+            tls.mutual.to_string(),
+        )?;
+    }
     Ok(config)
 }
 

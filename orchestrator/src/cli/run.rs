@@ -10,7 +10,7 @@ use crate::interrupt::{StopFlag, exit_status, signal_name};
 use crate::metrics::StepMetrics;
 use crate::overrides::parse_override;
 use crate::runner::{Job, RunOptions, default_out_dir, execute_job};
-use crate::scenario::{Scenario, TelemetrySection};
+use crate::scenario::{Scenario, TelemetrySection, TlsSection};
 use crate::ssp;
 use crate::system::model::Algorithm;
 
@@ -115,6 +115,18 @@ pub struct Args {
     /// Zenoh endpoint to connect to, e.g. a router's tcp/10.0.0.2:7447 (repeatable).
     #[arg(long, value_name = "ENDPOINT")]
     pub connect: Vec<String>,
+    /// TLS: this run's PEM certificate, for tls/HOST:PORT endpoints (with --tls-key, --tls-ca).
+    #[arg(long, value_name = "PEM", requires_all = ["tls_key", "tls_ca"])]
+    pub tls_cert: Option<PathBuf>,
+    /// TLS: the certificate's PEM private key.
+    #[arg(long, value_name = "PEM", requires_all = ["tls_cert", "tls_ca"])]
+    pub tls_key: Option<PathBuf>,
+    /// TLS: the PEM certificate of the CA that signs the peers' certificates.
+    #[arg(long, value_name = "PEM", requires_all = ["tls_cert", "tls_key"])]
+    pub tls_ca: Option<PathBuf>,
+    /// TLS: require peers to present a certificate of that CA too (mutual TLS).
+    #[arg(long, requires = "tls_cert")]
+    pub tls_mutual: bool,
     /// Before stepping, wait up to this many seconds for a subscriber of the frame key.
     #[arg(long, value_name = "SECONDS", default_value_t = 0.0)]
     pub wait_for_subscriber: f64,
@@ -312,6 +324,16 @@ fn configure_telemetry(t: &mut TelemetrySection, args: &Args) {
     }
     if !args.connect.is_empty() {
         t.connect = args.connect.clone();
+    }
+    if let (Some(certificate), Some(private_key), Some(root_ca)) =
+        (&args.tls_cert, &args.tls_key, &args.tls_ca)
+    {
+        t.tls = Some(TlsSection {
+            certificate: certificate.clone(),
+            private_key: private_key.clone(),
+            root_ca: root_ca.clone(),
+            mutual: args.tls_mutual,
+        });
     }
 }
 
