@@ -129,7 +129,7 @@ fn peak_memory_of_a_sweep_does_not_grow_with_its_runs() {
         many_kib as f64 / 1024.0
     );
     // What grows with the runs is the plan (an id and the overrides per run) and the merge's
-    // few numbers per run: measured with the release build, 18.3 MB at 1 000 runs and 25.5 MB
+    // few numbers per run: measured with the release build, 18.0 MB at 1 000 runs and 24.8 MB
     // at 10 000 (0.8 kB per run, allocator slack included). Holding each run's curves, as the
     // sweep did before, would add some 10 kB per run and signal.
     assert!(
