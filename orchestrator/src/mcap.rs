@@ -26,7 +26,8 @@ use crate::metrics::StepMetrics;
 use crate::observer::{Observer, Outcome, RecordingError};
 use crate::rows::{BlockSink, FlushPolicy, RowThread};
 
-/// One component's channel: its id and, per field, the bus index.
+/// One component's channel: its id and, per field, its JSON key (quoted once, here) and bus
+/// index.
 #[derive(Debug)]
 struct Channel {
     id: u16,
@@ -181,6 +182,11 @@ impl McapRecorder {
             let id = w
                 .add_channel(schema_id, &format!("/{component}"), "json", &metadata)
                 .map_err(err)?;
+            // Field names are MJCF and FMU variable names: quote them as JSON does, once.
+            let fields = fields
+                .into_iter()
+                .map(|(f, i)| (serde_json::to_string(&f).unwrap_or_default(), i))
+                .collect();
             channels.push(Channel { id, fields });
         }
         let metrics_schema = serde_json::json!({
@@ -269,10 +275,8 @@ impl McapSink {
             self.buffer.clear();
             self.buffer.extend_from_slice(b"{\"time\":");
             push_number(&mut self.buffer, t);
-            for (field, i) in &c.fields {
+            for (key, i) in &c.fields {
                 self.buffer.push(b',');
-                // Field names are MJCF and FMU variable names: quote them as JSON does.
-                let key = serde_json::to_string(field).unwrap_or_default();
                 self.buffer.extend_from_slice(key.as_bytes());
                 self.buffer.push(b':');
                 push_number(&mut self.buffer, values[*i]);

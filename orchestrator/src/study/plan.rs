@@ -265,11 +265,6 @@ impl Plan {
         }
         Ok(path)
     }
-
-    /// The run of this id.
-    pub fn run(&self, id: &str) -> Option<&PlannedRun> {
-        self.runs.iter().find(|r| r.id == id)
-    }
 }
 
 /// SHA-256 of a file, in hex.
