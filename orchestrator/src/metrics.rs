@@ -73,7 +73,10 @@ pub fn step_metrics(
     if n < 2 || y.len() != n || r.len() != n {
         return None;
     }
-    let k0 = t.iter().position(|&ti| ti >= step_time).unwrap_or(0);
+    // A step the record never reaches (a run stopped before it) has an empty window: no
+    // integral, no deviation, no time figures.
+    let reached = t.iter().position(|&ti| ti >= step_time);
+    let k0 = reached.unwrap_or(n - 1);
     let y0 = y[k0];
     let r_final = r[n - 1];
     // The window from the step on, with its time measured from the step.
@@ -101,6 +104,11 @@ pub fn step_metrics(
         peak_deviation: 0.0,
         deviation_settling_time: None,
     };
+    if reached.is_none() {
+        metrics.iae = 0.0;
+        metrics.ise = 0.0;
+        return Some(metrics);
+    }
     let deviation = |k: usize| (y[k] - y0).abs();
     metrics.peak_deviation = (k0..n).map(deviation).fold(0.0, f64::max);
     metrics.deviation_settling_time = settle(t, k0, step_time, |k| {
@@ -371,7 +379,7 @@ impl StreamedStepMetrics {
     }
 
     fn begin_second(&self) -> Second {
-        // As `step_metrics`: no sample at or after the step time means the whole record.
+        // No sample at or after the step time: `result` reports an empty window.
         let (k0, y0, peak) = match self.k0 {
             Some(k0) => (k0, self.y_at_k0, self.peak_from_k0),
             None => (0, self.y_first, self.peak_from_first),
@@ -466,6 +474,14 @@ impl StreamedStepMetrics {
             peak_deviation: s.peak,
             deviation_settling_time: s.deviation.time,
         };
+        if !self.reached_step() {
+            // As `step_metrics`: a step after the record has an empty window.
+            m.iae = 0.0;
+            m.ise = 0.0;
+            m.peak_deviation = 0.0;
+            m.deviation_settling_time = None;
+            return Some(m);
+        }
         if s.steps {
             m.rise_time = match (s.rise_lo, s.rise_hi) {
                 (Some(lo), Some(hi)) => Some(hi - lo).filter(|v| v.is_finite()),
@@ -767,6 +783,17 @@ mod tests {
 
     /// A decaying oscillation after a disturbance at t = 1 s: y = A·e^(−σx)·sin(ωx), x = t − 1,
     /// whose peak is at x* = atan(ω/σ)/ω.
+    #[test]
+    fn a_step_after_the_record_has_an_empty_window() {
+        let t: Vec<f64> = (0..50).map(|k| f64::from(k) * 1e-3).collect();
+        let y = vec![0.3; t.len()];
+        let r = vec![0.0; t.len()];
+        let m = step_metrics(&t, &y, &r, 0.5, true).unwrap();
+        assert_eq!(m.deviation_settling_time, None);
+        assert_eq!((m.settling_time, m.rise_time), (None, None));
+        assert_eq!((m.iae, m.ise, m.peak_deviation), (0.0, 0.0, 0.0));
+    }
+
     #[test]
     fn disturbance_peak_and_deviation_settling() {
         let (a, sigma, w) = (0.5, 2.0, 20.0);

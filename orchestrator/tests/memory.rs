@@ -7,9 +7,10 @@
 //! `COSIM_RSS_STOP_TIME` (default 200 s); the measurement the README quotes is
 //! `COSIM_RSS_STOP_TIME=2000 cargo test -p orchestrator --test memory -- --nocapture`.
 //!
-//! The same holds for `cosim sweep` over the number of runs: results stream to disk, one
-//! folder per run, and the merge holds a few numbers per run. The large sweep's size is
-//! `COSIM_RSS_SWEEP_RUNS` (default 1000; the README quotes 10 000).
+//! The same holds for `cosim sweep` over the number of runs: the plan streams from its design
+//! and its file, results stream to disk, one folder per run, and the merge spills the metric
+//! values to a file, holding one column at a time for the percentiles. The large sweep's size is
+//! `COSIM_RSS_SWEEP_RUNS` (default 3000, against 300; the README quotes 10 000).
 #![allow(clippy::unwrap_used)]
 
 use std::path::{Path, PathBuf};
@@ -107,14 +108,17 @@ fn sweep_peak_rss_kib(runs: usize, dir: &Path) -> i64 {
     peak_rss_of(c)
 }
 
+/// The small sweep's runs.
+const FEW: usize = 300;
+
 #[test]
 fn peak_memory_of_a_sweep_does_not_grow_with_its_runs() {
     let many: usize = std::env::var("COSIM_RSS_SWEEP_RUNS")
         .ok()
         .and_then(|v| v.parse().ok())
-        .unwrap_or(1000);
+        .unwrap_or(3000);
     let dir = tempfile::tempdir().unwrap();
-    let few_kib = sweep_peak_rss_kib(100, &dir.path().join("few"));
+    let few_kib = sweep_peak_rss_kib(FEW, &dir.path().join("few"));
     let many_kib = sweep_peak_rss_kib(many, &dir.path().join("many"));
     let rows = std::fs::read_to_string(dir.path().join("many/sweep.csv"))
         .unwrap()
@@ -123,17 +127,18 @@ fn peak_memory_of_a_sweep_does_not_grow_with_its_runs() {
         .count();
     assert_eq!(rows, many + 1, "every run and the nominal one finished");
     println!(
-        "peak RSS of `cosim sweep` (crane_pi, 0.05 s runs): {:.1} MB at 100 runs, {:.1} MB at \
+        "peak RSS of `cosim sweep` (crane_pi, 0.05 s runs): {:.1} MB at {FEW} runs, {:.1} MB at \
          {many} runs",
         few_kib as f64 / 1024.0,
         many_kib as f64 / 1024.0
     );
-    // What grows with the runs is the plan (an id and the overrides per run) and the merge's
-    // few numbers per run: measured with the release build, 18.0 MB at 1 000 runs and 24.8 MB
-    // at 10 000 (0.8 kB per run, allocator slack included). Holding each run's curves, as the
-    // sweep did before, would add some 10 kB per run and signal.
+    // Nothing is held per run but, for the percentiles, one column of 8-byte values: measured
+    // with the release build, 18.1 MB at 1 000 runs and 18.5 MB at 10 000. Holding the plan and
+    // the merge's values in memory, as the sweep did before, grew by 0.7 kB per run (24.8 MB at
+    // 10 000), so 2 700 more runs would add some 1.9 MB: twice what this bound allows (which
+    // leaves room for the 0.3 to 0.6 MB the allocator's peak varies by between processes).
     assert!(
-        (many_kib as f64) < 1.2 * few_kib as f64 + 4096.0,
-        "peak RSS {many_kib} KiB at {many} runs vs {few_kib} KiB at 100"
+        many_kib < few_kib + 1024,
+        "peak RSS {many_kib} KiB at {many} runs vs {few_kib} KiB at {FEW}"
     );
 }

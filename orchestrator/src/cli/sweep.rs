@@ -10,6 +10,7 @@ use anyhow::{Context, Result};
 use crate::interrupt::{StopFlag, exit_status, signal_name};
 use crate::runner::default_out_dir;
 use crate::scenario::Scenario;
+use crate::study::StudyError;
 use crate::study::design::Design;
 use crate::study::execute::{FIELDS, ShardOptions, run_shard};
 use crate::study::merge::{MergeReport, label, merge};
@@ -226,7 +227,7 @@ fn plan(args: PlanArgs) -> Result<ExitCode> {
     println!(
         "{}: {} runs of {} varying {}",
         args.out.display(),
-        plan.runs.len(),
+        plan.len,
         args.scenario.display(),
         plan.keys.join(", ")
     );
@@ -304,8 +305,6 @@ fn local(args: LocalArgs) -> Result<ExitCode> {
     let opts = args.exec.options(&stop);
     let started = std::time::Instant::now();
     run_shard(&plan, &plan.scenario, Shard::ALL, &sweep_dir, &opts)?;
-    // The merge reads the plan from the folder: one copy in memory, not two.
-    drop(plan);
     let elapsed = started.elapsed().as_secs_f64();
     let report = merge(
         std::slice::from_ref(&sweep_dir),
@@ -331,13 +330,16 @@ fn clear_previous(dir: &Path) -> Result<()> {
         // write, nothing else.
         return Ok(());
     };
-    for run in &old.runs {
+    old.each_run(|_, run| {
         let folder = dir.join(&run.id);
         if folder.is_dir() {
-            std::fs::remove_dir_all(&folder)
-                .with_context(|| format!("cannot remove '{}'", folder.display()))?;
+            std::fs::remove_dir_all(&folder).map_err(|source| StudyError::Write {
+                path: folder,
+                source,
+            })?;
         }
-    }
+        Ok(())
+    })?;
     std::fs::remove_file(&plan_file)
         .with_context(|| format!("cannot remove '{}'", plan_file.display()))?;
     Ok(())

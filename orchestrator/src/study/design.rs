@@ -227,83 +227,94 @@ impl Design {
 
     /// The nominal runs of a random design: each grid point (or the scenario as it is, when
     /// there is no grid) without random perturbation, in the order of the grid's keys.
-    pub fn nominals(&self) -> Vec<Vec<Value>> {
-        if self.samples.is_empty() {
-            Vec::new()
+    pub fn nominals(&self) -> impl Iterator<Item = Vec<Value>> + '_ {
+        let points = if self.samples.is_empty() {
+            0
         } else {
-            cartesian(&self.grid)
+            self.grid.iter().map(|(_, v)| v.len()).product()
+        };
+        (0..points).map(|g| grid_point(&self.grid, g))
+    }
+
+    /// The number of runs [`value_rows`](Self::value_rows) gives.
+    pub fn run_count(&self) -> usize {
+        let points: usize = self.grid.iter().map(|(_, v)| v.len()).product();
+        if self.samples.is_empty() {
+            points
+        } else {
+            points * self.runs
         }
     }
 
     /// The runs' values, in the order of [`keys`](Self::keys): every grid point (the last
     /// axis varying fastest) with the same `runs` random samples (common random numbers, so
-    /// that grid points compare on equal perturbations).
-    pub fn expand(&self) -> Vec<Vec<Value>> {
-        let points = cartesian(&self.grid);
-        if self.samples.is_empty() {
-            return points;
-        }
-        let draws = self.draw();
-        points
-            .iter()
-            .flat_map(|p| {
-                draws.iter().map(move |d| {
-                    let mut v = p.clone();
-                    v.extend(d.iter().cloned());
-                    v
-                })
-            })
-            .collect()
+    /// that grid points compare on equal perturbations). Made one run at a time, so that a
+    /// plan of any size is written without being held: independent draws jump the generator
+    /// straight to their position; a Latin hypercube keeps its strata (8 bytes per run and
+    /// sampled key), which no design can avoid.
+    pub fn value_rows(&self) -> impl Iterator<Item = Vec<Value>> + '_ {
+        let lhs = self.lhs.then(|| self.latin_hypercube());
+        let draws = if self.samples.is_empty() {
+            1
+        } else {
+            self.runs
+        };
+        (0..self.run_count()).map(move |i| {
+            let mut row = grid_point(&self.grid, i / draws);
+            for (j, (_, d)) in self.samples.iter().enumerate() {
+                let r = i % draws;
+                let u = match &lhs {
+                    Some(q) => q[j][r],
+                    // The r-th draw of key j is the (j·runs + r + 1)-th of the stream.
+                    None => SplitMix64::at(self.seed, (j * self.runs + r) as u64).open_unit(),
+                };
+                row.push(d.at(u));
+            }
+            row
+        })
     }
 
-    /// `runs` rows of one value per sampled key.
-    fn draw(&self) -> Vec<Vec<Value>> {
+    /// Every run's values at once (for tests and small designs).
+    #[cfg(test)]
+    pub fn expand(&self) -> Vec<Vec<Value>> {
+        self.value_rows().collect()
+    }
+
+    /// quantiles[key][run] of a Latin hypercube: each key's `runs` strata shuffled, and a
+    /// uniform draw within each.
+    fn latin_hypercube(&self) -> Vec<Vec<f64>> {
         let mut rng = SplitMix64(self.seed);
         let n = self.runs;
-        // quantiles[key][run]
-        let quantiles: Vec<Vec<f64>> = self
-            .samples
+        self.samples
             .iter()
             .map(|_| {
-                if self.lhs {
-                    let mut strata: Vec<usize> = (0..n).collect();
-                    for i in (1..n).rev() {
-                        let j = (rng.next_unit() * (i + 1) as f64) as usize;
-                        strata.swap(i, j.min(i));
-                    }
-                    strata
-                        .into_iter()
-                        .map(|s| (s as f64 + rng.next_open_unit()) / n as f64)
-                        .collect()
-                } else {
-                    (0..n).map(|_| rng.next_open_unit()).collect()
+                let mut strata: Vec<usize> = (0..n).collect();
+                for i in (1..n).rev() {
+                    let j = (rng.next_unit() * (i + 1) as f64) as usize;
+                    strata.swap(i, j.min(i));
                 }
-            })
-            .collect();
-        (0..n)
-            .map(|i| {
-                self.samples
-                    .iter()
-                    .zip(&quantiles)
-                    .map(|((_, d), q)| d.at(q[i]))
+                strata
+                    .into_iter()
+                    .map(|s| (s as f64 + rng.next_open_unit()) / n as f64)
                     .collect()
             })
             .collect()
     }
 }
 
-fn cartesian(axes: &[(String, Vec<Value>)]) -> Vec<Vec<Value>> {
-    axes.iter().fold(vec![Vec::new()], |acc, (_, values)| {
-        acc.iter()
-            .flat_map(|prefix| {
-                values.iter().map(move |v| {
-                    let mut p = prefix.clone();
-                    p.push(v.clone());
-                    p
-                })
-            })
-            .collect()
-    })
+/// The `g`-th point of the grid, the last axis varying fastest.
+fn grid_point(axes: &[(String, Vec<Value>)], mut g: usize) -> Vec<Value> {
+    let mut point: Vec<Value> = axes
+        .iter()
+        .rev()
+        .map(|(_, values)| {
+            let v = values[g % values.len()].clone();
+            g /= values.len();
+            v
+        })
+        .collect();
+    point.reverse();
+    point
 }
 
 /// SplitMix64 (Steele, Lea and Flood 2014): small, fast, and fixed forever.
@@ -311,6 +322,16 @@ fn cartesian(axes: &[(String, Vec<Value>)]) -> Vec<Vec<Value>> {
 struct SplitMix64(u64);
 
 impl SplitMix64 {
+    /// The generator after `n` draws from `seed`: its state only counts (`seed + n·γ`).
+    fn at(seed: u64, n: u64) -> Self {
+        Self(seed.wrapping_add(n.wrapping_mul(0x9E37_79B9_7F4A_7C15)))
+    }
+
+    /// The next draw as [`next_open_unit`](Self::next_open_unit), by value.
+    fn open_unit(mut self) -> f64 {
+        self.next_open_unit()
+    }
+
     fn next_u64(&mut self) -> u64 {
         self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
         let mut z = self.0;
@@ -388,6 +409,28 @@ mod tests {
             .iter()
             .map(|v| v[k].as_float().unwrap_or(f64::NAN))
             .collect()
+    }
+
+    #[test]
+    fn a_jump_lands_where_the_draws_in_turn_do() {
+        let mut rng = SplitMix64(42);
+        for n in 0..100 {
+            assert_eq!(SplitMix64::at(42, n).open_unit(), rng.next_open_unit());
+        }
+    }
+
+    #[test]
+    fn the_grid_varies_its_last_axis_fastest() {
+        let d = Design::parse(&["a=1,2".into(), "b=3,4,5".into()], &[], None, 0, false)
+            .unwrap_or_default();
+        let ints: Vec<Vec<i64>> = d
+            .expand()
+            .iter()
+            .map(|r| r.iter().filter_map(Value::as_integer).collect())
+            .collect();
+        let want = [[1, 3], [1, 4], [1, 5], [2, 3], [2, 4], [2, 5]];
+        assert_eq!(ints, want.map(Vec::from).to_vec());
+        assert_eq!(d.run_count(), 6);
     }
 
     #[test]

@@ -6,7 +6,7 @@
 
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
-use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{SystemTime, UNIX_EPOCH};
 
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
@@ -194,30 +194,32 @@ pub fn run_shard(
         source,
     })?;
     claim_folder(plan, out)?;
+    // Pass 1: what is done, what is left (a folder without its result is a run cut off
+    // mid-way: cleared, to be redone from the start).
     let mut report = ShardReport::default();
-    let mut todo: Vec<&PlannedRun> = Vec::new();
-    for (k, run) in plan.runs.iter().enumerate() {
+    let mut todo = 0;
+    plan.each_run(|k, run| {
         if !shard.holds(k) {
-            continue;
+            return Ok(());
         }
         let folder = out.join(&run.id);
         let done = RunResult::load(&folder.join(RESULT))
             .is_ok_and(|r| r.plan_sha256 == plan.plan_sha256 && r.id == run.id);
         if done {
             report.skipped += 1;
-            continue;
+        } else {
+            todo += 1;
+            if folder.exists() {
+                std::fs::remove_dir_all(&folder).map_err(|source| StudyError::Write {
+                    path: folder.clone(),
+                    source,
+                })?;
+            }
         }
-        if folder.exists() {
-            // A run cut off mid-way: redo it from a clean folder.
-            std::fs::remove_dir_all(&folder).map_err(|source| StudyError::Write {
-                path: folder.clone(),
-                source,
-            })?;
-        }
-        todo.push(run);
-    }
+        Ok(())
+    })?;
 
-    let progress = ProgressBar::new(todo.len() as u64);
+    let progress = ProgressBar::new(todo as u64);
     if !opts.progress {
         progress.set_draw_target(ProgressDrawTarget::hidden());
     } else if let Ok(style) =
@@ -225,25 +227,38 @@ pub fn run_shard(
     {
         progress.set_style(style.progress_chars("=> "));
     }
-    let next = AtomicUsize::new(0);
+    // Pass 2: the runs left, streamed from the plan to the workers through a short queue (a
+    // shard of any size holds a few runs at a time).
+    let jobs = opts.jobs.max(1).min(todo);
+    let (send, receive) = std::sync::mpsc::sync_channel::<PlannedRun>(2 * jobs.max(1));
+    let receive = Mutex::new(receive);
     // A shard's own error (a result that cannot be written) stops it starting more runs.
     let abort = AtomicBool::new(false);
     let tally = Mutex::new(report);
     let first_error: Mutex<Option<StudyError>> = Mutex::new(None);
-    std::thread::scope(|scope| {
-        for _ in 0..opts.jobs.max(1).min(todo.len()) {
+    let count_interrupted = || {
+        if let Ok(mut t) = tally.lock() {
+            t.interrupted += 1;
+        }
+    };
+    let fed = std::thread::scope(|scope| {
+        for _ in 0..jobs {
             scope.spawn(|| {
-                while let Some(run) = todo.get(next.fetch_add(1, Ordering::Relaxed)) {
+                loop {
+                    // The queue's lock only for the taking, not for the run.
+                    let next = match receive.lock() {
+                        Ok(r) => r.recv().ok(),
+                        Err(_) => None,
+                    };
+                    let Some(run) = next else { break };
                     if abort.load(Ordering::Relaxed) {
-                        break;
-                    }
-                    if opts.stop.requested().is_some() {
-                        if let Ok(mut t) = tally.lock() {
-                            t.interrupted += 1;
-                        }
                         continue;
                     }
-                    let done = execute_one(plan, scenario, shard, run, &out.join(&run.id), opts);
+                    if opts.stop.requested().is_some() {
+                        count_interrupted();
+                        continue;
+                    }
+                    let done = execute_one(plan, scenario, shard, &run, &out.join(&run.id), opts);
                     release_freed_memory();
                     if let Ok(mut t) = tally.lock() {
                         match &done {
@@ -265,11 +280,27 @@ pub fn run_shard(
                 }
             });
         }
+        let fed = plan.each_run(|k, run| {
+            if !shard.holds(k) || out.join(&run.id).join(RESULT).exists() {
+                return Ok(());
+            }
+            if abort.load(Ordering::Relaxed) {
+                return Ok(());
+            }
+            if opts.stop.requested().is_some() {
+                count_interrupted();
+                return Ok(());
+            }
+            send.send(run).map_err(|_| StudyError::Worker)
+        });
+        drop(send);
+        fed
     });
     progress.finish_and_clear();
     if let Some(e) = first_error.into_inner().ok().flatten() {
         return Err(e);
     }
+    fed?;
     tally.into_inner().map_err(|_| StudyError::Worker)
 }
 

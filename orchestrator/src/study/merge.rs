@@ -4,10 +4,10 @@
 //! band of the measured signal over all finished runs, the nominal run on top) and, for
 //! sweeps of a few runs, `sweep.svg` (every run overlaid).
 //!
-//! The merge reads one result at a time: what it holds grows with the number of runs only by
-//! a few numbers per run (the metric values whose percentiles it computes).
+//! The merge reads one result at a time and streams the plan: what it holds does not grow
+//! with the number of runs (see [`merge`]).
 
-use std::collections::{BTreeMap, BTreeSet, HashMap};
+use std::collections::{BTreeMap, BTreeSet};
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
 
@@ -61,106 +61,19 @@ impl MergeReport {
 
 /// Merges the shard folders `dirs` into `out`. With `allow_missing` (a local sweep that was
 /// interrupted), runs without a result are rows `not run`; otherwise they are an error.
+///
+/// Memory does not grow with the number of runs: the plan is streamed (three passes), each
+/// result is read, written out and dropped, and the metric values go to a spill file from
+/// which the percentiles are computed one column at a time (8 bytes per run, for that
+/// column only).
 pub fn merge(dirs: &[PathBuf], out: &Path, allow_missing: bool) -> Result<MergeReport, StudyError> {
     let Some(first) = dirs.first() else {
         return Err(StudyError::NoShards);
     };
-    let plan = Plan::load(&first.join("plan.json")).map_err(|e| match e {
-        StudyError::Read { .. } => StudyError::NotShard {
-            folder: first.clone(),
-        },
-        e => e,
-    })?;
-    // Pass 1: which folder holds each run (by its position in the plan); every problem at
-    // once. Only a folder index per run is kept.
-    let index: HashMap<&str, usize> = plan
-        .runs
-        .iter()
-        .enumerate()
-        .map(|(k, r)| (r.id.as_str(), k))
-        .collect();
-    let mut found: Vec<Option<usize>> = vec![None; plan.runs.len()];
-    let mut folders: Vec<&PathBuf> = Vec::new();
-    let mut problems: Vec<String> = Vec::new();
-    let mut shards: BTreeSet<String> = BTreeSet::new();
-    let mut t_end: f64 = 0.0;
-    // The metric entries (signal, unit), from the first result that has them: the scenario
-    // gives every run the same.
-    let mut names: Option<Vec<(String, String)>> = None;
-    let mut seen_dirs = BTreeSet::new();
-    for dir in dirs {
-        if !seen_dirs.insert(std::path::absolute(dir).unwrap_or_else(|_| dir.clone())) {
-            continue;
-        }
-        match Plan::load(&dir.join("plan.json")) {
-            Ok(p) if p.plan_sha256 == plan.plan_sha256 => {}
-            Ok(_) => {
-                problems.push(format!(
-                    "'{}' holds the runs of another plan than '{}'",
-                    dir.display(),
-                    first.display()
-                ));
-                continue;
-            }
-            Err(StudyError::Read { .. }) => {
-                return Err(StudyError::NotShard {
-                    folder: dir.clone(),
-                });
-            }
-            Err(e) => return Err(e),
-        }
-        let d = folders.len();
-        folders.push(dir);
-        for file in result_files(dir)? {
-            let file = file?;
-            let r = RunResult::load(&file)?;
-            let k = match index.get(r.id.as_str()) {
-                Some(&k) if r.plan_sha256 == plan.plan_sha256 => k,
-                _ => {
-                    problems.push(format!(
-                        "foreign run '{}' (of plan {})",
-                        file.display(),
-                        short(&r.plan_sha256)
-                    ));
-                    continue;
-                }
-            };
-            for c in &r.curves {
-                t_end = c.t.iter().map(|&t| f64::from(t)).fold(t_end, f64::max);
-            }
-            if !shards.contains(&r.shard) {
-                shards.insert(r.shard.clone());
-            }
-            if names.is_none() && !r.metrics.is_empty() {
-                names = Some(
-                    r.metrics
-                        .iter()
-                        .map(|m| (m.signal.clone(), m.unit.clone()))
-                        .collect(),
-                );
-            }
-            if let Some(other) = found[k].replace(d) {
-                problems.push(format!(
-                    "run '{}' twice: '{}' and '{}'",
-                    r.id,
-                    folders[other].join(&r.id).display(),
-                    file.display()
-                ));
-            }
-        }
-    }
-    // Directory order is the filesystem's: sort, so the message is the same everywhere.
-    problems.sort();
-    let missing: Vec<&str> = plan
-        .runs
-        .iter()
-        .zip(&found)
-        .filter(|(_, f)| f.is_none())
-        .map(|(r, _)| r.id.as_str())
-        .collect();
-    if !missing.is_empty() && !allow_missing {
-        problems.push(missing_problem(&plan, &missing, &shards));
-    }
+    let plan = shard_plan(first)?;
+    let scan = scan_folders(&plan, dirs)?;
+    let mut problems = scan.problems.clone();
+    problems.extend(check_coverage(&plan, &scan, allow_missing)?);
     if !problems.is_empty() {
         return Err(StudyError::Merge {
             problems: problems.join("; "),
@@ -172,22 +85,24 @@ pub fn merge(dirs: &[PathBuf], out: &Path, allow_missing: bool) -> Result<MergeR
         source,
     })?;
     let csv_path = out.join("sweep.csv");
-    let names = names.unwrap_or_default();
+    let names = scan.names.clone().unwrap_or_default();
     let mut csv = CsvOut::create(&csv_path, &plan.keys, &names)?;
-    // [metric][field][run]
-    let mut values: Vec<Vec<Vec<f64>>> = vec![vec![Vec::new(); FIELDS.len()]; names.len()];
+    let mut spill = Spill::create(out, names.len())?;
     let mut outcomes: BTreeMap<String, usize> = BTreeMap::new();
-    // Per run: its position in the plan, whether it finished, and each metric's IAE.
-    let mut iae: Vec<(usize, bool, Vec<Option<f64>>)> = Vec::new();
     // Per metric signal: the band over the finished runs and the nominal run's curve.
-    let mut bands: Vec<Band> = names.iter().map(|_| Band::new(t_end)).collect();
+    let mut bands: Vec<Band> = names.iter().map(|_| Band::new(scan.t_end)).collect();
     let mut nominals: Vec<Option<Curve>> = vec![None; names.len()];
     let mut overlay: Vec<Curve> = Vec::new();
     let mut table = Vec::new();
-    let small = plan.runs.len() <= OVERLAY_RUNS;
-    for (k, run) in plan.runs.iter().enumerate() {
-        let result = match found[k] {
-            Some(d) => Some(RunResult::load(&folders[d].join(&run.id).join(RESULT))?),
+    let small = plan.len <= OVERLAY_RUNS;
+    // Pass 3 over the plan: every run's row, in plan order.
+    plan.each_run(|k, run| {
+        let holder = scan
+            .folders
+            .iter()
+            .find(|d| d.join(&run.id).join(RESULT).is_file());
+        let result = match holder {
+            Some(d) => Some(RunResult::load(&d.join(&run.id).join(RESULT))?),
             None => None,
         };
         let outcome = result
@@ -196,14 +111,7 @@ pub fn merge(dirs: &[PathBuf], out: &Path, allow_missing: bool) -> Result<MergeR
             .to_string();
         *outcomes.entry(outcome.clone()).or_default() += 1;
         if let Some(r) = &result {
-            for (j, m) in r.metrics.iter().enumerate() {
-                for (f, v) in m.values.iter().enumerate() {
-                    if let (Some(v), Some(slot)) = (v, values.get_mut(j).and_then(|m| m.get_mut(f)))
-                    {
-                        slot.push(*v);
-                    }
-                }
-            }
+            spill.push(k, r)?;
             for (j, c) in r.curves.iter().enumerate().take(names.len()) {
                 let curve = Curve {
                     label: label(&r.overrides),
@@ -225,8 +133,8 @@ pub fn merge(dirs: &[PathBuf], out: &Path, allow_missing: bool) -> Result<MergeR
             }
         }
         let merged = MergedRun {
-            id: run.id.clone(),
-            overrides: run.overrides.clone(),
+            id: run.id,
+            overrides: run.overrides,
             outcome,
             reason: result.as_ref().and_then(|r| r.reason.clone()),
             first_metric: result
@@ -234,28 +142,18 @@ pub fn merge(dirs: &[PathBuf], out: &Path, allow_missing: bool) -> Result<MergeR
                 .and_then(|r| r.metrics.first())
                 .map(|m| (m.signal.clone(), m.values.clone())),
         };
-        if let Some(r) = &result {
-            iae.push((
-                k,
-                r.outcome == RunOutcome::Finished,
-                r.metrics.iter().map(|m| m.values[IAE]).collect(),
-            ));
-        }
         csv.row(&plan.keys, &merged, result.as_ref(), names.len())?;
         if small {
             table.push(merged);
         }
-    }
+        Ok(())
+    })?;
     csv.finish()?;
 
-    let stats: Vec<Vec<Quantiles>> = values
-        .iter_mut()
-        .map(|fields| fields.iter_mut().map(|v| quantiles(v)).collect())
-        .collect();
-    let runs = plan.runs.len();
+    let stats = spill.quantiles()?;
     let summary = out.join("summary.csv");
-    write_summary_csv(&summary, &names, &stats, runs)?;
-    let worst = worst_runs(&iae, &stats);
+    write_summary_csv(&summary, &names, &stats, plan.len)?;
+    let worst = worst_runs(&plan, &mut spill, &stats)?;
     write_summary_md(
         &out.join("summary.md"),
         &plan,
@@ -263,12 +161,6 @@ pub fn merge(dirs: &[PathBuf], out: &Path, allow_missing: bool) -> Result<MergeR
         &stats,
         &outcomes,
         &worst,
-        |k| {
-            iae.iter()
-                .find(|(i, _, _)| *i == k)
-                .map(|(_, _, v)| v.clone())
-                .unwrap_or_default()
-        },
     )?;
     let signal = plan_signal(&names);
     let panels: Vec<EnvelopePanel> = names
@@ -299,14 +191,349 @@ pub fn merge(dirs: &[PathBuf], out: &Path, allow_missing: bool) -> Result<MergeR
         )?;
     }
     Ok(MergeReport {
+        runs: plan.len,
         plan,
-        runs,
         outcomes,
         csv: csv_path,
         summary,
         envelope,
         table,
     })
+}
+
+/// A shard folder's plan; a folder without one is not a shard's.
+fn shard_plan(dir: &Path) -> Result<Plan, StudyError> {
+    Plan::load(&dir.join("plan.json")).map_err(|e| match e {
+        StudyError::Read { .. } => StudyError::NotShard {
+            folder: dir.to_path_buf(),
+        },
+        e => e,
+    })
+}
+
+/// What pass 1 learns from the folders' results.
+#[derive(Debug, Default)]
+struct Scan {
+    /// The folders of this plan, each once.
+    folders: Vec<PathBuf>,
+    problems: Vec<String>,
+    /// The shards (`I/N`) the results were made by.
+    shards: BTreeSet<String>,
+    /// Results of this plan found.
+    results: usize,
+    t_end: f64,
+    /// The metric entries (signal, unit), from the first result that has them: the scenario
+    /// gives every run the same.
+    names: Option<Vec<(String, String)>>,
+}
+
+/// Pass 1 over the folders: which hold this plan, and every result of another plan, named.
+fn scan_folders(plan: &Plan, dirs: &[PathBuf]) -> Result<Scan, StudyError> {
+    let mut scan = Scan::default();
+    let mut seen = BTreeSet::new();
+    for dir in dirs {
+        if !seen.insert(std::path::absolute(dir).unwrap_or_else(|_| dir.clone())) {
+            continue;
+        }
+        if shard_plan(dir)?.plan_sha256 != plan.plan_sha256 {
+            scan.problems.push(format!(
+                "'{}' holds the runs of another plan than '{}'",
+                dir.display(),
+                scan.folders
+                    .first()
+                    .map_or_else(|| "the first folder".into(), |f| f.display().to_string())
+            ));
+            continue;
+        }
+        scan.folders.push(dir.clone());
+        for file in result_files(dir)? {
+            let file = file?;
+            let r = RunResult::load(&file)?;
+            if r.plan_sha256 != plan.plan_sha256 {
+                scan.problems.push(format!(
+                    "foreign run '{}' (of plan {})",
+                    file.display(),
+                    short(&r.plan_sha256)
+                ));
+                continue;
+            }
+            scan.results += 1;
+            for c in &r.curves {
+                scan.t_end = c.t.iter().map(|&t| f64::from(t)).fold(scan.t_end, f64::max);
+            }
+            if !scan.shards.contains(&r.shard) {
+                scan.shards.insert(r.shard.clone());
+            }
+            if scan.names.is_none() && !r.metrics.is_empty() {
+                scan.names = Some(
+                    r.metrics
+                        .iter()
+                        .map(|m| (m.signal.clone(), m.unit.clone()))
+                        .collect(),
+                );
+            }
+        }
+    }
+    // Directory order is the filesystem's: sort, so the message is the same everywhere.
+    scan.problems.sort();
+    Ok(scan)
+}
+
+/// Problems named in full; beyond these, a count.
+const NAMED: usize = 5;
+
+/// Pass 2 over the plan: every run's result is in exactly one folder, and every result of
+/// this plan is one of its runs.
+fn check_coverage(
+    plan: &Plan,
+    scan: &Scan,
+    allow_missing: bool,
+) -> Result<Vec<String>, StudyError> {
+    // The shard count the results were made with, when they agree on one.
+    let counts: BTreeSet<usize> = scan
+        .shards
+        .iter()
+        .filter_map(|s| s.split_once('/').and_then(|(_, n)| n.parse().ok()))
+        .collect();
+    let shard_count = (counts.len() == 1)
+        .then(|| counts.first().copied())
+        .flatten();
+    let mut missing = Named::default();
+    let mut twice = Named::default();
+    let mut lacking: BTreeSet<usize> = BTreeSet::new();
+    let mut matched = 0;
+    plan.each_run(|k, run| {
+        let holders: Vec<&PathBuf> = scan
+            .folders
+            .iter()
+            .filter(|d| d.join(&run.id).join(RESULT).is_file())
+            .collect();
+        matched += holders.len();
+        match holders.as_slice() {
+            [] => {
+                missing.add(run.id);
+                if let Some(n) = shard_count {
+                    lacking.insert(k % n);
+                }
+            }
+            [_] => {}
+            [a, b, ..] => twice.add(format!(
+                "run '{}' twice: '{}' and '{}'",
+                run.id,
+                a.join(&run.id).display(),
+                b.join(&run.id).display()
+            )),
+        }
+        Ok(())
+    })?;
+    let mut problems = Vec::new();
+    if twice.count > 0 {
+        problems.push(twice.text("; "));
+    }
+    if missing.count > 0 && !allow_missing {
+        let hint = match (shard_count, lacking.first()) {
+            (Some(n), Some(first)) => {
+                let list: Vec<String> = lacking.iter().map(|i| format!("{i}/{n}")).collect();
+                format!(
+                    " (from shard {}): run it again, e.g. `cosim sweep run PLAN --shard \
+                     {first}/{n} --out DIR`, and merge its folder too",
+                    list.join(", ")
+                )
+            }
+            _ => ": run the shards that hold them, and merge all their folders".into(),
+        };
+        problems.push(format!(
+            "{} of {} runs have no result: {}{hint}",
+            missing.count,
+            plan.len,
+            missing.text(", ")
+        ));
+    }
+    if scan.results > matched {
+        problems.push(format!(
+            "{} results carry this plan's hash but lie in no run's folder (a run folder was \
+             renamed or moved): put each back under its run's id",
+            scan.results - matched
+        ));
+    }
+    Ok(problems)
+}
+
+/// The first [`NAMED`] of a list of problems, and how many there are.
+#[derive(Debug, Default)]
+struct Named {
+    shown: Vec<String>,
+    count: usize,
+}
+
+impl Named {
+    fn add(&mut self, item: String) {
+        if self.shown.len() < NAMED {
+            self.shown.push(item);
+        }
+        self.count += 1;
+    }
+
+    fn text(&self, separator: &str) -> String {
+        let more = self.count - self.shown.len();
+        let more = if more > 0 {
+            format!(" and {more} more")
+        } else {
+            String::new()
+        };
+        self.shown.join(separator) + &more
+    }
+}
+
+/// The runs' metric values on disk, one record per run that has a result: its plan position,
+/// whether it finished, and each metric's [`FIELDS`] (NaN where missing), as f64.
+struct Spill {
+    file: std::io::BufWriter<std::fs::File>,
+    path: PathBuf,
+    metrics: usize,
+}
+
+impl Spill {
+    fn create(dir: &Path, metrics: usize) -> Result<Self, StudyError> {
+        let io = |source| StudyError::Write {
+            path: dir.to_path_buf(),
+            source,
+        };
+        Ok(Self {
+            file: std::io::BufWriter::new(tempfile::tempfile_in(dir).map_err(io)?),
+            path: dir.to_path_buf(),
+            metrics,
+        })
+    }
+
+    fn io(&self) -> impl Fn(std::io::Error) -> StudyError + '_ {
+        |source| StudyError::Write {
+            path: self.path.clone(),
+            source,
+        }
+    }
+
+    fn record_len(&self) -> usize {
+        2 + self.metrics * FIELDS.len()
+    }
+
+    fn push(&mut self, k: usize, r: &RunResult) -> Result<(), StudyError> {
+        let mut record = vec![f64::NAN; self.record_len()];
+        record[0] = k as f64;
+        record[1] = f64::from(u8::from(r.outcome == RunOutcome::Finished));
+        for (j, m) in r.metrics.iter().enumerate().take(self.metrics) {
+            for (f, v) in m.values.iter().enumerate().take(FIELDS.len()) {
+                record[2 + j * FIELDS.len() + f] = v.unwrap_or(f64::NAN);
+            }
+        }
+        let bytes: Vec<u8> = record.iter().flat_map(|x| x.to_le_bytes()).collect();
+        self.file.write_all(&bytes).map_err(self.io())
+    }
+
+    /// Calls `f` with each record, in the order they were pushed.
+    fn each(&mut self, mut f: impl FnMut(&[f64])) -> Result<(), StudyError> {
+        use std::io::{Read as _, Seek as _};
+        self.file.flush().map_err(self.io())?;
+        let path = self.path.clone();
+        let len = self.record_len();
+        let io = |source| StudyError::Read {
+            path: path.clone(),
+            source,
+        };
+        let file = self.file.get_mut();
+        file.rewind().map_err(io)?;
+        let mut reader = std::io::BufReader::new(&*file);
+        let mut bytes = vec![0u8; 8 * len];
+        let mut record = vec![0.0; len];
+        loop {
+            match reader.read_exact(&mut bytes) {
+                Ok(()) => {}
+                Err(e) if e.kind() == std::io::ErrorKind::UnexpectedEof => break,
+                Err(e) => return Err(io(e)),
+            }
+            for (x, b) in record.iter_mut().zip(bytes.chunks_exact(8)) {
+                let mut a = [0u8; 8];
+                a.copy_from_slice(b);
+                *x = f64::from_le_bytes(a);
+            }
+            f(&record);
+        }
+        drop(reader);
+        // Further pushes append.
+        file.seek(std::io::SeekFrom::End(0)).map_err(io)?;
+        Ok(())
+    }
+
+    /// [metric][field] quantiles, one column in memory at a time.
+    fn quantiles(&mut self) -> Result<Vec<Vec<Quantiles>>, StudyError> {
+        let mut stats = vec![Vec::new(); self.metrics];
+        for (j, fields) in stats.iter_mut().enumerate() {
+            for f in 0..FIELDS.len() {
+                let mut column = Vec::new();
+                self.each(|r| {
+                    let x = r[2 + j * FIELDS.len() + f];
+                    if !x.is_nan() {
+                        column.push(x);
+                    }
+                })?;
+                fields.push(quantiles(&mut column));
+            }
+        }
+        Ok(stats)
+    }
+}
+
+/// A row of the worst-runs table.
+#[derive(Debug, Clone)]
+struct Worst {
+    k: usize,
+    score: f64,
+    iae: Vec<Option<f64>>,
+    id: String,
+    label: String,
+}
+
+/// The [`WORST`] runs: runs that did not finish first (score ∞), then by the largest over
+/// the metrics of IAE / median IAE; equal scores in plan order.
+fn worst_runs(
+    plan: &Plan,
+    spill: &mut Spill,
+    stats: &[Vec<Quantiles>],
+) -> Result<Vec<Worst>, StudyError> {
+    let medians: Vec<Option<f64>> = stats.iter().map(|f| f[IAE].p50).collect();
+    let mut worst: Vec<Worst> = Vec::new();
+    spill.each(|r| {
+        let iae: Vec<Option<f64>> = (0..medians.len())
+            .map(|j| Some(r[2 + j * FIELDS.len() + IAE]).filter(|x| !x.is_nan()))
+            .collect();
+        let score = if r[1] > 0.5 {
+            iae.iter()
+                .zip(&medians)
+                .filter_map(|(v, m)| Some(v.as_ref()? / m.filter(|m| *m > 0.0)?))
+                .fold(0.0, f64::max)
+        } else {
+            f64::INFINITY
+        };
+        worst.push(Worst {
+            k: r[0] as usize,
+            score,
+            iae,
+            id: String::new(),
+            label: String::new(),
+        });
+        worst.sort_by(|a, b| b.score.total_cmp(&a.score).then(a.k.cmp(&b.k)));
+        worst.truncate(WORST);
+    })?;
+    if !worst.is_empty() {
+        plan.each_run(|k, run| {
+            if let Some(w) = worst.iter_mut().find(|w| w.k == k) {
+                w.label = label(&run.overrides);
+                w.id = run.id;
+            }
+            Ok(())
+        })?;
+    }
+    Ok(worst)
 }
 
 fn plan_signal(names: &[(String, String)]) -> String {
@@ -318,46 +545,6 @@ fn plan_signal(names: &[(String, String)]) -> String {
 
 fn short(hash: &str) -> &str {
     hash.get(..12).unwrap_or(hash)
-}
-
-/// "N runs have no result: run-3, run-7 … (shards 1/4, 3/4 did not finish): run them, e.g.
-/// `cosim sweep run plan.json --shard 1/4 --out …`".
-fn missing_problem(plan: &Plan, missing: &[&str], shards: &BTreeSet<String>) -> String {
-    let shown: Vec<&str> = missing.iter().take(5).copied().collect();
-    let more = if missing.len() > shown.len() {
-        format!(" and {} more", missing.len() - shown.len())
-    } else {
-        String::new()
-    };
-    // The shard count the results were made with, when they agree on one.
-    let counts: BTreeSet<usize> = shards
-        .iter()
-        .filter_map(|s| s.split_once('/').and_then(|(_, n)| n.parse().ok()))
-        .collect();
-    let hint = match counts.iter().next() {
-        Some(&n) if counts.len() == 1 => {
-            let position = |id: &str| plan.runs.iter().position(|r| r.id == id);
-            let lacking: BTreeSet<usize> = missing
-                .iter()
-                .filter_map(|id| position(id))
-                .map(|k| k % n)
-                .collect();
-            let list: Vec<String> = lacking.iter().map(|i| format!("{i}/{n}")).collect();
-            format!(
-                " (from shard {}): run it again, e.g. `cosim sweep run PLAN --shard {} --out DIR`, \
-                 and merge its folder too",
-                list.join(", "),
-                list.first().map_or("I/N", String::as_str)
-            )
-        }
-        _ => ": run the shards that hold them, and merge all their folders".into(),
-    };
-    format!(
-        "{} of {} runs have no result: {}{more}{hint}",
-        missing.len(),
-        plan.runs.len(),
-        shown.join(", ")
-    )
 }
 
 /// A swept value as text: floats in Rust's shortest round-trip form (`1e300`, not 301
@@ -562,44 +749,15 @@ fn failure_rate(n: usize, runs: usize) -> f64 {
     }
 }
 
-/// The [`WORST`] runs as (plan position, score): runs that did not finish first (score ∞),
-/// then by the largest over the metrics of IAE / median IAE.
-fn worst_runs(
-    iae: &[(usize, bool, Vec<Option<f64>>)],
-    stats: &[Vec<Quantiles>],
-) -> Vec<(usize, f64)> {
-    let medians: Vec<Option<f64>> = stats.iter().map(|f| f[IAE].p50).collect();
-    let mut scored: Vec<(usize, f64)> = iae
-        .iter()
-        .map(|(k, finished, values)| {
-            let score = if *finished {
-                values
-                    .iter()
-                    .zip(&medians)
-                    .filter_map(|(v, m)| Some(v.as_ref()? / m.filter(|m| *m > 0.0)?))
-                    .fold(0.0, f64::max)
-            } else {
-                f64::INFINITY
-            };
-            (*k, score)
-        })
-        .collect();
-    // Stable: equal scores keep plan order.
-    scored.sort_by(|a, b| b.1.total_cmp(&a.1));
-    scored.truncate(WORST);
-    scored
-}
-
 fn write_summary_md(
     path: &Path,
     plan: &Plan,
     names: &[(String, String)],
     stats: &[Vec<Quantiles>],
     outcomes: &BTreeMap<String, usize>,
-    worst: &[(usize, f64)],
-    iae_of: impl Fn(usize) -> Vec<Option<f64>>,
+    worst: &[Worst],
 ) -> Result<(), StudyError> {
-    let runs = plan.runs.len();
+    let runs = plan.len;
     let g = |x: Option<f64>| x.map_or_else(|| "–".into(), |x| format!("{x:.4}"));
     let mut md = format!(
         "# Sweep summary\n\nScenario `{}` (sha256 {}), plan {}: {runs} runs.\n\n",
@@ -637,15 +795,14 @@ fn write_summary_md(
         md += &format!(" IAE {signal} |");
     }
     md += &format!("\n|---|---|---:|{}\n", "---:|".repeat(names.len()));
-    for &(k, score) in worst {
-        let run = &plan.runs[k];
-        let score = if score.is_finite() {
-            format!("{score:.2}")
+    for w in worst {
+        let score = if w.score.is_finite() {
+            format!("{:.2}", w.score)
         } else {
             "did not finish".into()
         };
-        md += &format!("| {} | {} | {score} |", run.id, label(&run.overrides));
-        for v in iae_of(k) {
+        md += &format!("| {} | {} | {score} |", w.id, w.label);
+        for &v in &w.iae {
             md += &format!(" {} |", g(v));
         }
         md += "\n";

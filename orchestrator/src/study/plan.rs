@@ -9,6 +9,7 @@
 //! it, so a merge can tell a run of this plan from a run of another, and a damaged or edited
 //! plan file is refused.
 
+use std::io::Write as _;
 use std::path::{Path, PathBuf};
 
 use sha2::{Digest, Sha256};
@@ -110,11 +111,11 @@ impl PlannedRun {
     }
 }
 
-/// A sweep plan (see the module documentation).
-#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+/// A sweep plan (see the module documentation): its header, and where its runs come from.
+/// The runs are never held: a plan of a million runs is streamed, one run at a time, from
+/// its design (a plan just made) or from its file (a plan loaded).
+#[derive(Debug, Clone)]
 pub struct Plan {
-    pub format: String,
-    pub version: u32,
     /// The scenario file, absolute.
     pub scenario: PathBuf,
     pub scenario_sha256: String,
@@ -123,15 +124,40 @@ pub struct Plan {
     pub design: Design,
     /// The varied keys, in the order of the summary's columns.
     pub keys: Vec<String>,
-    pub runs: Vec<PlannedRun>,
+    /// The number of runs.
+    pub len: usize,
+    source: Source,
 }
 
-/// What `plan_sha256` covers.
+#[derive(Debug, Clone)]
+enum Source {
+    /// Expanded from `design` on each pass.
+    Design,
+    /// Read from this plan file on each pass.
+    File(PathBuf),
+}
+
+/// The plan file: the header, then the runs (last, so that a reader can hash and hand them
+/// on one at a time).
 #[derive(serde::Serialize)]
-struct Hashed<'a> {
+struct Written<'a, R> {
+    format: &'a str,
+    version: u32,
+    scenario: &'a Path,
+    scenario_sha256: &'a str,
+    plan_sha256: &'a str,
+    design: &'a Design,
+    keys: &'a [String],
+    runs: R,
+}
+
+/// What `plan_sha256` covers, as compact JSON:
+/// `{"scenario_sha256":…,"keys":[…],"runs":[…]}`.
+#[derive(serde::Serialize)]
+struct Hashed<'a, R> {
     scenario_sha256: &'a str,
     keys: &'a [String],
-    runs: &'a [PlannedRun],
+    runs: R,
 }
 
 impl Plan {
@@ -143,109 +169,155 @@ impl Plan {
         })?;
         let scenario_sha256 = file_sha256(&absolute)?;
         let keys = design.keys();
-        let mut runs = Vec::new();
-        let nominals = design.nominals();
-        for (g, values) in nominals.iter().enumerate() {
-            runs.push(PlannedRun {
-                id: if nominals.len() == 1 {
-                    "nominal".into()
-                } else {
-                    format!("nominal-{g}")
-                },
-                overrides: keys.iter().cloned().zip(values.iter().cloned()).collect(),
-            });
-        }
-        for (i, values) in design.expand().into_iter().enumerate() {
-            runs.push(PlannedRun {
-                id: format!("run-{i}"),
-                overrides: keys.iter().cloned().zip(values).collect(),
-            });
-        }
+        let mut plan = Self {
+            scenario: absolute,
+            scenario_sha256,
+            plan_sha256: String::new(),
+            len: design.nominals().count() + design.run_count(),
+            design,
+            keys,
+            source: Source::Design,
+        };
         // Fail at planning, once, on a key or value the scenario does not take: every run's
         // scenario must load, and the first varied one must build (the keys that name bodies,
         // joints, actuators or FMU variables are checked only there; the others vary only
         // values).
-        for (k, run) in runs.iter().enumerate() {
+        let nominals = plan.design.nominals().count();
+        for (k, run) in plan.generated().enumerate() {
             let fail = |message: String| StudyError::Run {
                 id: run.id.clone(),
                 message,
             };
-            let scenario = Scenario::load_with(&absolute, &run.overrides())
+            let scenario = Scenario::load_with(&plan.scenario, &run.overrides())
                 .map_err(|e| fail(e.to_string()))?;
-            if k == nominals.len() {
+            if k == nominals {
                 Engine::from_system(&scenario.system(), false)
-                    .map_err(|e| fail(format!("scenario '{}': {e}", absolute.display())))?;
+                    .map_err(|e| fail(format!("scenario '{}': {e}", plan.scenario.display())))?;
             }
         }
-        let mut plan = Self {
-            format: FORMAT.into(),
-            version: VERSION,
-            scenario: absolute,
-            scenario_sha256,
-            plan_sha256: String::new(),
-            design,
-            keys,
-            runs,
+        let mut hasher = HashWriter(Sha256::new());
+        let hashed = Hashed {
+            scenario_sha256: &plan.scenario_sha256,
+            keys: &plan.keys,
+            runs: SeqFrom::new(plan.generated()),
         };
-        plan.plan_sha256 = plan.content_hash();
+        // Serializing strings, numbers and maps with string keys into a hash cannot fail.
+        let _ = serde_json::to_writer(&mut hasher, &hashed);
+        drop(hashed);
+        plan.plan_sha256 = hex(&hasher.0.finalize());
         Ok(plan)
     }
 
-    fn content_hash(&self) -> String {
-        let hashed = Hashed {
-            scenario_sha256: &self.scenario_sha256,
-            keys: &self.keys,
-            runs: &self.runs,
-        };
-        // Serializing strings, numbers and maps with string keys cannot fail.
-        let json = serde_json::to_vec(&hashed).unwrap_or_default();
-        hex(&Sha256::digest(json))
+    /// The runs of the design, made one at a time: the nominal runs first, then the others.
+    fn generated(&self) -> impl Iterator<Item = PlannedRun> + '_ {
+        let nominals = self.design.nominals().count();
+        let keys = &self.keys;
+        let nominal = self
+            .design
+            .nominals()
+            .enumerate()
+            .map(move |(g, values)| PlannedRun {
+                id: if nominals == 1 {
+                    "nominal".into()
+                } else {
+                    format!("nominal-{g}")
+                },
+                overrides: keys.iter().cloned().zip(values).collect(),
+            });
+        let varied = self
+            .design
+            .value_rows()
+            .enumerate()
+            .map(|(i, values)| PlannedRun {
+                id: format!("run-{i}"),
+                overrides: keys.iter().cloned().zip(values).collect(),
+            });
+        nominal.chain(varied)
     }
 
-    /// Writes the plan as pretty JSON, through a temporary file and a rename (several shards
-    /// may write the same plan into one shared folder at once).
+    /// Calls `f` with each run and its position in the plan, in plan order, holding one run
+    /// at a time. A plan file that no longer matches its hash (changed since it was loaded)
+    /// is an error, after the runs it held.
+    pub fn each_run(
+        &self,
+        mut f: impl FnMut(usize, PlannedRun) -> Result<(), StudyError>,
+    ) -> Result<(), StudyError> {
+        match &self.source {
+            Source::Design => self.generated().enumerate().try_for_each(|(k, r)| f(k, r)),
+            Source::File(path) => {
+                let read = read_plan(path, &mut f)?;
+                if read.plan_sha256 != self.plan_sha256 || read.hash != self.plan_sha256 {
+                    return Err(StudyError::BadPlan {
+                        path: path.clone(),
+                        message: "it changed while it was in use".into(),
+                    });
+                }
+                Ok(())
+            }
+        }
+    }
+
+    /// Writes the plan as pretty JSON, run by run, through a temporary file and a rename
+    /// (several shards may write the same plan into one shared folder at once).
     pub fn write(&self, path: &Path) -> Result<(), StudyError> {
-        let text = serde_json::to_string_pretty(self).unwrap_or_default() + "\n";
-        write_atomically(path, text.as_bytes())
-    }
-
-    /// Reads and checks a plan file: its format, version and content hash.
-    pub fn load(path: &Path) -> Result<Self, StudyError> {
-        let bad = |message: String| StudyError::BadPlan {
-            path: path.to_path_buf(),
-            message,
-        };
-        let text = std::fs::read_to_string(path).map_err(|source| StudyError::Read {
+        let dir = path.parent().unwrap_or(Path::new("."));
+        let io = |source| StudyError::Write {
             path: path.to_path_buf(),
             source,
-        })?;
-        // The header first, so that another file or version gets its own message; then the
-        // plan straight from the text (no JSON tree: a plan may list 10 000 runs).
-        #[derive(serde::Deserialize)]
-        struct Header {
-            format: Option<String>,
-            version: Option<serde_json::Value>,
+        };
+        let mut tmp = tempfile::NamedTempFile::new_in(dir).map_err(io)?;
+        match &self.source {
+            Source::Design => {
+                let written = Written {
+                    format: FORMAT,
+                    version: VERSION,
+                    scenario: &self.scenario,
+                    scenario_sha256: &self.scenario_sha256,
+                    plan_sha256: &self.plan_sha256,
+                    design: &self.design,
+                    keys: &self.keys,
+                    runs: SeqFrom::new(self.generated()),
+                };
+                let mut out = std::io::BufWriter::new(tmp.as_file_mut());
+                serde_json::to_writer_pretty(&mut out, &written)
+                    .map_err(|e| io(std::io::Error::other(e)))?;
+                out.write_all(b"\n").map_err(io)?;
+                out.flush().map_err(io)?;
+            }
+            Source::File(from) => {
+                let mut src = std::fs::File::open(from).map_err(|source| StudyError::Read {
+                    path: from.clone(),
+                    source,
+                })?;
+                std::io::copy(&mut src, tmp.as_file_mut()).map_err(io)?;
+            }
         }
-        let header: Header = serde_json::from_str(&text)
-            .map_err(|e| bad(format!("not JSON ({e}), so not a sweep plan")))?;
-        if header.format.as_deref() != Some(FORMAT) {
-            return Err(bad(format!(
-                "not a sweep plan (no \"format\": \"{FORMAT}\")"
-            )));
-        }
-        if header.version.as_ref().and_then(serde_json::Value::as_u64) != Some(u64::from(VERSION)) {
-            return Err(bad(format!(
-                "plan format version {} is not {VERSION}, the version this cosim reads",
-                header.version.unwrap_or(serde_json::Value::Null)
-            )));
-        }
-        let plan: Self = serde_json::from_str(&text).map_err(|e| bad(e.to_string()))?;
-        if plan.content_hash() != plan.plan_sha256 {
+        tmp.persist(path).map_err(|e| io(e.error))?;
+        Ok(())
+    }
+
+    /// Reads and checks a plan file, streaming: its format, version and content hash. Only
+    /// the header stays in memory; [`each_run`](Self::each_run) reads the runs again.
+    pub fn load(path: &Path) -> Result<Self, StudyError> {
+        let read = read_plan(path, &mut |_, _| Ok(()))?;
+        let bad = |message: &str| StudyError::BadPlan {
+            path: path.to_path_buf(),
+            message: message.into(),
+        };
+        if read.hash != read.plan_sha256 {
             return Err(bad(
-                "its runs do not match its plan_sha256, so it was edited or damaged".into(),
+                "its runs do not match its plan_sha256, so it was edited or damaged",
             ));
         }
-        Ok(plan)
+        Ok(Self {
+            scenario: read.scenario.ok_or_else(|| bad("it has no \"scenario\""))?,
+            scenario_sha256: read.scenario_sha256,
+            plan_sha256: read.plan_sha256,
+            design: read.design.ok_or_else(|| bad("it has no \"design\""))?,
+            keys: read.keys,
+            len: read.len,
+            source: Source::File(path.to_path_buf()),
+        })
     }
 
     /// The scenario file to run: `scenario` if given (a copy elsewhere, on another machine),
@@ -264,6 +336,226 @@ impl Plan {
             });
         }
         Ok(path)
+    }
+}
+
+/// A sequence serialized from an iterator, which it takes on its one serialization: the
+/// items are made and written one at a time.
+struct SeqFrom<I>(std::cell::RefCell<Option<I>>);
+
+impl<I> SeqFrom<I> {
+    fn new(items: I) -> Self {
+        Self(std::cell::RefCell::new(Some(items)))
+    }
+}
+
+impl<I: Iterator<Item = T>, T: serde::Serialize> serde::Serialize for SeqFrom<I> {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::SerializeSeq;
+        let mut seq = s.serialize_seq(None)?;
+        for item in self.0.borrow_mut().take().into_iter().flatten() {
+            seq.serialize_element(&item)?;
+        }
+        seq.end()
+    }
+}
+
+/// An [`std::io::Write`] into a SHA-256.
+struct HashWriter(Sha256);
+
+impl std::io::Write for HashWriter {
+    fn write(&mut self, bytes: &[u8]) -> std::io::Result<usize> {
+        self.0.update(bytes);
+        Ok(bytes.len())
+    }
+
+    fn flush(&mut self) -> std::io::Result<()> {
+        Ok(())
+    }
+}
+
+/// A plan file as one streaming pass read it.
+#[derive(Default)]
+struct ReadPlan {
+    scenario: Option<PathBuf>,
+    scenario_sha256: String,
+    plan_sha256: String,
+    design: Option<Design>,
+    keys: Vec<String>,
+    /// The runs' count and hash (`plan_sha256` as it should be).
+    len: usize,
+    hash: String,
+}
+
+type OnRun<'a> = dyn FnMut(usize, PlannedRun) -> Result<(), StudyError> + 'a;
+
+/// Reads a plan file in one pass, handing each run to `on_run`: the header is checked as it
+/// comes (another file or version gets its own message before anything else), the runs are
+/// hashed as they pass.
+fn read_plan(path: &Path, on_run: &mut OnRun<'_>) -> Result<ReadPlan, StudyError> {
+    let file = std::fs::File::open(path).map_err(|source| StudyError::Read {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    let mut failure: Option<StudyError> = None;
+    let mut de = serde_json::Deserializer::from_reader(std::io::BufReader::new(file));
+    let visitor = PlanVisitor {
+        path,
+        on_run,
+        failure: &mut failure,
+    };
+    let read = serde::Deserializer::deserialize_map(&mut de, visitor).and_then(|r| {
+        de.end()?;
+        Ok(r)
+    });
+    match (read, failure) {
+        (_, Some(e)) => Err(e),
+        (Ok(r), None) => Ok(r),
+        (Err(e), None) => Err(StudyError::BadPlan {
+            path: path.to_path_buf(),
+            message: if e.is_syntax() || e.is_eof() {
+                format!("not complete JSON ({e})")
+            } else {
+                e.to_string()
+            },
+        }),
+    }
+}
+
+struct PlanVisitor<'a, 'f> {
+    path: &'a Path,
+    on_run: &'a mut OnRun<'f>,
+    /// A failure of our own (a wrong format, a callback's error), which the serde error that
+    /// carries it out of the parser would hide.
+    failure: &'a mut Option<StudyError>,
+}
+
+impl PlanVisitor<'_, '_> {
+    fn fail<E: serde::de::Error>(&mut self, e: StudyError) -> E {
+        *self.failure = Some(e);
+        E::custom("stopped")
+    }
+
+    fn bad<E: serde::de::Error>(&mut self, message: String) -> E {
+        let path = self.path.to_path_buf();
+        self.fail(StudyError::BadPlan { path, message })
+    }
+}
+
+impl<'de> serde::de::Visitor<'de> for PlanVisitor<'_, '_> {
+    type Value = ReadPlan;
+
+    fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "a sweep plan (a JSON object with \"format\": \"{FORMAT}\")"
+        )
+    }
+
+    fn visit_map<A: serde::de::MapAccess<'de>>(mut self, mut m: A) -> Result<ReadPlan, A::Error> {
+        let mut r = ReadPlan::default();
+        let (mut format, mut version) = (false, false);
+        let header_checked = |this: &mut Self, format: bool, version: bool| {
+            if !format {
+                Err(this.bad(format!("not a sweep plan (no \"format\": \"{FORMAT}\")")))
+            } else if !version {
+                Err(this.bad("it has no \"version\"".into()))
+            } else {
+                Ok(())
+            }
+        };
+        while let Some(key) = m.next_key::<String>()? {
+            match key.as_str() {
+                "format" => {
+                    let f: serde_json::Value = m.next_value()?;
+                    if f.as_str() != Some(FORMAT) {
+                        return Err(
+                            self.bad(format!("not a sweep plan (no \"format\": \"{FORMAT}\")"))
+                        );
+                    }
+                    format = true;
+                }
+                "version" => {
+                    let v: serde_json::Value = m.next_value()?;
+                    if v.as_u64() != Some(u64::from(VERSION)) {
+                        return Err(self.bad(format!(
+                            "plan format version {v} is not {VERSION}, the version this cosim \
+                             reads"
+                        )));
+                    }
+                    version = true;
+                }
+                "scenario" => r.scenario = Some(m.next_value()?),
+                "scenario_sha256" => r.scenario_sha256 = m.next_value()?,
+                "plan_sha256" => r.plan_sha256 = m.next_value()?,
+                "design" => r.design = Some(m.next_value()?),
+                "keys" => r.keys = m.next_value()?,
+                "runs" => {
+                    header_checked(&mut self, format, version)?;
+                    let mut hasher = HashWriter(Sha256::new());
+                    let prefix = Hashed {
+                        scenario_sha256: &r.scenario_sha256,
+                        keys: &r.keys,
+                        runs: (),
+                    };
+                    // `{"scenario_sha256":…,"keys":[…],"runs":null}` less its `null}`.
+                    let mut head = serde_json::to_vec(&prefix).unwrap_or_default();
+                    head.truncate(head.len().saturating_sub(5));
+                    hasher.0.update(&head);
+                    hasher.0.update(b"[");
+                    let seed = RunsSeed {
+                        visitor: &mut self,
+                        hasher: &mut hasher,
+                        len: 0,
+                    };
+                    r.len = m.next_value_seed(seed)?;
+                    hasher.0.update(b"]}");
+                    r.hash = hex(&hasher.0.finalize());
+                }
+                _ => {
+                    m.next_value::<serde::de::IgnoredAny>()?;
+                }
+            }
+        }
+        header_checked(&mut self, format, version)?;
+        Ok(r)
+    }
+}
+
+/// The `runs` array: each run hashed (as compact JSON, comma-separated) and handed on.
+struct RunsSeed<'v, 'a, 'f> {
+    visitor: &'v mut PlanVisitor<'a, 'f>,
+    hasher: &'v mut HashWriter,
+    len: usize,
+}
+
+impl<'de> serde::de::DeserializeSeed<'de> for RunsSeed<'_, '_, '_> {
+    type Value = usize;
+
+    fn deserialize<D: serde::Deserializer<'de>>(self, d: D) -> Result<usize, D::Error> {
+        d.deserialize_seq(self)
+    }
+}
+
+impl<'de> serde::de::Visitor<'de> for RunsSeed<'_, '_, '_> {
+    type Value = usize;
+
+    fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("a list of runs, each {\"id\": …, \"overrides\": {…}}")
+    }
+
+    fn visit_seq<A: serde::de::SeqAccess<'de>>(mut self, mut seq: A) -> Result<usize, A::Error> {
+        while let Some(run) = seq.next_element::<PlannedRun>()? {
+            if self.len > 0 {
+                self.hasher.0.update(b",");
+            }
+            let _ = serde_json::to_writer(&mut *self.hasher, &run);
+            if let Err(e) = (self.visitor.on_run)(self.len, run) {
+                return Err(self.visitor.fail(e));
+            }
+            self.len += 1;
+        }
+        Ok(self.len)
     }
 }
 
@@ -294,4 +586,86 @@ pub fn write_atomically(path: &Path, bytes: &[u8]) -> Result<(), StudyError> {
         path: path.to_path_buf(),
         source,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    #![allow(clippy::unwrap_used)]
+    use super::*;
+
+    fn runs(n: usize) -> Vec<PlannedRun> {
+        (0..n)
+            .map(|i| PlannedRun {
+                id: format!("run-{i}"),
+                overrides: [("plant.gain_scale.ux".to_string(), Value::Float(i as f64))]
+                    .into_iter()
+                    .collect(),
+            })
+            .collect()
+    }
+
+    /// A plan file with these runs and the right hash, pretty or compact.
+    fn plan_text(runs: &[PlannedRun], pretty: bool) -> String {
+        let keys = vec!["plant.gain_scale.ux".to_string()];
+        let hashed = Hashed {
+            scenario_sha256: "abc",
+            keys: &keys,
+            runs,
+        };
+        let hash = hex(&Sha256::digest(serde_json::to_vec(&hashed).unwrap()));
+        let written = Written {
+            format: FORMAT,
+            version: VERSION,
+            scenario: Path::new("/s.toml"),
+            scenario_sha256: "abc",
+            plan_sha256: &hash,
+            design: &Design::default(),
+            keys: &keys,
+            runs,
+        };
+        if pretty {
+            serde_json::to_string_pretty(&written).unwrap()
+        } else {
+            serde_json::to_string(&written).unwrap()
+        }
+    }
+
+    fn load_text(text: &str) -> Result<(Plan, Vec<PlannedRun>), String> {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("plan.json");
+        std::fs::write(&path, text).unwrap();
+        let plan = Plan::load(&path).map_err(|e| e.to_string())?;
+        let mut seen = Vec::new();
+        plan.each_run(|k, r| {
+            assert_eq!(k, seen.len());
+            seen.push(r);
+            Ok(())
+        })
+        .map_err(|e| e.to_string())?;
+        Ok((plan, seen))
+    }
+
+    #[test]
+    fn a_plan_streams_back_as_written_in_any_layout() {
+        let want = runs(7);
+        for pretty in [true, false] {
+            let (plan, got) = load_text(&plan_text(&want, pretty)).unwrap();
+            assert_eq!((plan.len, got), (7, want.clone()));
+        }
+    }
+
+    #[test]
+    fn damaged_plans_are_refused_with_the_reason() {
+        let text = plan_text(&runs(3), true);
+        let e = load_text(&text.replace("\"run-1\"", "\"run-9\"")).unwrap_err();
+        assert!(e.contains("edited or damaged"), "{e}");
+        let e = load_text(&text[..text.len() / 2]).unwrap_err();
+        assert!(e.contains("not complete JSON"), "{e}");
+        let e = load_text(&text.replace(FORMAT, "another-format")).unwrap_err();
+        assert!(e.contains("not a sweep plan"), "{e}");
+        let e = load_text(&text.replace("\"version\": 1", "\"version\": 7")).unwrap_err();
+        assert!(e.contains("version 7 is not 1"), "{e}");
+        let e = load_text("[1, 2]").unwrap_err();
+        assert!(e.contains("a sweep plan"), "{e}");
+    }
 }
