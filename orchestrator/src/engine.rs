@@ -52,7 +52,7 @@ use crate::fmi::model_description::VariableType;
 use crate::fmi::{Causality, FmiError, Fmu, Instance, ModelDescription};
 use crate::interrupt::StopFlag;
 use crate::observer::RecordingError;
-pub use crate::observer::{Ended, Observer, Outcome, Recording};
+pub use crate::observer::{Ended, Observer, Outcome, Pose, Recording};
 use crate::scenario::{Load, ParameterValue, PlantSection, Scenario, Waveform};
 use crate::system::model::{Algorithm, ComponentKind, Linear, PortRef, System};
 use crate::system::wiring::{
@@ -732,14 +732,38 @@ impl Engine {
         Ok(end)
     }
 
+    /// The first native plant, whose scene observers may draw.
+    fn scene_plant(&self) -> Option<&Plant> {
+        self.units.iter().find_map(|u| match u {
+            Unit::Plant(p) => Some(&p.plant),
+            _ => None,
+        })
+    }
+
     fn step_all(&mut self, observers: &mut [&mut dyn Observer], stop: &StopFlag) -> Result<Ended> {
+        let recording = |error| EngineError::Recording {
+            at: String::new(),
+            error,
+        };
         for o in observers.iter_mut() {
-            o.start(&self.signals)
-                .map_err(|error| EngineError::Recording {
-                    at: String::new(),
-                    error,
-                })?;
+            o.start(&self.signals).map_err(recording)?;
         }
+        // The plant's poses, gathered before the step (the plant's state is then that of the
+        // row: sensors and kinematics at t), only when an observer draws the scene.
+        let drawing = observers.iter().any(|o| o.wants_scene());
+        let mut pose = match self.scene_plant().filter(|_| drawing) {
+            Some(plant) => {
+                let scene = plant.scene();
+                for o in observers.iter_mut().filter(|o| o.wants_scene()) {
+                    o.scene(&scene).map_err(recording)?;
+                }
+                Some(Pose {
+                    qpos: vec![0.0; plant.qpos_len()],
+                    bodies: vec![0.0; scene.bodies.len() * mujoco_plant::POSE_LEN],
+                })
+            }
+            None => None,
+        };
         let clock = self.clock;
         let n = self.steps;
         let mut k = 0u64;
@@ -748,6 +772,9 @@ impl Engine {
             self.bus[0] = t;
             for (slot, w) in &self.sources {
                 self.bus[*slot] = w.value(t);
+            }
+            if let (Some(p), Some(plant)) = (pose.as_mut(), self.scene_plant()) {
+                plant.write_pose(&mut p.qpos, &mut p.bodies);
             }
             let interrupted = stop.requested().filter(|_| k < n);
             let last = k == n || interrupted.is_some();
@@ -779,12 +806,17 @@ impl Engine {
                 }
             }
             let recording = self.profile.is_some().then(std::time::Instant::now);
+            let at = |error| EngineError::Recording {
+                at: format!(" at t = {t} s"),
+                error,
+            };
             for o in observers.iter_mut() {
-                o.step(k, &self.bus)
-                    .map_err(|error| EngineError::Recording {
-                        at: format!(" at t = {t} s"),
-                        error,
-                    })?;
+                o.step(k, &self.bus).map_err(at)?;
+                if let Some(p) = &pose
+                    && o.wants_scene()
+                {
+                    o.pose(k, p).map_err(at)?;
+                }
             }
             if let (Some(started), Some(p)) = (recording, self.profile.as_mut()) {
                 p.recording += started.elapsed();

@@ -2,16 +2,10 @@
 //! open. Written by the maintained `mcap` crate, while the run goes (an observer), beside
 //! `signals.csv`.
 //!
-//! Layout:
-//! - one channel per component (`/plant`, `/pi_x`, `/ref`, …), topic `/<component>`, message
-//!   encoding `json`, schema `cosim.<component>` (JSON Schema): one message per communication
-//!   step, `{"time": t, "<variable>": value, …}`, a non-finite value as `null`. The schema
-//!   gives every field's unit (`"unit"`, and `"description": "… [unit]"`); the channel metadata
-//!   repeats them as `unit.<variable>`;
-//! - the run's metadata (scenario, signals with units, components, algorithm) as the MCAP
-//!   metadata record `run`, written at the start;
-//! - the metrics at the end: a message on `/metrics` at the last time, and the metadata record
-//!   `metrics`.
+//! Layout: the channels of [`crate::channels`] (one per component, the native plant's 3D
+//! scene, the metrics at the end), and the run's metadata (scenario, signals with units,
+//! components, algorithm) as the MCAP metadata record `run`, written at the start; the metrics
+//! also as the metadata record `metrics`.
 //!
 //! Message times are simulation times: `log_time` and `publish_time` are the communication
 //! point's time in nanoseconds, which only increases.
@@ -21,29 +15,29 @@ use std::fs::File;
 use std::io::BufWriter;
 use std::path::{Path, PathBuf};
 
+use crate::channels::RunChannels;
 use crate::engine::Signal;
 use crate::metrics::StepMetrics;
-use crate::observer::{Observer, Outcome, RecordingError};
+use crate::observer::{Observer, Outcome, Pose, RecordingError};
 use crate::rows::{BlockSink, FlushPolicy, RowThread};
 
-/// One component's channel: its id and, per field, its JSON key (quoted once, here) and bus
-/// index.
-#[derive(Debug)]
-struct Channel {
-    id: u16,
-    fields: Vec<(String, usize)>,
-}
-
-/// The writer thread's side: the MCAP writer and how a row maps onto the channels.
+/// The writer thread's side: the MCAP writer and the channels a row becomes.
 struct McapSink {
     path: PathBuf,
     writer: mcap::Writer<BufWriter<File>>,
-    channels: Vec<Channel>,
-    metrics_channel: u16,
-    time: usize,
+    channels: RunChannels,
+    /// MCAP channel id per [`RunChannels::specs`] entry.
+    ids: Vec<u16>,
     sequence: u32,
     last_time_ns: u64,
     buffer: Vec<u8>,
+}
+
+/// The file open, its channels not yet: they wait for the scene and the first pose.
+struct Opened {
+    writer: mcap::Writer<BufWriter<File>>,
+    signals: Vec<Signal>,
+    scene: Option<mujoco_plant::Scene>,
 }
 
 /// The MCAP observer (see the module documentation). The loop copies rows; a writer thread
@@ -51,6 +45,13 @@ struct McapSink {
 pub struct McapRecorder {
     path: PathBuf,
     metadata: BTreeMap<String, String>,
+    /// Record the native plant's 3D scene.
+    draw: bool,
+    opened: Option<Opened>,
+    /// A scene is recorded: a row is the bus (at `step`) and the pose (at `pose`).
+    drawn: bool,
+    /// The row being assembled, with a scene.
+    row: Vec<f64>,
     rows: Option<RowThread<McapSink>>,
     /// The sink back from the thread once the run ended, for [`McapRecorder::close`].
     done: Option<McapSink>,
@@ -89,9 +90,19 @@ impl McapRecorder {
         Self {
             path: path.into(),
             metadata,
+            draw: true,
+            opened: None,
+            drawn: false,
+            row: Vec::new(),
             rows: None,
             done: None,
         }
+    }
+
+    /// Whether to record the native plant's 3D scene (on by default).
+    pub fn with_scene(mut self, draw: bool) -> Self {
+        self.draw = draw;
+        self
     }
 
     /// The file written.
@@ -109,12 +120,11 @@ impl McapRecorder {
             return Ok(());
         };
         let path = sink.path.clone();
-        let body = serde_json::json!({ "outcome": outcome, "metrics": metrics });
-        let bytes = serde_json::to_vec(&body).unwrap_or_default();
+        let bytes = RunChannels::metrics_message(metrics, outcome);
         let w = &mut sink.writer;
         w.write_to_known_channel(
             &mcap::records::MessageHeader {
-                channel_id: sink.metrics_channel,
+                channel_id: sink.ids[sink.channels.metrics_channel()],
                 sequence: sink.sequence,
                 log_time: sink.last_time_ns,
                 publish_time: sink.last_time_ns,
@@ -141,87 +151,79 @@ impl McapRecorder {
         let path = self.path.clone();
         let file = File::create(&path)
             .map_err(|e| RecordingError::io(format!("cannot create '{}'", path.display()), e))?;
-        let mut w = mcap::WriteOptions::new()
-            .compression(None)
+        let mut writer = mcap::WriteOptions::new()
+            // zstd chunks: the JSON messages shrink some tenfold (a 20 s NeuroArm run with its
+            // scene: 44 MB uncompressed); every MCAP reader decompresses zstd.
+            .compression(Some(mcap::Compression::Zstd))
             .profile("")
             .library(concat!("cosim ", env!("CARGO_PKG_VERSION")))
             .create(BufWriter::with_capacity(1 << 16, file))
             .map_err(|e| mcap_error(&path, "cannot start", e))?;
+        writer
+            .write_metadata(&mcap::records::Metadata {
+                name: "run".into(),
+                metadata: std::mem::take(&mut self.metadata),
+            })
+            .map_err(|e| mcap_error(&path, "writing", e))?;
+        self.opened = Some(Opened {
+            writer,
+            signals: signals.to_vec(),
+            scene: None,
+        });
+        Ok(())
+    }
+
+    /// The channels, the geometry message and the writer thread: at the first row (`qpos`'s
+    /// length comes with the first pose).
+    fn begin(&mut self, qpos_len: usize) -> Result<(), RecordingError> {
+        let Some(Opened {
+            mut writer,
+            signals,
+            scene,
+        }) = self.opened.take()
+        else {
+            return Ok(());
+        };
+        let path = self.path.clone();
         let err = |e| mcap_error(&path, "writing", e);
-        w.write_metadata(&mcap::records::Metadata {
-            name: "run".into(),
-            metadata: std::mem::take(&mut self.metadata),
-        })
-        .map_err(err)?;
-        let time = signals.iter().position(|s| s.name == "time").unwrap_or(0);
-        let mut channels = Vec::new();
-        // Components in the order their first signal appears.
-        let mut components: Vec<(String, Vec<(String, usize)>)> = Vec::new();
-        for (i, s) in signals.iter().enumerate() {
-            let Some((component, field)) = s.name.split_once('.') else {
-                continue;
-            };
-            match components.iter_mut().find(|(c, _)| c == component) {
-                Some((_, fields)) => fields.push((field.to_string(), i)),
-                None => components.push((component.to_string(), vec![(field.to_string(), i)])),
-            }
+        let channels = RunChannels::new(&signals, scene.as_ref(), qpos_len);
+        let mut ids = Vec::new();
+        for spec in channels.specs() {
+            let schema_id = writer
+                .add_schema(&spec.schema_name, "jsonschema", spec.schema.as_bytes())
+                .map_err(err)?;
+            ids.push(
+                writer
+                    .add_channel(schema_id, &spec.topic, "json", &spec.metadata)
+                    .map_err(err)?,
+            );
         }
-        for (component, fields) in components {
-            let schema = schema_of(&component, &fields, signals);
-            let schema_id = w
-                .add_schema(
-                    &format!("cosim.{component}"),
-                    "jsonschema",
-                    schema.as_bytes(),
+        if let Some((c, message)) = channels.geometry() {
+            writer
+                .write_to_known_channel(
+                    &mcap::records::MessageHeader {
+                        channel_id: ids[c],
+                        sequence: 0,
+                        log_time: 0,
+                        publish_time: 0,
+                    },
+                    message,
                 )
                 .map_err(err)?;
-            let metadata: BTreeMap<String, String> = fields
-                .iter()
-                .map(|(f, i)| (format!("unit.{f}"), signals[*i].unit.clone()))
-                .collect();
-            let id = w
-                .add_channel(schema_id, &format!("/{component}"), "json", &metadata)
-                .map_err(err)?;
-            // Field names are MJCF and FMU variable names: quote them as JSON does, once.
-            let fields = fields
-                .into_iter()
-                .map(|(f, i)| (serde_json::to_string(&f).unwrap_or_default(), i))
-                .collect();
-            channels.push(Channel { id, fields });
         }
-        let metrics_schema = serde_json::json!({
-            "title": "cosim.metrics",
-            "description": "The run's outcome and its step-response metrics (as run.json's)",
-            "type": "object",
-            "properties": {
-                "outcome": { "type": "string" },
-                "metrics": { "type": "array", "items": { "type": "object" } }
-            },
-            "required": ["outcome", "metrics"]
-        });
-        let schema_id = w
-            .add_schema(
-                "cosim.metrics",
-                "jsonschema",
-                metrics_schema.to_string().as_bytes(),
-            )
-            .map_err(err)?;
-        let metrics_channel = w
-            .add_channel(schema_id, "/metrics", "json", &BTreeMap::new())
-            .map_err(err)?;
+        let columns = channels.columns();
         let sink = McapSink {
             path: path.clone(),
-            writer: w,
+            writer,
             channels,
-            metrics_channel,
-            time,
+            ids,
             sequence: 0,
             last_time_ns: 0,
             buffer: Vec::new(),
         };
         self.rows = Some(RowThread::start(
             sink,
-            signals.len(),
+            columns,
             FlushPolicy::default(),
             "cosim-mcap",
             format!("'{}'", path.display()),
@@ -230,70 +232,30 @@ impl McapRecorder {
     }
 }
 
-/// The JSON Schema of one component's messages.
-fn schema_of(component: &str, fields: &[(String, usize)], signals: &[Signal]) -> String {
-    let mut properties = serde_json::Map::new();
-    properties.insert(
-        "time".into(),
-        serde_json::json!({ "type": "number", "unit": "s", "description": "simulation time [s]" }),
-    );
-    for (field, i) in fields {
-        let s = &signals[*i];
-        let description = if s.description.is_empty() {
-            format!("{} [{}]", s.name, s.unit)
-        } else {
-            format!("{} [{}]", s.description, s.unit)
-        };
-        properties.insert(
-            field.clone(),
-            serde_json::json!({
-                "type": ["number", "null"],
-                "unit": s.unit,
-                "description": description,
-            }),
-        );
-    }
-    let mut required: Vec<String> = vec!["time".into()];
-    required.extend(fields.iter().map(|(f, _)| f.clone()));
-    serde_json::json!({
-        "title": format!("cosim.{component}"),
-        "description": format!("The signals of component '{component}' at one communication point"),
-        "type": "object",
-        "properties": properties,
-        "required": required,
-        "additionalProperties": false,
-    })
-    .to_string()
-}
-
 impl McapSink {
-    fn row(&mut self, values: &[f64]) -> Result<(), RecordingError> {
-        let t = values[self.time];
-        let ns = (t * 1e9).round().max(0.0) as u64;
+    fn row(&mut self, row: &[f64]) -> Result<(), RecordingError> {
+        let ns = self.channels.time_ns(row);
         self.last_time_ns = ns;
-        for c in &self.channels {
-            self.buffer.clear();
-            self.buffer.extend_from_slice(b"{\"time\":");
-            push_number(&mut self.buffer, t);
-            for (key, i) in &c.fields {
-                self.buffer.push(b',');
-                self.buffer.extend_from_slice(key.as_bytes());
-                self.buffer.push(b':');
-                push_number(&mut self.buffer, values[*i]);
-            }
-            self.buffer.push(b'}');
-            self.writer
-                .write_to_known_channel(
-                    &mcap::records::MessageHeader {
-                        channel_id: c.id,
-                        sequence: self.sequence,
-                        log_time: ns,
-                        publish_time: ns,
-                    },
-                    &self.buffer,
-                )
-                .map_err(|e| mcap_error(&self.path, "writing", e))?;
-        }
+        let (writer, ids, path, sequence) =
+            (&mut self.writer, &self.ids, &self.path, self.sequence);
+        self.channels.encode(
+            row,
+            &mut self.buffer,
+            |_| true,
+            |c, bytes| {
+                writer
+                    .write_to_known_channel(
+                        &mcap::records::MessageHeader {
+                            channel_id: ids[c],
+                            sequence,
+                            log_time: ns,
+                            publish_time: ns,
+                        },
+                        bytes,
+                    )
+                    .map_err(|e| mcap_error(path, "writing", e))
+            },
+        )?;
         self.sequence = self.sequence.wrapping_add(1);
         Ok(())
     }
@@ -313,30 +275,59 @@ impl Observer for McapRecorder {
         self.open(signals)
     }
 
+    fn wants_scene(&self) -> bool {
+        self.draw
+    }
+
+    fn scene(&mut self, scene: &mujoco_plant::Scene) -> Result<(), RecordingError> {
+        if let Some(o) = self.opened.as_mut() {
+            o.scene = Some(scene.clone());
+            self.drawn = true;
+        }
+        Ok(())
+    }
+
     fn step(&mut self, _step: u64, values: &[f64]) -> Result<(), RecordingError> {
+        if self.drawn {
+            // The row is complete with the pose, which comes next.
+            self.row.clear();
+            self.row.extend_from_slice(values);
+            return Ok(());
+        }
+        if self.rows.is_none() {
+            self.begin(0)?;
+        }
         match self.rows.as_mut() {
             Some(r) => r.push(values),
             None => Ok(()),
         }
     }
 
+    fn pose(&mut self, _step: u64, pose: &Pose) -> Result<(), RecordingError> {
+        if !self.drawn {
+            return Ok(());
+        }
+        if self.rows.is_none() {
+            self.begin(pose.qpos.len())?;
+        }
+        self.row.extend_from_slice(&pose.qpos);
+        self.row.extend_from_slice(&pose.bodies);
+        match self.rows.as_mut() {
+            Some(r) => r.push(&self.row),
+            None => Ok(()),
+        }
+    }
+
     fn finish(&mut self, _outcome: &Outcome) -> Result<(), RecordingError> {
+        // A run that ended before its first row still gets its channels.
+        if self.opened.is_some() {
+            self.begin(0)?;
+        }
         // Every row written; the metrics, computed by another observer's `finish`, come with
         // [`McapRecorder::close`].
         if let Some(mut r) = self.rows.take() {
             self.done = r.finish()?;
         }
         Ok(())
-    }
-}
-
-/// A number as JSON, as serde_json writes it (the shortest text that reads back to the same
-/// f64); `null` if not finite.
-fn push_number(out: &mut Vec<u8>, x: f64) {
-    if x.is_finite() {
-        // Writing into a Vec cannot fail.
-        let _ = serde_json::to_writer(&mut *out, &x);
-    } else {
-        out.extend_from_slice(b"null");
     }
 }

@@ -89,11 +89,39 @@ pub trait Observer {
     /// One communication point: `step` = k (t = k·h), `values` = the bus.
     fn step(&mut self, step: u64, values: &[f64]) -> Result<(), RecordingError>;
 
+    /// Whether this observer draws the native plant ([`scene`](Self::scene) and
+    /// [`pose`](Self::pose)): the engine gathers the plant's poses only when one does.
+    fn wants_scene(&self) -> bool {
+        false
+    }
+
+    /// After `start`, before the first `step`, when the system has a native MuJoCo plant and
+    /// [`wants_scene`](Self::wants_scene): the plant's bodies and geoms.
+    fn scene(&mut self, _scene: &mujoco_plant::Scene) -> Result<(), RecordingError> {
+        Ok(())
+    }
+
+    /// Right after each `step`, as for [`scene`](Self::scene): the plant's joint positions and
+    /// body poses at that point.
+    fn pose(&mut self, _step: u64, _pose: &Pose) -> Result<(), RecordingError> {
+        Ok(())
+    }
+
     /// The run ended; called once, also after a failed `start` or `step` (of this observer or
     /// another), so an observer must accept `finish` without `start`.
     fn finish(&mut self, _outcome: &Outcome) -> Result<(), RecordingError> {
         Ok(())
     }
+}
+
+/// A native plant's kinematic state at one communication point.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Pose {
+    /// Joint positions (MuJoCo's `qpos`).
+    pub qpos: Vec<f64>,
+    /// Per body, world frame: x y z, then the quaternion w x y z
+    /// ([`mujoco_plant::POSE_LEN`] numbers; `world` first).
+    pub bodies: Vec<f64>,
 }
 
 /// Every row in memory, row-major: for short runs and tests. Memory grows with the run; the
