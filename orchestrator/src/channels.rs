@@ -591,3 +591,75 @@ fn scene_update_schema() -> serde_json::Value {
         "required": ["deletions", "entities"]
     })
 }
+
+/// An observer's rows as [`RunChannels::encode`] takes them: the bus (at `step`) and, with a
+/// drawn plant, its pose (at `pose`, which follows). The channels are made at the first
+/// complete row, when `qpos`'s length is known.
+#[derive(Debug, Default)]
+pub struct RowAssembler {
+    signals: Vec<Signal>,
+    scene: Option<Scene>,
+    made: bool,
+    row: Vec<f64>,
+}
+
+/// A row, complete; `channels` is `Some` at the first one.
+#[derive(Debug)]
+pub struct Assembled<'a> {
+    pub row: &'a [f64],
+    pub channels: Option<RunChannels>,
+}
+
+impl RowAssembler {
+    pub fn start(&mut self, signals: &[Signal]) {
+        self.signals = signals.to_vec();
+        self.made = false;
+    }
+
+    pub fn scene(&mut self, scene: &Scene) {
+        self.scene = Some(scene.clone());
+    }
+
+    /// The bus of a point: the row, unless a pose is to follow.
+    pub fn step(&mut self, values: &[f64]) -> Option<Assembled<'_>> {
+        self.row.clear();
+        self.row.extend_from_slice(values);
+        if self.scene.is_some() {
+            return None;
+        }
+        let channels = self.first(0);
+        Some(Assembled {
+            row: &self.row,
+            channels,
+        })
+    }
+
+    /// The pose of the point whose bus came last: the row.
+    pub fn pose(&mut self, pose: &Pose) -> Option<Assembled<'_>> {
+        self.scene.as_ref()?;
+        self.row.extend_from_slice(&pose.qpos);
+        self.row.extend_from_slice(&pose.bodies);
+        let channels = self.first(pose.qpos.len());
+        Some(Assembled {
+            row: &self.row,
+            channels,
+        })
+    }
+
+    /// The channels, if no row came (a run that failed at its start): made now.
+    pub fn unmade(&mut self) -> Option<RunChannels> {
+        self.first(0)
+    }
+
+    fn first(&mut self, qpos_len: usize) -> Option<RunChannels> {
+        if self.made {
+            return None;
+        }
+        self.made = true;
+        Some(RunChannels::new(
+            &self.signals,
+            self.scene.as_ref(),
+            qpos_len,
+        ))
+    }
+}

@@ -180,6 +180,7 @@ mod tests {
             FlushPolicy {
                 rows: 3,
                 interval: Duration::from_secs(60),
+                lossy: false,
             },
         );
         w.start(&signals(2)).unwrap();
@@ -210,6 +211,7 @@ mod tests {
             FlushPolicy {
                 rows: 1_000_000,
                 interval: Duration::from_millis(20),
+                lossy: false,
             },
         );
         w.start(&signals(1)).unwrap();

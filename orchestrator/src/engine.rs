@@ -732,6 +732,11 @@ impl Engine {
         Ok(end)
     }
 
+    /// The scene of the native plant observers draw, and its number of joint positions.
+    pub fn scene(&self) -> Option<(mujoco_plant::Scene, usize)> {
+        self.scene_plant().map(|p| (p.scene(), p.qpos_len()))
+    }
+
     /// The first native plant, whose scene observers may draw.
     fn scene_plant(&self) -> Option<&Plant> {
         self.units.iter().find_map(|u| match u {

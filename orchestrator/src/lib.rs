@@ -6,6 +6,7 @@ pub mod cli;
 pub mod csv;
 pub mod engine;
 pub mod fmi;
+pub mod foxglove;
 pub mod interrupt;
 pub mod mcap;
 pub mod metrics;

@@ -15,7 +15,7 @@ use std::fs::File;
 use std::io::BufWriter;
 use std::path::{Path, PathBuf};
 
-use crate::channels::RunChannels;
+use crate::channels::{Assembled, RowAssembler, RunChannels};
 use crate::engine::Signal;
 use crate::metrics::StepMetrics;
 use crate::observer::{Observer, Outcome, Pose, RecordingError};
@@ -33,13 +33,6 @@ struct McapSink {
     buffer: Vec<u8>,
 }
 
-/// The file open, its channels not yet: they wait for the scene and the first pose.
-struct Opened {
-    writer: mcap::Writer<BufWriter<File>>,
-    signals: Vec<Signal>,
-    scene: Option<mujoco_plant::Scene>,
-}
-
 /// The MCAP observer (see the module documentation). The loop copies rows; a writer thread
 /// ([`crate::rows`]) formats the JSON messages and writes the file.
 pub struct McapRecorder {
@@ -47,11 +40,9 @@ pub struct McapRecorder {
     metadata: BTreeMap<String, String>,
     /// Record the native plant's 3D scene.
     draw: bool,
-    opened: Option<Opened>,
-    /// A scene is recorded: a row is the bus (at `step`) and the pose (at `pose`).
-    drawn: bool,
-    /// The row being assembled, with a scene.
-    row: Vec<f64>,
+    /// The file open, its channels not yet made (they wait for the first row).
+    opened: Option<mcap::Writer<BufWriter<File>>>,
+    rows_in: RowAssembler,
     rows: Option<RowThread<McapSink>>,
     /// The sink back from the thread once the run ended, for [`McapRecorder::close`].
     done: Option<McapSink>,
@@ -92,8 +83,7 @@ impl McapRecorder {
             metadata,
             draw: true,
             opened: None,
-            drawn: false,
-            row: Vec::new(),
+            rows_in: RowAssembler::default(),
             rows: None,
             done: None,
         }
@@ -165,71 +155,66 @@ impl McapRecorder {
                 metadata: std::mem::take(&mut self.metadata),
             })
             .map_err(|e| mcap_error(&path, "writing", e))?;
-        self.opened = Some(Opened {
-            writer,
-            signals: signals.to_vec(),
-            scene: None,
-        });
+        self.opened = Some(writer);
+        self.rows_in.start(signals);
         Ok(())
     }
+}
 
-    /// The channels, the geometry message and the writer thread: at the first row (`qpos`'s
-    /// length comes with the first pose).
-    fn begin(&mut self, qpos_len: usize) -> Result<(), RecordingError> {
-        let Some(Opened {
-            mut writer,
-            signals,
-            scene,
-        }) = self.opened.take()
-        else {
-            return Ok(());
-        };
-        let path = self.path.clone();
-        let err = |e| mcap_error(&path, "writing", e);
-        let channels = RunChannels::new(&signals, scene.as_ref(), qpos_len);
-        let mut ids = Vec::new();
-        for spec in channels.specs() {
-            let schema_id = writer
-                .add_schema(&spec.schema_name, "jsonschema", spec.schema.as_bytes())
-                .map_err(err)?;
-            ids.push(
-                writer
-                    .add_channel(schema_id, &spec.topic, "json", &spec.metadata)
-                    .map_err(err)?,
-            );
-        }
-        if let Some((c, message)) = channels.geometry() {
+/// The channels, the geometry message and the writer thread: at the first row.
+fn begin(
+    path: &Path,
+    opened: &mut Option<mcap::Writer<BufWriter<File>>>,
+    rows: &mut Option<RowThread<McapSink>>,
+    channels: RunChannels,
+) -> Result<(), RecordingError> {
+    let Some(mut writer) = opened.take() else {
+        return Ok(());
+    };
+    let path = path.to_path_buf();
+    let err = |e| mcap_error(&path, "writing", e);
+    let mut ids = Vec::new();
+    for spec in channels.specs() {
+        let schema_id = writer
+            .add_schema(&spec.schema_name, "jsonschema", spec.schema.as_bytes())
+            .map_err(err)?;
+        ids.push(
             writer
-                .write_to_known_channel(
-                    &mcap::records::MessageHeader {
-                        channel_id: ids[c],
-                        sequence: 0,
-                        log_time: 0,
-                        publish_time: 0,
-                    },
-                    message,
-                )
-                .map_err(err)?;
-        }
-        let columns = channels.columns();
-        let sink = McapSink {
-            path: path.clone(),
-            writer,
-            channels,
-            ids,
-            sequence: 0,
-            last_time_ns: 0,
-            buffer: Vec::new(),
-        };
-        self.rows = Some(RowThread::start(
-            sink,
-            columns,
-            FlushPolicy::default(),
-            "cosim-mcap",
-            format!("'{}'", path.display()),
-        )?);
-        Ok(())
+                .add_channel(schema_id, &spec.topic, "json", &spec.metadata)
+                .map_err(err)?,
+        );
     }
+    if let Some((c, message)) = channels.geometry() {
+        writer
+            .write_to_known_channel(
+                &mcap::records::MessageHeader {
+                    channel_id: ids[c],
+                    sequence: 0,
+                    log_time: 0,
+                    publish_time: 0,
+                },
+                message,
+            )
+            .map_err(err)?;
+    }
+    let columns = channels.columns();
+    let sink = McapSink {
+        path: path.clone(),
+        writer,
+        channels,
+        ids,
+        sequence: 0,
+        last_time_ns: 0,
+        buffer: Vec::new(),
+    };
+    *rows = Some(RowThread::start(
+        sink,
+        columns,
+        FlushPolicy::default(),
+        "cosim-mcap",
+        format!("'{}'", path.display()),
+    )?);
+    Ok(())
 }
 
 impl McapSink {
@@ -270,6 +255,29 @@ impl BlockSink for McapSink {
     }
 }
 
+/// The recorder's file side, apart from its [`RowAssembler`] (whose row it takes while
+/// borrowed).
+struct Output<'a> {
+    path: &'a Path,
+    opened: &'a mut Option<mcap::Writer<BufWriter<File>>>,
+    rows: &'a mut Option<RowThread<McapSink>>,
+}
+
+impl Output<'_> {
+    fn push(self, row: Option<Assembled<'_>>) -> Result<(), RecordingError> {
+        let Some(Assembled { row, channels }) = row else {
+            return Ok(());
+        };
+        if let Some(c) = channels {
+            begin(self.path, self.opened, self.rows, c)?;
+        }
+        match self.rows.as_mut() {
+            Some(r) => r.push(row),
+            None => Ok(()),
+        }
+    }
+}
+
 impl Observer for McapRecorder {
     fn start(&mut self, signals: &[Signal]) -> Result<(), RecordingError> {
         self.open(signals)
@@ -280,48 +288,32 @@ impl Observer for McapRecorder {
     }
 
     fn scene(&mut self, scene: &mujoco_plant::Scene) -> Result<(), RecordingError> {
-        if let Some(o) = self.opened.as_mut() {
-            o.scene = Some(scene.clone());
-            self.drawn = true;
-        }
+        self.rows_in.scene(scene);
         Ok(())
     }
 
     fn step(&mut self, _step: u64, values: &[f64]) -> Result<(), RecordingError> {
-        if self.drawn {
-            // The row is complete with the pose, which comes next.
-            self.row.clear();
-            self.row.extend_from_slice(values);
-            return Ok(());
-        }
-        if self.rows.is_none() {
-            self.begin(0)?;
-        }
-        match self.rows.as_mut() {
-            Some(r) => r.push(values),
-            None => Ok(()),
-        }
+        let out = Output {
+            path: &self.path,
+            opened: &mut self.opened,
+            rows: &mut self.rows,
+        };
+        out.push(self.rows_in.step(values))
     }
 
     fn pose(&mut self, _step: u64, pose: &Pose) -> Result<(), RecordingError> {
-        if !self.drawn {
-            return Ok(());
-        }
-        if self.rows.is_none() {
-            self.begin(pose.qpos.len())?;
-        }
-        self.row.extend_from_slice(&pose.qpos);
-        self.row.extend_from_slice(&pose.bodies);
-        match self.rows.as_mut() {
-            Some(r) => r.push(&self.row),
-            None => Ok(()),
-        }
+        let out = Output {
+            path: &self.path,
+            opened: &mut self.opened,
+            rows: &mut self.rows,
+        };
+        out.push(self.rows_in.pose(pose))
     }
 
     fn finish(&mut self, _outcome: &Outcome) -> Result<(), RecordingError> {
         // A run that ended before its first row still gets its channels.
-        if self.opened.is_some() {
-            self.begin(0)?;
+        if let Some(c) = self.rows_in.unmade() {
+            begin(&self.path, &mut self.opened, &mut self.rows, c)?;
         }
         // Every row written; the metrics, computed by another observer's `finish`, come with
         // [`McapRecorder::close`].

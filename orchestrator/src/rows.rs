@@ -7,7 +7,8 @@
 //! checked at every communication point, when [`FlushPolicy::interval`] (0.5 s) of wall time has
 //! passed since the last one, whichever comes first. At most [`BLOCKS_IN_FLIGHT`] blocks wait
 //! for the writer (the loop waits when the writer falls behind), so memory does not grow with
-//! the run; written blocks are recycled.
+//! the run; written blocks are recycled. A lossy policy ([`FlushPolicy::lossy`], for live
+//! viewers) never waits: a block the writer has no room for is dropped, and counted.
 
 use std::sync::mpsc::{Receiver, SyncSender, TryRecvError};
 use std::thread::JoinHandle;
@@ -25,6 +26,8 @@ pub struct FlushPolicy {
     pub rows: usize,
     /// …or once this much wall time has passed since the last hand-over.
     pub interval: Duration,
+    /// Drop a block rather than wait for the writer (files never do: they must be whole).
+    pub lossy: bool,
 }
 
 impl Default for FlushPolicy {
@@ -32,6 +35,7 @@ impl Default for FlushPolicy {
         Self {
             rows: 1024,
             interval: Duration::from_millis(500),
+            lossy: false,
         }
     }
 }
@@ -56,6 +60,8 @@ pub struct RowThread<S> {
     last_handover: Instant,
     writer: Option<Writer<S>>,
     rows: u64,
+    /// Rows dropped by a lossy policy.
+    dropped: u64,
 }
 
 impl<S> std::fmt::Debug for RowThread<S> {
@@ -108,12 +114,18 @@ impl<S: BlockSink> RowThread<S> {
                 thread,
             }),
             rows: 0,
+            dropped: 0,
         })
     }
 
     /// Rows pushed so far.
     pub fn rows(&self) -> u64 {
         self.rows
+    }
+
+    /// Rows a lossy policy dropped because the writer lagged.
+    pub fn dropped(&self) -> u64 {
+        self.dropped
     }
 
     /// Copies one row; hands the block over when the policy says so.
@@ -141,16 +153,38 @@ impl<S: BlockSink> RowThread<S> {
                 Vec::with_capacity(self.block.capacity())
             }
         };
+        if self.policy.lossy {
+            let rows = (self.block.len() / self.columns) as u64;
+            let full = std::mem::replace(&mut self.block, next);
+            match writer.blocks.try_send(full) {
+                Ok(()) => {}
+                Err(std::sync::mpsc::TrySendError::Full(mut block)) => {
+                    self.dropped += rows;
+                    block.clear();
+                    self.block = block;
+                }
+                Err(std::sync::mpsc::TrySendError::Disconnected(_)) => {
+                    return Err(self.stopped());
+                }
+            }
+            self.last_handover = Instant::now();
+            return Ok(());
+        }
         let full = std::mem::replace(&mut self.block, next);
         if writer.blocks.send(full).is_err() {
             // The writer stopped: its error says why.
-            return Err(match self.join() {
-                Err(e) => e,
-                Ok(_) => RecordingError::Writer(format!("{}: the writer stopped", self.what)),
-            });
+            return Err(self.stopped());
         }
         self.last_handover = Instant::now();
         Ok(())
+    }
+
+    /// The writer's own error, once it stopped.
+    fn stopped(&mut self) -> RecordingError {
+        match self.join() {
+            Err(e) => e,
+            Ok(_) => RecordingError::Writer(format!("{}: the writer stopped", self.what)),
+        }
     }
 
     /// Hands over what is left, waits for the thread to write it and returns the sink

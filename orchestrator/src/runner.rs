@@ -12,8 +12,10 @@ use std::time::{Duration, Instant};
 
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
+use crate::channels::RunChannels;
 use crate::csv::CsvWriter;
 use crate::engine::{Ended, Engine, EngineError, Profile, Recording, Signal};
+use crate::foxglove::FoxgloveLive;
 use crate::interrupt::{StopFlag, signal_name};
 use crate::mcap::McapRecorder;
 use crate::metrics::MetricSpec;
@@ -49,6 +51,8 @@ pub enum RunError {
     Engine(#[from] EngineError),
     #[error(transparent)]
     Telemetry(#[from] TelemetryError),
+    #[error(transparent)]
+    Foxglove(#[from] crate::foxglove::FoxgloveError),
     /// A results file written at the end (`run.mcap`) could not be completed.
     #[error(transparent)]
     Recording(#[from] RecordingError),
@@ -103,6 +107,8 @@ pub struct RunOptions {
     /// Time every FMU's `fmi2DoStep` and the recording ([`RunReport::profile`], `run.json`'s
     /// `profile`). Off, stepping does not read the clock.
     pub profile: bool,
+    /// Serve the run live over the Foxglove WebSocket protocol on this `HOST:PORT`.
+    pub foxglove: Option<String>,
 }
 
 impl RunOptions {
@@ -117,6 +123,7 @@ impl RunOptions {
             stop: StopFlag::default(),
             notices: false,
             profile: false,
+            foxglove: None,
         }
     }
 }
@@ -140,6 +147,8 @@ pub struct RunReport {
     pub mcap: Option<PathBuf>,
     /// Where the stepping time went, when [`RunOptions::profile`] was set.
     pub profile: Option<Profile>,
+    /// What the live Foxglove server did, when [`RunOptions::foxglove`] was set.
+    pub foxglove: Option<crate::foxglove::LiveReport>,
     plot_data: PlotRecorder,
 }
 
@@ -251,6 +260,42 @@ pub fn execute_job(job: &Job, opts: &RunOptions) -> Result<RunReport, RunError> 
         None
     };
 
+    let mut live = match &opts.foxglove {
+        Some(address) => {
+            let scene = engine.scene();
+            let channels = RunChannels::new(
+                engine.signals(),
+                scene.as_ref().map(|(s, _)| s),
+                scene.as_ref().map_or(0, |(_, nq)| *nq),
+            );
+            let live = FoxgloveLive::bind(address, &job.name, channels)?;
+            if opts.notices {
+                eprintln!(
+                    "cosim: Foxglove WebSocket server on ws://{} (Foxglove: Open connection → \
+                     Foxglove WebSocket; PlotJuggler: the Foxglove WebSocket source)",
+                    live.address()
+                );
+                if !live.address().ip().is_loopback() {
+                    eprintln!(
+                        "cosim: warning: the Foxglove server listens off loopback, unencrypted: \
+                         anyone on that network can watch this run"
+                    );
+                }
+            }
+            if telemetry.is_none() && !opts.wait_for_subscriber.is_zero() {
+                let deadline = Instant::now() + opts.wait_for_subscriber;
+                while !live.has_subscribers()
+                    && Instant::now() < deadline
+                    && opts.stop.requested().is_none()
+                {
+                    std::thread::sleep(Duration::from_millis(20));
+                }
+            }
+            Some(live)
+        }
+        None => None,
+    };
+
     let csv = opts.out_dir.join("signals.csv");
     let plot = opts.out_dir.join("plot.svg");
     let mut csv_writer = CsvWriter::new(&csv);
@@ -279,6 +324,9 @@ pub fn execute_job(job: &Job, opts: &RunOptions) -> Result<RunReport, RunError> 
     }
     if let Some(m) = mcap.as_mut() {
         observers.push(m);
+    }
+    if let Some(l) = live.as_mut() {
+        observers.push(l);
     }
     if let Some(p) = pacer.as_mut() {
         observers.push(p);
@@ -324,6 +372,7 @@ pub fn execute_job(job: &Job, opts: &RunOptions) -> Result<RunReport, RunError> 
         t.status(&serde_json::json!({ "state": state, "metrics": metrics, "rows": rows }));
         t.close()?;
     }
+    let foxglove = live.map(|l| l.close(&metrics, state, Duration::from_secs(2)));
     Ok(RunReport {
         metrics,
         outcome,
@@ -336,6 +385,7 @@ pub fn execute_job(job: &Job, opts: &RunOptions) -> Result<RunReport, RunError> 
         plot,
         mcap: mcap_path,
         profile,
+        foxglove,
         plot_data: plotter,
     })
 }

@@ -127,7 +127,15 @@ pub struct Args {
     /// TLS: require peers to present a certificate of that CA too (mutual TLS).
     #[arg(long, requires = "tls_cert")]
     pub tls_mutual: bool,
-    /// Before stepping, wait up to this many seconds for a subscriber of the frame key.
+    /// Serve the run live over the Foxglove WebSocket protocol on HOST:PORT (default
+    /// 127.0.0.1:8765): the channels of run.mcap, its 3D scene included, for Foxglove (Open
+    /// connection → Foxglove WebSocket) and PlotJuggler (its Foxglove WebSocket source). Add
+    /// --realtime 1 to watch at the pace of real time. Slow clients miss messages (counted at
+    /// the end), they never slow the run.
+    #[arg(long, value_name = "HOST:PORT", num_args = 0..=1, default_missing_value = crate::foxglove::DEFAULT_ADDRESS)]
+    pub foxglove: Option<String>,
+    /// Before stepping, wait up to this many seconds for a subscriber of the frame key (with
+    /// --no-telemetry and --foxglove: for a Foxglove client's subscription).
     #[arg(long, value_name = "SECONDS", default_value_t = 0.0)]
     pub wait_for_subscriber: f64,
     /// Override a scenario key, e.g. --set controller.pi_x.parameters.Kp=20 or
@@ -238,6 +246,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
         stop,
         notices: !args.quiet,
         profile: args.profile,
+        foxglove: args.foxglove.clone(),
     };
     let what = if opened.is_some() { "SSP" } else { "scenario" };
     let report = execute_job(&job, &opts)
@@ -273,6 +282,10 @@ pub fn run(args: Args) -> Result<ExitCode> {
     }
     if let Some(p) = &report.profile {
         print_profile(p, report.rows.saturating_sub(1), report.wall);
+    }
+    if let Some(f) = &report.foxglove {
+        // Asked for, so shown even with --quiet: what the live clients got and missed.
+        eprintln!("cosim: {f}");
     }
     Ok(match report.interrupted() {
         Some(signal) => {

@@ -1,0 +1,168 @@
+"""`cosim run --foxglove`: a Python client speaking the Foxglove WebSocket protocol
+(foxglove.websocket.v1, over the `websockets` package) connects to a run, gets the advertised
+channels, subscribes, and receives messages whose decoded values equal the run's recording; a
+client that subscribes late still gets the scene's geometry; a client that stalls does not slow
+the loop, and what it missed is counted at the end."""
+import asyncio
+import csv
+import json
+import re
+import struct
+import subprocess
+
+import pytest
+import websockets
+
+from conftest import FMU_DIR, ROOT, built, free_port
+
+SUBPROTOCOL = "foxglove.websocket.v1"
+
+
+def start_run(cosim_bin, out, port, *extra):
+    return subprocess.Popen(
+        [str(cosim_bin), "run", str(ROOT / "scenarios" / "crane_pi.toml"), "--no-telemetry", "--no-mcap",
+         "--quiet", "--out", str(out), "--foxglove", f"127.0.0.1:{port}", *extra],
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+
+
+async def connect(port, **kw):
+    for _ in range(200):
+        try:
+            return await websockets.connect(f"ws://127.0.0.1:{port}", subprotocols=[SUBPROTOCOL],
+                                            max_size=None, **kw)
+        except OSError:
+            await asyncio.sleep(0.05)
+    raise AssertionError(f"no Foxglove server on port {port}")
+
+
+async def handshake(ws):
+    """serverInfo, then advertise: {topic: channel}."""
+    info = json.loads(await ws.recv())
+    assert info["op"] == "serverInfo" and info["name"] == "crane_pi"
+    advertise = json.loads(await ws.recv())
+    assert advertise["op"] == "advertise"
+    return {c["topic"]: c for c in advertise["channels"]}
+
+
+def decode(frame):
+    assert frame[0] == 0x01, "messageData"
+    sub, ns = struct.unpack_from("<IQ", frame, 1)
+    return sub, ns, json.loads(frame[13:])
+
+
+def csv_rows(out):
+    with open(out / "signals.csv", newline="") as f:
+        rows = list(csv.reader(f))
+    names = [h.rsplit(" [", 1)[0] for h in rows[0]]
+    return names, [[float(v) for v in r] for r in rows[1:]]
+
+
+def report(stderr):
+    m = re.search(r"(\d+) client\(s\), (\d+) messages sent, (\d+) dropped", stderr)
+    assert m, stderr
+    return tuple(int(g) for g in m.groups())
+
+
+def test_a_client_receives_the_recording_and_a_late_one_the_geometry(cosim_bin, tmp_path):
+    built(FMU_DIR / "pi.fmu", "cargo fmu")
+    port, out = free_port(), tmp_path / "run"
+    # 2 s of crane at 4× real time: 0.5 s of wall time, paced.
+    run = start_run(cosim_bin, out, port, "--stop-time", "2", "--realtime", "4", "--wait-for-subscriber", "30")
+
+    async def client():
+        ws = await connect(port)
+        channels = await handshake(ws)
+        assert {"/plant", "/ref", "/pi_x", "/scene/transforms", "/scene/geometry", "/scene/qpos",
+                "/metrics"} <= set(channels)
+        plant = channels["/plant"]
+        assert plant["encoding"] == "json" and plant["schemaEncoding"] == "jsonschema"
+        assert json.loads(plant["schema"])["properties"]["x"]["unit"] == "m"
+        assert channels["/scene/transforms"]["schemaName"] == "foxglove.FrameTransforms"
+        subs = {i: c for i, c in enumerate(channels.values())}
+        await ws.send(json.dumps({"op": "subscribe",
+                                  "subscriptions": [{"id": i, "channelId": c["id"]} for i, c in subs.items()]}))
+        got = {}
+        async for frame in ws:
+            if isinstance(frame, bytes):
+                sub, ns, body = decode(frame)
+                got.setdefault(subs[sub]["topic"], []).append((ns, body))
+        return got
+
+    async def late_client():
+        await asyncio.sleep(0.3)
+        ws = await connect(port)
+        channels = await handshake(ws)
+        await ws.send(json.dumps({"op": "subscribe", "subscriptions": [
+            {"id": 9, "channelId": channels["/scene/geometry"]["id"]}]}))
+        frame = await asyncio.wait_for(ws.recv(), 5)
+        await ws.close()
+        return decode(frame)
+
+    async def both():
+        return await asyncio.gather(client(), late_client())
+
+    got, (sub, ns, geometry) = asyncio.run(both())
+    stdout, stderr = run.communicate(timeout=120)
+    assert run.returncode == 0, stderr
+
+    names, rows = csv_rows(out)
+    # Every row reached the client, each value equal to signals.csv's.
+    plant = got["/plant"]
+    assert len(plant) == len(rows)
+    for (ns_, body), row in zip(plant, rows):
+        assert ns_ == round(row[0] * 1e9) and body["time"] == row[0]
+        for name, value in zip(names, row):
+            if name.startswith("plant."):
+                assert body[name.split(".", 1)[1]] == value, (row[0], name)
+    assert len(got["/scene/transforms"]) == len(rows)
+    assert [b["outcome"] for _, b in got["/metrics"]] == ["finished"]
+    # The geometry: once for the first client, and on subscribing for the late one.
+    assert len(got["/scene/geometry"]) == 1
+    assert sub == 9 and ns == 0 and geometry == got["/scene/geometry"][0][1]
+    assert any(e["frame_id"] == "payload" for e in geometry["entities"])
+    clients, sent, dropped = report(stderr)
+    assert clients == 2 and dropped == 0 and sent > 0
+
+
+def wall_time(out):
+    return json.loads((out / "run.json").read_text())["outcome"]["wall_time_s"]
+
+
+def test_a_stalled_client_does_not_slow_the_loop(cosim_bin, tmp_path):
+    built(FMU_DIR / "pi.fmu", "cargo fmu")
+    stop = ["--stop-time", "200"]
+
+    def unpaced(out, port):
+        run = start_run(cosim_bin, out, port, *stop)
+        _, stderr = run.communicate(timeout=300)
+        assert run.returncode == 0, stderr
+        return wall_time(out)
+
+    alone = min(unpaced(tmp_path / f"alone{i}", free_port()) for i in range(2))
+
+    port, out = free_port(), tmp_path / "stalled"
+    run = start_run(cosim_bin, out, port, *stop, "--wait-for-subscriber", "30")
+
+    async def stall():
+        # max_queue=1: the client library stops reading after one frame, so the TCP window
+        # closes and the server's queue for it fills.
+        ws = await connect(port, max_queue=1)
+        channels = await handshake(ws)
+        await ws.send(json.dumps({"op": "subscribe", "subscriptions": [
+            {"id": i, "channelId": c["id"]} for i, c in enumerate(channels.values())]}))
+        while run.poll() is None:
+            await asyncio.sleep(0.05)
+        ws.transport.abort()
+
+    asyncio.run(stall())
+    _, stderr = run.communicate(timeout=300)
+    assert run.returncode == 0, stderr
+    stalled = wall_time(out)
+    clients, sent, dropped = report(stderr)
+    assert clients == 1 and dropped > 0, stderr
+    print(f"crane_pi 200 s unpaced: {alone:.3f} s alone, {stalled:.3f} s with a stalled client "
+          f"({dropped} messages dropped, {sent} queued)")
+    # The loop only offers rows to bounded queues: a stalled client costs the feeder's work on
+    # another thread, not the loop's time. 1.5× bounds the noise of a shared 2-core machine;
+    # a loop that waited for the client would stall for good (the client never reads).
+    assert stalled < 1.5 * alone, (stalled, alone)
