@@ -92,6 +92,7 @@ impl<S: BlockSink> RowThread<S> {
         let thread = std::thread::Builder::new()
             .name(name.into())
             .spawn(move || {
+                yield_to_the_loop();
                 let mut sink = sink;
                 for mut block in incoming {
                     sink.write(&block, columns)?;
@@ -206,6 +207,19 @@ impl<S: BlockSink> RowThread<S> {
                 self.what
             ))),
         }
+    }
+}
+
+/// Lowers the calling thread's scheduling priority (Linux: nice +5), so that on a machine with
+/// fewer cores than busy threads the run loop gets the CPU first and the threads that only
+/// record and serve it take what is left. A file writer that then lags holds the loop back
+/// through its bounded queue anyway; a live feed drops.
+pub fn yield_to_the_loop() {
+    #[cfg(target_os = "linux")]
+    // SAFETY: gettid and setpriority take no pointers; a failure leaves the priority as it was.
+    unsafe {
+        let tid = libc::gettid();
+        let _ = libc::setpriority(libc::PRIO_PROCESS, tid as libc::id_t, 5);
     }
 }
 

@@ -109,6 +109,8 @@ pub struct RunOptions {
     pub profile: bool,
     /// Serve the run live over the Foxglove WebSocket protocol on this `HOST:PORT`.
     pub foxglove: Option<String>,
+    /// Rows per second of wall time served live at most (0: every row).
+    pub foxglove_rate: f64,
 }
 
 impl RunOptions {
@@ -124,6 +126,7 @@ impl RunOptions {
             notices: false,
             profile: false,
             foxglove: None,
+            foxglove_rate: crate::foxglove::DEFAULT_RATE,
         }
     }
 }
@@ -243,11 +246,16 @@ pub fn execute_job(job: &Job, opts: &RunOptions) -> Result<RunReport, RunError> 
     summary["outcome"] = serde_json::json!({ "state": "running" });
     write_run_json(&run_json, &summary)?;
 
+    // One deadline for every subscriber waited for (Zenoh's, then a Foxglove client's).
+    let deadline = Instant::now() + opts.wait_for_subscriber;
     let mut telemetry = if job.telemetry.enabled {
         let names: Vec<String> = engine.signals().iter().map(|s| s.name.clone()).collect();
         let t = Telemetry::start(&job.telemetry, &job.name, &names, meta.to_string())?;
         if !opts.wait_for_subscriber.is_zero()
-            && !t.wait_for_subscriber_until(opts.wait_for_subscriber, &opts.stop)
+            && !t.wait_for_subscriber_until(
+                deadline.saturating_duration_since(Instant::now()),
+                &opts.stop,
+            )
             && opts.stop.requested().is_none()
         {
             eprintln!(
@@ -268,7 +276,7 @@ pub fn execute_job(job: &Job, opts: &RunOptions) -> Result<RunReport, RunError> 
                 scene.as_ref().map(|(s, _)| s),
                 scene.as_ref().map_or(0, |(_, nq)| *nq),
             );
-            let live = FoxgloveLive::bind(address, &job.name, channels)?;
+            let live = FoxgloveLive::bind(address, &job.name, channels, opts.foxglove_rate)?;
             if opts.notices {
                 eprintln!(
                     "cosim: Foxglove WebSocket server on ws://{} (Foxglove: Open connection → \
@@ -282,8 +290,7 @@ pub fn execute_job(job: &Job, opts: &RunOptions) -> Result<RunReport, RunError> 
                     );
                 }
             }
-            if telemetry.is_none() && !opts.wait_for_subscriber.is_zero() {
-                let deadline = Instant::now() + opts.wait_for_subscriber;
+            if !opts.wait_for_subscriber.is_zero() {
                 while !live.has_subscribers()
                     && Instant::now() < deadline
                     && opts.stop.requested().is_none()

@@ -310,6 +310,9 @@ pub struct TelemetrySection {
     pub prefix: String,
     /// Also publish each signal on its own key `…/signal/<name>`.
     pub per_signal: bool,
+    /// Stamp every sample with the session's hybrid logical clock (Zenoh's `timestamping`):
+    /// receivers then know when each frame was sent (latency, ordering across runs).
+    pub timestamps: bool,
     /// TLS for `tls/host:port` endpoints.
     pub tls: Option<TlsSection>,
 }
@@ -339,6 +342,7 @@ impl Default for TelemetrySection {
             multicast_scouting: false,
             prefix: "cosim".into(),
             per_signal: false,
+            timestamps: false,
             tls: None,
         }
     }

@@ -11,8 +11,10 @@
 //! - `cosim/<run>/status` — JSON `{"state": "running" | "finished" | "interrupted" | "failed",
 //!   ...}`.
 //!
-//! Publishing is non-blocking (congestion control `Drop`): a slow subscriber never slows the
-//! co-simulation loop; frames carry their step index so a receiver can see any gap.
+//! Publishing is non-blocking: the loop copies each row into a block ([`crate::rows`], lossy)
+//! and a thread of its own puts the frames (congestion control `Drop`), so neither Zenoh nor a
+//! slow subscriber slows the co-simulation loop; frames carry their step index so a receiver
+//! can see any gap. A block goes out at 32 rows or 1 ms, so a paced run's frames leave at once.
 
 use std::time::{Duration, Instant};
 
@@ -20,6 +22,8 @@ use zenoh::Wait;
 use zenoh::bytes::Encoding;
 use zenoh::qos::CongestionControl;
 
+use crate::observer::RecordingError;
+use crate::rows::{BlockSink, FlushPolicy, RowThread};
 use crate::scenario::TelemetrySection;
 
 /// Encoding schema of the frame payload; bump when the layout changes.
@@ -67,14 +71,55 @@ type Result<T, E = TelemetryError> = std::result::Result<T, E>;
 /// An open telemetry session for one run.
 pub struct Telemetry {
     session: zenoh::Session,
+    /// A publisher of the frame key kept for its matching status
+    /// ([`Telemetry::wait_for_subscriber`]); the frames go out through the publishing
+    /// thread's own.
     frame: zenoh::pubsub::Publisher<'static>,
-    per_signal: Vec<zenoh::pubsub::Publisher<'static>>,
+    rows: Option<RowThread<FrameSink>>,
+    /// The row handed on: the step index, then the bus.
+    row: Vec<f64>,
     status_key: String,
     meta_key: String,
     meta_json: String,
-    buffer: Vec<u8>,
     _meta: zenoh::query::Queryable<()>,
 }
+
+/// The publishing thread's side: every row of a block put as a frame.
+struct FrameSink {
+    frame: zenoh::pubsub::Publisher<'static>,
+    per_signal: Vec<zenoh::pubsub::Publisher<'static>>,
+    buffer: Vec<u8>,
+}
+
+impl BlockSink for FrameSink {
+    fn write(&mut self, rows: &[f64], columns: usize) -> Result<(), RecordingError> {
+        for row in rows.chunks_exact(columns) {
+            // The step index travels as an f64: exact up to 2^53 steps.
+            let (step, values) = (row[0] as u64, &row[1..]);
+            encode_frame(&mut self.buffer, step, values);
+            // Errors are not fatal to the run: telemetry is an observer.
+            let _ = self.frame.put(self.buffer.as_slice()).wait();
+            if !self.per_signal.is_empty() {
+                let t = values.first().copied().unwrap_or(0.0);
+                for (publisher, v) in self.per_signal.iter().zip(values) {
+                    let mut b = [0u8; 16];
+                    b[..8].copy_from_slice(&t.to_le_bytes());
+                    b[8..].copy_from_slice(&v.to_le_bytes());
+                    let _ = publisher.put(b.to_vec()).wait();
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Frames go to the publishing thread in blocks of 32 rows or 1 ms, whichever comes first,
+/// and are dropped (the step index shows the gap) rather than waited for.
+const FRAME_POLICY: FlushPolicy = FlushPolicy {
+    rows: 32,
+    interval: Duration::from_millis(1),
+    lossy: true,
+};
 
 impl std::fmt::Debug for Telemetry {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
@@ -112,6 +157,9 @@ pub fn zenoh_config(cfg: &TelemetrySection) -> Result<zenoh::Config> {
         "scouting/multicast/enabled",
         cfg.multicast_scouting.to_string(),
     )?;
+    if cfg.timestamps {
+        set(&mut config, "timestamping/enabled", "true".into())?;
+    }
     if let Some(tls) = &cfg.tls {
         let path = |p: &std::path::Path| serde_json::to_string(&p.display().to_string());
         let (cert, key, ca) = (
@@ -265,14 +313,38 @@ impl Telemetry {
                 reason: e.to_string(),
             })?;
         let status_key = format!("{base}/status");
+        let sink = FrameSink {
+            frame: session
+                .declare_publisher(format!("{base}/frame"))
+                .encoding(Encoding::APPLICATION_OCTET_STREAM.with_schema(FRAME_SCHEMA))
+                .congestion_control(CongestionControl::Drop)
+                .wait()
+                .map_err(|e| TelemetryError::Declare {
+                    what: format!("{base}/frame"),
+                    reason: e.to_string(),
+                })?,
+            per_signal,
+            buffer: Vec::new(),
+        };
+        let rows = RowThread::start(
+            sink,
+            1 + signal_names.len(),
+            FRAME_POLICY,
+            "cosim-zenoh",
+            format!("{base}/frame"),
+        )
+        .map_err(|e| TelemetryError::Declare {
+            what: format!("the publishing thread of {base}/frame"),
+            reason: e.to_string(),
+        })?;
         let telemetry = Self {
             session,
             frame,
-            per_signal,
+            rows: Some(rows),
+            row: Vec::new(),
             status_key,
             meta_key,
             meta_json,
-            buffer: Vec::new(),
             _meta: meta,
         };
         telemetry.status(&serde_json::json!({ "state": "running" }));
@@ -315,19 +387,27 @@ impl Telemetry {
         }
     }
 
-    /// Publishes one frame (and the per-signal samples when enabled).
+    /// Hands one frame to the publishing thread.
     pub fn publish(&mut self, step: u64, values: &[f64]) {
-        encode_frame(&mut self.buffer, step, values);
-        // Errors are not fatal to the run: telemetry is an observer.
-        let _ = self.frame.put(self.buffer.clone()).wait();
-        if !self.per_signal.is_empty() {
-            let t = values.first().copied().unwrap_or(0.0);
-            for (publisher, v) in self.per_signal.iter().zip(values) {
-                let mut b = [0u8; 16];
-                b[..8].copy_from_slice(&t.to_le_bytes());
-                b[8..].copy_from_slice(&v.to_le_bytes());
-                let _ = publisher.put(b.to_vec()).wait();
-            }
+        self.row.clear();
+        self.row.push(step as f64);
+        self.row.extend_from_slice(values);
+        if let Some(r) = self.rows.as_mut() {
+            // A lossy block thread fails only once its thread is gone: then nothing is
+            // published, and the run goes on.
+            let _ = r.push(&self.row);
+        }
+    }
+
+    /// Frames not published because the publishing thread lagged.
+    pub fn dropped(&self) -> u64 {
+        self.rows.as_ref().map_or(0, RowThread::dropped)
+    }
+
+    /// Publishes the frames handed on so far.
+    pub fn flush(&mut self) {
+        if let Some(mut r) = self.rows.take() {
+            let _ = r.finish();
         }
     }
 
@@ -341,7 +421,8 @@ impl Telemetry {
     }
 
     /// Closes the session (flushing what was published).
-    pub fn close(self) -> Result<()> {
+    pub fn close(mut self) -> Result<()> {
+        self.flush();
         self.session
             .close()
             .wait()
@@ -355,6 +436,15 @@ impl Telemetry {
 impl crate::observer::Observer for Telemetry {
     fn step(&mut self, step: u64, values: &[f64]) -> Result<(), crate::observer::RecordingError> {
         self.publish(step, values);
+        Ok(())
+    }
+
+    fn finish(
+        &mut self,
+        _outcome: &crate::observer::Outcome,
+    ) -> Result<(), crate::observer::RecordingError> {
+        // Every frame out before the final status.
+        self.flush();
         Ok(())
     }
 }

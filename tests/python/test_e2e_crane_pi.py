@@ -122,9 +122,25 @@ def test_late_subscriber_can_query_metadata(tmp_path, cosim_bin):
         deadline = time.time() + 20
         while meta is None and time.time() < deadline and proc.poll() is None:
             meta = cosim_watch.query_meta(session, "cosim", "crane_pi", timeout=1.0)
-        session.close()
         assert meta is not None, "no reply to cosim/crane_pi/meta"
         assert meta["name"] == "crane_pi" and meta["signals"][0] == {"name": "time", "unit": "s", "description": "simulation time"}
+        # Joined mid-run: the frames it gets decode with the metadata's layout, and their step
+        # indices run on without a gap (a gap would show as a jump).
+        steps = []
+        sub = session.declare_subscriber(
+            "cosim/crane_pi/frame",
+            lambda s: steps.append(cosim_watch.decode_frame(bytes(s.payload.to_bytes()))))
+        deadline = time.time() + 10
+        while len(steps) < 20 and time.time() < deadline:
+            time.sleep(0.05)
+        sub.undeclare()
+        session.close()
+        assert len(steps) >= 20, f"{len(steps)} frames in 10 s"
+        indices = [k for k, _ in steps]
+        assert indices[0] > 0, "joined after the start"
+        assert all(b - a == 1 for a, b in zip(indices, indices[1:])), indices
+        assert all(len(v) == len(meta["signals"]) for _, v in steps)
+        assert all(abs(v[0] - k * meta["step"]) < 1e-9 for k, v in steps), "time = step index × h"
     finally:
         proc.kill()
         proc.wait()

@@ -130,7 +130,8 @@ def wall_time(out):
 
 def test_a_stalled_client_does_not_slow_the_loop(cosim_bin, tmp_path):
     built(FMU_DIR / "pi.fmu", "cargo fmu")
-    stop = ["--stop-time", "200"]
+    # Every row served (no live rate limit): the hardest case for the loop.
+    stop = ["--stop-time", "200", "--foxglove-rate", "0"]
 
     def unpaced(out, port):
         run = start_run(cosim_bin, out, port, *stop)

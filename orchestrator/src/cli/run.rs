@@ -134,8 +134,13 @@ pub struct Args {
     /// the end), they never slow the run.
     #[arg(long, value_name = "HOST:PORT", num_args = 0..=1, default_missing_value = crate::foxglove::DEFAULT_ADDRESS)]
     pub foxglove: Option<String>,
-    /// Before stepping, wait up to this many seconds for a subscriber of the frame key (with
-    /// --no-telemetry and --foxglove: for a Foxglove client's subscription).
+    /// Rows per second of wall time served live at most (default 1000; 0 = every row): a paced
+    /// run below it is served whole, an unpaced one thinned to what a viewer can draw
+    /// (run.mcap always has every row).
+    #[arg(long, value_name = "HZ", default_value_t = crate::foxglove::DEFAULT_RATE)]
+    pub foxglove_rate: f64,
+    /// Before stepping, wait up to this many seconds for a subscriber of the frame key and,
+    /// with --foxglove, for a Foxglove client's subscription.
     #[arg(long, value_name = "SECONDS", default_value_t = 0.0)]
     pub wait_for_subscriber: f64,
     /// Override a scenario key, e.g. --set controller.pi_x.parameters.Kp=20 or
@@ -247,6 +252,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
         notices: !args.quiet,
         profile: args.profile,
         foxglove: args.foxglove.clone(),
+        foxglove_rate: args.foxglove_rate,
     };
     let what = if opened.is_some() { "SSP" } else { "scenario" };
     let report = execute_job(&job, &opts)

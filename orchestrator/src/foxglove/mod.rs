@@ -27,6 +27,8 @@ pub use server::{Server, ServerStats};
 
 /// The default address of `--foxglove`.
 pub const DEFAULT_ADDRESS: &str = "127.0.0.1:8765";
+/// The default live rate (`--foxglove-rate`), rows per second of wall time.
+pub const DEFAULT_RATE: f64 = 1000.0;
 
 #[derive(Debug, thiserror::Error)]
 pub enum FoxgloveError {
@@ -51,6 +53,8 @@ pub struct LiveReport {
     /// Rows the feeder could not keep up with (each would have been a message per
     /// subscribed channel).
     pub rows_dropped: u64,
+    /// Rows left out by the live rate limit ([`RateLimit`]), not lost: they are in run.mcap.
+    pub rows_thinned: u64,
 }
 
 impl std::fmt::Display for LiveReport {
@@ -61,6 +65,13 @@ impl std::fmt::Display for LiveReport {
              clients",
             self.address, self.stats.clients, self.stats.sent, self.stats.dropped
         )?;
+        if self.rows_thinned > 0 {
+            write!(
+                f,
+                ", {} rows above the live rate not served (run.mcap has them)",
+                self.rows_thinned
+            )?;
+        }
         if self.rows_dropped > 0 {
             write!(
                 f,
@@ -106,8 +117,53 @@ pub struct FoxgloveLive {
     row: Vec<f64>,
     drawn: bool,
     rows_dropped: u64,
+    rate: RateLimit,
     /// The last row's time, for the metrics message.
     last_ns: u64,
+}
+
+/// At most `rate` rows per second of wall time go live, in bursts of up to a tenth of a second
+/// (a token bucket): a paced run below the rate is served whole, an unpaced one is thinned to
+/// what a viewer can draw instead of costing the machine a client's full-speed reading.
+#[derive(Debug, Clone, Copy)]
+pub struct RateLimit {
+    /// Rows per second; 0 serves every row.
+    rate: f64,
+    tokens: f64,
+    last: Option<std::time::Instant>,
+    thinned: u64,
+}
+
+impl RateLimit {
+    pub fn new(rate: f64) -> Self {
+        Self {
+            rate,
+            tokens: (rate / 10.0).max(1.0),
+            last: None,
+            thinned: 0,
+        }
+    }
+
+    /// Whether this row goes out.
+    fn admit(&mut self) -> bool {
+        if self.rate <= 0.0 {
+            return true;
+        }
+        let now = std::time::Instant::now();
+        if let Some(last) = self.last {
+            let cap = (self.rate / 10.0).max(1.0);
+            self.tokens =
+                (self.tokens + now.duration_since(last).as_secs_f64() * self.rate).min(cap);
+        }
+        self.last = Some(now);
+        if self.tokens >= 1.0 {
+            self.tokens -= 1.0;
+            true
+        } else {
+            self.thinned += 1;
+            false
+        }
+    }
 }
 
 impl std::fmt::Debug for FoxgloveLive {
@@ -121,7 +177,13 @@ impl std::fmt::Debug for FoxgloveLive {
 impl FoxgloveLive {
     /// Starts the server on `address` (`HOST:PORT`) and advertises the run's channels: a
     /// client may connect and subscribe before the first step.
-    pub fn bind(address: &str, name: &str, channels: RunChannels) -> Result<Self, FoxgloveError> {
+    /// `rate` is the live rate limit in rows per second of wall time (0: every row).
+    pub fn bind(
+        address: &str,
+        name: &str,
+        channels: RunChannels,
+        rate: f64,
+    ) -> Result<Self, FoxgloveError> {
         let server = Arc::new(Server::bind(address, name)?);
         server.advertise(channels.specs(), channels.geometry());
         let channels = Arc::new(channels);
@@ -145,6 +207,7 @@ impl FoxgloveLive {
             feeder: Some(feeder),
             row: Vec::new(),
             rows_dropped: 0,
+            rate: RateLimit::new(rate),
             last_ns: 0,
         })
     }
@@ -175,6 +238,7 @@ impl FoxgloveLive {
             address,
             stats,
             rows_dropped: self.rows_dropped,
+            rows_thinned: self.rate.thinned,
         }
     }
 
@@ -188,7 +252,7 @@ impl FoxgloveLive {
     /// Hands the assembled row to the feeder, if anyone listens.
     fn offer(&mut self) {
         self.last_ns = self.channels.time_ns(&self.row);
-        if !self.server.has_subscribers() {
+        if !self.server.has_subscribers() || !self.rate.admit() {
             return;
         }
         if let Some(f) = self.feeder.as_mut() {
@@ -223,5 +287,24 @@ impl Observer for FoxgloveLive {
     fn finish(&mut self, _outcome: &Outcome) -> Result<(), RecordingError> {
         self.stop_feeder();
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::RateLimit;
+
+    #[test]
+    fn the_live_rate_admits_a_burst_then_thins() {
+        let mut r = RateLimit::new(1000.0);
+        // Back to back, far faster than 1 kHz: a tenth of a second's worth, then (almost)
+        // nothing until time passes.
+        let admitted = (0..10_000).filter(|_| r.admit()).count();
+        assert!((100..150).contains(&admitted), "{admitted}");
+        assert_eq!(r.thinned as usize, 10_000 - admitted);
+        std::thread::sleep(std::time::Duration::from_millis(20));
+        assert!(r.admit(), "20 ms later, rows go out again");
+        let mut all = RateLimit::new(0.0);
+        assert!((0..10_000).all(|_| all.admit()), "0: every row");
     }
 }

@@ -21,6 +21,9 @@ use super::FoxgloveError;
 use super::protocol::{self, ClientOp};
 use crate::channels::{ChannelSpec, RunChannels};
 
+/// Messages written to a client at most per flush.
+const BATCH: usize = 256;
+
 /// Messages a client's data queue holds before newer ones are dropped (a few seconds of a
 /// 1 kHz run with its scene).
 pub const DATA_QUEUE: usize = 8192;
@@ -116,6 +119,7 @@ impl Server {
         let runtime = tokio::runtime::Builder::new_multi_thread()
             .worker_threads(1)
             .thread_name("cosim-foxglove")
+            .on_thread_start(crate::rows::yield_to_the_loop)
             .enable_all()
             .build()
             .map_err(FoxgloveError::Runtime)?;
@@ -321,7 +325,18 @@ async fn serve(stream: tokio::net::TcpStream, shared: Arc<Shared>) {
             },
             m = data_rx.recv() => {
                 let Some(m) = m else { break };
-                if sink.send(m).await.is_err() {
+                // Whatever else is queued goes out in the same write: one system call per
+                // batch, not per message.
+                let mut batch = sink.feed(m).await.is_ok();
+                let mut more = 0;
+                while batch && more < BATCH {
+                    match data_rx.try_recv() {
+                        Ok(m) => batch = sink.feed(m).await.is_ok(),
+                        Err(_) => break,
+                    }
+                    more += 1;
+                }
+                if !batch || sink.flush().await.is_err() {
                     break;
                 }
             }
