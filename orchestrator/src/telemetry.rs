@@ -264,15 +264,18 @@ impl Telemetry {
     ) -> Result<Self> {
         let session = open_session(cfg)?;
         let base = format!("{}/{run}", cfg.prefix);
-        let frame = session
-            .declare_publisher(format!("{base}/frame"))
-            .encoding(Encoding::APPLICATION_OCTET_STREAM.with_schema(FRAME_SCHEMA))
-            .congestion_control(CongestionControl::Drop)
-            .wait()
-            .map_err(|e| TelemetryError::Declare {
-                what: format!("{base}/frame"),
-                reason: e.to_string(),
-            })?;
+        let frame_publisher = || {
+            session
+                .declare_publisher(format!("{base}/frame"))
+                .encoding(Encoding::APPLICATION_OCTET_STREAM.with_schema(FRAME_SCHEMA))
+                .congestion_control(CongestionControl::Drop)
+                .wait()
+                .map_err(|e| TelemetryError::Declare {
+                    what: format!("{base}/frame"),
+                    reason: e.to_string(),
+                })
+        };
+        let frame = frame_publisher()?;
         let mut per_signal = Vec::new();
         if cfg.per_signal {
             for name in signal_names {
@@ -314,15 +317,7 @@ impl Telemetry {
             })?;
         let status_key = format!("{base}/status");
         let sink = FrameSink {
-            frame: session
-                .declare_publisher(format!("{base}/frame"))
-                .encoding(Encoding::APPLICATION_OCTET_STREAM.with_schema(FRAME_SCHEMA))
-                .congestion_control(CongestionControl::Drop)
-                .wait()
-                .map_err(|e| TelemetryError::Declare {
-                    what: format!("{base}/frame"),
-                    reason: e.to_string(),
-                })?,
+            frame: frame_publisher()?,
             per_signal,
             buffer: Vec::new(),
         };
