@@ -68,6 +68,22 @@ impl PlantBuilder {
         })
     }
 
+    /// Coulomb friction `value` on `joint` (see [`Perturbation::JointFriction`]).
+    pub fn joint_friction(self, joint: &str, value: f64) -> Self {
+        self.perturb(Perturbation::JointFriction {
+            joint: joint.to_owned(),
+            value,
+        })
+    }
+
+    /// Sets the armature of `joint` (see [`Perturbation::JointArmature`]).
+    pub fn joint_armature(self, joint: &str, value: f64) -> Self {
+        self.perturb(Perturbation::JointArmature {
+            joint: joint.to_owned(),
+            value,
+        })
+    }
+
     /// Delays input `input` by `steps` communication steps (a transport delay of
     /// `steps * comm_step` seconds between the controller and the actuator).
     pub fn input_delay(mut self, input: &str, steps: usize) -> Self {

@@ -48,6 +48,15 @@ pub enum Perturbation {
         /// Friction force or torque, non-negative.
         value: f64,
     },
+    /// Set a joint's armature (MuJoCo `armature`: reflected rotor inertia, in kg or kg·m²):
+    /// with the crane's drives, whose `armature` is calibrated, this sets the time constant
+    /// T = (m + armature)/b of paper 002's model (its time-constant errors ×0.3 / ×1.5 / ×4).
+    JointArmature {
+        /// Joint name.
+        joint: String,
+        /// Armature, non-negative.
+        value: f64,
+    },
     /// Switch gravity off (e.g. to identify a drive without gravity load).
     NoGravity,
 }
@@ -135,6 +144,20 @@ pub(crate) fn apply(
                     *v = *value;
                 }
             }
+            Perturbation::JointArmature { joint, value } => {
+                if !(value.is_finite() && *value >= 0.0) {
+                    return Err(PlantError::InvalidParameter {
+                        what: format!("armature of joint `{joint}`"),
+                        value: *value,
+                        fix: "give a non-negative inertia (kg or kg·m²)",
+                    });
+                }
+                let id = find(path, model, "joint", mjtObj::mjOBJ_JOINT, joint)?;
+                let (adr, n) = (model.jnt_dofadr()[id] as usize, dofs(model, id));
+                for v in &mut model.dof_armature_mut()[adr..adr + n] {
+                    *v = *value;
+                }
+            }
             Perturbation::NoGravity => model.opt_mut().gravity = [0.0; 3],
             Perturbation::AddPointMass { .. } => {}
         }
@@ -146,10 +169,12 @@ pub(crate) fn apply(
 /// to the initial state: `mj_setConst` leaves `qpos` at zero rather than at `qpos0`, which for
 /// joints with a `ref` (the crane's alpha = pi/2) is a different configuration.
 pub(crate) fn finish(data: &mut MjData<Box<MjModel>>, perturbations: &[Perturbation]) {
-    if perturbations
-        .iter()
-        .any(|p| matches!(p, Perturbation::ScaleBodyMass { .. }))
-    {
+    if perturbations.iter().any(|p| {
+        matches!(
+            p,
+            Perturbation::ScaleBodyMass { .. } | Perturbation::JointArmature { .. }
+        )
+    }) {
         data.set_const();
         data.reset();
     }

@@ -133,6 +133,36 @@ fn joint_friction_gives_a_dead_zone() {
     assert!(rel(v, (0.5 * 30.7505 - 5.0) / 100.0) < 0.02, "{v}");
 }
 
+/// The x drive's armature sets the identified time constant: scaling the moved inertia
+/// (rail, cart, line and payload, 4.365 kg, plus the armature) by c scales the T of paper 002's
+/// identification experiment by about c, K unchanged (the swinging payload loads the drive, so
+/// the fit is not exactly the rigid (m + armature)/b: within 3 % here).
+#[test]
+fn joint_armature_sets_the_drive_time_constant() {
+    let m = 2.2 + 1.155 + 1.01;
+    for c in [0.5, 2.0] {
+        let armature = c * (m + 14.451) - m;
+        let mut p = crane().joint_armature("x", armature).build().unwrap();
+        let (u, y) = run_x(&mut p, 2000, paper002_input);
+        let (k, t) = fit_integrator_lag(&u, &y, p.comm_step());
+        println!(
+            "armature {armature:.3} kg: K = {k:.4}, T = {t:.4} s (T×{:.3})",
+            t / 0.1906
+        );
+        assert!(rel(k, 0.3075) < 0.02, "K = {k}");
+        assert!(rel(t, c * 0.1906) < 0.03, "T = {t} for c = {c}");
+    }
+    let bad = crane()
+        .joint_armature("x", -1.0)
+        .build()
+        .unwrap_err()
+        .to_string();
+    assert!(
+        bad.contains("armature") && bad.contains("non-negative"),
+        "{bad}"
+    );
+}
+
 /// A snapshot restores everything: the continuation is bit-identical, also with a delay line
 /// in flight.
 #[test]

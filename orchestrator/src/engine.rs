@@ -46,7 +46,7 @@ use std::collections::HashMap;
 use std::path::PathBuf;
 use std::sync::Arc;
 
-use mujoco_plant::{Disturbance, Plant, PlantError};
+use mujoco_plant::{Disturbance, Perturbation, Plant, PlantError};
 
 use crate::fmi::model_description::VariableType;
 use crate::fmi::{Causality, FmiError, Fmu, Instance, ModelDescription};
@@ -1138,6 +1138,12 @@ fn build_plant(section: &PlantSection, h: f64) -> Result<Plant> {
     for (actuator, factor) in &section.gain_scale {
         builder = builder.scale_actuator_gain(actuator, *factor);
     }
+    for (joint, value) in &section.friction {
+        builder = builder.joint_friction(joint, *value);
+    }
+    for (joint, value) in &section.armature {
+        builder = builder.joint_armature(joint, *value);
+    }
     for (input, steps) in &section.input_delay {
         builder = if input == "*" {
             builder.input_delay_all(*steps)
@@ -1147,6 +1153,9 @@ fn build_plant(section: &PlantSection, h: f64) -> Result<Plant> {
     }
     for m in &section.point_mass {
         builder = builder.add_point_mass(&m.body, m.mass, m.pos);
+    }
+    if !section.gravity {
+        builder = builder.perturb(Perturbation::NoGravity);
     }
     for load in &section.load {
         builder = builder.disturbance(match load.clone() {

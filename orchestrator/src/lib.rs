@@ -13,6 +13,7 @@ pub mod metrics;
 pub mod observer;
 pub mod overrides;
 pub mod plot;
+pub mod reproduce;
 pub mod rows;
 pub mod runner;
 pub mod scenario;

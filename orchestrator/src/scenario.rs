@@ -135,6 +135,17 @@ pub struct PlantSection {
     /// Plant input → delay in communication steps (`"*"` for every input).
     #[serde(default)]
     pub input_delay: BTreeMap<String, usize>,
+    /// Joint name → Coulomb friction [N or N·m] (paper 002's dead zone; off in the models).
+    #[serde(default)]
+    pub friction: BTreeMap<String, f64>,
+    /// Joint name → armature [kg or kg·m²] (the crane drives' reflected inertia, which sets
+    /// paper 002's time constant T = (m + armature)/b).
+    #[serde(default)]
+    pub armature: BTreeMap<String, f64>,
+    /// `false` switches the model's gravity off (the papers' linear models have none: paper
+    /// 000's decoupled motors, for example).
+    #[serde(default = "yes")]
+    pub gravity: bool,
     /// Point masses attached to bodies (paper 003's 2 g tip mass).
     #[serde(default)]
     pub point_mass: Vec<PointMass>,
@@ -673,6 +684,17 @@ fn check_plant_with(
                 f.to_string(),
                 "a gain factor must be a finite number",
             ));
+        }
+    }
+    for (key, map) in [("friction", &p.friction), ("armature", &p.armature)] {
+        for (joint, v) in map {
+            if !(v.is_finite() && *v >= 0.0) {
+                return Err(invalid(
+                    &format!("{at}.{key}.{joint}"),
+                    v.to_string(),
+                    "give a non-negative number (N or N·m for friction, kg or kg·m² for armature)",
+                ));
+            }
         }
     }
     for (i, m) in p.point_mass.iter().enumerate() {

@@ -9,7 +9,9 @@ use std::path::PathBuf;
 
 const EXAMPLES: &str = "Examples:\n  \
     cosim reproduce --design                        # writes docs/reproduction.md\n  \
-    cosim reproduce --design --out results/repro.md";
+    cosim reproduce --design --out results/repro.md\n  \
+    cosim reproduce --sim                           # docs/reproduction-sim.md, docs/figures/\n\n\
+Run from the repository root (--sim reads scenarios/ and the FMUs of `cargo fmu`).";
 
 /// Recompute the papers' figures.
 #[derive(Debug, clap::Args)]
@@ -19,9 +21,16 @@ pub struct Args {
     /// 002, eq. 16 and the specification checks of 003.
     #[arg(long)]
     pub design: bool,
-    /// Report file.
-    #[arg(long, default_value = "docs/reproduction.md")]
-    pub out: PathBuf,
+    /// The time-domain experiments as co-simulations of our MuJoCo plants and FMUs, beside the
+    /// linear model, claim by claim with a verdict; the figures regenerated.
+    #[arg(long, conflicts_with = "design")]
+    pub sim: bool,
+    /// Report file (default docs/reproduction.md, with --sim docs/reproduction-sim.md).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// The figures' folder (--sim).
+    #[arg(long, default_value = "docs/figures")]
+    pub figures: PathBuf,
 }
 
 const TITLES: [(&str, &str); 4] = [
@@ -100,20 +109,59 @@ pub fn render(rows: &[Row]) -> String {
 
 /// Runs `cosim reproduce`.
 pub fn run(args: Args) -> anyhow::Result<()> {
-    if !args.design {
-        bail!("say what to reproduce: --design (the frequency-domain and tuning figures)");
+    if args.sim {
+        return sim(&args);
     }
+    if !args.design {
+        bail!(
+            "say what to reproduce: --design (the frequency-domain and tuning figures) or --sim \
+             (the time-domain experiments as co-simulations)"
+        );
+    }
+    let out = args
+        .out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from("docs/reproduction.md"));
     let rows = all_rows().context("recomputing the papers' figures")?;
     let md = render(&rows);
-    if let Some(dir) = args.out.parent().filter(|d| !d.as_os_str().is_empty()) {
+    if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
     }
-    std::fs::write(&args.out, md).with_context(|| format!("writing {}", args.out.display()))?;
+    std::fs::write(&out, md).with_context(|| format!("writing {}", out.display()))?;
     let mism = rows.iter().filter(|r| r.status == Status::Mismatch).count();
     println!(
         "wrote {} ({} rows, {mism} mismatches, each with its reason)",
-        args.out.display(),
+        out.display(),
         rows.len()
+    );
+    Ok(())
+}
+
+fn sim(args: &Args) -> anyhow::Result<()> {
+    let out = args
+        .out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from("docs/reproduction-sim.md"));
+    if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+    }
+    let repo = std::env::current_dir().context("the current folder")?;
+    if !repo.join("scenarios").is_dir() {
+        bail!(
+            "no scenarios/ in {}: run `cosim reproduce --sim` from the repository root",
+            repo.display()
+        );
+    }
+    let claims = crate::reproduce::reproduce(&repo, &out, &args.figures)?;
+    let holds = claims
+        .iter()
+        .filter(|c| c.verdict == crate::reproduce::Verdict::Holds)
+        .count();
+    println!(
+        "wrote {} ({} claims, {holds} hold) and the figures in {}",
+        out.display(),
+        claims.len(),
+        args.figures.display()
     );
     Ok(())
 }
