@@ -9,6 +9,7 @@
 
 mod metrics;
 mod p000;
+mod p001;
 mod p002;
 mod run;
 
@@ -75,12 +76,7 @@ pub struct Claim {
 }
 
 /// The experiments not reproduced yet, by paper: rows of the report, so the gap is visible.
-const PENDING: [(&str, &str); 4] = [
-    (
-        "001",
-        "Figs. 5 and 6 (λ = 0.5 and 0.1 under link-mass +10/20/30 %: no overshoot, stability, joint 1 unchanged)",
-    ),
-    ("001", "The unit load disturbance on joint 1 from t = 10 s"),
+const PENDING: [(&str, &str); 2] = [
     (
         "003",
         "Figs. 6 and 7 (free impulse response against FO-PD and PD: FO-PD settles within 0.2 s, in fewer oscillations)",
@@ -91,7 +87,7 @@ const PENDING: [(&str, &str); 4] = [
 /// One paper's experiments: its claims, its figures written into the folder given.
 type Paper = fn(&Path, &Path) -> Result<Vec<Claim>, ReproduceError>;
 
-const PAPERS: [Paper; 2] = [p000::claims, p002::claims];
+const PAPERS: [Paper; 3] = [p000::claims, p001::claims, p002::claims];
 
 /// Runs every experiment, writes the figures into `figures` and the report into `report`.
 /// `repo` is the repository root (scenarios, models and FMUs are found from it).
