@@ -55,3 +55,72 @@ fn committed_reproduction_report_is_current() {
         );
     }
 }
+
+const SIM_STALE: &str = "docs/reproduction-sim.md or docs/figures/ is stale: run `cosim reproduce --sim` from the repository root";
+
+/// `cosim reproduce --sim` in-process (the engine, not a child `cosim`; the four papers in
+/// parallel threads): the regenerated report and every figure must equal the committed ones.
+/// Needs the FMUs of `cargo fmu`.
+#[test]
+fn committed_simulation_report_and_figures_are_current() {
+    let repo = Path::new(env!("CARGO_MANIFEST_DIR")).parent().unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let (report, figures) = (
+        dir.path().join("reproduction-sim.md"),
+        dir.path().join("figures"),
+    );
+    let claims = orchestrator::reproduce::reproduce(repo, &report, &figures)
+        .unwrap_or_else(|e| panic!("cosim reproduce --sim failed: {e}"));
+    // Every paper has its claims, and the verdicts are not all one way.
+    for paper in ["000", "001", "002", "003"] {
+        assert!(
+            claims.iter().any(|c| c.paper == paper),
+            "no claim of paper {paper}"
+        );
+    }
+    let holds = claims
+        .iter()
+        .filter(|c| c.verdict == orchestrator::reproduce::Verdict::Holds)
+        .count();
+    assert!(
+        holds > 0 && holds < claims.len(),
+        "{holds} of {} hold",
+        claims.len()
+    );
+
+    let committed = std::fs::read_to_string(repo.join("docs/reproduction-sim.md"))
+        .unwrap_or_else(|e| panic!("{SIM_STALE} (cannot read it: {e})"));
+    let fresh = std::fs::read_to_string(&report).unwrap();
+    if committed != fresh {
+        let line = committed
+            .lines()
+            .zip(fresh.lines())
+            .position(|(a, b)| a != b)
+            .unwrap_or(committed.lines().count().min(fresh.lines().count()));
+        panic!(
+            "{SIM_STALE}\nfirst difference at line {}:\n  committed:   {}\n  regenerated: {}",
+            line + 1,
+            committed.lines().nth(line).unwrap_or("<end of file>"),
+            fresh.lines().nth(line).unwrap_or("<end of file>")
+        );
+    }
+    let list = |d: &Path| {
+        let mut v: Vec<String> = std::fs::read_dir(d)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().into_string().unwrap())
+            .collect();
+        v.sort();
+        v
+    };
+    let names = list(&figures);
+    assert_eq!(
+        list(&repo.join("docs/figures")),
+        names,
+        "{SIM_STALE}: the figures differ"
+    );
+    for name in names {
+        let a = std::fs::read(repo.join("docs/figures").join(&name)).unwrap();
+        let b = std::fs::read(figures.join(&name)).unwrap();
+        assert!(a == b, "{SIM_STALE}: docs/figures/{name} differs");
+    }
+}

@@ -2,7 +2,8 @@
 //! same value formatting (shortest round trip). The SHA-256 digests below were taken from
 //! `cosim run scenarios/<name>.toml --no-telemetry` before results were streamed to disk (when
 //! the CSV was written from memory at the end); any change to the loop's arithmetic, the bus
-//! layout or the number formatting shows here. The runs go through `runner::execute`, the code
+//! layout or the number formatting shows here. (beam_fopd's digest was retaken when its
+//! controller moved to the tip sensor, the one the paper's G(s) describes.) The runs go through `runner::execute`, the code
 //! of `cosim run`, in parallel threads. Each run's streamed metrics (two passes over a spill
 //! file) are also checked against `compute_metrics` on the same run held in memory.
 #![allow(clippy::unwrap_used)]
@@ -16,7 +17,7 @@ use sha2::{Digest, Sha256};
 const DIGESTS: [(&str, &str); 7] = [
     (
         "beam_fopd",
-        "1610230aa126f4b7a3e9c4461b19f03f1c2abe976ee161b09de3279367808731",
+        "627d648669c6c0ae56ec5101cb63d3e0af5d76238c75e0f728f508a116bef01e",
     ),
     (
         "beam_free",

@@ -393,7 +393,7 @@ pub fn print_metrics(m: &StepMetrics) {
         );
     } else {
         println!(
-            "  {} vs {} from {} s{until}: peak deviation {:.4e} {u}, back within 2 % of it after {}, final error {:.4e} {u}, IAE {:.4e} {u}·s",
+            "  {} vs {} from {} s{until}: peak deviation {:.4e} {u} (from the value at that time), back within 2 % of it after {}, final error {:.4e} {u} (against the reference), IAE {:.4e} {u}·s",
             m.signal,
             m.reference,
             m.step_time,

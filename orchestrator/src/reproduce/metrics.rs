@@ -17,13 +17,28 @@ pub struct DisturbanceMetrics {
     pub settled: bool,
 }
 
-/// The settling band: 2 % of the peak deviation, at least 0.1 mm.
+/// The crane's settling band: 2 % of the peak deviation, at least 0.1 mm.
 pub fn band(peak: f64) -> f64 {
-    (0.02 * peak).max(1e-4)
+    (0.02 * peak).max(CRANE_FLOOR)
 }
 
-/// The metrics of `y` (sampled at `t`) against `target` from `t_d` on.
+/// The smallest band of the crane experiments [m]: below it the payload's residual swing and the
+/// numbers' printing resolution decide.
+const CRANE_FLOOR: f64 = 1e-4;
+
+/// The metrics of `y` (sampled at `t`) against `target` from `t_d` on, with the crane's band.
 pub fn disturbance_metrics(t: &[f64], y: &[f64], target: f64, t_d: f64) -> DisturbanceMetrics {
+    disturbance_metrics_with(t, y, target, t_d, CRANE_FLOOR)
+}
+
+/// The metrics with a band of 2 % of the peak deviation, at least `floor`.
+pub fn disturbance_metrics_with(
+    t: &[f64],
+    y: &[f64],
+    target: f64,
+    t_d: f64,
+    floor: f64,
+) -> DisturbanceMetrics {
     let from = t.iter().position(|&ti| ti >= t_d).unwrap_or(t.len());
     let (t, y) = (&t[from..], &y[from..]);
     let e: Vec<f64> = y.iter().map(|v| (v - target).abs()).collect();
@@ -33,7 +48,7 @@ pub fn disturbance_metrics(t: &[f64], y: &[f64], target: f64, t_d: f64) -> Distu
     } else {
         f64::INFINITY
     };
-    let band = band(peak);
+    let band = (0.02 * peak).max(floor);
     let end = t.last().copied().unwrap_or(t_d);
     let last_out = e.iter().rposition(|&v| v.is_nan() || v > band);
     let recovery = match last_out {

@@ -14,7 +14,7 @@ use control_math::metrics::step_info;
 use control_math::response::{Response, Signals, Structure, simulate};
 use nalgebra::{DMatrix, DVector};
 
-use super::metrics::disturbance_metrics;
+use super::metrics::disturbance_metrics_with;
 use super::run::{Trace, run_scenario, set};
 use super::{Claim, ReproduceError, agreement, verdict};
 use crate::plot::{Curve, plot_panels};
@@ -69,8 +69,9 @@ fn lin_err(what: String) -> impl Fn(control_math::Error) -> ReproduceError {
     }
 }
 
-/// The linear loop on (1/m)/s²: the unit reference step and the unit load from `load_time`.
-fn linear(d: &Design, m: f64) -> Result<Response, ReproduceError> {
+/// The linear loop on (1/m)/s²: the unit reference step and, with `load`, the unit load from
+/// `load_time` (it acts on joint 1 only).
+fn linear(d: &Design, m: f64, load: bool) -> Result<Response, ReproduceError> {
     let err = || lin_err(format!("paper 001 λ = {} mass ×{m}", d.lambda));
     let p = lambda_tuning(d.lambda).map_err(err())?;
     let g = Tf::rational(&[1.0 / m], &[1.0, 0.0, 0.0]).map_err(err())?;
@@ -85,7 +86,7 @@ fn linear(d: &Design, m: f64) -> Result<Response, ReproduceError> {
         Signals {
             reference: 1.0,
             // The scenario's load is 1 rad/s² on the nominal arm: m times less on the heavier.
-            disturbance: 1.0,
+            disturbance: if load { 1.0 } else { 0.0 },
             disturbance_time: d.load_time,
         },
         d.stop,
@@ -164,16 +165,20 @@ fn step_metrics(t: &[f64], y: &[f64], j: usize, d: &Design) -> StepMetrics {
 struct Runs {
     cosim: Vec<(f64, Trace, [StepMetrics; 3])>,
     linear: Vec<(f64, Response, StepMetrics)>,
+    /// The linear loop without the load: joints 2 and 3.
+    unloaded: Vec<Response>,
 }
 
 fn runs(repo: &Path, d: &Design) -> Result<Runs, ReproduceError> {
     let mut cosim_runs = Vec::new();
     let mut linear_runs = Vec::new();
+    let mut unloaded = Vec::new();
     for &m in &MASSES {
         let tr = cosim(repo, d, m, true)?;
         let metrics = [0, 1, 2].map(|j| step_metrics(&tr.t, &tr.columns[j], j, d));
         cosim_runs.push((m, tr, metrics));
-        let r = linear(d, m)?;
+        unloaded.push(linear(d, m, false)?);
+        let r = linear(d, m, true)?;
         // The linear loop is the same for every joint; joint 1's step (0 → 1 rad) is its own.
         let metrics = step_metrics(&r.t, &r.y, 0, d);
         linear_runs.push((m, r, metrics));
@@ -181,6 +186,7 @@ fn runs(repo: &Path, d: &Design) -> Result<Runs, ReproduceError> {
     Ok(Runs {
         cosim: cosim_runs,
         linear: linear_runs,
+        unloaded,
     })
 }
 
@@ -201,7 +207,8 @@ fn figure(
                     y: tr.columns[j].clone(),
                 });
             }
-            for (m, r, _) in &runs.linear {
+            for ((m, loaded, _), unloaded) in runs.linear.iter().zip(&runs.unloaded) {
+                let r = if j == 0 { loaded } else { unloaded };
                 // The linear loop's unit step, mapped onto joint j's step.
                 curves.push(Curve {
                     label: format!("links ×{m}, linear model"),
@@ -297,6 +304,7 @@ pub fn claims(repo: &Path, figures: &Path) -> Result<Vec<Claim>, ReproduceError>
             .iter()
             .map(|(m, r, s)| (*m, r.clone(), *s))
             .collect(),
+        unloaded: slow.unloaded.clone(),
     };
     figure(
         figures,
@@ -436,12 +444,14 @@ pub fn claims(repo: &Path, figures: &Path) -> Result<Vec<Claim>, ReproduceError>
         let m: Vec<_> = r
             .cosim
             .iter()
-            .map(|(_, tr, _)| disturbance_metrics(&tr.t, &tr.columns[0], QD[0], d.load_time))
+            .map(|(_, tr, _)| {
+                disturbance_metrics_with(&tr.t, &tr.columns[0], QD[0], d.load_time, 0.0)
+            })
             .collect();
         let lm: Vec<_> = r
             .linear
             .iter()
-            .map(|(_, rr, _)| disturbance_metrics(&rr.t, &rr.y, 1.0, d.load_time))
+            .map(|(_, rr, _)| disturbance_metrics_with(&rr.t, &rr.y, 1.0, d.load_time, 0.0))
             .collect();
         let describe = |m: &super::DisturbanceMetrics| {
             if m.settled {
