@@ -164,11 +164,7 @@ fn linear(law: &Law, v: Variant, e: &Experiment) -> Result<(bool, Option<Series>
         what: what(),
         source,
     };
-    let (k, t) = plant_kt(e)?;
-    let mut g = integrator_lag(k * v.gain, t * v.time_constant);
-    if v.delay > 0.0 {
-        g = g.series(Tf::delay(v.delay).map_err(lin)?);
-    }
+    let g = plant_tf(v, e).map_err(lin)?;
     let c = law.controller.tf().map_err(lin)?;
     let stable = nyquist_stability(&c.clone().series(g.clone()))
         .map_err(lin)?
@@ -201,6 +197,53 @@ fn linear(law: &Law, v: Variant, e: &Experiment) -> Result<(bool, Option<Series>
         Err(control_math::Error::Unstable(_)) => Ok((true, None)),
         Err(source) => Err(lin(source)),
     }
+}
+
+/// The linear plant K/(s(T s + 1)) of the experiment with the variant's errors and delay.
+fn plant_tf(v: Variant, e: &Experiment) -> Result<Tf, control_math::Error> {
+    let (k, t) = match e.plant {
+        PlantChoice::Table1 => TABLE1[e.axis],
+        PlantChoice::Implied => implied_x_plant()?,
+    };
+    let g = integrator_lag(k * v.gain, t * v.time_constant);
+    Ok(if v.delay > 0.0 {
+        g.series(Tf::delay(v.delay)?)
+    } else {
+        g
+    })
+}
+
+/// The exact loop's phase margin [°] and gain crossover [rad/s] for `law` in `v`.
+fn phase_margin(
+    law: &Law,
+    v: Variant,
+    e: &Experiment,
+) -> Result<(f64, Option<f64>), ReproduceError> {
+    let lin = |source| ReproduceError::Linear {
+        what: format!("paper 002 {} {} margins", law.name, v.label()),
+        source,
+    };
+    let l = law
+        .controller
+        .tf()
+        .map_err(lin)?
+        .series(plant_tf(v, e).map_err(lin)?);
+    let m =
+        control_math::margins::margins(&l, control_math::margins::Band::default()).map_err(lin)?;
+    Ok((m.phase_margin_deg, m.gain_crossover))
+}
+
+/// Half the peak-to-peak of `y` over the last 2 s: what is left of the payload's swing [m].
+fn residual_swing(t: &[f64], y: &[f64]) -> f64 {
+    let end = t.last().copied().unwrap_or(0.0);
+    let (lo, hi) = t
+        .iter()
+        .zip(y)
+        .filter(|(ti, _)| **ti >= end - 2.0)
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), (_, v)| {
+            (a.min(*v), b.max(*v))
+        });
+    0.5 * (hi - lo)
 }
 
 /// The linear plant's K and T.
@@ -572,20 +615,8 @@ fn findings(repo: &Path) -> Result<Findings, ReproduceError> {
     let [pi, _] = laws(0);
     let swing = match cosim(repo, &pi, NOMINAL, &e)? {
         Some((t, y)) => {
-            let end = t.last().copied().unwrap_or(0.0);
-            let tail: Vec<f64> = t
-                .iter()
-                .zip(&y)
-                .filter(|(ti, _)| **ti >= end - 2.0)
-                .map(|(_, v)| *v)
-                .collect();
-            let (lo, hi) = tail
-                .iter()
-                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
-                    (a.min(*v), b.max(*v))
-                });
             let m = disturbance_metrics(&t, &y, 0.0, e.disturbance_time);
-            (0.5 * (hi - lo), band(m.peak))
+            (residual_swing(&t, &y), band(m.peak))
         }
         None => (0.0, 0.0),
     };
@@ -613,8 +644,34 @@ fn findings(repo: &Path) -> Result<Findings, ReproduceError> {
 
 impl Findings {
     /// The causes of a claim's failure: which laws failed to settle where.
-    fn causes(&self, runs: &Runs, e: &Experiment, delays: bool) -> String {
+    fn causes(&self, runs: &Runs, e: &Experiment, delays: bool) -> Result<String, ReproduceError> {
         let mut out = String::new();
+        // A law the linear model does not settle, other than the FOPI's offset (explained
+        // below): its exact loop's phase margin says why.
+        let laws = laws(e.axis);
+        let mut rings = Vec::new();
+        for (v, r) in runs {
+            for (i, law) in laws.iter().enumerate() {
+                let offset_only = i == 1 && r[1].linear_stable;
+                if !r[i].settles(e, Side::Linear) && !offset_only {
+                    let (pm, wgc) = phase_margin(law, *v, e)?;
+                    rings.push(format!(
+                        "{} {}: phase margin {pm:.1}°{}",
+                        law.name,
+                        v.label(),
+                        wgc.map_or_else(String::new, |w| format!(" at {w:.2} rad/s"))
+                    ));
+                }
+            }
+        }
+        if !rings.is_empty() {
+            out += &format!(
+                " Cause (linear model): the exact loops' margins: {}; a negative margin is an \
+                 unstable loop, a small one rings longer than the run's 17 s after the \
+                 disturbance.",
+                rings.join("; ")
+            );
+        }
         let fopi_fails = |side| runs.iter().any(|(_, r)| !r[1].settles(e, side));
         if fopi_fails(Side::Linear) || fopi_fails(Side::Cosim) {
             let (dc, err) = self.fopi_dc[e.axis];
@@ -649,7 +706,7 @@ impl Findings {
                 self.pi_delay_margin.0, self.pi_delay_margin.1
             );
         }
-        out
+        Ok(out)
     }
 }
 
@@ -699,7 +756,7 @@ pub fn claims(repo: &Path, figures: &Path) -> Result<Vec<Claim>, ReproduceError>
                 cosim: table(&runs, &e, false),
                 verdict: verdict(co),
                 cause: agreement(Some(lin), co, fig.basis)
-                    + &found.causes(&runs, &e, fig.id == "5b" || fig.id == "5d"),
+                    + &found.causes(&runs, &e, fig.id == "5b" || fig.id == "5d")?,
             });
         }
     }
@@ -780,9 +837,12 @@ fn fig9(
             .cosim_metrics(&e)
             .is_some_and(|m| m.final_error > band(m.peak))
     {
+        let swing = pi.cosim.as_ref().map_or(0.0, |(t, y)| residual_swing(t, y));
         cause += &format!(
-            " The PI's error on MuJoCo is the payload's residual swing (±{} after Fig. 3's \
-             disturbance), which the linear model lacks.",
+            " The PI's error on MuJoCo is the payload's swing: the 0.27 m move sets the undamped \
+             pendulum swinging and the cart still oscillates by ±{} over the last 2 s (±{} after \
+             Fig. 3's disturbance alone); the linear model has no pendulum.",
+            mm(swing),
             mm(found.swing.0)
         );
     }
