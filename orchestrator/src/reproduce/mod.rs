@@ -92,19 +92,25 @@ pub fn reproduce(repo: &Path, report: &Path, figures: &Path) -> Result<Vec<Claim
     let results: Vec<_> = std::thread::scope(|s| {
         let handles: Vec<_> = PAPERS
             .iter()
-            .map(|paper| s.spawn(move || paper(repo, figures)))
+            .map(|paper| s.spawn(move || (paper(repo, figures), run::take_commands())))
             .collect();
         handles.into_iter().map(|h| h.join()).collect()
     });
     let mut claims = Vec::new();
+    let mut commands = Vec::new();
     for result in results {
-        claims.extend(result.map_err(|_| ReproduceError::Run {
+        let (result, runs) = result.map_err(|_| ReproduceError::Run {
             what: "a paper's experiments".into(),
             message: "the thread panicked".into(),
-        })??);
+        })?;
+        let result = result?;
+        if let Some(c) = result.first() {
+            commands.push((c.paper, runs));
+        }
+        claims.extend(result);
     }
     claims.sort_by_key(|c| c.paper);
-    let md = render(&claims, report, figures);
+    let md = render(&claims, &commands, report, figures);
     std::fs::write(report, md).map_err(|source| ReproduceError::Write {
         path: report.to_path_buf(),
         source,
@@ -116,7 +122,12 @@ fn cell(s: &str) -> String {
     s.replace('|', "\\|").replace('\n', " ")
 }
 
-fn render(claims: &[Claim], report: &Path, figures: &Path) -> String {
+fn render(
+    claims: &[Claim],
+    commands: &[(&str, Vec<String>)],
+    report: &Path,
+    figures: &Path,
+) -> String {
     let mut md = String::new();
     let count = |v: Verdict| claims.iter().filter(|c| c.verdict == v).count();
     let _ = writeln!(
@@ -162,31 +173,40 @@ fn render(claims: &[Claim], report: &Path, figures: &Path) -> String {
         count(Verdict::DoesNotHold),
         count(Verdict::NotComparable),
     );
-    let mut paper = "";
-    for c in claims {
-        if c.paper != paper {
-            paper = c.paper;
-            let _ = writeln!(
-                md,
-                "\n## Paper {paper}\n\nFigures: {}.\n",
-                figure_links(paper, report, figures)
-            );
-            let _ = writeln!(
-                md,
-                "| figure | the paper | linear model | co-simulation | verdict | cause / basis \
-                 |\n|---|---|---|---|---|---|"
-            );
-        }
+    let mut papers: Vec<&str> = claims.iter().map(|c| c.paper).collect();
+    papers.dedup();
+    for paper in papers {
         let _ = writeln!(
             md,
-            "| {} | {} | {} | {} | {} | {} |",
-            cell(&c.figure),
-            cell(&c.statement),
-            cell(&c.linear),
-            cell(&c.cosim),
-            c.verdict.text(),
-            cell(&c.cause)
+            "\n## Paper {paper}\n\nFigures: {}.\n",
+            figure_links(paper, report, figures)
         );
+        let _ = writeln!(
+            md,
+            "| figure | the paper | linear model | co-simulation | verdict | cause / basis \
+             |\n|---|---|---|---|---|---|"
+        );
+        for c in claims.iter().filter(|c| c.paper == paper) {
+            let _ = writeln!(
+                md,
+                "| {} | {} | {} | {} | {} | {} |",
+                cell(&c.figure),
+                cell(&c.statement),
+                cell(&c.linear),
+                cell(&c.cosim),
+                c.verdict.text(),
+                cell(&c.cause)
+            );
+        }
+        if let Some((_, runs)) = commands.iter().find(|(p, _)| *p == paper) {
+            let _ = writeln!(
+                md,
+                "\n<details><summary>The {} co-simulations of paper {paper}, as commands to rerun \
+                 (from the repository root)</summary>\n\n```sh\n{}\n```\n\n</details>",
+                runs.len(),
+                runs.join("\n")
+            );
+        }
     }
     md
 }

@@ -3,12 +3,35 @@
 //! telemetry and the MCAP recording off; the signals the figure needs are read back from its
 //! `signals.csv`.
 
+use std::cell::RefCell;
 use std::path::Path;
 
 use super::ReproduceError;
 use crate::overrides::Override;
 use crate::runner::{RunOptions, execute};
 use crate::scenario::Scenario;
+
+thread_local! {
+    /// The `cosim run` command of every co-simulation this thread ran, in order (each paper's
+    /// experiments run on a thread of their own; the report lists them).
+    static COMMANDS: RefCell<Vec<String>> = const { RefCell::new(Vec::new()) };
+}
+
+/// The commands run on this thread since the last call, without repeats.
+pub(super) fn take_commands() -> Vec<String> {
+    let all = COMMANDS.with(|c| std::mem::take(&mut *c.borrow_mut()));
+    let mut seen = std::collections::HashSet::new();
+    all.into_iter().filter(|c| seen.insert(c.clone())).collect()
+}
+
+/// The `cosim run` command line of a scenario with overrides.
+fn command(file: &str, overrides: &[Override]) -> String {
+    let mut c = format!("cosim run scenarios/{file}");
+    for o in overrides {
+        c += &format!(" --set '{}={}'", o.path, o.value);
+    }
+    c
+}
 
 /// An override `path = value`.
 pub(super) fn set(path: &str, value: impl Into<toml::Value>) -> Override {
@@ -45,6 +68,7 @@ pub(super) fn run_scenario(
         what: what.to_string(),
         message,
     };
+    COMMANDS.with(|c| c.borrow_mut().push(command(file, overrides)));
     let path = repo.join("scenarios").join(file);
     let mut scenario = Scenario::load_with(&path, overrides).map_err(|e| fail(e.to_string()))?;
     scenario.telemetry.enabled = false;
