@@ -130,34 +130,22 @@ pub(crate) fn apply(
                 let gains = unsafe { model.actuator_gainprm_mut() };
                 gains[id][0] *= factor;
             }
-            Perturbation::JointFriction { joint, value } => {
-                if !(value.is_finite() && *value >= 0.0) {
-                    return Err(PlantError::InvalidParameter {
-                        what: format!("friction on joint `{joint}`"),
-                        value: *value,
-                        fix: "give a non-negative force or torque",
-                    });
-                }
-                let id = find(path, model, "joint", mjtObj::mjOBJ_JOINT, joint)?;
-                let (adr, n) = (model.jnt_dofadr()[id] as usize, dofs(model, id));
-                for v in &mut model.dof_frictionloss_mut()[adr..adr + n] {
-                    *v = *value;
-                }
-            }
-            Perturbation::JointArmature { joint, value } => {
-                if !(value.is_finite() && *value >= 0.0) {
-                    return Err(PlantError::InvalidParameter {
-                        what: format!("armature of joint `{joint}`"),
-                        value: *value,
-                        fix: "give a non-negative inertia (kg or kg·m²)",
-                    });
-                }
-                let id = find(path, model, "joint", mjtObj::mjOBJ_JOINT, joint)?;
-                let (adr, n) = (model.jnt_dofadr()[id] as usize, dofs(model, id));
-                for v in &mut model.dof_armature_mut()[adr..adr + n] {
-                    *v = *value;
-                }
-            }
+            Perturbation::JointFriction { joint, value } => set_dofs(
+                path,
+                model,
+                joint,
+                *value,
+                ("friction on", "give a non-negative force or torque"),
+                MjModel::dof_frictionloss_mut,
+            )?,
+            Perturbation::JointArmature { joint, value } => set_dofs(
+                path,
+                model,
+                joint,
+                *value,
+                ("armature of", "give a non-negative inertia (kg or kg·m²)"),
+                MjModel::dof_armature_mut,
+            )?,
             Perturbation::NoGravity => model.opt_mut().gravity = [0.0; 3],
             Perturbation::AddPointMass { .. } => {}
         }
@@ -178,6 +166,29 @@ pub(crate) fn finish(data: &mut MjData<Box<MjModel>>, perturbations: &[Perturbat
         data.set_const();
         data.reset();
     }
+}
+
+/// Sets a per-degree-of-freedom parameter (`field`) of every dof of `joint` to a non-negative
+/// `value`; `what` names it in the error ("friction on", the fix).
+fn set_dofs(
+    path: &Path,
+    model: &mut MjModel,
+    joint: &str,
+    value: f64,
+    what: (&str, &'static str),
+    field: fn(&mut MjModel) -> &mut [f64],
+) -> Result<(), PlantError> {
+    if !(value.is_finite() && value >= 0.0) {
+        return Err(PlantError::InvalidParameter {
+            what: format!("{} joint `{joint}`", what.0),
+            value,
+            fix: what.1,
+        });
+    }
+    let id = find(path, model, "joint", mjtObj::mjOBJ_JOINT, joint)?;
+    let (adr, n) = (model.jnt_dofadr()[id] as usize, dofs(model, id));
+    field(model)[adr..adr + n].fill(value);
+    Ok(())
 }
 
 fn dofs(model: &MjModel, joint: usize) -> usize {

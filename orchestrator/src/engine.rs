@@ -739,10 +739,19 @@ impl Engine {
 
     /// The first native plant, whose scene observers may draw.
     fn scene_plant(&self) -> Option<&Plant> {
-        self.units.iter().find_map(|u| match u {
-            Unit::Plant(p) => Some(&p.plant),
+        self.scene_unit().and_then(|i| self.plant_of(i))
+    }
+
+    /// The index of the first native plant among the units.
+    fn scene_unit(&self) -> Option<usize> {
+        self.units.iter().position(|u| matches!(u, Unit::Plant(_)))
+    }
+
+    fn plant_of(&self, unit: usize) -> Option<&Plant> {
+        match self.units.get(unit) {
+            Some(Unit::Plant(p)) => Some(&p.plant),
             _ => None,
-        })
+        }
     }
 
     fn step_all(&mut self, observers: &mut [&mut dyn Observer], stop: &StopFlag) -> Result<Ended> {
@@ -755,11 +764,12 @@ impl Engine {
         }
         // The plant's poses, gathered before the step (the plant's state is then that of the
         // row: sensors and kinematics at t), only when an observer draws the scene.
-        let drawing = observers.iter().any(|o| o.wants_scene());
-        let mut pose = match self.scene_plant().filter(|_| drawing) {
+        let drawing: Vec<bool> = observers.iter().map(|o| o.wants_scene()).collect();
+        let scene_unit = self.scene_unit().filter(|_| drawing.contains(&true));
+        let mut pose = match scene_unit.and_then(|i| self.plant_of(i)) {
             Some(plant) => {
                 let scene = plant.scene();
-                for o in observers.iter_mut().filter(|o| o.wants_scene()) {
+                for (o, _) in observers.iter_mut().zip(&drawing).filter(|(_, d)| **d) {
                     o.scene(&scene).map_err(recording)?;
                 }
                 Some(Pose {
@@ -778,7 +788,9 @@ impl Engine {
             for (slot, w) in &self.sources {
                 self.bus[*slot] = w.value(t);
             }
-            if let (Some(p), Some(plant)) = (pose.as_mut(), self.scene_plant()) {
+            if let (Some(p), Some(plant)) =
+                (pose.as_mut(), scene_unit.and_then(|i| self.plant_of(i)))
+            {
                 plant.write_pose(&mut p.qpos, &mut p.bodies);
             }
             let interrupted = stop.requested().filter(|_| k < n);
@@ -815,10 +827,10 @@ impl Engine {
                 at: format!(" at t = {t} s"),
                 error,
             };
-            for o in observers.iter_mut() {
+            for (o, draws) in observers.iter_mut().zip(&drawing) {
                 o.step(k, &self.bus).map_err(at)?;
                 if let Some(p) = &pose
-                    && o.wants_scene()
+                    && *draws
                 {
                     o.pose(k, p).map_err(at)?;
                 }
@@ -1241,5 +1253,37 @@ fn example(kind: &VariableType) -> &'static str {
         VariableType::Integer { .. } => "a whole number such as 4",
         VariableType::Boolean { .. } => "true or false",
         _ => "another parameter",
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn crane(extra: &str) -> PlantSection {
+        let model = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../models/crane3d.xml");
+        toml::from_str(&format!(
+            "model = {:?}\n{extra}",
+            model.display().to_string()
+        ))
+        .expect("a plant section")
+    }
+
+    #[test]
+    fn plant_keys_switch_gravity_off_and_set_the_armature() {
+        let nominal = build_plant(&crane(""), 0.01).expect("the nominal crane");
+        let changed = build_plant(&crane("gravity = false\narmature = { x = 20.0 }"), 0.01)
+            .expect("the changed crane");
+        assert!(nominal.has_gravity() && !changed.has_gravity());
+        // The x drive's calibrated armature is 14.451 kg: its diagonal entry of M grows by the
+        // difference, and no other entry changes.
+        let (a, b) = (nominal.mass_matrix(), changed.mass_matrix());
+        let n = (a.len() as f64).sqrt() as usize;
+        let grown: Vec<f64> = (0..n)
+            .map(|i| b[i * n + i] - a[i * n + i])
+            .filter(|d| d.abs() > 1e-12)
+            .collect();
+        assert_eq!(grown.len(), 1, "{grown:?}");
+        assert!((grown[0] - (20.0 - 14.451)).abs() < 1e-9, "{grown:?}");
     }
 }

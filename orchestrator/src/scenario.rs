@@ -757,6 +757,18 @@ mod tests {
     }
 
     #[test]
+    fn a_negative_friction_or_armature_names_the_key() {
+        for key in ["friction", "armature"] {
+            let s = Scenario::parse(&format!("{MINIMAL}{key} = {{ x = -1.0 }}\n")).unwrap();
+            let e = s.validate(Path::new("x.toml")).unwrap_err().to_string();
+            assert!(
+                e.contains(&format!("plant.{key}.x")) && e.contains("non-negative"),
+                "{e}"
+            );
+        }
+    }
+
+    #[test]
     fn validation_names_key_and_fix() {
         let s = Scenario::parse(&MINIMAL.replace("step = 0.01", "step = -1")).unwrap();
         let e = s.validate(Path::new("x.toml")).unwrap_err().to_string();

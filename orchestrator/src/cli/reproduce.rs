@@ -2,6 +2,7 @@
 //! writes the reproduction report (printed value, ours, agreement, and the reason for every
 //! mismatch as established by recomputation).
 
+use crate::reproduce::cell;
 use anyhow::{Context, bail};
 use control_math::papers::{Row, Status, all_rows};
 use std::fmt::Write as _;
@@ -59,10 +60,6 @@ fn status(s: Status) -> &'static str {
         Status::Cited => "cited",
         Status::NotPrinted => "not printed",
     }
-}
-
-fn cell(s: &str) -> String {
-    s.replace('|', "\\|").replace('\n', " ")
 }
 
 /// Renders the report.

@@ -13,31 +13,49 @@ pub struct DisturbanceMetrics {
     pub iae: f64,
     /// |y − target| at the end.
     pub final_error: f64,
-    /// Within the band over the last second.
+    /// Within the band over the last `Settle::hold` seconds.
     pub settled: bool,
 }
 
-/// The crane's settling band: 2 % of the peak deviation, at least 0.1 mm.
+/// How a response is judged: its band is 2 % of its peak deviation, at least `floor`; it has
+/// settled when it stays within the band over the record's last `hold` seconds.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Settle {
+    pub floor: f64,
+    pub hold: f64,
+}
+
+/// The crane experiments' rule: at least 0.1 mm (below it the payload's residual swing and the
+/// numbers' printing resolution decide), over the last second.
+pub const CRANE: Settle = Settle {
+    floor: 1e-4,
+    hold: 1.0,
+};
+
+impl Settle {
+    /// The band around a response whose peak deviation is `peak`.
+    pub fn band(self, peak: f64) -> f64 {
+        (0.02 * peak).max(self.floor)
+    }
+}
+
+/// The crane's settling band (see [`CRANE`]).
 pub fn band(peak: f64) -> f64 {
-    (0.02 * peak).max(CRANE_FLOOR)
+    CRANE.band(peak)
 }
 
-/// The smallest band of the crane experiments [m]: below it the payload's residual swing and the
-/// numbers' printing resolution decide.
-const CRANE_FLOOR: f64 = 1e-4;
-
-/// The metrics of `y` (sampled at `t`) against `target` from `t_d` on, with the crane's band.
+/// The metrics of `y` (sampled at `t`) against `target` from `t_d` on, by the crane's rule.
 pub fn disturbance_metrics(t: &[f64], y: &[f64], target: f64, t_d: f64) -> DisturbanceMetrics {
-    disturbance_metrics_with(t, y, target, t_d, CRANE_FLOOR)
+    disturbance_metrics_with(t, y, target, t_d, CRANE)
 }
 
-/// The metrics with a band of 2 % of the peak deviation, at least `floor`.
+/// The metrics of `y` against `target` from `t_d` on, judged by `rule`.
 pub fn disturbance_metrics_with(
     t: &[f64],
     y: &[f64],
     target: f64,
     t_d: f64,
-    floor: f64,
+    rule: Settle,
 ) -> DisturbanceMetrics {
     let from = t.iter().position(|&ti| ti >= t_d).unwrap_or(t.len());
     let (t, y) = (&t[from..], &y[from..]);
@@ -48,7 +66,7 @@ pub fn disturbance_metrics_with(
     } else {
         f64::INFINITY
     };
-    let band = (0.02 * peak).max(floor);
+    let band = rule.band(peak);
     let end = t.last().copied().unwrap_or(t_d);
     let last_out = e.iter().rposition(|&v| v.is_nan() || v > band);
     let recovery = match last_out {
@@ -59,7 +77,7 @@ pub fn disturbance_metrics_with(
     let settled = finite
         && t.iter()
             .zip(&e)
-            .filter(|(ti, _)| **ti >= end - 1.0)
+            .filter(|(ti, _)| **ti >= end - rule.hold)
             .all(|(_, v)| *v <= band);
     let iae = t
         .windows(2)

@@ -17,8 +17,6 @@ mod run;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-pub use metrics::{DisturbanceMetrics, disturbance_metrics};
-
 /// Why the reproduction could not be made.
 #[derive(Debug, thiserror::Error)]
 pub enum ReproduceError {
@@ -38,6 +36,17 @@ pub enum ReproduceError {
     },
     #[error(transparent)]
     Plot(#[from] crate::plot::PlotError),
+}
+
+impl ReproduceError {
+    /// A failed linear-model computation of `what`, for `map_err`.
+    pub(super) fn linear(what: impl Into<String>) -> impl Fn(control_math::Error) -> Self {
+        let what = what.into();
+        move |source| Self::Linear {
+            what: what.clone(),
+            source,
+        }
+    }
 }
 
 /// A claim's verdict.
@@ -118,7 +127,8 @@ pub fn reproduce(repo: &Path, report: &Path, figures: &Path) -> Result<Vec<Claim
     Ok(claims)
 }
 
-fn cell(s: &str) -> String {
+/// A Markdown table cell: pipes escaped, one line (both reports' tables).
+pub(crate) fn cell(s: &str) -> String {
     s.replace('|', "\\|").replace('\n', " ")
 }
 

@@ -42,21 +42,14 @@ const ABOUT: f64 = 5.0;
 const NONE: f64 = 0.5;
 const SAME: f64 = 5.0;
 
-fn lin_err(what: &str) -> impl Fn(control_math::Error) -> ReproduceError + '_ {
-    move |source| ReproduceError::Linear {
-        what: format!("paper 000 {what}"),
-        source,
-    }
-}
-
 /// The linear loop's step response (motor-shaft angle, control voltage) on K·gain/(s(T s + 1)).
 fn linear(gain: f64, t: f64, prefilter: bool) -> Result<Response, ReproduceError> {
-    let what = "linear loop";
-    let c = Tf::Zpk(eq16(2.0).map_err(lin_err(what))?);
+    let err = || ReproduceError::linear("paper 000 linear loop");
+    let c = Tf::Zpk(eq16(2.0).map_err(err())?);
     let f = prefilter
         .then(|| Tf::rational(&[1.0], &[0.5, 1.0]))
         .transpose()
-        .map_err(lin_err(what))?;
+        .map_err(err())?;
     simulate(
         &integrator_lag(K * gain, t),
         &Structure::ErrorFeedback { c, prefilter: f },
@@ -69,7 +62,7 @@ fn linear(gain: f64, t: f64, prefilter: bool) -> Result<Response, ReproduceError
         H,
         &ApproxOptions::papers(),
     )
-    .map_err(lin_err(what))
+    .map_err(err())
 }
 
 fn overshoot(t: &[f64], y: &[f64], step: f64) -> f64 {

@@ -14,7 +14,7 @@ use control_math::metrics::step_info;
 use control_math::response::{Response, Signals, Structure, simulate};
 use nalgebra::{DMatrix, DVector};
 
-use super::metrics::disturbance_metrics_with;
+use super::metrics::{DisturbanceMetrics, Settle, disturbance_metrics_with};
 use super::run::{Trace, run_scenario, set};
 use super::{Claim, ReproduceError, agreement, verdict};
 use crate::plot::{Curve, plot_panels};
@@ -34,6 +34,11 @@ const NEGLIGIBLE: f64 = 2.0;
 const SAME: f64 = 0.02;
 const BARELY: f64 = 0.01;
 const BAND: f64 = 0.02;
+/// The load's recovery: 2 % of its peak deviation, held over the run's last second.
+const LOAD_RULE: Settle = Settle {
+    floor: 0.0,
+    hold: 1.0,
+};
 
 /// One of the two designs.
 struct Design {
@@ -62,17 +67,10 @@ const DESIGNS: [Design; 2] = [
     },
 ];
 
-fn lin_err(what: String) -> impl Fn(control_math::Error) -> ReproduceError {
-    move |source| ReproduceError::Linear {
-        what: what.clone(),
-        source,
-    }
-}
-
 /// The linear loop on (1/m)/s²: the unit reference step and, with `load`, the unit load from
 /// `load_time` (it acts on joint 1 only).
 fn linear(d: &Design, m: f64, load: bool) -> Result<Response, ReproduceError> {
-    let err = || lin_err(format!("paper 001 λ = {} mass ×{m}", d.lambda));
+    let err = || ReproduceError::linear(format!("paper 001 λ = {} mass ×{m}", d.lambda));
     let p = lambda_tuning(d.lambda).map_err(err())?;
     let g = Tf::rational(&[1.0 / m], &[1.0, 0.0, 0.0]).map_err(err())?;
     simulate(
@@ -445,15 +443,15 @@ pub fn claims(repo: &Path, figures: &Path) -> Result<Vec<Claim>, ReproduceError>
             .cosim
             .iter()
             .map(|(_, tr, _)| {
-                disturbance_metrics_with(&tr.t, &tr.columns[0], QD[0], d.load_time, 0.0)
+                disturbance_metrics_with(&tr.t, &tr.columns[0], QD[0], d.load_time, LOAD_RULE)
             })
             .collect();
         let lm: Vec<_> = r
             .linear
             .iter()
-            .map(|(_, rr, _)| disturbance_metrics_with(&rr.t, &rr.y, 1.0, d.load_time, 0.0))
+            .map(|(_, rr, _)| disturbance_metrics_with(&rr.t, &rr.y, 1.0, d.load_time, LOAD_RULE))
             .collect();
-        let describe = |m: &super::DisturbanceMetrics| {
+        let describe = |m: &DisturbanceMetrics| {
             if m.settled {
                 format!(
                     "peak {:.4} rad, recovery {}",
@@ -464,8 +462,7 @@ pub fn claims(repo: &Path, figures: &Path) -> Result<Vec<Claim>, ReproduceError>
                 format!("does not settle (peak {:.3} rad)", m.peak)
             }
         };
-        let (statement, judge, basis): (&str, fn(&super::DisturbanceMetrics) -> bool, String) = if d
-            .lambda
+        let (statement, judge, basis): (&str, fn(&DisturbanceMetrics) -> bool, String) = if d.lambda
             == 0.5
         {
             (

@@ -169,15 +169,11 @@ const AXES: [&str; 2] = ["x", "y"];
 /// The linear loop: the paper's plant K/(s(Ts+1)) with the variant's errors, and whether the
 /// exact loop is stable (argument principle); its response when it is.
 fn linear(law: &Law, v: Variant, e: &Experiment) -> Result<(bool, Option<Series>), ReproduceError> {
-    let what = || format!("paper 002 {} {}", law.name, v.label());
-    let lin = |source| ReproduceError::Linear {
-        what: what(),
-        source,
-    };
-    let g = plant_tf(v, e).map_err(lin)?;
-    let c = law.controller.tf().map_err(lin)?;
+    let lin = ReproduceError::linear(format!("paper 002 {} {}", law.name, v.label()));
+    let g = plant_tf(v, e)?;
+    let c = law.controller.tf().map_err(&lin)?;
     let stable = nyquist_stability(&c.clone().series(g.clone()))
-        .map_err(lin)?
+        .map_err(&lin)?
         .stable();
     if !stable {
         return Ok((false, None));
@@ -210,14 +206,11 @@ fn linear(law: &Law, v: Variant, e: &Experiment) -> Result<(bool, Option<Series>
 }
 
 /// The linear plant K/(s(T s + 1)) of the experiment with the variant's errors and delay.
-fn plant_tf(v: Variant, e: &Experiment) -> Result<Tf, control_math::Error> {
-    let (k, t) = match e.plant {
-        PlantChoice::Table1 => TABLE1[e.axis],
-        PlantChoice::Implied => implied_x_plant()?,
-    };
+fn plant_tf(v: Variant, e: &Experiment) -> Result<Tf, ReproduceError> {
+    let (k, t) = plant_kt(e)?;
     let g = integrator_lag(k * v.gain, t * v.time_constant);
     Ok(if v.delay > 0.0 {
-        g.series(Tf::delay(v.delay)?)
+        g.series(Tf::delay(v.delay).map_err(ReproduceError::linear("a delay"))?)
     } else {
         g
     })
@@ -229,17 +222,10 @@ fn phase_margin(
     v: Variant,
     e: &Experiment,
 ) -> Result<(f64, Option<f64>), ReproduceError> {
-    let lin = |source| ReproduceError::Linear {
-        what: format!("paper 002 {} {} margins", law.name, v.label()),
-        source,
-    };
-    let l = law
-        .controller
-        .tf()
-        .map_err(lin)?
-        .series(plant_tf(v, e).map_err(lin)?);
+    let lin = ReproduceError::linear(format!("paper 002 {} {} margins", law.name, v.label()));
+    let l = law.controller.tf().map_err(&lin)?.series(plant_tf(v, e)?);
     let m =
-        control_math::margins::margins(&l, control_math::margins::Band::default()).map_err(lin)?;
+        control_math::margins::margins(&l, control_math::margins::Band::default()).map_err(&lin)?;
     Ok((m.phase_margin_deg, m.gain_crossover))
 }
 
@@ -260,10 +246,9 @@ fn residual_swing(t: &[f64], y: &[f64]) -> f64 {
 fn plant_kt(e: &Experiment) -> Result<(f64, f64), ReproduceError> {
     match e.plant {
         PlantChoice::Table1 => Ok(TABLE1[e.axis]),
-        PlantChoice::Implied => implied_x_plant().map_err(|source| ReproduceError::Linear {
-            what: "the implied x plant".into(),
-            source,
-        }),
+        PlantChoice::Implied => {
+            implied_x_plant().map_err(ReproduceError::linear("the implied x plant"))
+        }
     }
 }
 
@@ -605,13 +590,7 @@ struct Findings {
 }
 
 fn findings(repo: &Path) -> Result<Findings, ReproduceError> {
-    let lin = |what: &str| {
-        let what = what.to_string();
-        move |source| ReproduceError::Linear {
-            what: what.clone(),
-            source,
-        }
-    };
+    let lin = ReproduceError::linear;
     let options = ApproxOptions::papers();
     let mut fopi_dc = [(0.0, 0.0); 2];
     for (axis, slot) in fopi_dc.iter_mut().enumerate() {

@@ -14,7 +14,7 @@ use control_math::catalog::Controller;
 use control_math::papers::p003::plant;
 use control_math::response::{Signals, Structure, simulate};
 
-use super::metrics::{DisturbanceMetrics, disturbance_metrics_with};
+use super::metrics::{DisturbanceMetrics, Settle, disturbance_metrics_with};
 use super::run::{Trace, run_scenario, set};
 use super::{Claim, ReproduceError, agreement, verdict};
 use crate::overrides::Override;
@@ -27,10 +27,14 @@ const H: f64 = 0.001;
 /// The paper's settling claims: FO-PD within 0.2 s; the free beam beyond 6 s.
 const FAST: f64 = 0.2;
 const FREE_BEYOND: f64 = 6.0;
-/// A response has settled when it stays within its band for at least this long to the end [s].
-const HOLD: f64 = 0.5;
+/// A response has settled when it stays within 2 % of its peak deviation (no floor: the Hall
+/// voltages are small numbers) for the run's last half second.
+const RULE: Settle = Settle {
+    floor: 0.0,
+    hold: 0.5,
+};
 /// The controlled runs' length: 1.5 s after the hit, so a response settling in up to 1 s is
-/// seen holding for `HOLD`.
+/// seen holding for `RULE.hold`.
 const STOP: f64 = 2.0;
 /// The tip mass of Fig. 8, where the model's README puts it.
 const TIP_MASS: (&str, f64, [f64; 3]) = ("seg6", 0.002, [0.02, 0.0, 0.0]);
@@ -120,11 +124,8 @@ struct Hit {
 fn hit_metrics(t: &[f64], y: &[f64]) -> Hit {
     let k = t.iter().position(|&ti| ti >= HIT - 1e-9).unwrap_or(0);
     let rest = y[k.saturating_sub(1)];
-    let mut m = disturbance_metrics_with(t, y, rest, HIT, 0.0);
-    // Settled: back within the band and staying there for the last half second at least.
-    let last = t.last().copied().unwrap_or(HIT);
-    m.settled = m.recovery.is_some_and(|r| HIT + r <= last - HOLD);
-    let band = 0.02 * m.peak;
+    let m = disturbance_metrics_with(t, y, rest, HIT, RULE);
+    let band = RULE.band(m.peak);
     let end = HIT + m.recovery.unwrap_or(f64::INFINITY);
     let mut crossings = 0usize;
     let mut sign = 0.0;
@@ -202,19 +203,15 @@ fn linear(
     wn_scale: f64,
     stop: f64,
 ) -> Result<(Vec<f64>, Vec<f64>), ReproduceError> {
-    let what = format!("paper 003 {}", law.map_or("free beam", Law::name));
-    let err = |source| ReproduceError::Linear {
-        what: what.clone(),
-        source,
-    };
+    let err = ReproduceError::linear(format!("paper 003 {}", law.map_or("free beam", Law::name)));
     let g = if wn_scale == 1.0 {
-        plant().map_err(err)?
+        plant().map_err(&err)?
     } else {
         let w2 = 9025.0 * wn_scale * wn_scale;
-        Tf::rational(&[1.245 * wn_scale * wn_scale], &[1.0, 1.14 * wn_scale, w2]).map_err(err)?
+        Tf::rational(&[1.245 * wn_scale * wn_scale], &[1.0, 1.14 * wn_scale, w2]).map_err(&err)?
     };
     let c = match law {
-        Some(l) => l.controller().tf().map_err(err)?,
+        Some(l) => l.controller().tf().map_err(&err)?,
         None => Tf::gain(0.0),
     };
     // s^0.728 by Oustaloup over [1, 1e4] rad/s, 5 cells per decade: the band the FMU's
@@ -237,7 +234,7 @@ fn linear(
         H,
         &options,
     )
-    .map_err(err)?;
+    .map_err(&err)?;
     let shift = (PULSE.1 / H).round() as usize;
     let t: Vec<f64> = r.t.iter().map(|ti| ti + HIT).collect();
     let y: Vec<f64> = (0..r.y.len())
