@@ -17,6 +17,7 @@ pub mod reproduce;
 pub mod rows;
 pub mod runner;
 pub mod scenario;
+mod spill;
 pub mod ssp;
 pub mod study;
 pub mod system;

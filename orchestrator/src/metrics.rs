@@ -24,7 +24,7 @@
 //! in the same order as [`step_metrics`], so the values are bit for bit the same.
 
 use std::fs::File;
-use std::io::{BufReader, BufWriter, Read, Seek, Write};
+use std::io::{BufWriter, Seek, Write};
 use std::path::PathBuf;
 
 use control_math::metrics;
@@ -554,18 +554,7 @@ impl MetricsRecorder {
             .collect();
         for pass in 0..2 {
             file.rewind().map_err(|e| RecordingError::io(what(), e))?;
-            let mut reader = BufReader::with_capacity(1 << 16, &mut file);
-            let mut bytes = vec![0u8; 8 * width];
-            let mut row = vec![0f64; width];
-            loop {
-                match reader.read_exact(&mut bytes) {
-                    Ok(()) => {}
-                    Err(e) if e.kind() == std::io::ErrorKind::UnexpectedEof => break,
-                    Err(e) => return Err(RecordingError::io(what(), e)),
-                }
-                for (v, b) in row.iter_mut().zip(bytes.chunks_exact(8)) {
-                    *v = f64::from_le_bytes([b[0], b[1], b[2], b[3], b[4], b[5], b[6], b[7]]);
-                }
+            crate::spill::each_record(&mut file, width, |row| {
                 for (j, a) in acc.iter_mut().enumerate() {
                     let (t, y, r) = (row[0], row[1 + 2 * j], row[2 + 2 * j]);
                     if !windows[j].holds(t) {
@@ -577,7 +566,8 @@ impl MetricsRecorder {
                         a.second_pass(t, y, r);
                     }
                 }
-            }
+            })
+            .map_err(|e| RecordingError::io(what(), e))?;
         }
         self.results = acc
             .iter()

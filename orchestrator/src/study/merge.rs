@@ -432,7 +432,7 @@ impl Spill {
 
     /// Calls `f` with each record, in the order they were pushed.
     fn each(&mut self, mut f: impl FnMut(&[f64])) -> Result<(), StudyError> {
-        use std::io::{Read as _, Seek as _};
+        use std::io::Seek as _;
         self.file.flush().map_err(self.io())?;
         let path = self.path.clone();
         let len = self.record_len();
@@ -442,23 +442,7 @@ impl Spill {
         };
         let file = self.file.get_mut();
         file.rewind().map_err(io)?;
-        let mut reader = std::io::BufReader::new(&*file);
-        let mut bytes = vec![0u8; 8 * len];
-        let mut record = vec![0.0; len];
-        loop {
-            match reader.read_exact(&mut bytes) {
-                Ok(()) => {}
-                Err(e) if e.kind() == std::io::ErrorKind::UnexpectedEof => break,
-                Err(e) => return Err(io(e)),
-            }
-            for (x, b) in record.iter_mut().zip(bytes.chunks_exact(8)) {
-                let mut a = [0u8; 8];
-                a.copy_from_slice(b);
-                *x = f64::from_le_bytes(a);
-            }
-            f(&record);
-        }
-        drop(reader);
+        crate::spill::each_record(&*file, len, &mut f).map_err(io)?;
         // Further pushes append.
         file.seek(std::io::SeekFrom::End(0)).map_err(io)?;
         Ok(())
