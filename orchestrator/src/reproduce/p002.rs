@@ -144,23 +144,22 @@ struct Result2 {
 }
 
 impl Result2 {
-    fn linear_metrics(&self, e: &Experiment) -> Option<DisturbanceMetrics> {
-        let (t, y) = self.linear.as_ref()?;
+    fn series(&self, side: Side) -> Option<&Series> {
+        match side {
+            Side::Linear => self.linear.as_ref(),
+            Side::Cosim => self.cosim.as_ref(),
+        }
+    }
+
+    fn metrics(&self, e: &Experiment, side: Side) -> Option<DisturbanceMetrics> {
+        let (t, y) = self.series(side)?;
         Some(disturbance_metrics(t, y, e.reference, e.disturbance_time))
     }
 
-    fn cosim_metrics(&self, e: &Experiment) -> Option<DisturbanceMetrics> {
-        let (t, y) = self.cosim.as_ref()?;
-        Some(disturbance_metrics(t, y, e.reference, e.disturbance_time))
-    }
-
-    /// Stable and settled on the linear model.
-    fn linear_settles(&self, e: &Experiment) -> bool {
-        self.linear_stable && self.linear_metrics(e).is_some_and(|m| m.settled)
-    }
-
-    fn cosim_settles(&self, e: &Experiment) -> bool {
-        self.cosim_metrics(e).is_some_and(|m| m.settled)
+    /// Settled (and, on the linear model, stable: its curve is of the rational approximation).
+    fn settles(&self, e: &Experiment, side: Side) -> bool {
+        (side == Side::Cosim || self.linear_stable)
+            && self.metrics(e, side).is_some_and(|m| m.settled)
     }
 }
 
@@ -365,11 +364,11 @@ fn table(variants: &[(Variant, [Result2; 2])], e: &Experiment, linear: bool) -> 
                 .zip(r)
                 .map(|(n, r)| {
                     let d = if linear {
-                        describe(r.linear_metrics(e), r.linear_stable)
+                        describe(r.metrics(e, Side::Linear), r.linear_stable)
                     } else if r.cosim.is_none() {
                         "not run (T below the moved mass's own m/b: a negative armature)".into()
                     } else {
-                        describe(r.cosim_metrics(e), true)
+                        describe(r.metrics(e, Side::Cosim), true)
                     };
                     format!("{n} {d}")
                 })
@@ -429,22 +428,6 @@ fn figure(
 enum Side {
     Linear,
     Cosim,
-}
-
-impl Result2 {
-    fn metrics(&self, e: &Experiment, side: Side) -> Option<DisturbanceMetrics> {
-        match side {
-            Side::Linear => self.linear_metrics(e),
-            Side::Cosim => self.cosim_metrics(e),
-        }
-    }
-
-    fn settles(&self, e: &Experiment, side: Side) -> bool {
-        match side {
-            Side::Linear => self.linear_settles(e),
-            Side::Cosim => self.cosim_settles(e),
-        }
-    }
 }
 
 type Runs = [(Variant, [Result2; 2])];
@@ -832,7 +815,7 @@ fn fig9(
     );
     if co != Some(true)
         && pi
-            .cosim_metrics(&e)
+            .metrics(&e, Side::Cosim)
             .is_some_and(|m| m.final_error > band(m.peak))
     {
         let swing = pi.cosim.as_ref().map_or(0.0, |(t, y)| residual_swing(t, y));
