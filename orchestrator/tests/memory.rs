@@ -10,7 +10,7 @@
 //! The same holds for `cosim sweep` over the number of runs: the plan streams from its design
 //! and its file, results stream to disk, one folder per run, and the merge spills the metric
 //! values to a file, holding one column at a time for the percentiles. The large sweep's size is
-//! `COSIM_RSS_SWEEP_RUNS` (default 3000, against 300; the README quotes 10 000).
+//! `COSIM_RSS_SWEEP_RUNS` (default 10 000, against 1 000).
 #![allow(clippy::unwrap_used)]
 
 use std::path::{Path, PathBuf};
@@ -108,15 +108,16 @@ fn sweep_peak_rss_kib(runs: usize, dir: &Path) -> i64 {
     peak_rss_of(c)
 }
 
-/// The small sweep's runs.
-const FEW: usize = 300;
+/// The small sweep's runs; the large one has 10 000 (the size; about 40 s of a debug
+/// build on two cores), or `COSIM_RSS_SWEEP_RUNS`.
+const FEW: usize = 1000;
 
 #[test]
 fn peak_memory_of_a_sweep_does_not_grow_with_its_runs() {
     let many: usize = std::env::var("COSIM_RSS_SWEEP_RUNS")
         .ok()
         .and_then(|v| v.parse().ok())
-        .unwrap_or(3000);
+        .unwrap_or(10_000);
     let dir = tempfile::tempdir().unwrap();
     let few_kib = sweep_peak_rss_kib(FEW, &dir.path().join("few"));
     let many_kib = sweep_peak_rss_kib(many, &dir.path().join("many"));
@@ -135,10 +136,11 @@ fn peak_memory_of_a_sweep_does_not_grow_with_its_runs() {
     // Nothing is held per run but, for the percentiles, one column of 8-byte values: measured
     // with the release build, 18.1 MB at 1 000 runs and 18.5 MB at 10 000. Holding the plan and
     // the merge's values in memory, as the sweep did before, grew by 0.7 kB per run (24.8 MB at
-    // 10 000), so 2 700 more runs would add some 1.9 MB: twice what this bound allows (which
-    // leaves room for the 0.3 to 0.6 MB the allocator's peak varies by between processes).
+    // 10 000), so 9 000 more runs would add some 6 MB: three times what this bound allows (which
+    // leaves room for the 0.5 MB this test measures in a debug build, 26.3 vs 26.8 MB, and the
+    // 0.3 to 0.6 MB the allocator's peak varies by between processes).
     assert!(
-        many_kib < few_kib + 1024,
+        many_kib < few_kib + 2048,
         "peak RSS {many_kib} KiB at {many} runs vs {few_kib} KiB at {FEW}"
     );
 }
