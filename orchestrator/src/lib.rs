@@ -1,6 +1,7 @@
 //! Co-simulation engine: loads FMI 2.0 controller FMUs, steps them against a MuJoCo plant,
 //! streams every signal to disk, measures the response and publishes it over Zenoh.
 
+pub mod allocator;
 pub mod channels;
 pub mod cli;
 pub mod csv;

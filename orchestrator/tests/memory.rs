@@ -127,18 +127,25 @@ fn peak_memory_of_a_sweep_does_not_grow_with_its_runs() {
         .filter(|l| l.contains(",finished,"))
         .count();
     assert_eq!(rows, many + 1, "every run and the nominal one finished");
+    // The kernel's huge-page policy decides how much of a fragmented heap is resident (see
+    // `orchestrator::allocator`): named, so that a failure says which machine it was.
+    let thp = std::fs::read_to_string("/sys/kernel/mm/transparent_hugepage/enabled")
+        .unwrap_or_else(|_| "unknown".into());
     println!(
         "peak RSS of `cosim sweep` (crane_pi, 0.05 s runs): {:.1} MB at {FEW} runs, {:.1} MB at \
-         {many} runs",
+         {many} runs (transparent huge pages: {})",
         few_kib as f64 / 1024.0,
-        many_kib as f64 / 1024.0
+        many_kib as f64 / 1024.0,
+        thp.trim()
     );
     // Nothing is held per run but, for the percentiles, one column of 8-byte values: measured
     // with the release build, 18.1 MB at 1 000 runs and 18.5 MB at 10 000. Holding the plan and
     // the merge's values in memory, as the sweep did before, grew by 0.7 kB per run (24.8 MB at
     // 10 000), so 9 000 more runs would add some 6 MB: three times what this bound allows (which
     // leaves room for the 0.5 MB this test measures in a debug build, 26.3 vs 26.8 MB, and the
-    // 0.3 to 0.6 MB the allocator's peak varies by between processes).
+    // 0.3 to 0.6 MB the allocator's peak varies by between processes). With huge pages `always`
+    // and no `allocator::prepare_for_many_runs`, the heap's holes grow resident with the sweep's
+    // length: 45.0 MB at 1 000 runs, 50.3 MB at 10 000 (73 MB seen on another machine).
     assert!(
         many_kib < few_kib + 2048,
         "peak RSS {many_kib} KiB at {many} runs vs {few_kib} KiB at {FEW}"

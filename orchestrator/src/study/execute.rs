@@ -14,6 +14,7 @@ use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use super::StudyError;
 use super::plan::{Overrides, Plan, PlannedRun, write_atomically};
 use super::shard::Shard;
+use crate::allocator::release_freed_memory;
 use crate::engine::EngineError;
 use crate::interrupt::StopFlag;
 use crate::metrics::StepMetrics;
@@ -181,7 +182,8 @@ pub struct ShardReport {
 }
 
 /// Runs the plan's runs of `shard` into `out` (see the module documentation). `scenario` is
-/// the checked scenario file ([`Plan::check_scenario`]).
+/// the checked scenario file ([`Plan::check_scenario`]). A process that runs large shards
+/// calls [`crate::allocator::prepare_for_many_runs`] first, as `cosim sweep` does.
 pub fn run_shard(
     plan: &Plan,
     scenario: &Path,
@@ -302,19 +304,6 @@ pub fn run_shard(
     }
     fed?;
     tally.into_inner().map_err(|_| StudyError::Worker)
-}
-
-/// Hands the memory a finished run freed back to the system. Each run allocates and frees
-/// the plant's MuJoCo arena (13.6 MB for the crane) among small long-lived allocations; glibc
-/// keeps such freed pages, and a shard's peak RSS then creeps up with its number of runs
-/// (measured: 24.6 MB after 3 000 crane runs against 15.1 MB after 100). `malloc_trim` returns
-/// them, so the peak stays that of one run.
-fn release_freed_memory() {
-    #[cfg(all(target_os = "linux", target_env = "gnu"))]
-    // SAFETY: malloc_trim only releases free memory of the allocator; it takes no pointers.
-    unsafe {
-        libc::malloc_trim(0);
-    }
 }
 
 /// Writes `plan.json` into the folder, or checks that the one there is this plan's.
