@@ -16,8 +16,8 @@
 //! when freed) and turns huge pages off for the process; [`release_freed_memory`] after each
 //! run hands freed pages back. Measured with the memory test's sweep (crane, debug build) on a
 //! kernel set to THP `always`, defrag `never`, khugepaged scanning every second: 45.0 MB peak
-//! at 1 000 runs and 50.3 MB at 10 000 before, 25.5 and 25.9 MB with both. A machine whose THP
-//! is `madvise` sees no difference (26.3 and 26.8 MB before).
+//! at 1 000 runs and 50.3 MB at 10 000 before, 25.5 and 25.9 MB with both. With THP `madvise`
+//! the sweep was flat already: 26.3 and 26.8 MB before, 25.4 and 25.6 MB with both.
 //!
 //! Neither changes what the program computes, only where the allocator puts memory.
 
