@@ -10,7 +10,8 @@
 //! - on a kernel whose transparent huge pages are `always`, those holes get filled back in,
 //!   2 MB at a time, by page faults and by khugepaged collapsing a region with a single page in
 //!   use, so the longer the sweep, the more of its heap is resident;
-//! - freed small pages stay with the allocator.
+//! - freed small pages stay with the allocator (measured before the per-run trim: 24.6 MB
+//!   after 3 000 crane runs against 15.1 MB after 100).
 //!
 //! [`prepare_for_many_runs`] fixes the threshold (every big block is its own mapping, returned
 //! when freed) and turns huge pages off for the process; [`release_freed_memory`] after each
@@ -49,5 +50,30 @@ pub fn release_freed_memory() {
     // SAFETY: malloc_trim only releases free memory of the allocator; it takes no pointers.
     unsafe {
         libc::malloc_trim(0);
+    }
+}
+
+#[cfg(all(test, target_os = "linux", target_env = "gnu"))]
+mod tests {
+    use super::*;
+
+    /// Where glibc puts a block: one of its own mappings starts on a page, after the chunk's
+    /// 16-byte header; a block in the heap lies anywhere (at that offset once in 256).
+    fn is_own_mapping(block: &[u8]) -> bool {
+        block.as_ptr() as usize % 4096 == 16
+    }
+
+    #[test]
+    fn after_a_big_block_is_freed_the_next_ones_still_get_their_own_mapping() {
+        prepare_for_many_runs();
+        // Freeing a mapped 4 MB block would raise glibc's dynamic threshold to 4 MB, and the
+        // 512 kB block below would come from the heap.
+        drop(std::hint::black_box(Vec::<u8>::with_capacity(4 << 20)));
+        let block = std::hint::black_box(vec![1_u8; 512 << 10]);
+        assert!(
+            is_own_mapping(&block),
+            "a 512 kB block at {:p} lies in the heap",
+            block.as_ptr()
+        );
     }
 }

@@ -36,10 +36,18 @@ fn peak_rss_kib(stop_time: f64, out: &Path) -> i64 {
 }
 
 /// Runs the command; returns the child's peak RSS in KiB.
+fn peak_rss_of(command: Command) -> i64 {
+    reap(spawn(command))
+}
+
+fn spawn(mut command: Command) -> std::process::Child {
+    command.stdout(Stdio::null()).spawn().unwrap()
+}
+
+/// Waits for the child; returns its peak RSS in KiB.
 // The child is reaped by `wait4`, which std's `Child::wait` cannot replace: it gives the usage.
 #[allow(clippy::zombie_processes)]
-fn peak_rss_of(mut command: Command) -> i64 {
-    let child = command.stdout(Stdio::null()).spawn().unwrap();
+fn reap(child: std::process::Child) -> i64 {
     let pid = libc::pid_t::try_from(child.id()).unwrap();
     let mut status = 0;
     // SAFETY: an all-zero `rusage` is a valid value of the plain C struct.
@@ -52,6 +60,25 @@ fn peak_rss_of(mut command: Command) -> i64 {
         "cosim failed (status {status:#x})"
     );
     usage.ru_maxrss
+}
+
+/// The running child's `THP_enabled` (1 while the kernel may give it transparent huge pages),
+/// once it reads 0 or after 2 s.
+fn thp_enabled_of(child: &std::process::Child) -> Option<u32> {
+    let status = format!("/proc/{}/status", child.id());
+    let mut seen = None;
+    for _ in 0..200 {
+        seen = std::fs::read_to_string(&status).ok().and_then(|s| {
+            s.lines()
+                .find_map(|l| l.strip_prefix("THP_enabled:"))
+                .and_then(|v| v.trim().parse().ok())
+        });
+        if seen == Some(0) {
+            break;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(10));
+    }
+    seen
 }
 
 #[test]
@@ -90,8 +117,9 @@ fn peak_memory_does_not_grow_with_the_run() {
     );
 }
 
-/// Peak RSS of a `cosim sweep` of `runs` short crane runs (each 5 communication steps).
-fn sweep_peak_rss_kib(runs: usize, dir: &Path) -> i64 {
+/// Peak RSS of a `cosim sweep` of `runs` short crane runs (each 5 communication steps), and
+/// whether the kernel could give the sweep transparent huge pages ([`thp_enabled_of`]).
+fn sweep_peak_rss_kib(runs: usize, dir: &Path) -> (i64, Option<u32>) {
     let mut c = Command::new(env!("CARGO_BIN_EXE_cosim"));
     c.arg("sweep")
         .arg(repo().join("scenarios/crane_pi.toml"))
@@ -105,7 +133,9 @@ fn sweep_peak_rss_kib(runs: usize, dir: &Path) -> i64 {
             "--out",
         ])
         .arg(dir);
-    peak_rss_of(c)
+    let child = spawn(c);
+    let thp = thp_enabled_of(&child);
+    (reap(child), thp)
 }
 
 /// The small sweep's runs; the large one has 10 000 (the issue's size; about 40 s of a debug
@@ -119,8 +149,16 @@ fn peak_memory_of_a_sweep_does_not_grow_with_its_runs() {
         .and_then(|v| v.parse().ok())
         .unwrap_or(10_000);
     let dir = tempfile::tempdir().unwrap();
-    let few_kib = sweep_peak_rss_kib(FEW, &dir.path().join("few"));
-    let many_kib = sweep_peak_rss_kib(many, &dir.path().join("many"));
+    let (few_kib, few_thp) = sweep_peak_rss_kib(FEW, &dir.path().join("few"));
+    let (many_kib, _) = sweep_peak_rss_kib(many, &dir.path().join("many"));
+    // What keeps the peak flat on kernels whose huge pages are `always` (below), checked on
+    // every kernel: where it is `madvise`, the peak stays flat without it.
+    assert_eq!(
+        few_thp,
+        Some(0),
+        "`cosim sweep` leaves transparent huge pages on for itself \
+         (allocator::prepare_for_many_runs)"
+    );
     let rows = std::fs::read_to_string(dir.path().join("many/sweep.csv"))
         .unwrap()
         .lines()

@@ -212,7 +212,8 @@ pub struct MergeArgs {
 }
 
 pub fn run(args: Args) -> Result<ExitCode> {
-    // Before anything is allocated: a sweep runs thousands of runs in this process.
+    // Before anything is allocated: a sweep's steps run or merge thousands of runs in this
+    // process.
     crate::allocator::prepare_for_many_runs();
     match args.step {
         Some(Step::Plan(a)) => plan(a),
