@@ -1,6 +1,6 @@
 """`cosim sweep` designs and summaries against scipy and numpy: the sampled values follow their
 distributions (Kolmogorov–Smirnov), a Latin hypercube has one run per stratum, and summary.csv's
-percentiles are numpy's of sweep.csv's columns."""
+percentiles are numpy's of sweep.csv's columns, and the worst-runs table ranks sweep.csv's runs."""
 import csv
 import json
 import subprocess
@@ -97,6 +97,19 @@ def test_summary_percentiles_are_numpys(cosim_bin, tmp_path):
         assert np.allclose(got, want, rtol=1e-12, atol=0), (field, got, want)
         assert float(s["min"]) == x.min() and float(s["max"]) == x.max()
         assert float(s["failure rate"]) == 0.0
+    # The worst-runs table: the ten largest IAE / median IAE, largest first, with each run's
+    # parameter (all runs finished, so none ranks first for not finishing).
+    iae = {r["run"]: float(r["plant.x IAE"]) for r in rows}
+    median = np.median(list(iae.values()))
+    want = sorted(iae, key=lambda run: -iae[run])[:10]
+    md = (out / "summary.md").read_text().split("## The worst runs", 1)[1]
+    table = [line.split("|")[1:-1] for line in md.splitlines() if line.startswith("| run-")]
+    assert [c[0].strip() for c in table] == want, md
+    by_run = {r["run"]: r for r in rows}
+    for run, params, ratio, _ in table:
+        r = by_run[run.strip()]
+        assert params.strip() == f"ux={r['plant.gain_scale.ux']}", (params, r)
+        assert float(ratio) == pytest.approx(iae[run.strip()] / median, abs=0.005), run
     # The open-loop travel is linear in the drive's gain, to second order in the swing.
     g = np.array([float(r["plant.gain_scale.ux"] or 1.0) for r in rows])
     final = np.array([float(r["plant.x final"]) for r in rows])
