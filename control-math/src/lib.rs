@@ -17,7 +17,6 @@ pub mod margins;
 pub mod metrics;
 pub mod numeric;
 pub mod nyquist;
-pub mod papers;
 pub mod plot;
 pub mod poly;
 pub mod response;

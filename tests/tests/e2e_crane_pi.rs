@@ -2,15 +2,15 @@
 //! input disturbance, and the same scenario gives bit-identical results twice.
 #![allow(clippy::unwrap_used)]
 
+use cosim_core::engine::{Engine, Recording};
+use cosim_scenario::Scenario;
 use integration_tests::{built_fmu, repo_root};
-use orchestrator::engine::{Engine, Recording};
-use orchestrator::scenario::Scenario;
 
 fn run_once() -> Recording {
     built_fmu("pi");
     let mut scenario = Scenario::load(repo_root().join("scenarios/crane_pi.toml")).unwrap();
     scenario.telemetry.enabled = false;
-    let mut engine = Engine::new(&scenario, false).unwrap();
+    let mut engine = Engine::from_system(&scenario.system(), false).unwrap();
     let mut recording = Recording::default();
     engine.run(&mut [&mut recording]).unwrap();
     recording

@@ -3,10 +3,10 @@
 //! recorded up to then is on disk.
 #![allow(clippy::unwrap_used)]
 
+use cosim_run::{RunOptions, execute};
+use cosim_scenario::Scenario;
+use cosim_scenario::overrides::parse_override;
 use integration_tests::{built_fmu, repo_root};
-use orchestrator::overrides::parse_override;
-use orchestrator::runner::{RunOptions, execute};
-use orchestrator::scenario::Scenario;
 
 #[test]
 fn failing_fmu_is_contained_and_the_recording_is_kept() {

@@ -3,11 +3,11 @@
 //! the parts together; the parts' own accuracy is tested in their crates.
 #![allow(clippy::unwrap_used)]
 
+use cosim_core::engine::{Engine, Recording};
+use cosim_run::compute_metrics;
+use cosim_scenario::Scenario;
+use cosim_scenario::overrides::parse_override;
 use integration_tests::{built_fmu, repo_root};
-use orchestrator::engine::{Engine, Recording};
-use orchestrator::overrides::parse_override;
-use orchestrator::runner::compute_metrics;
-use orchestrator::scenario::Scenario;
 
 fn run(name: &str, overrides: &[&str]) -> (Scenario, Recording) {
     for id in ["pi", "fopi", "pid", "computed_torque", "pd", "fopd"] {
@@ -19,7 +19,7 @@ fn run(name: &str, overrides: &[&str]) -> (Scenario, Recording) {
         .collect();
     let mut s = Scenario::load_with(repo_root().join("scenarios").join(name), &overrides).unwrap();
     s.telemetry.enabled = false;
-    let mut engine = Engine::new(&s, false).unwrap();
+    let mut engine = Engine::from_system(&s.system(), false).unwrap();
     let mut rec = Recording::default();
     engine.run(&mut [&mut rec]).unwrap();
     (s, rec)

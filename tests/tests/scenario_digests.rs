@@ -8,10 +8,10 @@
 //! file) are also checked against `compute_metrics` on the same run held in memory.
 #![allow(clippy::unwrap_used)]
 
+use cosim_core::engine::{Engine, Recording};
+use cosim_run::{RunOptions, compute_metrics, execute};
+use cosim_scenario::Scenario;
 use integration_tests::{built_fmu, repo_root};
-use orchestrator::engine::{Engine, Recording};
-use orchestrator::runner::{RunOptions, compute_metrics, execute};
-use orchestrator::scenario::Scenario;
 use sha2::{Digest, Sha256};
 
 const DIGESTS: [(&str, &str); 7] = [
@@ -61,7 +61,7 @@ fn run(name: &str) -> String {
     let digest = hex(&Sha256::digest(std::fs::read(&report.csv).unwrap()));
 
     let mut recording = Recording::default();
-    Engine::new(&scenario, false)
+    Engine::from_system(&scenario.system(), false)
         .unwrap()
         .run(&mut [&mut recording])
         .unwrap();

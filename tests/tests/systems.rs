@@ -4,13 +4,13 @@
 //! Gauss–Seidel; unit mismatches and algebraic loops are errors that name the ports.
 #![allow(clippy::unwrap_used)]
 
+use cosim_core::engine::{Engine, Recording};
+use cosim_scenario::{Algorithm, Scenario, Waveform};
 use integration_tests::{built_fmu, repo_root};
-use orchestrator::engine::{Engine, Recording};
-use orchestrator::scenario::{Algorithm, Scenario, Waveform};
 
 fn record(scenario: &Scenario) -> Recording {
     let mut recording = Recording::default();
-    Engine::new(scenario, false)
+    Engine::from_system(&scenario.system(), false)
         .unwrap_or_else(|e| panic!("{e}"))
         .run(&mut [&mut recording])
         .unwrap();
@@ -36,7 +36,9 @@ fn scenario_text(body: &str) -> (tempfile::TempDir, Result<Scenario, String>) {
 
 fn engine_error(body: &str) -> String {
     let (_dir, s) = scenario_text(body);
-    Engine::new(&s.unwrap(), false).unwrap_err().to_string()
+    Engine::from_system(&s.unwrap().system(), false)
+        .unwrap_err()
+        .to_string()
 }
 
 #[test]

@@ -1,0 +1,19 @@
+//! Systems: what the engine runs, in three steps kept apart.
+//!
+//! 1. [`model`]: the typed description — components (FMUs, native MuJoCo plants, sources),
+//!    connections between typed ports, additive disturbances, the experiment. A scenario file
+//!    becomes one with [`from_scenario`], whether it is written in today's form (`[plant]`,
+//!    `[[controller]]` with `inputs`/`outputs`, `[[reference]]`, `[[disturbance]]`) or in the
+//!    general form (`[[fmu]]`, `[[component]]`, `[[connection]]`), or a mix.
+//! 2. [`wiring`]: resolving the connections against the components' interfaces — types, units,
+//!    the bus layout, unconnected inputs, the Gauss–Seidel order, algebraic loops. Pure.
+//! 3. [`crate::engine::Engine`]: instantiates the components and steps them.
+//!
+//! Naming: every port is `<component>.<variable>`, which is also its CSV column. The legacy
+//! form maps onto it without renaming anything: the native plant is the component `plant`, the
+//! references are the outputs of one source component `ref`, a controller is a component of its
+//! name.
+
+pub mod model;
+pub mod plant;
+pub mod wiring;

@@ -1,0 +1,228 @@
+//! The typed description of a system: components, connections, disturbances and the
+//! experiment. Nothing here loads an FMU or a model; [`super::wiring`] resolves it against the
+//! components' interfaces and [`crate::engine`] runs it.
+
+use std::fmt;
+use std::path::PathBuf;
+
+use control_math::waveform::Waveform;
+
+use super::plant::PlantSection;
+
+/// A parameter value as written in the scenario.
+#[derive(Debug, Clone, Copy, serde::Deserialize, serde::Serialize, PartialEq)]
+#[serde(untagged)]
+pub enum ParameterValue {
+    Bool(bool),
+    Integer(i64),
+    Real(f64),
+}
+
+impl std::fmt::Display for ParameterValue {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            ParameterValue::Bool(b) => write!(f, "{b}"),
+            ParameterValue::Integer(i) => write!(f, "{i}"),
+            ParameterValue::Real(x) => write!(f, "{x}"),
+        }
+    }
+}
+
+/// A component's name, unique within its system (letters, digits, `_`, `-`).
+#[derive(Debug, Clone, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub struct ComponentId(pub String);
+
+impl ComponentId {
+    pub fn new(name: impl Into<String>) -> Self {
+        Self(name.into())
+    }
+
+    pub fn as_str(&self) -> &str {
+        &self.0
+    }
+}
+
+impl fmt::Display for ComponentId {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+/// One variable of one component: `<component>.<variable>`, which is also the name of its
+/// column in `signals.csv`.
+#[derive(Debug, Clone, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub struct PortRef {
+    pub component: ComponentId,
+    pub variable: String,
+}
+
+impl PortRef {
+    pub fn new(component: impl Into<String>, variable: impl Into<String>) -> Self {
+        Self {
+            component: ComponentId::new(component),
+            variable: variable.into(),
+        }
+    }
+
+    /// Parses `<component>.<variable>` (the component is the part before the first `.`, so a
+    /// variable may contain dots).
+    pub fn parse(text: &str) -> Option<Self> {
+        let (component, variable) = text.split_once('.')?;
+        (!component.is_empty() && !variable.is_empty()).then(|| Self::new(component, variable))
+    }
+}
+
+impl fmt::Display for PortRef {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}.{}", self.component, self.variable)
+    }
+}
+
+/// Where a connection takes its value from.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Source {
+    /// The simulation time (the `time` column).
+    Time,
+    /// A component's port: an output, or a native plant's input as applied.
+    Port(PortRef),
+}
+
+impl fmt::Display for Source {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Source::Time => f.write_str("time"),
+            Source::Port(p) => p.fmt(f),
+        }
+    }
+}
+
+/// `to = factor · from + offset` (SSP's `LinearTransformation`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Linear {
+    pub factor: f64,
+    pub offset: f64,
+}
+
+/// An output (or the time) feeding an input. Several connections into one Real input add up.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Connection {
+    pub from: Source,
+    pub to: PortRef,
+    pub transform: Option<Linear>,
+    /// Whether the units of the two ends must match (when both declare one). An SSP's
+    /// connections do not: the reader checked them against the `.ssd`'s connectors, where
+    /// `suppressUnitConversion="true"` passes a value between different units as it is.
+    pub check_units: bool,
+}
+
+/// A time function added onto an input, after the connections feeding it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Disturbance {
+    pub to: PortRef,
+    pub signal: Waveform,
+}
+
+/// One output of a [`ComponentKind::Source`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct SourceSignal {
+    pub name: String,
+    pub unit: String,
+    pub signal: Waveform,
+}
+
+/// What a component is.
+#[derive(Debug, Clone)]
+pub enum ComponentKind {
+    /// An FMI 2.0 Co-Simulation FMU (ours, our plant FMUs or a third party's).
+    Fmu {
+        path: PathBuf,
+        /// Start values set in initialization mode, in this order.
+        parameters: Vec<(String, ParameterValue)>,
+        /// Steps every `step_multiple` base steps, by `step_multiple · h`; its outputs hold
+        /// in between.
+        step_multiple: u32,
+    },
+    /// A MuJoCo model driven natively (inputs = actuators, outputs = sensors), with the
+    /// perturbations of its section.
+    NativePlant(Box<PlantSection>),
+    /// Time functions sampled at each communication point (the scenario's references).
+    Source(Vec<SourceSignal>),
+}
+
+#[derive(Debug, Clone)]
+pub struct Component {
+    pub id: ComponentId,
+    pub kind: ComponentKind,
+}
+
+/// How the components are stepped within one communication step.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Algorithm {
+    /// In an order derived from the connections and the FMUs' direct feedthrough; each
+    /// component reads the values the components before it just produced.
+    #[default]
+    GaussSeidel,
+    /// Every component reads the values of the previous communication point (libcosim's
+    /// fixed-step master).
+    Jacobi,
+}
+
+impl Algorithm {
+    pub fn parse(text: &str) -> Option<Self> {
+        match text {
+            "gauss-seidel" => Some(Self::GaussSeidel),
+            "jacobi" => Some(Self::Jacobi),
+            _ => None,
+        }
+    }
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::GaussSeidel => "gauss-seidel",
+            Self::Jacobi => "jacobi",
+        }
+    }
+}
+
+impl fmt::Display for Algorithm {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Experiment {
+    pub start: f64,
+    pub stop: f64,
+    /// The base communication step [s].
+    pub step: f64,
+    pub algorithm: Algorithm,
+}
+
+/// A complete system: what [`crate::engine::Engine::from_system`] runs.
+#[derive(Debug, Clone)]
+pub struct System {
+    /// In declaration order: the column order of their outputs and the tie-break of the
+    /// stepping order.
+    pub components: Vec<Component>,
+    pub connections: Vec<Connection>,
+    pub disturbances: Vec<Disturbance>,
+    pub experiment: Experiment,
+}
+
+impl System {
+    pub fn component(&self, id: &ComponentId) -> Option<&Component> {
+        self.components.iter().find(|c| &c.id == id)
+    }
+}
+
+impl System {
+    /// The waveform behind a source's output (a reference), if `port` is one.
+    pub fn source_signal(&self, port: &PortRef) -> Option<&SourceSignal> {
+        match &self.component(&port.component)?.kind {
+            ComponentKind::Source(signals) => signals.iter().find(|s| s.name == port.variable),
+            _ => None,
+        }
+    }
+}

@@ -1,0 +1,584 @@
+//! The parts of an FMI 2.0 modelDescription.xml the importer uses.
+//!
+//! Tolerance: real-world FMUs bend the standard, and FMPy and libcosim run them. A deviation the
+//! importer can run through correctly is recorded in [`ModelDescription::warnings`] (one line per
+//! deviation, naming it and what is assumed; `Fmu::load` prints them), and is not an error:
+//!
+//! - an input or parameter without a start value (FMI 2.0 requires one): the FMU's own initial
+//!   value applies until something sets it;
+//! - attributes on `<ScalarVariable>` that FMI 2.0 does not define: ignored;
+//! - child elements of `<fmiModelDescription>` that FMI 2.0 does not define: ignored
+//!   (`<VendorAnnotations>` is standard and needs no warning);
+//! - no `<ModelStructure>` (required): every output is taken to depend on every input, which is
+//!   also what an `<Unknown>` without `dependencies` means.
+//!
+//! Errors remain where running would be wrong or impossible: not XML, another root element, not
+//! FMI 2.0, no `<CoSimulation>`, a variable without name or valueReference, an unknown causality,
+//! variability or type, a number that is not one, an index in `<ModelStructure>` that names no
+//! variable, and two settable variables (inputs, parameters) of the same base type sharing a
+//! valueReference (setting one would overwrite the other). The same valueReference on variables
+//! of different base types is legal in FMI 2.0 (a reference is unique per base type), and so are
+//! aliases of the same type as long as at most one of them is settable.
+
+use fmi2_abi::XmlName;
+pub use fmi2_abi::{Causality, Variability};
+
+/// The type of a scalar variable and its type-specific attributes.
+#[derive(Debug, Clone, PartialEq)]
+pub enum VariableType {
+    Real {
+        unit: Option<String>,
+        start: Option<f64>,
+        min: Option<f64>,
+        max: Option<f64>,
+    },
+    Integer {
+        start: Option<i64>,
+    },
+    Boolean {
+        start: Option<bool>,
+    },
+    String {
+        start: Option<String>,
+    },
+    Enumeration,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct ScalarVariable {
+    pub name: String,
+    pub value_reference: u32,
+    pub causality: Causality,
+    pub variability: Variability,
+    pub description: String,
+    pub kind: VariableType,
+}
+
+impl ScalarVariable {
+    /// The unit of a Real variable ("" when none is declared, or for other types).
+    pub fn unit(&self) -> &str {
+        match &self.kind {
+            VariableType::Real { unit: Some(u), .. } => u,
+            _ => "",
+        }
+    }
+
+    /// Whether the type element has a `start` attribute.
+    pub fn has_start(&self) -> bool {
+        match &self.kind {
+            VariableType::Real { start, .. } => start.is_some(),
+            VariableType::Integer { start } => start.is_some(),
+            VariableType::Boolean { start } => start.is_some(),
+            VariableType::String { start } => start.is_some(),
+            VariableType::Enumeration => true,
+        }
+    }
+
+    pub fn is_real(&self) -> bool {
+        matches!(self.kind, VariableType::Real { .. })
+    }
+}
+
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct DefaultExperiment {
+    pub start_time: Option<f64>,
+    pub stop_time: Option<f64>,
+    pub step_size: Option<f64>,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct ModelDescription {
+    pub fmi_version: String,
+    pub model_name: String,
+    pub guid: String,
+    pub model_identifier: String,
+    pub can_handle_variable_step: bool,
+    /// `canBeInstantiatedOnlyOncePerProcess`: a second instance needs its own copy of the
+    /// binary.
+    pub instantiate_once: bool,
+    pub variables: Vec<ScalarVariable>,
+    pub default_experiment: DefaultExperiment,
+    /// `<ModelStructure><Outputs>`: per output (index into `variables`), the variables it
+    /// depends on directly (indices into `variables`); `None` when the `dependencies`
+    /// attribute is absent (the output may depend on every input).
+    pub output_dependencies: Vec<(usize, Option<Vec<usize>>)>,
+    /// The deviations from FMI 2.0 tolerated while parsing, one line each:
+    /// `<deviation>; <what is assumed>` (see the module documentation).
+    pub warnings: Vec<String>,
+}
+
+impl ModelDescription {
+    /// Parses the XML; the error says which element or attribute is wrong.
+    pub fn parse(xml: &str) -> Result<Self, String> {
+        let doc = roxmltree::Document::parse(xml)
+            .map_err(|e| format!("modelDescription.xml is not well-formed XML: {e}"))?;
+        let root = doc.root_element();
+        if root.tag_name().name() != "fmiModelDescription" {
+            return Err(
+                "modelDescription.xml: the root element is not <fmiModelDescription>".into(),
+            );
+        }
+        let fmi_version = required(&root, "fmiVersion")?.to_string();
+        if fmi_version != "2.0" {
+            return Err(format!(
+                "fmiVersion is \"{fmi_version}\"; only FMI 2.0 FMUs are supported"
+            ));
+        }
+        let cs = child(&root, "CoSimulation").ok_or(
+            "is not a Co-Simulation FMU (no <CoSimulation> element); only FMI 2.0 CS is supported",
+        )?;
+        let mut warnings = Vec::new();
+        let unknown: Vec<String> = root
+            .children()
+            .filter(|n| n.is_element() && !ROOT_CHILDREN.contains(&n.tag_name().name()))
+            .map(|n| format!("<{}>", n.tag_name().name()))
+            .collect();
+        if !unknown.is_empty() {
+            warnings.push(format!(
+                "<fmiModelDescription> has elements FMI 2.0 does not define ({}); ignored",
+                unknown.join(", ")
+            ));
+        }
+        let mut variables = Vec::new();
+        // Attributes FMI 2.0 does not define on <ScalarVariable>: name -> the variables.
+        let mut odd_attributes: Vec<(String, Vec<String>)> = Vec::new();
+        if let Some(list) = child(&root, "ModelVariables") {
+            for (i, sv) in list
+                .children()
+                .filter(|n| n.has_tag_name("ScalarVariable"))
+                .enumerate()
+            {
+                let v = parse_variable(&sv, i + 1)?;
+                for a in sv.attributes() {
+                    if !SCALAR_VARIABLE_ATTRIBUTES.contains(&a.name()) {
+                        match odd_attributes.iter_mut().find(|(n, _)| n == a.name()) {
+                            Some((_, vars)) => vars.push(v.name.clone()),
+                            None => odd_attributes.push((a.name().into(), vec![v.name.clone()])),
+                        }
+                    }
+                }
+                variables.push(v);
+            }
+        }
+        for (attr, vars) in &odd_attributes {
+            warnings.push(format!(
+                "<ScalarVariable> attribute '{attr}' is not FMI 2.0 (on {}); ignored",
+                quoted(vars)
+            ));
+        }
+        let no_start: Vec<String> = variables
+            .iter()
+            .filter(|v| settable(v) && !v.has_start())
+            .map(|v| v.name.clone())
+            .collect();
+        if !no_start.is_empty() {
+            warnings.push(format!(
+                "{} {} no start value (FMI 2.0 requires one on inputs and parameters); the \
+                 FMU's own initial value applies until a connection or parameter sets it",
+                quoted(&no_start),
+                if no_start.len() == 1 { "has" } else { "have" }
+            ));
+        }
+        check_value_references(&variables)?;
+        let default_experiment = child(&root, "DefaultExperiment")
+            .map(|de| -> Result<DefaultExperiment, String> {
+                Ok(DefaultExperiment {
+                    start_time: optional_f64(&de, "startTime")?,
+                    stop_time: optional_f64(&de, "stopTime")?,
+                    step_size: optional_f64(&de, "stepSize")?,
+                })
+            })
+            .transpose()?
+            .unwrap_or_default();
+        let mut output_dependencies = Vec::new();
+        let model_structure = child(&root, "ModelStructure");
+        if model_structure.is_none() {
+            warnings.push(
+                "has no <ModelStructure> (FMI 2.0 requires one); every output is assumed to \
+                 depend directly on every input"
+                    .into(),
+            );
+        }
+        if let Some(outputs) = model_structure.and_then(|ms| child(&ms, "Outputs")) {
+            for u in outputs.children().filter(|n| n.has_tag_name("Unknown")) {
+                let index = |text: &str| -> Result<usize, String> {
+                    text.parse::<usize>()
+                        .ok()
+                        .filter(|&i| i >= 1 && i <= variables.len())
+                        .map(|i| i - 1)
+                        .ok_or_else(|| {
+                            format!("<ModelStructure>: index \"{text}\" names no ScalarVariable")
+                        })
+                };
+                let output = index(required(&u, "index")?)?;
+                let dependencies = u
+                    .attribute("dependencies")
+                    .map(|d| {
+                        d.split_whitespace()
+                            .map(index)
+                            .collect::<Result<Vec<_>, _>>()
+                    })
+                    .transpose()?;
+                output_dependencies.push((output, dependencies));
+            }
+        }
+        Ok(Self {
+            output_dependencies,
+            fmi_version,
+            model_name: required(&root, "modelName")?.to_string(),
+            guid: required(&root, "guid")?.to_string(),
+            model_identifier: required(&cs, "modelIdentifier")?.to_string(),
+            can_handle_variable_step: cs.attribute("canHandleVariableCommunicationStepSize")
+                == Some("true"),
+            instantiate_once: cs.attribute("canBeInstantiatedOnlyOncePerProcess") == Some("true"),
+            variables,
+            default_experiment,
+            warnings,
+        })
+    }
+
+    pub fn variable(&self, name: &str) -> Option<&ScalarVariable> {
+        self.variables.iter().find(|v| v.name == name)
+    }
+
+    /// The parameter called `name`, or the message that lists the parameters there are.
+    pub fn parameter(&self, name: &str) -> Result<&ScalarVariable, String> {
+        self.variable(name)
+            .filter(|v| v.causality == Causality::Parameter)
+            .ok_or_else(|| {
+                format!(
+                    "the FMU has no parameter '{name}' (its parameters: {})",
+                    self.with_causality(Causality::Parameter)
+                        .map(|v| v.name.as_str())
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                )
+            })
+    }
+
+    /// The inputs output `name` depends on directly, by name; `None`: all inputs (no
+    /// `dependencies` given, or the output is not listed in `<ModelStructure>`).
+    pub fn dependencies_of(&self, name: &str) -> Option<Vec<&str>> {
+        let i = self.variables.iter().position(|v| v.name == name)?;
+        let (_, deps) = self.output_dependencies.iter().find(|(o, _)| *o == i)?;
+        deps.as_ref().map(|d| {
+            d.iter()
+                .map(|&j| self.variables[j].name.as_str())
+                .filter(|n| {
+                    self.variable(n)
+                        .is_some_and(|v| v.causality == Causality::Input)
+                })
+                .collect()
+        })
+    }
+
+    pub fn with_causality(&self, causality: Causality) -> impl Iterator<Item = &ScalarVariable> {
+        self.variables
+            .iter()
+            .filter(move |v| v.causality == causality)
+    }
+}
+
+/// The child elements of `<fmiModelDescription>` in FMI 2.0.
+const ROOT_CHILDREN: &[&str] = &[
+    "ModelExchange",
+    "CoSimulation",
+    "UnitDefinitions",
+    "TypeDefinitions",
+    "LogCategories",
+    "DefaultExperiment",
+    "VendorAnnotations",
+    "ModelVariables",
+    "ModelStructure",
+];
+
+/// The attributes of `<ScalarVariable>` in FMI 2.0.
+const SCALAR_VARIABLE_ATTRIBUTES: &[&str] = &[
+    "name",
+    "valueReference",
+    "description",
+    "causality",
+    "variability",
+    "initial",
+    "canHandleMultipleSetPerTimeInstant",
+];
+
+/// `'a', 'b'`: names for a message.
+fn quoted(names: &[String]) -> String {
+    let q: Vec<String> = names.iter().map(|n| format!("'{n}'")).collect();
+    q.join(", ")
+}
+
+/// Whether the importer may set the variable: an input or a parameter.
+fn settable(v: &ScalarVariable) -> bool {
+    matches!(v.causality, Causality::Input | Causality::Parameter)
+}
+
+/// FMI 2.0 base types, whose valueReferences are separate: Integer and Enumeration share one.
+fn base_type(kind: &VariableType) -> &'static str {
+    match kind {
+        VariableType::Real { .. } => "Real",
+        VariableType::Integer { .. } | VariableType::Enumeration => "Integer",
+        VariableType::Boolean { .. } => "Boolean",
+        VariableType::String { .. } => "String",
+    }
+}
+
+/// Refuses two settable variables of one base type with the same valueReference: writing one
+/// would overwrite the other. Aliases with at most one settable member are legal FMI 2.0.
+fn check_value_references(variables: &[ScalarVariable]) -> Result<(), String> {
+    let mut seen: std::collections::HashMap<(&str, u32), &str> = Default::default();
+    for v in variables.iter().filter(|v| settable(v)) {
+        let key = (base_type(&v.kind), v.value_reference);
+        if let Some(first) = seen.insert(key, &v.name) {
+            return Err(format!(
+                "variables '{first}' and '{}' are both settable and share the {} \
+                 valueReference {}; setting one would overwrite the other",
+                v.name, key.0, key.1
+            ));
+        }
+    }
+    Ok(())
+}
+
+fn child<'a, 'i>(node: &roxmltree::Node<'a, 'i>, name: &str) -> Option<roxmltree::Node<'a, 'i>> {
+    node.children().find(|n| n.has_tag_name(name))
+}
+
+fn required<'a>(node: &roxmltree::Node<'a, '_>, attr: &str) -> Result<&'a str, String> {
+    node.attribute(attr).ok_or_else(|| {
+        format!(
+            "<{}> lacks the required attribute '{attr}'",
+            node.tag_name().name()
+        )
+    })
+}
+
+fn optional_f64(node: &roxmltree::Node<'_, '_>, attr: &str) -> Result<Option<f64>, String> {
+    node.attribute(attr)
+        .map(|s| {
+            s.trim().parse::<f64>().map_err(|_| {
+                format!(
+                    "<{}> attribute {attr}=\"{s}\" is not a number",
+                    node.tag_name().name()
+                )
+            })
+        })
+        .transpose()
+}
+
+/// An enumerated attribute of `<ScalarVariable>`: the XSD default when absent, an error naming
+/// the variable for a value the standard does not define.
+fn vocabulary<T: XmlName + Default>(
+    sv: &roxmltree::Node<'_, '_>,
+    attr: &str,
+    name: &str,
+) -> Result<T, String> {
+    match sv.attribute(attr) {
+        None => Ok(T::default()),
+        Some(text) => {
+            T::from_xml(text).ok_or_else(|| format!("variable '{name}': unknown {attr} \"{text}\""))
+        }
+    }
+}
+
+/// `<ScalarVariable>` number `index` (1-based, as `<ModelStructure>` counts).
+fn parse_variable(sv: &roxmltree::Node<'_, '_>, index: usize) -> Result<ScalarVariable, String> {
+    let name = sv
+        .attribute("name")
+        .ok_or_else(|| {
+            format!("<ScalarVariable> {index} (1-based) lacks the required attribute 'name'")
+        })?
+        .to_string();
+    let vr_text = required(sv, "valueReference")?;
+    let value_reference = vr_text.parse::<u32>().map_err(|_| {
+        format!("variable '{name}': valueReference=\"{vr_text}\" is not an unsigned integer")
+    })?;
+    let causality: Causality = vocabulary(sv, "causality", &name)?;
+    let variability: Variability = vocabulary(sv, "variability", &name)?;
+    let type_node = sv
+        .children()
+        .find(|n| n.is_element())
+        .ok_or_else(|| format!("variable '{name}' has no type element (<Real>, <Integer> …)"))?;
+    let kind = match type_node.tag_name().name() {
+        "Real" => VariableType::Real {
+            unit: type_node.attribute("unit").map(str::to_string),
+            start: optional_f64(&type_node, "start")
+                .map_err(|e| format!("variable '{name}': {e}"))?,
+            min: optional_f64(&type_node, "min").map_err(|e| format!("variable '{name}': {e}"))?,
+            max: optional_f64(&type_node, "max").map_err(|e| format!("variable '{name}': {e}"))?,
+        },
+        "Integer" => VariableType::Integer {
+            start: type_node
+                .attribute("start")
+                .map(|s| {
+                    s.trim().parse().map_err(|_| {
+                        format!(
+                            "variable '{name}': <Integer> attribute start=\"{s}\" is not an integer"
+                        )
+                    })
+                })
+                .transpose()?,
+        },
+        "Boolean" => VariableType::Boolean {
+            start: type_node
+                .attribute("start")
+                .map(|s| s == "true" || s == "1"),
+        },
+        "String" => VariableType::String {
+            start: type_node.attribute("start").map(str::to_string),
+        },
+        "Enumeration" => VariableType::Enumeration,
+        other => return Err(format!("variable '{name}': unknown type element <{other}>")),
+    };
+    Ok(ScalarVariable {
+        name,
+        value_reference,
+        causality,
+        variability,
+        description: sv.attribute("description").unwrap_or_default().to_string(),
+        kind,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const XML: &str = r#"<?xml version="1.0" encoding="UTF-8"?>
+<fmiModelDescription fmiVersion="2.0" modelName="pi" guid="{abc}">
+  <CoSimulation modelIdentifier="pi" canHandleVariableCommunicationStepSize="true"/>
+  <DefaultExperiment startTime="0" stopTime="10" stepSize="0.01"/>
+  <ModelVariables>
+    <ScalarVariable name="Kp" valueReference="0" causality="parameter" variability="tunable"><Real start="25.32"/></ScalarVariable>
+    <ScalarVariable name="r" valueReference="2" causality="input"><Real unit="m" start="0"/></ScalarVariable>
+    <ScalarVariable name="u" valueReference="4" causality="output"><Real unit="1"/></ScalarVariable>
+  </ModelVariables>
+  <ModelStructure><Outputs><Unknown index="3" dependencies="2"/></Outputs></ModelStructure>
+</fmiModelDescription>"#;
+
+    #[test]
+    fn parses_variables_and_units() {
+        let md = ModelDescription::parse(XML).unwrap();
+        assert_eq!(md.model_identifier, "pi");
+        assert!(md.can_handle_variable_step);
+        assert_eq!(md.default_experiment.step_size, Some(0.01));
+        assert_eq!(md.dependencies_of("u"), Some(vec!["r"]));
+        let r = md.variable("r").unwrap();
+        assert_eq!(
+            (r.value_reference, r.causality, r.unit()),
+            (2, Causality::Input, "m")
+        );
+        assert_eq!(
+            md.variable("Kp").unwrap().kind,
+            VariableType::Real {
+                unit: None,
+                start: Some(25.32),
+                min: None,
+                max: None
+            }
+        );
+    }
+
+    #[test]
+    fn absent_attributes_take_the_schema_defaults_and_unknown_ones_are_named() {
+        let md = ModelDescription::parse(&XML.replace(" causality=\"output\"", "")).unwrap();
+        let u = md.variable("u").unwrap();
+        assert_eq!(
+            (u.causality, u.variability),
+            (Causality::Local, Variability::Continuous)
+        );
+        assert_eq!(md.variable("Kp").unwrap().variability, Variability::Tunable);
+        let e = ModelDescription::parse(&XML.replace("\"tunable\"", "\"Tunable\"")).unwrap_err();
+        assert_eq!(e, "variable 'Kp': unknown variability \"Tunable\"");
+        let e = ModelDescription::parse(&XML.replace("\"input\"", "\"in\"")).unwrap_err();
+        assert_eq!(e, "variable 'r': unknown causality \"in\"");
+    }
+
+    #[test]
+    fn rejects_fmi3_and_model_exchange_only() {
+        let e = ModelDescription::parse(&XML.replace("fmiVersion=\"2.0\"", "fmiVersion=\"3.0\""))
+            .unwrap_err();
+        assert!(e.contains("only FMI 2.0"), "{e}");
+        let e = ModelDescription::parse(&XML.replace("CoSimulation", "ModelExchange")).unwrap_err();
+        assert!(e.contains("Co-Simulation"), "{e}");
+    }
+
+    /// A third party's modelDescription.xml (PythonFMU 0.7.0), see tests/fixtures/fmi/.
+    const PYTHONFMU: &str = include_str!("../tests/fixtures/fmi/pythonfmu_lag.xml");
+
+    #[test]
+    fn a_pythonfmu_model_description_parses_without_warnings() {
+        let md = ModelDescription::parse(PYTHONFMU).unwrap();
+        assert_eq!(md.warnings, Vec::<String>::new());
+        assert_eq!(md.guid, "af473c56-f86c-11f1-b569-02fc00000001");
+        assert_eq!(md.dependencies_of("y"), None);
+        // Standard, so no warning either: a vendor annotation, no naming convention.
+        let md = ModelDescription::parse(
+            &PYTHONFMU
+                .replace(" variableNamingConvention=\"structured\"", "")
+                .replace(
+                    "<ModelVariables>",
+                    "<VendorAnnotations><Tool name=\"x\"><a b=\"c\"/></Tool></VendorAnnotations>\n<ModelVariables>",
+                ),
+        )
+        .unwrap();
+        assert_eq!(md.warnings, Vec::<String>::new());
+    }
+
+    fn one_warning(xml: &str) -> String {
+        let md = ModelDescription::parse(xml).unwrap();
+        assert_eq!(md.warnings.len(), 1, "{:?}", md.warnings);
+        md.warnings[0].clone()
+    }
+
+    #[test]
+    fn tolerated_deviations_give_one_warning_each() {
+        let w = one_warning(&PYTHONFMU.replace("<Real start=\"0\"/>", "<Real/>"));
+        assert!(w.starts_with("'u' has no start value"), "{w}");
+        let w = one_warning(&PYTHONFMU.replace(
+            "causality=\"input\"",
+            "causality=\"input\" vendorFlag=\"1\"",
+        ));
+        assert_eq!(
+            w,
+            "<ScalarVariable> attribute 'vendorFlag' is not FMI 2.0 (on 'u'); ignored"
+        );
+        let start = PYTHONFMU.find("\t<ModelStructure>").unwrap();
+        let end = PYTHONFMU.find("</fmiModelDescription>").unwrap();
+        let w = one_warning(&format!("{}{}", &PYTHONFMU[..start], &PYTHONFMU[end..]));
+        assert!(w.starts_with("has no <ModelStructure>"), "{w}");
+        let w = one_warning(&PYTHONFMU.replace("<ModelVariables>", "<Extras/><ModelVariables>"));
+        assert!(w.contains("(<Extras>); ignored"), "{w}");
+    }
+
+    #[test]
+    fn deviations_that_would_run_wrong_are_refused() {
+        let e = ModelDescription::parse(&PYTHONFMU.replace("name=\"y\" ", "")).unwrap_err();
+        assert_eq!(
+            e,
+            "<ScalarVariable> 3 (1-based) lacks the required attribute 'name'"
+        );
+        // Two settable Reals on one reference: refused. Different base types: legal FMI 2.0.
+        let e = ModelDescription::parse(
+            &PYTHONFMU.replace("valueReference=\"1\"", "valueReference=\"0\""),
+        )
+        .unwrap_err();
+        assert!(
+            e.contains("'T' and 'u'") && e.contains("Real valueReference 0"),
+            "{e}"
+        );
+        let md = ModelDescription::parse(
+            &PYTHONFMU
+                .replace("valueReference=\"1\"", "valueReference=\"0\"")
+                .replace("<Real start=\"0\"/>", "<Integer start=\"0\"/>"),
+        )
+        .unwrap();
+        assert_eq!(md.warnings, Vec::<String>::new());
+        let e = ModelDescription::parse(
+            &PYTHONFMU.replace("<Real start=\"0\"/>", "<Integer start=\"0.5\"/>"),
+        )
+        .unwrap_err();
+        assert!(e.contains("is not an integer"), "{e}");
+    }
+}

@@ -1,0 +1,228 @@
+//! `signals.csv`, streamed while the run goes: header `name [unit]`, one line per communication
+//! point, values in Rust's shortest round-trip form (`{}`: parsing gives back the exact f64).
+//!
+//! The run loop only copies each row; a writer thread formats the blocks and appends them to the
+//! file ([`crate::rows`] says when a block goes: every 1024 rows or 0.5 s). The writer appends
+//! each block with one `write` of whole lines as soon as it has formatted it. So if the process
+//! dies (an FMU crashes, SIGKILL), the file is a valid CSV up to the last block written: at most
+//! 1024 rows or about 0.5 s of the run are lost. (A kill that lands inside that `write` itself,
+//! some microseconds every half second, can leave the last line cut: a reader of a killed run's
+//! file should drop a last line without its newline.) The header is written before the first
+//! step. No `fsync`: the data is in the kernel's page cache, which survives the process, not a
+//! power cut.
+
+pub use crate::rows::FlushPolicy;
+use crate::rows::{BlockSink, RowThread};
+use cosim_core::engine::Signal;
+use cosim_core::observer::{Observer, Outcome, RecordingError};
+use std::fmt::Write as _;
+use std::fs::File;
+use std::io::Write as _;
+use std::path::{Path, PathBuf};
+
+/// The CSV header line (without the line end): `name [unit]` per signal.
+pub fn header(signals: &[Signal]) -> String {
+    signals
+        .iter()
+        .map(|s| format!("{} [{}]", s.name, s.unit))
+        .collect::<Vec<_>>()
+        .join(",")
+}
+
+/// Appends one CSV line (with its `\n`) of `row` to `out`.
+pub fn push_line(out: &mut String, row: &[f64]) {
+    for (j, v) in row.iter().enumerate() {
+        if j > 0 {
+            out.push(',');
+        }
+        // Writing into a String cannot fail.
+        let _ = write!(out, "{v}");
+    }
+    out.push('\n');
+}
+
+/// Formats blocks of rows as CSV lines, in the writer thread.
+struct CsvSink {
+    file: File,
+    path: PathBuf,
+    text: String,
+}
+
+impl BlockSink for CsvSink {
+    fn write(&mut self, rows: &[f64], columns: usize) -> Result<(), RecordingError> {
+        self.text.clear();
+        for row in rows.chunks_exact(columns) {
+            push_line(&mut self.text, row);
+        }
+        self.file
+            .write_all(self.text.as_bytes())
+            .map_err(|e| RecordingError::io(format!("writing '{}'", self.path.display()), e))
+    }
+}
+
+/// Streams the bus to a CSV file; an [`Observer`].
+#[derive(Debug)]
+pub struct CsvWriter {
+    path: PathBuf,
+    policy: FlushPolicy,
+    rows: Option<RowThread<CsvSink>>,
+    written: u64,
+}
+
+impl CsvWriter {
+    /// A writer of `path` (created, or truncated, by `start`) with the default flush policy.
+    pub fn new(path: impl Into<PathBuf>) -> Self {
+        Self::with_policy(path, FlushPolicy::default())
+    }
+
+    pub fn with_policy(path: impl Into<PathBuf>, policy: FlushPolicy) -> Self {
+        Self {
+            path: path.into(),
+            policy,
+            rows: None,
+            written: 0,
+        }
+    }
+
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    /// Rows handed to the writer so far (all of them are in the file after `finish`).
+    pub fn rows(&self) -> u64 {
+        self.rows.as_ref().map_or(self.written, RowThread::rows)
+    }
+}
+
+impl Observer for CsvWriter {
+    fn start(&mut self, signals: &[Signal]) -> Result<(), RecordingError> {
+        let what = |doing: &str| format!("{doing} '{}'", self.path.display());
+        let mut file =
+            File::create(&self.path).map_err(|e| RecordingError::io(what("cannot create"), e))?;
+        file.write_all((header(signals) + "\n").as_bytes())
+            .map_err(|e| RecordingError::io(what("writing"), e))?;
+        let sink = CsvSink {
+            file,
+            path: self.path.clone(),
+            text: String::new(),
+        };
+        self.rows = Some(RowThread::start(
+            sink,
+            signals.len(),
+            self.policy,
+            "cosim-csv",
+            format!("'{}'", self.path.display()),
+        )?);
+        Ok(())
+    }
+
+    fn step(&mut self, _step: u64, values: &[f64]) -> Result<(), RecordingError> {
+        match self.rows.as_mut() {
+            Some(r) => r.push(values),
+            None => Ok(()),
+        }
+    }
+
+    fn finish(&mut self, _outcome: &Outcome) -> Result<(), RecordingError> {
+        if let Some(mut r) = self.rows.take() {
+            self.written = r.rows();
+            r.finish()?;
+        }
+        Ok(())
+    }
+}
+
+/// Reads a CSV written by [`CsvWriter`] back, row by row, holding one line at a time: the
+/// header's column names and an iterator over the rows' values.
+pub fn read_rows(
+    path: &Path,
+) -> std::io::Result<(Vec<String>, impl Iterator<Item = std::io::Result<Vec<f64>>>)> {
+    use std::io::BufRead;
+    let mut lines = std::io::BufReader::new(File::open(path)?).lines();
+    let header = lines.next().transpose()?.unwrap_or_default();
+    let names = header.split(',').map(str::to_string).collect();
+    let rows = lines.map(|line| {
+        line?
+            .split(',')
+            .map(|v| {
+                v.parse::<f64>().map_err(|e| {
+                    std::io::Error::new(std::io::ErrorKind::InvalidData, format!("{v:?}: {e}"))
+                })
+            })
+            .collect()
+    });
+    Ok((names, rows))
+}
+
+#[cfg(test)]
+mod tests {
+    #![allow(clippy::unwrap_used)]
+    use super::*;
+    use std::time::{Duration, Instant};
+
+    fn signals(n: usize) -> Vec<Signal> {
+        (0..n)
+            .map(|i| Signal {
+                name: format!("s{i}"),
+                unit: "1".into(),
+                description: String::new(),
+            })
+            .collect()
+    }
+
+    /// Every row reaches the file in order, in shortest round-trip form, whatever the blocks.
+    #[test]
+    fn rows_round_trip_through_small_blocks() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("s.csv");
+        let mut w = CsvWriter::with_policy(
+            &path,
+            FlushPolicy {
+                rows: 3,
+                interval: Duration::from_secs(60),
+                lossy: false,
+            },
+        );
+        w.start(&signals(2)).unwrap();
+        let values: Vec<[f64; 2]> = (0..100)
+            .map(|k| [k as f64 * 0.1, (k as f64).sin() * 1e-9])
+            .collect();
+        for (k, row) in values.iter().enumerate() {
+            w.step(k as u64, row).unwrap();
+        }
+        w.finish(&Outcome::Finished).unwrap();
+        let (names, rows) = read_rows(&path).unwrap();
+        assert_eq!(names, ["s0 [1]", "s1 [1]"]);
+        let rows: Vec<Vec<f64>> = rows.map(Result::unwrap).collect();
+        assert_eq!(rows.len(), 100);
+        for (got, want) in rows.iter().zip(&values) {
+            assert_eq!(got.as_slice(), want.as_slice());
+        }
+        assert_eq!(w.rows(), 100);
+    }
+
+    /// The time rule: a block goes out after the interval even when it is far from full.
+    #[test]
+    fn rows_reach_the_file_after_the_interval() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("s.csv");
+        let mut w = CsvWriter::with_policy(
+            &path,
+            FlushPolicy {
+                rows: 1_000_000,
+                interval: Duration::from_millis(20),
+                lossy: false,
+            },
+        );
+        w.start(&signals(1)).unwrap();
+        w.step(0, &[1.5]).unwrap();
+        std::thread::sleep(Duration::from_millis(30));
+        w.step(1, &[2.5]).unwrap();
+        let deadline = Instant::now() + Duration::from_secs(10);
+        while std::fs::read_to_string(&path).unwrap() != "s0 [1]\n1.5\n2.5\n" {
+            assert!(Instant::now() < deadline, "rows not written");
+            std::thread::sleep(Duration::from_millis(5));
+        }
+        w.finish(&Outcome::Finished).unwrap();
+    }
+}

@@ -1,0 +1,12 @@
+//! What a run writes, each as an [`cosim_core::observer::Observer`] fed row by row:
+//! [`csv`] (`signals.csv`), [`metrics`] (step and disturbance figures), [`plot`] (SVG),
+//! [`mcap`] (`run.mcap`, on the channels of [`channels`]). [`rows`] hands rows to an output's own
+//! thread in blocks; [`spill`] keeps per-run values on disk instead of in memory.
+
+pub mod channels;
+pub mod csv;
+pub mod mcap;
+pub mod metrics;
+pub mod plot;
+pub mod rows;
+pub mod spill;

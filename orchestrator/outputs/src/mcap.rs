@@ -1,0 +1,325 @@
+//! `run.mcap`: the run's signals as MCAP, the log format that Foxglove, PlotJuggler and Rerun
+//! open. Written by the maintained `mcap` crate, while the run goes (an observer), beside
+//! `signals.csv`.
+//!
+//! Layout: the channels of [`crate::channels`] (one per component, the native plant's 3D
+//! scene, the metrics at the end), and the run's metadata (scenario, signals with units,
+//! components, algorithm) as the MCAP metadata record `run`, written at the start; the metrics
+//! also as the metadata record `metrics`.
+//!
+//! Message times are simulation times: `log_time` and `publish_time` are the communication
+//! point's time in nanoseconds, which only increases.
+
+use std::collections::BTreeMap;
+use std::fs::File;
+use std::io::BufWriter;
+use std::path::{Path, PathBuf};
+
+use crate::channels::{Assembled, RowAssembler, RunChannels};
+use crate::metrics::StepMetrics;
+use crate::rows::{BlockSink, FlushPolicy, RowThread};
+use cosim_core::engine::Signal;
+use cosim_core::observer::{Observer, Outcome, Pose, RecordingError};
+
+/// The writer thread's side: the MCAP writer and the channels a row becomes.
+struct McapSink {
+    path: PathBuf,
+    writer: mcap::Writer<BufWriter<File>>,
+    channels: RunChannels,
+    /// MCAP channel id per [`RunChannels::specs`] entry.
+    ids: Vec<u16>,
+    sequence: u32,
+    last_time_ns: u64,
+    buffer: Vec<u8>,
+}
+
+/// The MCAP observer (see the module documentation). The loop copies rows; a writer thread
+/// ([`crate::rows`]) formats the JSON messages and writes the file.
+pub struct McapRecorder {
+    path: PathBuf,
+    metadata: BTreeMap<String, String>,
+    /// Record the native plant's 3D scene.
+    draw: bool,
+    /// The file open, its channels not yet made (they wait for the first row).
+    opened: Option<mcap::Writer<BufWriter<File>>>,
+    rows_in: RowAssembler,
+    rows: Option<RowThread<McapSink>>,
+    /// The sink back from the thread once the run ended, for [`McapRecorder::close`].
+    done: Option<McapSink>,
+}
+
+impl std::fmt::Debug for McapRecorder {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("McapRecorder")
+            .field("path", &self.path)
+            .finish_non_exhaustive()
+    }
+}
+
+fn mcap_error(path: &Path, what: &str, e: mcap::McapError) -> RecordingError {
+    RecordingError::Writer(format!("{what} '{}': {e}", path.display()))
+}
+
+impl McapRecorder {
+    /// Writes `path`; `run` is the run's metadata (as `run.json` holds it), stored as the MCAP
+    /// metadata record `run`, one entry per top-level key (values as JSON).
+    pub fn new(path: impl Into<PathBuf>, run: &serde_json::Value) -> Self {
+        let metadata = run
+            .as_object()
+            .map(|o| {
+                o.iter()
+                    .map(|(k, v)| {
+                        let text = match v {
+                            serde_json::Value::String(s) => s.clone(),
+                            other => other.to_string(),
+                        };
+                        (k.clone(), text)
+                    })
+                    .collect()
+            })
+            .unwrap_or_default();
+        Self {
+            path: path.into(),
+            metadata,
+            draw: true,
+            opened: None,
+            rows_in: RowAssembler::default(),
+            rows: None,
+            done: None,
+        }
+    }
+
+    /// Whether to record the native plant's 3D scene (on by default).
+    pub fn with_scene(mut self, draw: bool) -> Self {
+        self.draw = draw;
+        self
+    }
+
+    /// The file written.
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    /// Writes the metrics (a `/metrics` message at the last time and the metadata record
+    /// `metrics`) and the file's summary. Call once the run has ended.
+    pub fn close(&mut self, metrics: &[StepMetrics], outcome: &str) -> Result<(), RecordingError> {
+        if let Some(mut r) = self.rows.take() {
+            self.done = r.finish()?;
+        }
+        let Some(mut sink) = self.done.take() else {
+            return Ok(());
+        };
+        let path = sink.path.clone();
+        let bytes = RunChannels::metrics_message(metrics, outcome);
+        let w = &mut sink.writer;
+        w.write_to_known_channel(
+            &mcap::records::MessageHeader {
+                channel_id: sink.ids[sink.channels.metrics_channel()],
+                sequence: sink.sequence,
+                log_time: sink.last_time_ns,
+                publish_time: sink.last_time_ns,
+            },
+            &bytes,
+        )
+        .map_err(|e| mcap_error(&path, "writing the metrics to", e))?;
+        w.write_metadata(&mcap::records::Metadata {
+            name: "metrics".into(),
+            metadata: BTreeMap::from([
+                ("outcome".to_string(), outcome.to_string()),
+                (
+                    "metrics".to_string(),
+                    serde_json::to_string(metrics).unwrap_or_default(),
+                ),
+            ]),
+        })
+        .map_err(|e| mcap_error(&path, "writing the metrics to", e))?;
+        w.finish().map_err(|e| mcap_error(&path, "finishing", e))?;
+        Ok(())
+    }
+
+    fn open(&mut self, signals: &[Signal]) -> Result<(), RecordingError> {
+        let path = self.path.clone();
+        let file = File::create(&path)
+            .map_err(|e| RecordingError::io(format!("cannot create '{}'", path.display()), e))?;
+        let mut writer = mcap::WriteOptions::new()
+            // zstd chunks: the JSON messages shrink some tenfold (a 20 s NeuroArm run with its
+            // scene: 44 MB uncompressed); every MCAP reader decompresses zstd.
+            .compression(Some(mcap::Compression::Zstd))
+            .profile("")
+            .library(concat!("cosim ", env!("CARGO_PKG_VERSION")))
+            .create(BufWriter::with_capacity(1 << 16, file))
+            .map_err(|e| mcap_error(&path, "cannot start", e))?;
+        writer
+            .write_metadata(&mcap::records::Metadata {
+                name: "run".into(),
+                metadata: std::mem::take(&mut self.metadata),
+            })
+            .map_err(|e| mcap_error(&path, "writing", e))?;
+        self.opened = Some(writer);
+        self.rows_in.start(signals);
+        Ok(())
+    }
+}
+
+/// The channels, the geometry message and the writer thread: at the first row.
+fn begin(
+    path: &Path,
+    opened: &mut Option<mcap::Writer<BufWriter<File>>>,
+    rows: &mut Option<RowThread<McapSink>>,
+    channels: RunChannels,
+) -> Result<(), RecordingError> {
+    let Some(mut writer) = opened.take() else {
+        return Ok(());
+    };
+    let path = path.to_path_buf();
+    let err = |e| mcap_error(&path, "writing", e);
+    let mut ids = Vec::new();
+    for spec in channels.specs() {
+        let schema_id = writer
+            .add_schema(&spec.schema_name, "jsonschema", spec.schema.as_bytes())
+            .map_err(err)?;
+        ids.push(
+            writer
+                .add_channel(schema_id, &spec.topic, "json", &spec.metadata)
+                .map_err(err)?,
+        );
+    }
+    if let Some((c, message)) = channels.geometry() {
+        writer
+            .write_to_known_channel(
+                &mcap::records::MessageHeader {
+                    channel_id: ids[c],
+                    sequence: 0,
+                    log_time: 0,
+                    publish_time: 0,
+                },
+                message,
+            )
+            .map_err(err)?;
+    }
+    let columns = channels.columns();
+    let sink = McapSink {
+        path: path.clone(),
+        writer,
+        channels,
+        ids,
+        sequence: 0,
+        last_time_ns: 0,
+        buffer: Vec::new(),
+    };
+    *rows = Some(RowThread::start(
+        sink,
+        columns,
+        FlushPolicy::default(),
+        "cosim-mcap",
+        format!("'{}'", path.display()),
+    )?);
+    Ok(())
+}
+
+impl McapSink {
+    fn row(&mut self, row: &[f64]) -> Result<(), RecordingError> {
+        let ns = self.channels.time_ns(row);
+        self.last_time_ns = ns;
+        let (writer, ids, path, sequence) =
+            (&mut self.writer, &self.ids, &self.path, self.sequence);
+        self.channels.encode(
+            row,
+            &mut self.buffer,
+            |_| true,
+            |c, bytes| {
+                writer
+                    .write_to_known_channel(
+                        &mcap::records::MessageHeader {
+                            channel_id: ids[c],
+                            sequence,
+                            log_time: ns,
+                            publish_time: ns,
+                        },
+                        bytes,
+                    )
+                    .map_err(|e| mcap_error(path, "writing", e))
+            },
+        )?;
+        self.sequence = self.sequence.wrapping_add(1);
+        Ok(())
+    }
+}
+
+impl BlockSink for McapSink {
+    fn write(&mut self, rows: &[f64], columns: usize) -> Result<(), RecordingError> {
+        for row in rows.chunks_exact(columns) {
+            self.row(row)?;
+        }
+        Ok(())
+    }
+}
+
+/// The recorder's file side, apart from its [`RowAssembler`] (whose row it takes while
+/// borrowed).
+struct Output<'a> {
+    path: &'a Path,
+    opened: &'a mut Option<mcap::Writer<BufWriter<File>>>,
+    rows: &'a mut Option<RowThread<McapSink>>,
+}
+
+impl Output<'_> {
+    fn push(self, row: Option<Assembled<'_>>) -> Result<(), RecordingError> {
+        let Some(Assembled { row, channels }) = row else {
+            return Ok(());
+        };
+        if let Some(c) = channels {
+            begin(self.path, self.opened, self.rows, c)?;
+        }
+        match self.rows.as_mut() {
+            Some(r) => r.push(row),
+            None => Ok(()),
+        }
+    }
+}
+
+impl Observer for McapRecorder {
+    fn start(&mut self, signals: &[Signal]) -> Result<(), RecordingError> {
+        self.open(signals)
+    }
+
+    fn wants_scene(&self) -> bool {
+        self.draw
+    }
+
+    fn scene(&mut self, scene: &mujoco_plant::Scene) -> Result<(), RecordingError> {
+        self.rows_in.scene(scene);
+        Ok(())
+    }
+
+    fn step(&mut self, _step: u64, values: &[f64]) -> Result<(), RecordingError> {
+        let out = Output {
+            path: &self.path,
+            opened: &mut self.opened,
+            rows: &mut self.rows,
+        };
+        out.push(self.rows_in.step(values))
+    }
+
+    fn pose(&mut self, _step: u64, pose: &Pose) -> Result<(), RecordingError> {
+        let out = Output {
+            path: &self.path,
+            opened: &mut self.opened,
+            rows: &mut self.rows,
+        };
+        out.push(self.rows_in.pose(pose))
+    }
+
+    fn finish(&mut self, _outcome: &Outcome) -> Result<(), RecordingError> {
+        // A run that ended before its first row still gets its channels.
+        if let Some(c) = self.rows_in.unmade() {
+            begin(&self.path, &mut self.opened, &mut self.rows, c)?;
+        }
+        // Every row written; the metrics, computed by another observer's `finish`, come with
+        // [`McapRecorder::close`].
+        if let Some(mut r) = self.rows.take() {
+            self.done = r.finish()?;
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,428 @@
+//! Paper 000 (fractional-order lag compensator on the NeuroArm): Figs. 8 and 9 (the three
+//! joints' reference steps and control signals with the eq. 16 compensator, with and without
+//! the prefilter F(s) = 1/(0.5 s + 1)) and the iso-damping claim (overshoot independent of the
+//! process gain), on the paper's linear motor model (eq. 13) and on the voltage-driven MuJoCo arm
+//! with the `fo_lag` FMUs (`scenarios/neuroarm_folag.toml`).
+
+use std::path::Path;
+
+use crate::design::p000::eq16;
+use control_math::Tf;
+use control_math::approx::ApproxOptions;
+use control_math::catalog::integrator_lag;
+use control_math::metrics::step_info;
+use control_math::response::{Response, Signals, Structure, simulate};
+
+use super::run::{Trace, run_scenario, set};
+use super::{Claim, ReproduceError, Verdict, agreement, verdict};
+use cosim_outputs::plot::{Curve, plot_panels};
+
+const SCENARIO: &str = "neuroarm_folag.toml";
+/// Eq. 13: K [rad/(V·s)] and T [s] of the RE 36 motor alone.
+const K: f64 = 22.515;
+const T: f64 = 0.0056409;
+/// The gear and the rotor inertia of paper 000 (section 4 and the RE 36 data sheet): the
+/// reflected rotor inertia N² jm the motor's T belongs to.
+const GEAR: f64 = 230.0;
+const ROTOR: f64 = 6.52e-6;
+/// The scenario's motor-shaft step (a 0.25 rad joint step).
+const STEP: f64 = 57.5;
+/// The iso-damping runs' step (0.125 rad): at gain ×2 the 0.25 rad step would saturate the
+/// voltage, and the claim is about the linear loop.
+const ISO_STEP: f64 = 28.75;
+const STOP: f64 = 3.0;
+/// The `fo_lag` FMU's default voltage range (±24 V, an assumption: the paper gives none).
+const LIMIT: f64 = 24.0;
+const H: f64 = 0.001;
+/// The iso-damping experiment's process-gain factors.
+const GAINS: [f64; 3] = [0.5, 1.0, 2.0];
+/// "≈ 30 %" holds within ±5 percentage points; "no overshoot" below 0.5 %; "the same
+/// overshoot" when the overshoots over `GAINS` spread by at most 5 percentage points.
+const ABOUT: f64 = 5.0;
+const NONE: f64 = 0.5;
+const SAME: f64 = 5.0;
+
+/// The linear loop's step response (motor-shaft angle, control voltage) on K·gain/(s(T s + 1)).
+fn linear(gain: f64, t: f64, prefilter: bool) -> Result<Response, ReproduceError> {
+    let err = || ReproduceError::linear("paper 000 linear loop");
+    let c = Tf::Zpk(eq16(2.0).map_err(err())?);
+    let f = prefilter
+        .then(|| Tf::rational(&[1.0], &[0.5, 1.0]))
+        .transpose()
+        .map_err(err())?;
+    simulate(
+        &integrator_lag(K * gain, t),
+        &Structure::ErrorFeedback { c, prefilter: f },
+        Signals {
+            reference: STEP,
+            disturbance: 0.0,
+            disturbance_time: STOP,
+        },
+        STOP,
+        H,
+        &ApproxOptions::papers(),
+    )
+    .map_err(err())
+}
+
+fn overshoot(t: &[f64], y: &[f64], step: f64) -> f64 {
+    step_info(t, y, step, 0.02).map_or(f64::NAN, |s| s.overshoot)
+}
+
+/// What one co-simulation varies.
+#[derive(Debug, Clone, Copy)]
+struct Setup {
+    prefilter: bool,
+    /// Factor on every drive's gain.
+    gain: f64,
+    /// Motor-shaft step [rad].
+    step: f64,
+    gravity: bool,
+}
+
+const NOMINAL: Setup = Setup {
+    prefilter: true,
+    gain: 1.0,
+    step: STEP,
+    gravity: true,
+};
+const FREE: Setup = Setup {
+    prefilter: false,
+    ..NOMINAL
+};
+const ISO: Setup = Setup {
+    step: ISO_STEP,
+    ..FREE
+};
+
+/// One co-simulation: all three joints.
+fn cosim(repo: &Path, setup: Setup) -> Result<Trace, ReproduceError> {
+    let Setup {
+        prefilter,
+        gain,
+        step,
+        gravity,
+    } = setup;
+    let mut o = Vec::new();
+    if !gravity {
+        o.push(set("plant.gravity", false));
+    }
+    for j in 1..=3 {
+        if step != STEP {
+            o.push(set(&format!("reference.qm{j}.signal.final"), step));
+        }
+        if !prefilter {
+            o.push(set(&format!("controller.folag{j}.parameters.tau_f"), 0.0));
+        }
+        if gain != 1.0 {
+            o.push(set(&format!("plant.gain_scale.u{j}"), gain));
+        }
+    }
+    let what = format!("paper 000 {setup:?}");
+    run_scenario(
+        repo,
+        SCENARIO,
+        &o,
+        &[
+            "plant.theta_m1",
+            "plant.theta_m2",
+            "plant.theta_m3",
+            "plant.u1",
+            "plant.u2",
+            "plant.u3",
+        ],
+        &what,
+    )
+}
+
+/// The motor time constant each joint has on the MuJoCo arm at q = 0: T scaled by the load's
+/// share of the inertia the motor turns, (N² jm + M_jj)/(N² jm), M from MuJoCo (with armature).
+fn loaded_time_constants(repo: &Path) -> Result<[f64; 3], ReproduceError> {
+    let path = repo.join("models/neuroarm.xml");
+    let plant = mujoco_plant::Plant::builder(&path)
+        .build()
+        .map_err(|e| ReproduceError::Run {
+            what: "paper 000 the arm's inertia".into(),
+            message: e.to_string(),
+        })?;
+    let m = plant.mass_matrix();
+    let n = (m.len() as f64).sqrt() as usize;
+    let mut out = [T; 3];
+    for (j, t) in out.iter_mut().enumerate() {
+        // M_jj includes the reflected rotor inertia N² jm (the actuator's armature).
+        *t = T * m[j * n + j] / (GEAR * GEAR * ROTOR);
+    }
+    Ok(out)
+}
+
+/// How long column `k` of `tr` sits at the voltage limit [s].
+fn saturated_time(tr: &Trace, k: usize) -> f64 {
+    let at = tr.columns[k]
+        .iter()
+        .filter(|u| u.abs() >= LIMIT - 1e-9)
+        .count();
+    at as f64 * H
+}
+
+/// The runs' voltage peak, and a warning when a run saturates (the claims are about the linear
+/// loop: a saturated run, whose anti-windup cuts the overshoot, would not test them).
+fn saturation(runs: &[&Trace]) -> String {
+    let peak = runs
+        .iter()
+        .flat_map(|tr| tr.columns[3..6].iter().flatten())
+        .fold(0.0, |m: f64, u| m.max(u.abs()));
+    let longest = runs
+        .iter()
+        .flat_map(|tr| (3..6).map(|k| saturated_time(tr, k)))
+        .fold(0.0, f64::max);
+    if longest > 0.0 {
+        format!(
+            " The voltage saturates at ±{LIMIT} V (for up to {longest:.3} s): the runs are not \
+             in the linear regime the claim is about."
+        )
+    } else {
+        format!(" Peak voltage {peak:.1} V, within the drive's ±{LIMIT} V (no saturation).")
+    }
+}
+
+fn percents(v: &[f64]) -> String {
+    v.iter()
+        .map(|x| format!("{x:.1} %"))
+        .collect::<Vec<_>>()
+        .join(" / ")
+}
+
+/// Every claim of paper 000, its figures written into `figures`.
+pub fn claims(repo: &Path, figures: &Path) -> Result<Vec<Claim>, ReproduceError> {
+    let loaded = loaded_time_constants(repo)?;
+    let lin_free = linear(1.0, T, false)?;
+    let lin_pf = linear(1.0, T, true)?;
+    let free = cosim(repo, FREE)?;
+    let pf = cosim(repo, NOMINAL)?;
+    let os = |tr: &Trace, step: f64| -> Vec<f64> {
+        (0..3)
+            .map(|j| overshoot(&tr.t, &tr.columns[j], step))
+            .collect()
+    };
+    let (os_free, os_pf) = (os(&free, STEP), os(&pf, STEP));
+    let (os_lin_free, os_lin_pf) = (
+        overshoot(&lin_free.t, &lin_free.y, STEP),
+        overshoot(&lin_pf.t, &lin_pf.y, STEP),
+    );
+    let os_loaded: Vec<f64> = loaded
+        .iter()
+        .map(|&t| linear(1.0, t, false).map(|r| overshoot(&r.t, &r.y, STEP)))
+        .collect::<Result<_, _>>()?;
+
+    // Figs. 8 and 9: per joint, the joint angle (q = q_m/N) and the voltage, both set-ups.
+    let joint =
+        |tr: &Trace, j: usize| -> Vec<f64> { tr.columns[j].iter().map(|v| v / GEAR).collect() };
+    let mut fig8 = Vec::new();
+    let mut fig9 = Vec::new();
+    for j in 0..3 {
+        let mut q = Vec::new();
+        let mut u = Vec::new();
+        for (label, tr, lin) in [
+            ("with F(s)", &pf, &lin_pf),
+            ("without F(s)", &free, &lin_free),
+        ] {
+            q.push(Curve {
+                label: format!("{label}, MuJoCo"),
+                t: tr.t.clone(),
+                y: joint(tr, j),
+            });
+            q.push(Curve {
+                label: format!("{label}, linear model"),
+                t: lin.t.clone(),
+                y: lin.y.iter().map(|v| v / GEAR).collect(),
+            });
+            u.push(Curve {
+                label: format!("{label}, MuJoCo"),
+                t: tr.t.clone(),
+                y: tr.columns[3 + j].clone(),
+            });
+            u.push(Curve {
+                label: format!("{label}, linear model"),
+                t: lin.t.clone(),
+                y: lin.u.clone(),
+            });
+        }
+        fig8.push((
+            format!(
+                "Paper 000 Fig. 8, joint {}: q{} [rad] against time [s] (0.25 rad step)",
+                j + 1,
+                j + 1
+            ),
+            q,
+        ));
+        fig9.push((
+            format!(
+                "Paper 000 Fig. 9, joint {}: u{} [V] against time [s]",
+                j + 1,
+                j + 1
+            ),
+            u,
+        ));
+    }
+    plot_panels(&fig8, &figures.join("000_fig8.svg"))?;
+    plot_panels(&fig9, &figures.join("000_fig9.svg"))?;
+
+    let mut out = Vec::new();
+    let about = |v: f64| (v - 30.0).abs() <= ABOUT;
+    let co = os_free.iter().all(|&v| about(v));
+    let mut cause = agreement(
+        Some(about(os_lin_free)),
+        Some(co),
+        &format!("every joint's overshoot within 30 ± {ABOUT} %"),
+    );
+    cause += &saturation(&[&free]);
+    cause += &format!(
+        " The difference to the linear model is the link inertia: each motor also turns its link, \
+         which (at q = 0, MuJoCo's mass matrix) lengthens its time constant from {:.2} ms to {} \
+         ms (joints 1 / 2 / 3); the linear model on those time constants gives {}. The paper's \
+         \"the high gear ratio makes the links negligible\" holds for K, not for T \
+         (models/README.md).",
+        1e3 * T,
+        loaded
+            .iter()
+            .map(|t| format!("{:.2}", 1e3 * t))
+            .collect::<Vec<_>>()
+            .join(" / "),
+        percents(&os_loaded)
+    );
+    out.push(Claim {
+        paper: "000",
+        figure: "Figs. 8–9, without prefilter".into(),
+        statement:
+            "The compensator (eq. 16) alone gives a constant but large overshoot of about 30 %"
+                .into(),
+        linear: format!("{os_lin_free:.1} % (every joint: the paper's one motor model)"),
+        cosim: format!("joints 1 / 2 / 3: {}", percents(&os_free)),
+        verdict: verdict(Some(co)),
+        cause,
+    });
+    let co = os_pf.iter().all(|&v| v < NONE);
+    out.push(Claim {
+        paper: "000",
+        figure: "Figs. 8–9, with prefilter F(s) = 1/(0.5 s + 1)".into(),
+        statement:
+            "With the prefilter the reference step responses of the three joints show no overshoot"
+                .into(),
+        linear: format!("{os_lin_pf:.2} %"),
+        cosim: format!("joints 1 / 2 / 3: {}", percents(&os_pf)),
+        verdict: verdict(Some(co)),
+        cause: agreement(
+            Some(os_lin_pf < NONE),
+            Some(co),
+            &format!("every joint's overshoot below {NONE} %"),
+        ),
+    });
+
+    // Iso-damping: the overshoot without prefilter under process-gain changes.
+    let mut lin_os = Vec::new();
+    let mut co_os: Vec<Vec<f64>> = Vec::new();
+    let mut runs = Vec::new();
+    let mut panels: Vec<(String, Vec<Curve>)> = (1..=3)
+        .map(|j| {
+            (
+                format!(
+                    "Paper 000, iso-damping: joint {j} without prefilter, process gain ×0.5, ×1, ×2, \
+                     0.125 rad step: q{j} [rad] against time [s]"
+                ),
+                Vec::new(),
+            )
+        })
+        .collect();
+    for &g in &GAINS {
+        let Response { t, y, .. } = linear(g, T, false)?;
+        lin_os.push(overshoot(&t, &y, STEP));
+        let tr = cosim(repo, Setup { gain: g, ..ISO })?;
+        co_os.push(os(&tr, ISO_STEP));
+        for (j, (_, curves)) in panels.iter_mut().enumerate() {
+            curves.push(Curve {
+                label: format!("K×{g}, MuJoCo"),
+                t: tr.t.clone(),
+                y: joint(&tr, j),
+            });
+            curves.push(Curve {
+                label: format!("K×{g}, linear model"),
+                t: t.clone(),
+                y: y.iter().map(|v| v * (ISO_STEP / STEP) / GEAR).collect(),
+            });
+        }
+        runs.push(tr);
+    }
+    plot_panels(&panels, &figures.join("000_isodamping.svg"))?;
+    let spread = |v: &[f64]| {
+        v.iter().copied().fold(f64::NEG_INFINITY, f64::max)
+            - v.iter().copied().fold(f64::INFINITY, f64::min)
+    };
+    let co_spread: Vec<f64> = (0..3)
+        .map(|j| spread(&co_os.iter().map(|os| os[j]).collect::<Vec<_>>()))
+        .collect();
+    let co = co_spread.iter().all(|&s| s <= SAME);
+    let lin_ok = spread(&lin_os) <= SAME;
+    let mut cause = agreement(
+        Some(lin_ok),
+        Some(co),
+        &format!(
+            "the overshoots at gain ×0.5, ×1, ×2 spread by at most {SAME} percentage points on every joint"
+        ),
+    );
+    if !lin_ok {
+        cause += " The phase of eq. 16 is flat only near ωgc = 10 rad/s; a gain ×0.5 or ×2 moves \
+                   the crossover by about that factor, out of the flat region of the 4th-order \
+                   approximation, so the phase margin and the overshoot change.";
+    }
+    cause += &saturation(&runs.iter().collect::<Vec<_>>());
+    if !co {
+        let flat: Vec<Vec<f64>> = GAINS
+            .iter()
+            .map(|&g| {
+                cosim(
+                    repo,
+                    Setup {
+                        gain: g,
+                        gravity: false,
+                        ..ISO
+                    },
+                )
+                .map(|tr| os(&tr, ISO_STEP))
+            })
+            .collect::<Result<_, _>>()?;
+        let spreads: Vec<f64> = (0..3)
+            .map(|j| spread(&flat.iter().map(|os| os[j]).collect::<Vec<_>>()))
+            .collect();
+        cause += &format!(
+            " Cause, found by rerunning without gravity (the paper's decoupled linear motors have \
+             none): the spreads become {} points (joints 1 / 2 / 3){}. Gravity loads the shoulder \
+             and the elbow, and the compensator has no integrator (its DC gain is finite), so \
+             the load leaves an offset that grows as the process gain falls, which moves the \
+             overshoot of joints 2 and 3.",
+            spreads
+                .iter()
+                .map(|s| format!("{s:.1}"))
+                .collect::<Vec<_>>()
+                .join(" / "),
+            if spreads.iter().all(|&s| s <= SAME) {
+                ", within the threshold: the flat-phase property holds on the arm itself"
+            } else {
+                ", still beyond the threshold"
+            }
+        );
+    }
+    out.push(Claim {
+        paper: "000",
+        figure: "Iso-damping (sec. 4), without prefilter".into(),
+        statement: "The flat phase around ωgc keeps the overshoot the same for wide variations of the process gain".into(),
+        linear: format!("gain ×0.5 / ×1 / ×2: {}", percents(&lin_os)),
+        cosim: format!(
+            "joint 1, gain ×0.5 / ×1 / ×2: {} (spread per joint {})",
+            percents(&co_os.iter().map(|os| os[0]).collect::<Vec<_>>()),
+            co_spread.iter().map(|s| format!("{s:.1}")).collect::<Vec<_>>().join(" / ")
+        ),
+        verdict: if co { Verdict::Holds } else { Verdict::DoesNotHold },
+        cause,
+    });
+    Ok(out)
+}

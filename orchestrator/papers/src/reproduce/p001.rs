@@ -1,0 +1,606 @@
+//! Paper 001 (computed torque with a λ-tuned PID per joint on the NeuroArm): Figs. 5 and 6
+//! (reference steps q0 = (0, 0, π/4) → qd = (1, 1, 1) rad for λ = 0.5 and λ = 0.1 with the link
+//! masses +10, +20, +30 %, and the unit load on joint 1 from 10 s and 2 s), on the paper's
+//! linear model (the double integrator q̈ = u + d the computed torque leaves, its gain 1/m when
+//! every link is m times heavier than the controller's model) and on the torque-driven MuJoCo arm
+//! (`scenarios/neuroarm_pid.toml`, `scenarios/neuroarm_pid_fast.toml`).
+
+use std::path::Path;
+
+use control_math::Tf;
+use control_math::approx::ApproxOptions;
+use control_math::design::lambda::lambda_tuning;
+use control_math::metrics::step_info;
+use control_math::response::{Response, Signals, Structure, simulate};
+use nalgebra::{DMatrix, DVector};
+
+use super::metrics::{DisturbanceMetrics, Settle, disturbance_metrics_with};
+use super::run::{Trace, run_scenario, set};
+use super::{Claim, ReproduceError, agreement, verdict};
+use cosim_outputs::plot::{Curve, plot_panels};
+
+/// The link bodies paper 001 makes heavier (the wrist is welded to link 3: part of it).
+const LINKS: [&str; 4] = ["link1", "link2", "link3", "wrist"];
+const MASSES: [f64; 4] = [1.0, 1.1, 1.2, 1.3];
+const Q0: [f64; 3] = [0.0, 0.0, std::f64::consts::FRAC_PI_4];
+const QD: [f64; 3] = [1.0; 3];
+const H: f64 = 0.001;
+/// "Without overshoot": below 0.5 % of the step; "negligible overshoot": at most 2 %;
+/// "practically the same": joint 1 within 2 % of its step of the nominal run at every instant;
+/// "barely seen": the load's peak deviation at most 1 % of the 1 rad step (a few pixels of the
+/// figure's 1 rad axis); settled: within 2 % of the step before the load and over the run's last second.
+const NONE: f64 = 0.5;
+const NEGLIGIBLE: f64 = 2.0;
+const SAME: f64 = 0.02;
+const BARELY: f64 = 0.01;
+const BAND: f64 = 0.02;
+/// The load's recovery: 2 % of its peak deviation, held over the run's last second.
+const LOAD_RULE: Settle = Settle {
+    floor: 0.0,
+    hold: 1.0,
+};
+
+/// One of the two designs.
+struct Design {
+    lambda: f64,
+    scenario: &'static str,
+    /// The load step on joint 1 (the reference-step window ends there).
+    load_time: f64,
+    stop: f64,
+    figure: &'static str,
+}
+
+const DESIGNS: [Design; 2] = [
+    Design {
+        lambda: 0.5,
+        scenario: "neuroarm_pid.toml",
+        load_time: 10.0,
+        stop: 20.0,
+        figure: "5",
+    },
+    Design {
+        lambda: 0.1,
+        scenario: "neuroarm_pid_fast.toml",
+        load_time: 2.0,
+        stop: 5.0,
+        figure: "6",
+    },
+];
+
+/// The linear loop on (1/m)/s²: the unit reference step and, with `load`, the unit load from
+/// `load_time` (it acts on joint 1 only).
+fn linear(d: &Design, m: f64, load: bool) -> Result<Response, ReproduceError> {
+    let err = || ReproduceError::linear(format!("paper 001 λ = {} mass ×{m}", d.lambda));
+    let p = lambda_tuning(d.lambda).map_err(err())?;
+    let g = Tf::rational(&[1.0 / m], &[1.0, 0.0, 0.0]).map_err(err())?;
+    simulate(
+        &g,
+        &Structure::FilteredPid {
+            kp: p.kp,
+            ki: p.ki,
+            kd: p.kd,
+            tf: p.tf,
+        },
+        Signals {
+            reference: 1.0,
+            // The scenario's load is 1 rad/s² on the nominal arm: m times less on the heavier.
+            disturbance: if load { 1.0 } else { 0.0 },
+            disturbance_time: d.load_time,
+        },
+        d.stop,
+        H,
+        &ApproxOptions::papers(),
+    )
+    .map_err(err())
+}
+
+/// A co-simulation: every link `m` times heavier; optionally without gravity (in the plant and in
+/// the computed torque's model).
+fn cosim(repo: &Path, d: &Design, m: f64, gravity: bool) -> Result<Trace, ReproduceError> {
+    cosim_with(repo, d, m, gravity, Vec::new())
+}
+
+/// [`cosim`] with further overrides.
+fn cosim_with(
+    repo: &Path,
+    d: &Design,
+    m: f64,
+    gravity: bool,
+    mut o: Vec<cosim_scenario::overrides::Override>,
+) -> Result<Trace, ReproduceError> {
+    if m != 1.0 {
+        o.extend(
+            LINKS
+                .iter()
+                .map(|l| set(&format!("plant.mass_scale.{l}"), m)),
+        );
+    }
+    if !gravity {
+        o.push(set("plant.gravity", false));
+        o.push(set("controller.ct.parameters.g", 0.0));
+    }
+    run_scenario(
+        repo,
+        d.scenario,
+        &o,
+        &["plant.q1", "plant.q2", "plant.q3"],
+        &format!("paper 001 λ = {}, links ×{m}, gravity {gravity}", d.lambda),
+    )
+}
+
+/// The reference step's metrics of joint `j` (window up to the load).
+#[derive(Debug, Clone, Copy)]
+struct StepMetrics {
+    overshoot: f64,
+    settling: f64,
+    /// Within 2 % of the step before the load (the settling time precedes it) and over the run's
+    /// last second.
+    settled: bool,
+}
+
+fn step_metrics(t: &[f64], y: &[f64], j: usize, d: &Design) -> StepMetrics {
+    let n = t
+        .iter()
+        .position(|&ti| ti >= d.load_time)
+        .unwrap_or(t.len());
+    let step = QD[j] - Q0[j];
+    let rel: Vec<f64> = y[..n].iter().map(|v| v - Q0[j]).collect();
+    let info = step_info(&t[..n], &rel, step, BAND).ok();
+    let end = t.last().copied().unwrap_or(0.0);
+    let settling = info.map_or(f64::NAN, |i| i.settling_time);
+    StepMetrics {
+        overshoot: info.map_or(f64::NAN, |i| i.overshoot),
+        settling,
+        settled: settling < d.load_time
+            && t.iter()
+                .zip(y)
+                .filter(|(ti, _)| **ti >= end - 1.0)
+                .all(|(_, v)| v.is_finite() && (v - QD[j]).abs() <= BAND * step.abs()),
+    }
+}
+
+/// Every run of one design: per mass, the co-simulation's and the linear model's metrics.
+struct Runs {
+    cosim: Vec<(f64, Trace, [StepMetrics; 3])>,
+    linear: Vec<(f64, Response, StepMetrics)>,
+    /// The linear loop without the load: joints 2 and 3.
+    unloaded: Vec<Response>,
+}
+
+fn runs(repo: &Path, d: &Design) -> Result<Runs, ReproduceError> {
+    let mut cosim_runs = Vec::new();
+    let mut linear_runs = Vec::new();
+    let mut unloaded = Vec::new();
+    for &m in &MASSES {
+        let tr = cosim(repo, d, m, true)?;
+        let metrics = [0, 1, 2].map(|j| step_metrics(&tr.t, &tr.columns[j], j, d));
+        cosim_runs.push((m, tr, metrics));
+        unloaded.push(linear(d, m, false)?);
+        let r = linear(d, m, true)?;
+        // The linear loop is the same for every joint; joint 1's step (0 → 1 rad) is its own.
+        let metrics = step_metrics(&r.t, &r.y, 0, d);
+        linear_runs.push((m, r, metrics));
+    }
+    Ok(Runs {
+        cosim: cosim_runs,
+        linear: linear_runs,
+        unloaded,
+    })
+}
+
+fn figure(
+    figures: &Path,
+    d: &Design,
+    runs: &Runs,
+    file: &str,
+    title: &str,
+) -> Result<(), ReproduceError> {
+    let panels: Vec<(String, Vec<Curve>)> = (0..3)
+        .map(|j| {
+            let mut curves = Vec::new();
+            for (m, tr, _) in &runs.cosim {
+                curves.push(Curve {
+                    label: format!("links ×{m}, MuJoCo"),
+                    t: tr.t.clone(),
+                    y: tr.columns[j].clone(),
+                });
+            }
+            for ((m, loaded, _), unloaded) in runs.linear.iter().zip(&runs.unloaded) {
+                let r = if j == 0 { loaded } else { unloaded };
+                // The linear loop's unit step, mapped onto joint j's step.
+                curves.push(Curve {
+                    label: format!("links ×{m}, linear model"),
+                    t: r.t.clone(),
+                    y: r.y.iter().map(|v| Q0[j] + v * (QD[j] - Q0[j])).collect(),
+                });
+            }
+            (
+                format!(
+                    "Paper 001 {title}, λ = {}: q{} [rad] against time [s]",
+                    d.lambda,
+                    j + 1
+                ),
+                curves,
+            )
+        })
+        .collect();
+    plot_panels(&panels, &figures.join(file))?;
+    Ok(())
+}
+
+fn list(v: impl IntoIterator<Item = String>) -> String {
+    v.into_iter().collect::<Vec<_>>().join(" / ")
+}
+
+fn per_mass(runs: &Runs, f: impl Fn(&[StepMetrics; 3]) -> String) -> String {
+    list(runs.cosim.iter().map(|(m, _, s)| format!("×{m}: {}", f(s))))
+}
+
+fn overshoots(s: &[StepMetrics; 3]) -> String {
+    list(s.iter().map(|m| {
+        if m.settled {
+            format!("{:.1} %", m.overshoot)
+        } else {
+            "does not settle".into()
+        }
+    }))
+}
+
+/// The uncompensated gravity of links `m` times heavier than the computed torque's model, at
+/// qd, as the joint accelerations it causes: (m − 1)/m · M̂⁻¹ ĝ(qd) [rad/s²].
+fn gravity_mismatch(repo: &Path, m: f64) -> Result<[f64; 3], ReproduceError> {
+    let fail = |message: String| ReproduceError::Run {
+        what: "paper 001 the arm's gravity at qd".into(),
+        message,
+    };
+    let mut plant = mujoco_plant::Plant::builder(repo.join("models/neuroarm_torque.xml"))
+        .build()
+        .map_err(|e| fail(e.to_string()))?;
+    for (j, q) in QD.iter().enumerate() {
+        plant
+            .set_joint_position(&format!("q{}", j + 1), *q)
+            .map_err(|e| fail(e.to_string()))?;
+    }
+    let n = 3;
+    let mass = DMatrix::from_row_slice(n, n, &plant.mass_matrix()[..n * n]);
+    let g = DVector::from_column_slice(&plant.bias_forces()[..n]);
+    let a = mass
+        .lu()
+        .solve(&g)
+        .ok_or_else(|| fail("singular mass matrix".into()))?;
+    Ok([0, 1, 2].map(|j| (m - 1.0) / m * a[j].abs()))
+}
+
+/// Every claim of paper 001, its figures written into `figures`.
+pub fn claims(repo: &Path, figures: &Path) -> Result<Vec<Claim>, ReproduceError> {
+    let slow = runs(repo, &DESIGNS[0])?;
+    let fast = runs(repo, &DESIGNS[1])?;
+    for (d, r) in DESIGNS.iter().zip([&slow, &fast]) {
+        figure(
+            figures,
+            d,
+            r,
+            &format!("001_fig{}.svg", d.figure),
+            &format!(
+                "Fig. {} (links +0/10/20/30 %, unit load on joint 1 from {} s)",
+                d.figure, d.load_time
+            ),
+        )?;
+    }
+    // The investigation: the same runs without gravity.
+    let flat = Runs {
+        cosim: MASSES
+            .iter()
+            .map(|&m| {
+                let tr = cosim(repo, &DESIGNS[0], m, false)?;
+                let s = [0, 1, 2].map(|j| step_metrics(&tr.t, &tr.columns[j], j, &DESIGNS[0]));
+                Ok((m, tr, s))
+            })
+            .collect::<Result<_, ReproduceError>>()?,
+        linear: slow
+            .linear
+            .iter()
+            .map(|(m, r, s)| (*m, r.clone(), *s))
+            .collect(),
+        unloaded: slow.unloaded.clone(),
+    };
+    figure(
+        figures,
+        &DESIGNS[0],
+        &flat,
+        "001_fig5_without_gravity.svg",
+        "Fig. 5 without gravity (plant and computed torque)",
+    )?;
+    let mismatch = gravity_mismatch(repo, 1.1)?;
+    let gravity_cause = |what: &str| {
+        format!(
+            " Cause, found by rerunning without gravity (plant and computed torque's model): \
+             {what}: {}. The arm's link data are our assumption (no public NeuroArm data, \
+             models/README.md) and light: with links only 10 % heavier than the computed torque \
+             believes, the gravity it leaves uncompensated accelerates the joints at qd by {} \
+             rad/s² (joints 1 / 2 / 3), {:.0} times the paper's unit load, and the λ = 0.5 PID \
+             (k_i = 2) cannot hold it: its response to a unit load already peaks at 0.23 rad. \
+             The paper's arm, with its own (heavier, geared) links, is not ours; the figure \
+             cannot be checked on the real data.",
+            per_mass(&flat, overshoots),
+            list(mismatch.iter().map(|a| format!("{a:.1}"))),
+            mismatch.iter().copied().fold(0.0, f64::max)
+        )
+    };
+
+    let mut out = Vec::new();
+    let all = |r: &Runs, f: &dyn Fn(&StepMetrics) -> bool| {
+        r.cosim.iter().all(|(_, _, s)| s.iter().all(f))
+    };
+    // Fig. 5: nominal, no overshoot.
+    let nominal = &slow.cosim[0].2;
+    let co = nominal.iter().all(|s| s.settled && s.overshoot < NONE);
+    let lin = slow.linear[0].2.overshoot < NONE;
+    out.push(Claim {
+        paper: "001",
+        figure: "Fig. 5 (λ = 0.5), nominal".into(),
+        statement: "Step responses are without overshoot for the nominal case".into(),
+        linear: format!("{:.2} %", slow.linear[0].2.overshoot),
+        cosim: format!("joints 1 / 2 / 3: {}", overshoots(nominal)),
+        verdict: verdict(Some(co)),
+        cause: agreement(
+            Some(lin),
+            Some(co),
+            &format!("every joint's overshoot below {NONE} %"),
+        ),
+    });
+    // Fig. 5: stability preserved under mass variations, joints 2 and 3 deteriorate.
+    let co = all(&slow, &|s| s.settled);
+    let lin = slow.linear.iter().all(|(_, _, s)| s.settled);
+    let mut cause = agreement(
+        Some(lin),
+        Some(co),
+        "every run (links ×1.1, ×1.2, ×1.3) settles within 2 % of its step before the load and over the last second",
+    );
+    if !co {
+        cause += &gravity_cause("joints 1 / 2 / 3 overshoot");
+    }
+    out.push(Claim {
+        paper: "001",
+        figure: "Fig. 5 (λ = 0.5), links +10/20/30 %".into(),
+        statement: "Joints 2 and 3 deteriorate as the masses deviate (overshoot grows, settling slightly longer), but stability is preserved".into(),
+        linear: per_mass_linear(&slow),
+        cosim: per_mass(&slow, overshoots),
+        verdict: verdict(Some(co)),
+        cause,
+    });
+    // Fig. 5: joint 1 practically unchanged.
+    let deviation = |r: &Runs, d: &Design| -> Vec<f64> {
+        let (_, nominal, _) = &r.cosim[0];
+        r.cosim[1..]
+            .iter()
+            .map(|(_, tr, _)| {
+                tr.t.iter()
+                    .zip(&tr.columns[0])
+                    .zip(&nominal.columns[0])
+                    .filter(|((t, _), _)| **t < d.load_time)
+                    .map(|((_, a), b)| (a - b).abs())
+                    .fold(0.0, f64::max)
+            })
+            .collect()
+    };
+    let dev = deviation(&slow, &DESIGNS[0]);
+    let lin_dev: Vec<f64> = slow.linear[1..]
+        .iter()
+        .map(|(_, r, _)| {
+            r.t.iter()
+                .zip(&r.y)
+                .zip(&slow.linear[0].1.y)
+                .filter(|((t, _), _)| **t < DESIGNS[0].load_time)
+                .map(|((_, a), b)| (a - b).abs())
+                .fold(0.0, f64::max)
+        })
+        .collect();
+    let co = dev.iter().all(|&d| d <= SAME);
+    let lin = lin_dev.iter().all(|&d| d <= SAME);
+    out.push(Claim {
+        paper: "001",
+        figure: "Fig. 5 (λ = 0.5), joint 1".into(),
+        statement:
+            "The step response of the first joint remains practically the same with mass variations"
+                .into(),
+        linear: format!(
+            "largest deviation from nominal (links ×1.1 / ×1.2 / ×1.3): {} rad",
+            list(lin_dev.iter().map(|d| format!("{d:.3}")))
+        ),
+        cosim: format!(
+            "largest deviation of q1 from nominal: {} rad",
+            list(dev.iter().map(|d| format!("{d:.3}")))
+        ),
+        verdict: verdict(Some(co)),
+        cause: agreement(
+            Some(lin),
+            Some(co),
+            &format!("q1 within {SAME} rad (2 % of its step) of the nominal run before the load"),
+        ) + &if lin {
+            String::new()
+        } else {
+            format!(
+                " Heavier links lower every joint's loop gain to 1/m (the computed torque \
+                     scales v by the nominal inertia): the λ = 0.5 loop on (1/m)/s² alone moves \
+                     joint 1 by the amounts in the linear column, so the statement needs joint \
+                     1's inertia to change much less than the links' masses. On our arm it \
+                     scales with them (its inertia about the vertical is links 2, 3 and the \
+                     wrist); without gravity q1 deviates by {} rad. The paper does not say which \
+                     inertias its variations change; a base inertia dominated by parts it did not \
+                     scale (turntable, motors) would keep joint 1 unchanged. Not settled further.",
+                list(
+                    deviation(&flat, &DESIGNS[0])
+                        .iter()
+                        .map(|d| format!("{d:.3}"))
+                )
+            )
+        },
+    });
+    // The unit loads.
+    for (d, r) in DESIGNS.iter().zip([&slow, &fast]) {
+        let m: Vec<_> = r
+            .cosim
+            .iter()
+            .map(|(_, tr, _)| {
+                disturbance_metrics_with(&tr.t, &tr.columns[0], QD[0], d.load_time, LOAD_RULE)
+            })
+            .collect();
+        let lm: Vec<_> = r
+            .linear
+            .iter()
+            .map(|(_, rr, _)| disturbance_metrics_with(&rr.t, &rr.y, 1.0, d.load_time, LOAD_RULE))
+            .collect();
+        let describe = |m: &DisturbanceMetrics| {
+            if m.settled {
+                format!(
+                    "peak {:.4} rad, recovery {}",
+                    m.peak,
+                    m.recovery.map_or("–".into(), |r| format!("{r:.2} s"))
+                )
+            } else {
+                format!("does not settle (peak {:.3} rad)", m.peak)
+            }
+        };
+        let (statement, judge, basis): (&str, fn(&DisturbanceMetrics) -> bool, String) = if d.lambda
+            == 0.5
+        {
+            (
+                "A unit load disturbance on joint 1 from t = 10 s is successfully compensated",
+                |m| m.settled,
+                "q1 returns within 2 % of the load's peak deviation and stays there over the last second, in every run".into(),
+            )
+        } else {
+            (
+                "The unit load on joint 1 at t = 2 s is compensated so efficiently that it can barely be seen",
+                |m| m.settled && m.peak <= BARELY,
+                format!(
+                    "q1 settles after the load and its peak deviation is at most {BARELY} rad (1 % of the step), in every run"
+                ),
+            )
+        };
+        let co = m.iter().all(judge);
+        let lin = lm.iter().all(judge);
+        let mut cause = agreement(Some(lin), Some(co), &basis);
+        if !co && d.lambda == 0.5 {
+            cause += &gravity_cause("before the load, joints 1 / 2 / 3 overshoot");
+        }
+        out.push(Claim {
+            paper: "001",
+            figure: format!("Fig. {} (λ = {}), unit load on joint 1", d.figure, d.lambda),
+            statement: statement.into(),
+            linear: list(
+                r.linear
+                    .iter()
+                    .zip(&lm)
+                    .map(|((mm, _, _), x)| format!("×{mm}: {}", describe(x))),
+            ),
+            cosim: list(
+                r.cosim
+                    .iter()
+                    .zip(&m)
+                    .map(|((mm, _, _), x)| format!("×{mm}: {}", describe(x))),
+            ),
+            verdict: verdict(Some(co)),
+            cause,
+        });
+    }
+    // Fig. 6: shorter settling for each joint.
+    let settle = |r: &Runs| r.cosim[0].2.map(|s| s.settling);
+    let (s5, s6) = (settle(&slow), settle(&fast));
+    let co = s5.iter().zip(&s6).all(|(a, b)| b < a);
+    let lin = fast.linear[0].2.settling < slow.linear[0].2.settling;
+    out.push(Claim {
+        paper: "001",
+        figure: "Fig. 6 (λ = 0.1) against Fig. 5".into(),
+        statement: "For λ = 0.1 the settling time of each joint is shorter".into(),
+        linear: format!(
+            "settling (2 %) {:.3} s against {:.3} s",
+            fast.linear[0].2.settling, slow.linear[0].2.settling
+        ),
+        cosim: format!(
+            "settling (2 %) joints 1 / 2 / 3: {} s against {} s",
+            list(s6.iter().map(|s| format!("{s:.3}"))),
+            list(s5.iter().map(|s| format!("{s:.3}")))
+        ),
+        verdict: verdict(Some(co)),
+        cause: agreement(
+            Some(lin),
+            Some(co),
+            "every joint's 2 % settling time, nominal links, shorter with λ = 0.1",
+        ),
+    });
+    // Fig. 6: overshoot negligible under mass variations.
+    let co = all(&fast, &|s| s.settled && s.overshoot <= NEGLIGIBLE);
+    let lin = fast
+        .linear
+        .iter()
+        .all(|(_, _, s)| s.overshoot <= NEGLIGIBLE);
+    let mut cause = agreement(
+        Some(lin),
+        Some(co),
+        &format!("every joint's overshoot at most {NEGLIGIBLE} %, links ×1 to ×1.3"),
+    );
+    if !co {
+        let flat: Vec<[StepMetrics; 3]> = MASSES
+            .iter()
+            .map(|&m| {
+                let tr = cosim(repo, &DESIGNS[1], m, false)?;
+                Ok([0, 1, 2].map(|j| step_metrics(&tr.t, &tr.columns[j], j, &DESIGNS[1])))
+            })
+            .collect::<Result<_, ReproduceError>>()?;
+        let mismatch = gravity_mismatch(repo, 1.3)?;
+        // Joint 3 alone (joints 1 and 2 held at 0), without gravity, links ×1.3.
+        let alone = cosim_with(
+            repo,
+            &DESIGNS[1],
+            1.3,
+            false,
+            vec![
+                set("reference.q1.signal.final", 0.0),
+                set("reference.q2.signal.final", 0.0),
+            ],
+        )?;
+        let alone = step_metrics(&alone.t, &alone.columns[2], 2, &DESIGNS[1]);
+        cause += &format!(
+            " Cause, found by rerunning: without gravity (plant and computed torque's model) the \
+             overshoots become {}; the gravity the computed torque leaves uncompensated with \
+             links 30 % heavier accelerates the joints at qd by {} rad/s² (joints 1 / 2 / 3). \
+             What remains without gravity is the share (1 − 1/m) of the Coriolis and centrifugal \
+             torques the computed torque leaves uncompensated: with joints 1 and 2 held still, \
+             joint 3's overshoot (links ×1.3, no gravity) is {:.1} %. Joint 3's step is only \
+             0.215 rad (from π/4), so a small deviation is a large share of it.",
+            list(
+                MASSES
+                    .iter()
+                    .zip(&flat)
+                    .map(|(m, s)| format!("×{m}: {}", overshoots(s)))
+            ),
+            list(mismatch.iter().map(|a| format!("{a:.1}"))),
+            alone.overshoot
+        );
+    }
+    out.push(Claim {
+        paper: "001",
+        figure: "Fig. 6 (λ = 0.1), links +10/20/30 %".into(),
+        statement: "Mass variations do not affect the overshoot, which can practically be neglected".into(),
+        linear: per_mass_linear(&fast),
+        cosim: per_mass(&fast, overshoots),
+        verdict: verdict(Some(co)),
+        cause,
+    });
+    Ok(out)
+}
+
+fn per_mass_linear(r: &Runs) -> String {
+    list(r.linear.iter().map(|(m, _, s)| {
+        if s.settled {
+            format!(
+                "×{m}: overshoot {:.1} %, settling {:.2} s",
+                s.overshoot, s.settling
+            )
+        } else {
+            format!("×{m}: does not settle")
+        }
+    }))
+}

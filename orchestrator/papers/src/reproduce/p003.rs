@@ -1,0 +1,682 @@
+//! Paper 003 (FO-PD against PD on the smart beam): Figs. 6 and 7 (the free response to a coil-2
+//! hit, and the active suppression with each controller) and Fig. 8 (the same hit with a 2 g
+//! mass near the free end), on the paper's linear model (eq. 15 with the eq. 16 controllers) and
+//! on the MuJoCo beam with the `pd` and `fopd` FMUs at 1 ms (`scenarios/beam_*.toml`).
+//!
+//! Every co-simulated set-up runs twice, with the paper's sensor (the Hall sensor facing magnet
+//! 2, which the identified G(s) describes) and with the collocated one at coil 1.
+
+use std::path::Path;
+
+use crate::design::p003::plant;
+use control_math::Tf;
+use control_math::approx::ApproxOptions;
+use control_math::catalog::Controller;
+use control_math::response::{Signals, Structure, simulate};
+
+use super::metrics::{DisturbanceMetrics, Settle, disturbance_metrics_with};
+use super::run::{Trace, run_scenario, set};
+use super::{Claim, ReproduceError, agreement, verdict};
+use cosim_outputs::plot::{Curve, plot_panels};
+use cosim_scenario::overrides::Override;
+
+/// The hit: coil 2, 10 V for 5 ms from 0.5 s (the scenarios').
+const HIT: f64 = 0.5;
+const PULSE: (f64, f64) = (10.0, 0.005);
+const H: f64 = 0.001;
+/// The paper's settling claims: FO-PD within 0.2 s; the free beam beyond 6 s.
+const FAST: f64 = 0.2;
+const FREE_BEYOND: f64 = 6.0;
+/// A response has settled when it stays within 2 % of its peak deviation (no floor: the Hall
+/// voltages are small numbers) for the run's last half second.
+const RULE: Settle = Settle {
+    floor: 0.0,
+    hold: 0.5,
+};
+/// The controlled runs' length: 1.5 s after the hit, so a response settling in up to 1 s is
+/// seen holding for `RULE.hold`.
+const STOP: f64 = 2.0;
+/// The tip mass of Fig. 8, where the model's README puts it.
+const TIP_MASS: (&str, f64, [f64; 3]) = ("seg6", 0.002, [0.02, 0.0, 0.0]);
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Law {
+    Pd,
+    Fopd,
+}
+
+impl Law {
+    fn name(self) -> &'static str {
+        match self {
+            Self::Pd => "PD",
+            Self::Fopd => "FO-PD",
+        }
+    }
+
+    fn scenario(self) -> &'static str {
+        match self {
+            Self::Pd => "beam_pd.toml",
+            Self::Fopd => "beam_fopd.toml",
+        }
+    }
+
+    fn component(self) -> &'static str {
+        match self {
+            Self::Pd => "pd",
+            Self::Fopd => "fopd",
+        }
+    }
+
+    /// Eq. 16.
+    fn controller(self) -> Controller {
+        match self {
+            Self::Pd => Controller::Pd {
+                kp: 9727.8,
+                td: 0.0177,
+                tn: 8.7029e-4,
+            },
+            Self::Fopd => Controller::Fopd {
+                kp: 465.9,
+                kd: 1.65,
+                mu: 0.728,
+            },
+        }
+    }
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Sensor {
+    /// `hall`: magnet 2, near the free end (the paper's identified G(s)).
+    Tip,
+    /// `hall1`: magnet 1, at coil 1.
+    Collocated,
+}
+
+impl Sensor {
+    fn signal(self) -> &'static str {
+        match self {
+            Self::Tip => "plant.hall",
+            Self::Collocated => "plant.hall1",
+        }
+    }
+
+    fn label(self) -> &'static str {
+        match self {
+            Self::Tip => "tip sensor (the paper's G)",
+            Self::Collocated => "collocated sensor",
+        }
+    }
+}
+
+/// What one response did after the hit, measured from the rest before it.
+#[derive(Debug, Clone, Copy)]
+struct Hit {
+    m: DisturbanceMetrics,
+    /// Half-cycles of the deviation beyond the settling band, halved: oscillations until the
+    /// vibration is cancelled.
+    oscillations: f64,
+    /// Where the signal rested before the hit [V].
+    rest: f64,
+}
+
+/// The metrics of `y` after the hit: deviation from the value just before it, band 2 % of the
+/// peak (no floor: the Hall voltages are small numbers).
+fn hit_metrics(t: &[f64], y: &[f64]) -> Hit {
+    let k = t.iter().position(|&ti| ti >= HIT - 1e-9).unwrap_or(0);
+    let rest = y[k.saturating_sub(1)];
+    let m = disturbance_metrics_with(t, y, rest, HIT, RULE);
+    let band = RULE.band(m.peak);
+    let end = HIT + m.recovery.unwrap_or(f64::INFINITY);
+    let mut crossings = 0usize;
+    let mut sign = 0.0;
+    for (ti, v) in t.iter().zip(y) {
+        if *ti < HIT || *ti > end {
+            continue;
+        }
+        let d = v - rest;
+        if d.abs() > band {
+            if sign != 0.0 && d.signum() != sign {
+                crossings += 1;
+            }
+            sign = d.signum();
+        }
+    }
+    Hit {
+        m,
+        oscillations: crossings as f64 / 2.0,
+        rest,
+    }
+}
+
+/// A co-simulation of `law` (or the free beam) with `sensor`, with or without the tip mass.
+fn cosim(
+    repo: &Path,
+    law: Option<Law>,
+    sensor: Sensor,
+    tip_mass: bool,
+    extra: Vec<Override>,
+) -> Result<Trace, ReproduceError> {
+    let mut o = extra;
+    if law.is_some() {
+        o.push(set("run.stop_time", STOP));
+    }
+    if let Some(law) = law {
+        o.push(set(
+            &format!("controller.{}.inputs.y", law.component()),
+            sensor.signal(),
+        ));
+    }
+    if tip_mass {
+        let (body, mass, pos) = TIP_MASS;
+        let mut entry = toml::map::Map::new();
+        entry.insert("body".into(), body.into());
+        entry.insert("mass".into(), mass.into());
+        entry.insert(
+            "pos".into(),
+            toml::Value::Array(pos.iter().map(|&v| v.into()).collect()),
+        );
+        o.push(set(
+            "plant.point_mass",
+            toml::Value::Array(vec![toml::Value::Table(entry)]),
+        ));
+    }
+    let scenario = law.map_or("beam_free.toml", Law::scenario);
+    run_scenario(
+        repo,
+        scenario,
+        &o,
+        &["plant.hall", "plant.coil1", "plant.hall1"],
+        &format!(
+            "paper 003 {} ({}{})",
+            law.map_or("free beam", Law::name),
+            sensor.label(),
+            if tip_mass { ", 2 g tip mass" } else { "" }
+        ),
+    )
+}
+
+/// The linear loop's response to the hit (the pulse at the plant input: a step and its negative
+/// 5 ms later), from `HIT` on; `law` None is the free beam. `wn_scale` scales the natural
+/// frequency (the tip mass's effect), the static gain kept.
+fn linear(
+    law: Option<Law>,
+    wn_scale: f64,
+    stop: f64,
+) -> Result<(Vec<f64>, Vec<f64>), ReproduceError> {
+    let err = ReproduceError::linear(format!("paper 003 {}", law.map_or("free beam", Law::name)));
+    let g = if wn_scale == 1.0 {
+        plant().map_err(&err)?
+    } else {
+        let w2 = 9025.0 * wn_scale * wn_scale;
+        Tf::rational(&[1.245 * wn_scale * wn_scale], &[1.0, 1.14 * wn_scale, w2]).map_err(&err)?
+    };
+    let c = match law {
+        Some(l) => l.controller().tf().map_err(&err)?,
+        None => Tf::gain(0.0),
+    };
+    // s^0.728 by Oustaloup over [1, 1e4] rad/s, 5 cells per decade: the band the FMU's
+    // Grünwald–Letnikov sum covers at 1 ms with 1000 samples of memory, and beyond.
+    let options = ApproxOptions {
+        oustaloup_n: 20,
+        w_l: 1.0,
+        w_h: 1e4,
+        ..ApproxOptions::accurate()
+    };
+    let r = simulate(
+        &g,
+        &Structure::ErrorFeedback { c, prefilter: None },
+        Signals {
+            reference: 0.0,
+            disturbance: PULSE.0,
+            disturbance_time: 0.0,
+        },
+        stop - HIT,
+        H,
+        &options,
+    )
+    .map_err(&err)?;
+    let shift = (PULSE.1 / H).round() as usize;
+    let t: Vec<f64> = r.t.iter().map(|ti| ti + HIT).collect();
+    let y: Vec<f64> = (0..r.y.len())
+        .map(|k| r.y[k] - if k >= shift { r.y[k - shift] } else { 0.0 })
+        .collect();
+    Ok((t, y))
+}
+
+/// The dominant frequency of `y` after the hit [Hz], by counting crossings of its mean.
+fn frequency(t: &[f64], y: &[f64], from: f64) -> f64 {
+    let pts: Vec<(f64, f64)> = t
+        .iter()
+        .zip(y)
+        .filter(|(ti, _)| **ti >= from)
+        .map(|(a, b)| (*a, *b))
+        .collect();
+    if pts.len() < 3 {
+        return f64::NAN;
+    }
+    let mean = pts.iter().map(|p| p.1).sum::<f64>() / pts.len() as f64;
+    let crossings = pts
+        .windows(2)
+        .filter(|w| (w[0].1 - mean) * (w[1].1 - mean) < 0.0)
+        .count();
+    let span = pts[pts.len() - 1].0 - pts[0].0;
+    crossings as f64 / (2.0 * span)
+}
+
+fn describe(h: &Hit) -> String {
+    match h.m.recovery {
+        Some(r) if h.m.settled => format!(
+            "settles in {:.3} s, {:.1} oscillations (peak {:.2e} V)",
+            r, h.oscillations, h.m.peak
+        ),
+        _ => format!("does not settle (peak {:.2e} V)", h.m.peak),
+    }
+}
+
+fn crop(c: &Curve, t0: f64, t1: f64) -> Curve {
+    let (t, y): (Vec<f64>, Vec<f64>) =
+        c.t.iter()
+            .zip(&c.y)
+            .filter(|(t, _)| **t >= t0 && **t <= t1)
+            .map(|(a, b)| (*a, *b))
+            .unzip();
+    Curve {
+        label: c.label.clone(),
+        t,
+        y,
+    }
+}
+
+/// Curves of a co-simulated `hall` and a linear response, both as deviations from the rest
+/// before the hit (the linear model's rest is 0), the linear one scaled to the co-simulation's
+/// peak: the model's input is coil 1, the hit comes from coil 2, so only the shapes compare.
+fn pair(label: &str, tr: &Trace, lin: &(Vec<f64>, Vec<f64>)) -> Vec<Curve> {
+    let h = hit_metrics(&tr.t, &tr.columns[0]);
+    let lin_peak = lin.1.iter().fold(0.0, |m: f64, v| m.max(v.abs()));
+    let scale = if lin_peak > 0.0 {
+        h.m.peak / lin_peak
+    } else {
+        1.0
+    };
+    vec![
+        Curve {
+            label: format!("{label}, MuJoCo"),
+            t: tr.t.clone(),
+            y: tr.columns[0].iter().map(|v| v - h.rest).collect(),
+        },
+        Curve {
+            label: format!("{label}, linear model (scaled to the same peak)"),
+            t: lin.0.clone(),
+            y: lin.1.iter().map(|v| v * scale).collect(),
+        },
+    ]
+}
+
+/// Every claim of paper 003, its figures written into `figures`.
+pub fn claims(repo: &Path, figures: &Path) -> Result<Vec<Claim>, ReproduceError> {
+    let free = cosim(repo, None, Sensor::Tip, false, Vec::new())?;
+    let free_tip = cosim(repo, None, Sensor::Tip, true, Vec::new())?;
+    let free_end = free.t.last().copied().unwrap_or(8.0);
+    let f0 = frequency(&free.t, &free.columns[0], HIT + 0.5);
+    let f1 = frequency(&free_tip.t, &free_tip.columns[0], HIT + 0.5);
+    let lin_free = linear(None, 1.0, free_end)?;
+    let stop = STOP;
+    let laws = [Law::Pd, Law::Fopd];
+    let sensors = [Sensor::Tip, Sensor::Collocated];
+    // runs[law][sensor][tip mass]
+    let mut runs: Vec<Vec<[Trace; 2]>> = Vec::new();
+    for law in laws {
+        let mut per_sensor = Vec::new();
+        for sensor in sensors {
+            per_sensor.push([
+                cosim(repo, Some(law), sensor, false, Vec::new())?,
+                cosim(repo, Some(law), sensor, true, Vec::new())?,
+            ]);
+        }
+        runs.push(per_sensor);
+    }
+    let hit = |tr: &Trace| hit_metrics(&tr.t, &tr.columns[0]);
+    let lin: Vec<[(Vec<f64>, Vec<f64>); 2]> = laws
+        .iter()
+        .map(|&l| Ok([linear(Some(l), 1.0, stop)?, linear(Some(l), f1 / f0, stop)?]))
+        .collect::<Result<_, ReproduceError>>()?;
+    let lin_hit = |l: usize, mass: usize| hit_metrics(&lin[l][mass].0, &lin[l][mass].1);
+
+    // Figs. 6 and 7: free response, active suppression, zoom.
+    for (l, law) in laws.iter().enumerate() {
+        let mut active = pair(
+            &format!("{}, {}", law.name(), Sensor::Tip.label()),
+            &runs[l][0][0],
+            &lin[l][0],
+        );
+        active.extend(
+            pair(
+                &format!("{}, {}", law.name(), Sensor::Collocated.label()),
+                &runs[l][1][0],
+                &lin[l][0],
+            )
+            .into_iter()
+            .take(1),
+        );
+        let zoom: Vec<Curve> = active
+            .iter()
+            .map(|c| crop(c, HIT - 0.02, HIT + 0.4))
+            .collect();
+        let fig = if *law == Law::Fopd { "6" } else { "7" };
+        plot_panels(
+            &[
+                (
+                    format!(
+                        "Paper 003 Fig. {fig} (left): free response to the coil-2 hit: hall − rest [V] against time [s]"
+                    ),
+                    pair("free beam", &free, &lin_free),
+                ),
+                (
+                    format!(
+                        "Paper 003 Fig. {fig} (center): active suppression with the {}: hall − rest [V] against time [s]",
+                        law.name()
+                    ),
+                    active,
+                ),
+                (
+                    format!(
+                        "Paper 003 Fig. {fig} (right): zoom, {} to {} s",
+                        HIT - 0.02,
+                        HIT + 0.4
+                    ),
+                    zoom,
+                ),
+            ],
+            &figures.join(format!("003_fig{fig}.svg")),
+        )?;
+    }
+    // Fig. 8: the tip mass, PD (left) and FO-PD (right).
+    let panels: Vec<(String, Vec<Curve>)> = laws
+        .iter()
+        .enumerate()
+        .map(|(l, law)| {
+            let mut curves = Vec::new();
+            for (s, sensor) in sensors.iter().enumerate() {
+                for (m, label) in ["nominal", "2 g tip mass"].iter().enumerate() {
+                    let tr = &runs[l][s][m];
+                    let h = hit(tr);
+                    curves.push(crop(
+                        &Curve {
+                            label: format!("{label}, {}, MuJoCo", sensor.label()),
+                            t: tr.t.clone(),
+                            y: tr.columns[0].iter().map(|v| v - h.rest).collect(),
+                        },
+                        HIT - 0.02,
+                        HIT + 0.6,
+                    ));
+                }
+            }
+            (
+                format!(
+                    "Paper 003 Fig. 8, {}: hall − rest [V] against time [s]",
+                    law.name()
+                ),
+                curves,
+            )
+        })
+        .collect();
+    plot_panels(&panels, &figures.join("003_fig8.svg"))?;
+
+    let mut out = Vec::new();
+    // The free beam.
+    let (hf, hl) = (hit(&free), hit_metrics(&lin_free.0, &lin_free.1));
+    let beyond = |h: &Hit| h.m.recovery.is_none_or(|r| r > FREE_BEYOND);
+    out.push(Claim {
+        paper: "003",
+        figure: "Figs. 6–7 (left), free response".into(),
+        statement: "The uncompensated beam's settling time after the hit is greater than 6 s"
+            .into(),
+        linear: recovery_text(&hl),
+        cosim: format!("{} (mode 1 at {f0:.2} Hz)", recovery_text(&hf)),
+        verdict: verdict(Some(beyond(&hf))),
+        cause: agreement(
+            Some(beyond(&hl)),
+            Some(beyond(&hf)),
+            "the deviation from the rest returns within 2 % of its peak after more than 6 s",
+        ),
+    });
+    // FO-PD within 0.2 s.
+    let fast = |h: &Hit| h.m.settled && h.m.recovery.is_some_and(|r| r < FAST);
+    let fo_tip = hit(&runs[1][0][0]);
+    let fo_col = hit(&runs[1][1][0]);
+    let mut cause = agreement(
+        Some(fast(&lin_hit(1, 0))),
+        Some(fast(&fo_tip)),
+        "with the paper's sensor, the deviation from the rest is back within 2 % of its peak within 0.2 s of the hit and stays there",
+    );
+    cause += &format!(
+        " With the collocated sensor it {}: the sensor at coil 1 sees a quarter of the tip's motion \
+         (the static ratio hall1/hall under the bias is {:.2}), so the designed loop gain drops by \
+         that factor and the crossover with it; our earlier scenario read that sensor, which is \
+         why it settled in about 0.5 s (fixed: beam_fopd.toml now reads the tip sensor).",
+        describe(&fo_col),
+        static_ratio(&runs[1][0][0])
+    );
+    cause += &format!(
+        " The co-simulation rings where the linear model decays smoothly: coil 1 can only \
+         attract, and in the first 0.2 s after the hit it sits at 0 V (it would have to push) \
+         for {:.0} ms and at 10 V for {:.0} ms; the linear model's actuator pushes and pulls \
+         without limit.",
+        1e3 * saturated(&runs[1][0][0], 0.0),
+        1e3 * saturated(&runs[1][0][0], 10.0)
+    );
+    cause += &offset_text(&runs[1][0][0], fo_tip.rest);
+    out.push(Claim {
+        paper: "003",
+        figure: "Fig. 6, FO-PD".into(),
+        statement: "With the FO-PD the closed loop settles in less than 200 ms".into(),
+        linear: describe(&lin_hit(1, 0)),
+        cosim: format!("{}: {}", Sensor::Tip.label(), describe(&fo_tip)),
+        verdict: verdict(Some(fast(&fo_tip))),
+        cause,
+    });
+    // PD: later, more oscillations.
+    let better = |fo: &Hit, pd: &Hit| {
+        fo.m.settled
+            && pd.m.settled
+            && fo.m.recovery < pd.m.recovery
+            && fo.oscillations < pd.oscillations
+    };
+    let pd_tip = hit(&runs[0][0][0]);
+    let pd_col = hit(&runs[0][1][0]);
+    let lin_ok = better(&lin_hit(1, 0), &lin_hit(0, 0));
+    let mut cause = agreement(
+        Some(lin_ok),
+        Some(better(&fo_tip, &pd_tip)),
+        "both settle, and the PD takes longer with more oscillations (half the sign changes of the deviation beyond the band)",
+    );
+    if !lin_ok {
+        cause += " The paper's own linear model contradicts it: on G(s) of eq. 15 the PD of eq. 16 \
+                   settles faster than the FO-PD (the designs share ω_cg and the phase margin; the \
+                   PD's filter pole at 1149 rad/s is far above the crossover, so its loop is the \
+                   better damped). The paper's comparison is of its experiments only.";
+    }
+    cause += &pd_instability(repo, &runs[0][0][0])?;
+    cause += &format!(
+        " With the collocated sensor both settle: FO-PD {}, PD {}.",
+        describe(&fo_col),
+        describe(&pd_col)
+    );
+    out.push(Claim {
+        paper: "003",
+        figure: "Fig. 7 against Fig. 6, PD".into(),
+        statement: "The PD gives a greater settling time than the FO-PD and more oscillations until the vibration is cancelled".into(),
+        linear: format!("PD {}; FO-PD {}", describe(&lin_hit(0, 0)), describe(&lin_hit(1, 0))),
+        cosim: format!("{}: PD {}; FO-PD {}", Sensor::Tip.label(), describe(&pd_tip), describe(&fo_tip)),
+        verdict: verdict(Some(better(&fo_tip, &pd_tip))),
+        cause,
+    });
+    // Fig. 8: the tip mass.
+    let change = |a: &Hit, b: &Hit| match (a.m.recovery, b.m.recovery) {
+        (Some(x), Some(y)) if a.m.settled && b.m.settled => Some((y - x).abs()),
+        _ => None,
+    };
+    let robust = |fo: (&Hit, &Hit), pd: (&Hit, &Hit)| -> bool {
+        fast(fo.1)
+            && match (change(fo.0, fo.1), change(pd.0, pd.1)) {
+                (Some(f), Some(p)) => f <= p,
+                (Some(_), None) => true,
+                _ => false,
+            }
+    };
+    let hits = |l: usize, s: usize| (hit(&runs[l][s][0]), hit(&runs[l][s][1]));
+    let (fo_t, pd_t) = (hits(1, 0), hits(0, 0));
+    let (fo_c, pd_c) = (hits(1, 1), hits(0, 1));
+    let lin_robust = robust(
+        (&lin_hit(1, 0), &lin_hit(1, 1)),
+        (&lin_hit(0, 0), &lin_hit(0, 1)),
+    );
+    let co = robust((&fo_t.0, &fo_t.1), (&pd_t.0, &pd_t.1));
+    let mut cause = agreement(
+        Some(lin_robust),
+        Some(co),
+        "with the 2 g mass the FO-PD still settles within 0.2 s, and its settling time changes no more than the PD's (a PD that stops settling counts as the larger change)",
+    );
+    cause += &format!(
+        " The 2 g mass (at {} + {:?} m, as models/README.md) lowers mode 1 from {f0:.2} to {f1:.2} Hz \
+         in the co-simulation; the linear model takes the same ratio on ω_n, its static gain kept. \
+         With the collocated sensor: FO-PD {} → {}; PD {} → {} ({}).",
+        TIP_MASS.0,
+        TIP_MASS.2,
+        describe(&fo_c.0),
+        describe(&fo_c.1),
+        describe(&pd_c.0),
+        describe(&pd_c.1),
+        if robust((&fo_c.0, &fo_c.1), (&pd_c.0, &pd_c.1)) {
+            "the claim holds there"
+        } else {
+            "the claim does not hold there"
+        }
+    );
+    out.push(Claim {
+        paper: "003",
+        figure: "Fig. 8, 2 g tip mass".into(),
+        statement: "With a 2 g mass near the free end the fractional order controller again has an outstanding performance (it is the more robust)".into(),
+        linear: format!(
+            "FO-PD {} → {}; PD {} → {}",
+            describe(&lin_hit(1, 0)),
+            describe(&lin_hit(1, 1)),
+            describe(&lin_hit(0, 0)),
+            describe(&lin_hit(0, 1))
+        ),
+        cosim: format!(
+            "{}: FO-PD {} → {}; PD {} → {}",
+            Sensor::Tip.label(),
+            describe(&fo_t.0),
+            describe(&fo_t.1),
+            describe(&pd_t.0),
+            describe(&pd_t.1)
+        ),
+        verdict: verdict(Some(co)),
+        cause,
+    });
+    Ok(out)
+}
+
+/// How long coil 1 sits at `level` (its 0 V or 10 V limit) in the 0.2 s after the hit [s].
+fn saturated(tr: &Trace, level: f64) -> f64 {
+    let n =
+        tr.t.iter()
+            .zip(&tr.columns[1])
+            .filter(|(t, u)| **t >= HIT && **t < HIT + FAST && (**u - level).abs() < 1e-9)
+            .count();
+    n as f64 * H
+}
+
+fn recovery_text(h: &Hit) -> String {
+    match h.m.recovery {
+        Some(r) => format!("back within 2 % of the peak after {r:.2} s"),
+        None => "not back within 2 % by the end".into(),
+    }
+}
+
+/// hall1/hall at the rest before the hit, where only the static bias force acts: how much of
+/// the tip sensor's reading the collocated sensor sees for the same (first-mode) deflection.
+fn static_ratio(tr: &Trace) -> f64 {
+    let k =
+        tr.t.iter()
+            .position(|&t| t >= HIT)
+            .unwrap_or(0)
+            .saturating_sub(1);
+    tr.columns[2][k] / tr.columns[0][k]
+}
+
+fn offset_text(tr: &Trace, rest: f64) -> String {
+    let k =
+        tr.t.iter()
+            .position(|&t| t >= HIT)
+            .unwrap_or(0)
+            .saturating_sub(1);
+    format!(
+        " Off target: the beam rests at {rest:.2e} V before the hit and ends at {:.2e} V, because \
+         the 5 V bias (the coil can only attract) pulls it, and neither PD has integral action to \
+         remove a static force (coil 1 rests at {:.2} V, not 5); the deviations above are from \
+         that rest, which the paper's plots show as 0.",
+        tr.columns[0].last().copied().unwrap_or(f64::NAN),
+        tr.columns[1][k]
+    )
+}
+
+/// The PD on the tip sensor: reruns that tell a linear instability from a saturation cycle and
+/// from the sampling.
+fn pd_instability(repo: &Path, pd_tip: &Trace) -> Result<String, ReproduceError> {
+    let h = hit_metrics(&pd_tip.t, &pd_tip.columns[0]);
+    if h.m.settled {
+        return Ok(String::new());
+    }
+    let cycle = frequency(&pd_tip.t, &pd_tip.columns[0], HIT + 0.5);
+    let before = {
+        let pre: Vec<f64> = pd_tip
+            .t
+            .iter()
+            .zip(&pd_tip.columns[1])
+            .filter(|(t, _)| **t > 0.3 && **t < HIT)
+            .map(|(_, u)| *u)
+            .collect();
+        pre.iter().fold(f64::INFINITY, |a: f64, b| a.min(*b))
+            ..=pre.iter().fold(f64::NEG_INFINITY, |a: f64, b| a.max(*b))
+    };
+    let small = cosim(
+        repo,
+        Some(Law::Pd),
+        Sensor::Tip,
+        false,
+        vec![set("disturbance.0.signal.amplitude", PULSE.0 / 100.0)],
+    )?;
+    let fine = cosim(
+        repo,
+        Some(Law::Pd),
+        Sensor::Tip,
+        false,
+        vec![set("run.step", 1e-4)],
+    )?;
+    let settles = |tr: &Trace| hit_metrics(&tr.t, &tr.columns[0]).m.settled;
+    Ok(format!(
+        " Cause (PD on the tip sensor, found by reruns): the loop oscillates at {cycle:.0} Hz, \
+         our beam's second bending mode (110.6 Hz in make_beam.py's modal analysis), with coil 1 \
+         swinging over {:.2}–{:.2} V already before the hit; with a hit 100 times smaller it {}, \
+         and at a 0.1 ms communication step it {}: a linear instability of mode 2, not the \
+         saturation or the sampling. The paper's 2nd-order G(s) has no mode 2, so neither its \
+         design nor our linear model sees it. Which property of the real beam keeps its PD stable \
+         (more damping of mode 2 than our stiffness-proportional ζ2 = 0.044, the coil's \
+         inductance filtering the drive, or mode 2's shape at the sensors) is not found: the \
+         paper gives no data on mode 2 or the coil.",
+        before.start(),
+        before.end(),
+        if settles(&small) {
+            "settles"
+        } else {
+            "still does not settle"
+        },
+        if settles(&fine) {
+            "settles"
+        } else {
+            "still does not settle"
+        }
+    ))
+}
