@@ -4,15 +4,19 @@ use std::path::{Path, PathBuf};
 
 use mujoco_rs::prelude::MjData;
 
+use crate::check::substeps_for;
+use crate::disturbance::Disturbance;
+use crate::error::PlantError;
 use crate::perturb::{self, Perturbation};
 use crate::plant::{Parts, Plant};
 use crate::signals::{self, Custom};
-use crate::{Disturbance, PlantError};
 
-/// Relative tolerance for "the communication step is a whole number of timesteps": loose enough
-/// for decimal step sizes such as 0.01 / 0.001 that are not exact in binary, tight enough that a
-/// real mismatch (0.0105 s at 1 ms) is caught.
-const COMM_STEP_REL_TOL: f64 = 1e-9;
+impl Plant {
+    /// Starts building a plant from the MJCF file at `path`.
+    pub fn builder(path: impl AsRef<Path>) -> PlantBuilder {
+        PlantBuilder::new(path.as_ref())
+    }
+}
 
 /// Configures and builds a [`Plant`]. Obtained from [`Plant::builder`].
 #[derive(Debug, Clone)]
@@ -164,40 +168,5 @@ impl PlantBuilder {
             delay_steps,
             disturbances,
         }))
-    }
-}
-
-/// `h / timestep` as a whole number, or the error that explains why it is not one.
-pub(crate) fn substeps_for(path: &Path, h: f64, timestep: f64) -> Result<usize, PlantError> {
-    let err = || PlantError::CommStep {
-        path: path.to_owned(),
-        comm_step: h,
-        timestep,
-    };
-    if !(h.is_finite() && h > 0.0 && timestep > 0.0) {
-        return Err(err());
-    }
-    let ratio = h / timestep;
-    let n = ratio.round();
-    if n < 1.0 || (ratio - n).abs() > COMM_STEP_REL_TOL * ratio || n > u32::MAX as f64 {
-        return Err(err());
-    }
-    Ok(n as usize)
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn decimal_steps_fit_but_fractions_do_not() {
-        let p = Path::new("m.xml");
-        assert_eq!(substeps_for(p, 0.01, 0.001).ok(), Some(10));
-        assert_eq!(substeps_for(p, 0.001, 0.0001).ok(), Some(10));
-        assert_eq!(substeps_for(p, 0.001, 0.001).ok(), Some(1));
-        assert!(substeps_for(p, 0.0105, 0.001).is_err());
-        assert!(substeps_for(p, 0.0004, 0.001).is_err());
-        assert!(substeps_for(p, -0.01, 0.001).is_err());
-        assert!(substeps_for(p, f64::NAN, 0.001).is_err());
     }
 }

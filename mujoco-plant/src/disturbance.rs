@@ -6,8 +6,9 @@
 
 use mujoco_rs::prelude::{MjData, MjModel, MjtObjBase as mjtObj};
 
-use crate::PlantError;
-use crate::perturb::unknown;
+use crate::check::{finite, unknown};
+use crate::error::PlantError;
+use crate::names;
 
 /// A scheduled load on a joint or a body.
 #[derive(Debug, Clone, PartialEq)]
@@ -87,13 +88,13 @@ impl Disturbance {
         let at = match self.timing {
             Timing::Step { at } | Timing::Impulse { at } => at,
         };
-        crate::plant::finite("disturbance time", at)?;
+        finite("disturbance time", at)?;
         for v in self.load {
-            crate::plant::finite("disturbance load", v)?;
+            finite("disturbance load", v)?;
         }
         let slot = match &self.target {
             Target::Joint(name) => {
-                let id = crate::names::id(model, mjtObj::mjOBJ_JOINT, name)
+                let id = names::id(model, mjtObj::mjOBJ_JOINT, name)
                     .filter(|&id| model.jnt_type()[id] as u32 >= 2)
                     .ok_or_else(|| {
                         unknown(
@@ -107,7 +108,7 @@ impl Disturbance {
                 Slot::Dof(model.jnt_dofadr()[id] as usize)
             }
             Target::Body(name) => Slot::Body(
-                crate::names::id(model, mjtObj::mjOBJ_BODY, name)
+                names::id(model, mjtObj::mjOBJ_BODY, name)
                     .filter(|&id| id > 0)
                     .ok_or_else(|| unknown(path, model, "body", mjtObj::mjOBJ_BODY, name))?,
             ),

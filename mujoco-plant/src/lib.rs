@@ -27,6 +27,7 @@
 //! ```
 
 mod builder;
+mod check;
 mod delay;
 mod disturbance;
 mod error;

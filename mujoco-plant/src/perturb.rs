@@ -6,7 +6,8 @@ use std::path::Path;
 
 use mujoco_rs::prelude::{MjData, MjModel, MjSpec, MjtObjBase as mjtObj};
 
-use crate::PlantError;
+use crate::check::{finite, positive, unknown};
+use crate::error::PlantError;
 use crate::names;
 
 /// One deviation from the nominal model.
@@ -123,7 +124,7 @@ pub(crate) fn apply(
                 }
             }
             Perturbation::ScaleActuatorGain { actuator, factor } => {
-                crate::plant::finite("actuator gain factor", *factor)?;
+                finite("actuator gain factor", *factor)?;
                 let id = find(path, model, "actuator", mjtObj::mjOBJ_ACTUATOR, actuator)?;
                 // SAFETY: only the numeric value of gainprm[0] changes; no size, index or
                 // address of the model is touched.
@@ -200,18 +201,6 @@ fn dofs(model: &MjModel, joint: usize) -> usize {
     }
 }
 
-fn positive(what: &str, value: f64) -> Result<(), PlantError> {
-    if value.is_finite() && value > 0.0 {
-        Ok(())
-    } else {
-        Err(PlantError::InvalidParameter {
-            what: what.to_owned(),
-            value,
-            fix: "give a positive finite number",
-        })
-    }
-}
-
 fn find(
     path: &Path,
     model: &MjModel,
@@ -220,19 +209,4 @@ fn find(
     name: &str,
 ) -> Result<usize, PlantError> {
     names::id(model, obj, name).ok_or_else(|| unknown(path, model, kind, obj, name))
-}
-
-pub(crate) fn unknown(
-    path: &Path,
-    model: &MjModel,
-    kind: &'static str,
-    obj: mjtObj,
-    name: &str,
-) -> PlantError {
-    PlantError::UnknownObject {
-        path: path.to_owned(),
-        kind,
-        name: name.to_owned(),
-        valid: names::all(model, obj),
-    }
 }

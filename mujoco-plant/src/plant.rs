@@ -6,11 +6,12 @@ use mujoco_rs::mujoco_c::{mjtIntegrator, mjtJoint, mjtStage, mjtWarning};
 use mujoco_rs::prelude::MjtObjBase as mjtObj;
 use mujoco_rs::prelude::{MjData, MjModel};
 
-use crate::builder::PlantBuilder;
+use crate::check::{self, finite};
 use crate::delay::InputDelay;
-use crate::disturbance::{self, Resolved};
+use crate::disturbance::{self, Disturbance, Resolved};
+use crate::error::PlantError;
+use crate::names;
 use crate::signals::{self, SignalInfo};
-use crate::{Disturbance, PlantError};
 
 /// Number of MuJoCo warning kinds watched after every step.
 const NWARNING: usize = mjtWarning::mjNWARNING as usize;
@@ -70,11 +71,6 @@ pub struct Plant {
 }
 
 impl Plant {
-    /// Starts building a plant from the MJCF file at `path`.
-    pub fn builder(path: impl AsRef<Path>) -> PlantBuilder {
-        PlantBuilder::new(path.as_ref())
-    }
-
     pub(crate) fn assemble(parts: Parts) -> Self {
         let Parts {
             path,
@@ -330,13 +326,13 @@ impl Plant {
     /// [`PlantError::CommStep`] naming both numbers when `h` is not a positive whole multiple
     /// of [`timestep`](Self::timestep).
     pub fn substeps_for(&self, h: f64) -> Result<usize, PlantError> {
-        crate::builder::substeps_for(&self.path, h, self.timestep)
+        check::substeps_for(&self.path, h, self.timestep)
     }
 
     /// The named bodies (world excluded), in model order: the targets of
     /// [`Perturbation::ScaleBodyMass`](crate::Perturbation::ScaleBodyMass).
     pub fn body_names(&self) -> Vec<String> {
-        let mut names = crate::names::all(self.data.model(), mjtObj::mjOBJ_BODY);
+        let mut names = names::all(self.data.model(), mjtObj::mjOBJ_BODY);
         names.retain(|n| n != "world");
         names
     }
@@ -509,7 +505,7 @@ impl Plant {
     /// (qpos address, dof address) of a hinge or slide joint.
     pub(crate) fn scalar_joint(&self, joint: &str) -> Result<(usize, usize), PlantError> {
         let model = self.data.model();
-        let found = crate::names::id(model, mjtObj::mjOBJ_JOINT, joint).filter(|&id| {
+        let found = names::id(model, mjtObj::mjOBJ_JOINT, joint).filter(|&id| {
             let t = model.jnt_type()[id];
             t == mjtJoint::mjJNT_HINGE || t == mjtJoint::mjJNT_SLIDE
         });
@@ -522,7 +518,7 @@ impl Plant {
                 path: self.path.clone(),
                 kind: "hinge or slide joint",
                 name: joint.to_owned(),
-                valid: crate::names::all(model, mjtObj::mjOBJ_JOINT),
+                valid: names::all(model, mjtObj::mjOBJ_JOINT),
             }),
         }
     }
@@ -552,7 +548,7 @@ pub struct ScalarJoint {
     pub friction: f64,
 }
 
-/// Everything [`PlantBuilder::build`] hands over.
+/// Everything [`PlantBuilder::build`](crate::PlantBuilder::build) hands over.
 pub(crate) struct Parts {
     pub(crate) path: PathBuf,
     pub(crate) data: MjData<Box<MjModel>>,
@@ -562,17 +558,4 @@ pub(crate) struct Parts {
     pub(crate) substeps: usize,
     pub(crate) delay_steps: Vec<usize>,
     pub(crate) disturbances: Vec<Resolved>,
-}
-
-/// `Ok` for a finite value, the error naming `what` otherwise.
-pub(crate) fn finite(what: &str, value: f64) -> Result<(), PlantError> {
-    if value.is_finite() {
-        Ok(())
-    } else {
-        Err(PlantError::InvalidParameter {
-            what: what.to_owned(),
-            value,
-            fix: "give a finite number",
-        })
-    }
 }

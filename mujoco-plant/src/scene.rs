@@ -8,7 +8,7 @@
 use mujoco_rs::prelude::MjtGeomBase as Geom;
 use mujoco_rs::prelude::MjtObjBase as mjtObj;
 
-use crate::Plant;
+use crate::plant::Plant;
 
 /// The shape of a geom, in its own frame (MuJoCo's sizes: half-lengths and radii).
 #[derive(Debug, Clone, PartialEq)]

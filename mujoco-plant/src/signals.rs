@@ -12,7 +12,7 @@ use std::path::Path;
 
 use mujoco_rs::prelude::{MjModel, MjtObjBase};
 
-use crate::PlantError;
+use crate::error::PlantError;
 
 /// Name, unit and meaning of one plant input or output.
 #[derive(Debug, Clone, PartialEq, Eq)]

@@ -4,8 +4,8 @@
 
 use mujoco_rs::mujoco_c::mjtState;
 
-use crate::PlantError;
 use crate::delay::InputDelay;
+use crate::error::PlantError;
 use crate::plant::Plant;
 
 /// Everything MuJoCo needs to continue a simulation exactly (`mjSTATE_INTEGRATION`: time,
