@@ -15,8 +15,9 @@
 //! cargo fmu --docs                 # regenerate controller-fmu/ and plant-fmu/VARIABLES.md
 //! ```
 
+use std::ffi::OsString;
 use std::path::{Path, PathBuf};
-use std::process::{Command, ExitCode};
+use std::process::{Command, ExitCode, ExitStatus};
 
 /// (cargo package, packager executable, committed variable reference) of each family.
 const FAMILIES: [(&str, &str, &str); 2] = [
@@ -35,6 +36,39 @@ const USAGE: &str = "usage: cargo fmu [MODEL_IDENTIFIER ...] [--out DIR] [--set 
   --set gives a parameter of the named FMUs another start value (repeatable).\n\
   --docs regenerates controller-fmu/VARIABLES.md and plant-fmu/VARIABLES.md instead.";
 
+/// Why `cargo fmu` stopped.
+#[derive(Debug, thiserror::Error)]
+enum BuildError {
+    /// A command could not be started.
+    #[error("{what}: cannot start {program:?}: {source}")]
+    Start {
+        what: String,
+        program: OsString,
+        source: std::io::Error,
+    },
+    /// A command ran and failed.
+    #[error("{what} failed ({status})")]
+    Failed { what: String, status: ExitStatus },
+    /// An option without its value.
+    #[error("{option} needs a value\n{}", USAGE)]
+    MissingValue { option: String },
+    /// An option this command does not have.
+    #[error("unknown option {option}\n{}", USAGE)]
+    UnknownOption { option: String },
+    /// The executable's folder, where the packagers are, is unknown.
+    #[error("cannot locate the target directory")]
+    NoTargetDir,
+    /// A model identifier no packager makes.
+    #[error("no FMU `{name}` (available: {})", available.join(", "))]
+    UnknownFmu {
+        name: String,
+        available: Vec<String>,
+    },
+    /// `--set` without the FMUs it is for.
+    #[error("--set needs the FMUs it applies to: name them, e.g. `cargo fmu pi --set Kp=3`")]
+    SetWithoutFmus,
+}
+
 /// The workspace root (this crate's parent folder, fixed at build time: `cargo fmu` is a
 /// development command of this repository).
 fn workspace() -> PathBuf {
@@ -44,18 +78,23 @@ fn workspace() -> PathBuf {
 }
 
 /// Runs `cmd`, failing with `what` and the exit status when it does not succeed.
-fn run(cmd: &mut Command, what: &str) -> Result<String, String> {
-    let out = cmd
-        .output()
-        .map_err(|e| format!("{what}: cannot start {:?}: {e}", cmd.get_program()))?;
+fn run(cmd: &mut Command, what: &str) -> Result<String, BuildError> {
+    let out = cmd.output().map_err(|source| BuildError::Start {
+        what: what.to_owned(),
+        program: cmd.get_program().to_owned(),
+        source,
+    })?;
     eprint!("{}", String::from_utf8_lossy(&out.stderr));
     if !out.status.success() {
-        return Err(format!("{what} failed ({})", out.status));
+        return Err(BuildError::Failed {
+            what: what.to_owned(),
+            status: out.status,
+        });
     }
     Ok(String::from_utf8_lossy(&out.stdout).into_owned())
 }
 
-fn main_inner() -> Result<(), String> {
+fn main_inner() -> Result<(), BuildError> {
     let mut ids: Vec<String> = Vec::new();
     let mut forwarded: Vec<String> = Vec::new();
     let mut docs = false;
@@ -68,12 +107,16 @@ fn main_inner() -> Result<(), String> {
             }
             "--docs" => docs = true,
             "--out" | "--set" => {
-                let value = args
-                    .next()
-                    .ok_or_else(|| format!("{arg} needs a value\n{USAGE}"))?;
+                let Some(value) = args.next() else {
+                    return Err(BuildError::MissingValue { option: arg });
+                };
                 forwarded.extend([arg, value]);
             }
-            s if s.starts_with('-') => return Err(format!("unknown option {s}\n{USAGE}")),
+            s if s.starts_with('-') => {
+                return Err(BuildError::UnknownOption {
+                    option: s.to_owned(),
+                });
+            }
             s => ids.push(s.to_owned()),
         }
     }
@@ -93,7 +136,7 @@ fn main_inner() -> Result<(), String> {
     let bin_dir = std::env::current_exe()
         .ok()
         .and_then(|exe| exe.parent().map(Path::to_path_buf))
-        .ok_or("cannot locate the target directory")?;
+        .ok_or(BuildError::NoTargetDir)?;
     let packager = |name: &str| {
         let mut cmd = Command::new(bin_dir.join(name));
         cmd.current_dir(&root);
@@ -117,17 +160,14 @@ fn main_inner() -> Result<(), String> {
         .iter()
         .find(|id| !owned.iter().flatten().any(|o| o == *id))
     {
-        let all: Vec<&str> = owned.iter().flatten().map(String::as_str).collect();
-        return Err(format!(
-            "no FMU `{unknown}` (available: {})",
-            all.join(", ")
-        ));
+        return Err(BuildError::UnknownFmu {
+            name: unknown.clone(),
+            available: owned.iter().flatten().cloned().collect(),
+        });
     }
     let overrides = forwarded.iter().any(|a| a == "--set");
     if overrides && ids.is_empty() {
-        return Err(
-            "--set needs the FMUs it applies to: name them, e.g. `cargo fmu pi --set Kp=3`".into(),
-        );
+        return Err(BuildError::SetWithoutFmus);
     }
     for ((_, exe, _), mine) in FAMILIES.iter().zip(&owned) {
         let wanted: Vec<&String> = ids.iter().filter(|id| mine.contains(id)).collect();
