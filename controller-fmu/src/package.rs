@@ -35,7 +35,7 @@ pub fn package_controller(
             known.join(", ")
         ))
     })?;
-    let starts = info.apply_overrides(overrides).map_err(PackageError)?;
+    let starts = info.apply_overrides(overrides)?;
     let library = match library {
         Some(p) => p.to_path_buf(),
         None => locate_cdylib()?,

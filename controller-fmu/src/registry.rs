@@ -3,6 +3,7 @@
 
 use std::path::Path;
 
+use fmi2_export::ModelError;
 use fmi2_export::model::{Family, Info, Instantiation};
 
 use crate::controller::ControllerInfo;
@@ -22,7 +23,7 @@ pub fn find(model_identifier: &str) -> Option<&'static ControllerInfo> {
 pub fn apply_overrides(
     info: &ControllerInfo,
     overrides: &[(String, f64)],
-) -> Result<Vec<f64>, String> {
+) -> Result<Vec<f64>, ModelError> {
     info.apply_overrides(overrides)
 }
 
@@ -47,28 +48,42 @@ pub fn match_guid(
 #[derive(Debug)]
 pub struct Controllers;
 
+/// A GUID that matches none of [`CONTROLLERS`] (with the start values of the resources, if
+/// any): the description and the binary come from different builds.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error(
+    "fmuGUID {guid} matches no controller in this binary (it provides {}{}). \
+     The modelDescription and binary come from different builds: rebuild the FMU with `cargo fmu`.",
+    provides.join(", "),
+    if *with_resources { ", with the start values from resources/" } else { "" }
+)]
+pub struct UnknownGuid {
+    /// The GUID the master passed.
+    pub guid: String,
+    /// Each controller's `modelIdentifier GUID`.
+    pub provides: Vec<String>,
+    /// Whether start values from `resources/` were applied before matching.
+    pub with_resources: bool,
+}
+
 impl Family for Controllers {
-    fn instantiate(guid: &str, resources: Option<&Path>) -> Result<Instantiation, String> {
+    type Error = UnknownGuid;
+
+    fn instantiate(guid: &str, resources: Option<&Path>) -> Result<Instantiation, UnknownGuid> {
         let mut warnings = Vec::new();
         let overrides = resources::read_start_values(resources).unwrap_or_else(|e| {
             warnings.push(format!("ignoring resources: {e}"));
             Vec::new()
         });
         let Some((info, starts)) = match_guid(guid, &overrides) else {
-            let known: Vec<String> = CONTROLLERS
-                .iter()
-                .map(|i| format!("{} {}", i.model_identifier, description::default_guid(i)))
-                .collect();
-            return Err(format!(
-                "fmuGUID {guid} matches no controller in this binary (it provides {}{}). \
-                 The modelDescription and binary come from different builds: rebuild the FMU with `cargo fmu`.",
-                known.join(", "),
-                if overrides.is_empty() {
-                    ""
-                } else {
-                    ", with the start values from resources/"
-                },
-            ));
+            return Err(UnknownGuid {
+                guid: guid.to_owned(),
+                provides: CONTROLLERS
+                    .iter()
+                    .map(|i| format!("{} {}", i.model_identifier, description::default_guid(i)))
+                    .collect(),
+                with_resources: !overrides.is_empty(),
+            });
         };
         Ok(Instantiation {
             info: Info::Static(info),

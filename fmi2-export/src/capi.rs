@@ -245,7 +245,7 @@ pub unsafe fn instantiate<F: Family>(
         };
         let found = match F::instantiate(guid, resources.as_deref()) {
             Ok(found) => found,
-            Err(e) => return error(&e),
+            Err(e) => return error(&e.to_string()),
         };
         for w in &found.warnings {
             emit(FMI2_WARNING, "logStatusWarning", w);
@@ -708,7 +708,7 @@ pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
             let data = slice(bytes.cast::<u8>(), size, "serializedState")?;
             let snap = match Snapshot::from_bytes(data, inst.guid()) {
                 Ok(s) => s,
-                Err(e) => return fail(e),
+                Err(e) => return fail(e.to_string()),
             };
             if snap.values.len() != inst.info.variables.len() {
                 return fail("the serialized state has the wrong number of values");
@@ -973,20 +973,20 @@ mod tests {
     /// A one-variable model: the smallest family the C layer can be driven with.
     struct Echo;
     impl crate::model::Model for Echo {
-        fn configure(&mut self, _: &mut [f64]) -> Result<(), String> {
+        fn configure(&mut self, _: &mut [f64]) -> Result<(), crate::error::ModelError> {
             Ok(())
         }
         fn initialize(&mut self, _: &[f64]) {}
         fn outputs(&self, values: &mut [f64]) {
             values[1] = values[0];
         }
-        fn step(&mut self, _: &[f64], _: f64) -> Result<(), String> {
+        fn step(&mut self, _: &[f64], _: f64) -> Result<(), crate::error::ModelError> {
             Ok(())
         }
         fn state(&self) -> Vec<f64> {
             Vec::new()
         }
-        fn set_state(&mut self, _: &[f64]) -> Result<(), String> {
+        fn set_state(&mut self, _: &[f64]) -> Result<(), crate::error::ModelError> {
             Ok(())
         }
     }
@@ -1007,18 +1007,25 @@ mod tests {
         guid_cache: std::sync::OnceLock::new(),
     };
     struct Family;
+    /// The one thing the test family can get wrong.
+    #[derive(Debug, thiserror::Error)]
+    #[error("unknown GUID")]
+    struct UnknownGuid;
+
     impl crate::model::Family for Family {
+        type Error = UnknownGuid;
+
         fn instantiate(
             guid: &str,
             _: Option<&std::path::Path>,
-        ) -> Result<crate::model::Instantiation, String> {
+        ) -> Result<crate::model::Instantiation, UnknownGuid> {
             (guid == crate::description::default_guid(&ECHO))
                 .then(|| crate::model::Instantiation {
                     info: crate::model::Info::Static(&ECHO),
                     starts: ECHO.start_values(),
                     warnings: Vec::new(),
                 })
-                .ok_or_else(|| "unknown GUID".to_string())
+                .ok_or(UnknownGuid)
         }
     }
 

@@ -203,8 +203,8 @@ pub fn guid_for(info: &ModelInfo, starts: &[f64]) -> String {
     )
 }
 
-/// Length of a GUID as written by [`guid_for`], `{8-4-4-4-12}`.
-pub const GUID_LEN: usize = 38;
+/// Length of a GUID as written by [`guid_for`] (declared with the cache it sizes).
+pub use crate::model::GUID_LEN;
 
 /// The GUID for the declared start values (cached, see [`ModelInfo::guid_cache`]).
 pub fn default_guid(info: &ModelInfo) -> &str {

@@ -16,29 +16,10 @@ use crate::description;
 use crate::fmi2::{FMI2_ERROR, FMI2_OK, fmi2Status};
 use crate::logging::{self, Logger};
 use crate::model::{Info, Model};
+/// The phases, re-exported where they were first declared.
+pub use crate::phase::Phase;
 use crate::snapshot::Snapshot;
 use crate::variables::{Causality, Kind, Variable};
-
-/// The FMI 2.0 CS phases (StepInProgress never persists: DoStep is synchronous).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Phase {
-    /// After Instantiate or Reset.
-    Instantiated,
-    /// Between Enter- and ExitInitializationMode.
-    InitializationMode,
-    /// Ready for DoStep.
-    StepComplete,
-    /// A DoStep failed (reserved; failures currently go to `Error`).
-    StepFailed,
-    /// A step was cancelled (unreachable: no asynchronous steps).
-    StepCanceled,
-    /// After Terminate.
-    Terminated,
-    /// After any fmi2Error: getters, Reset, FMU-state functions and FreeInstance only.
-    Error,
-    /// After a contained panic: FreeInstance only.
-    Fatal,
-}
 
 /// Why a call failed.
 #[derive(Debug, Clone, PartialEq)]

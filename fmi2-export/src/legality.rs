@@ -6,7 +6,7 @@
 //! grouping; `Error` is the state after any fmi2Error (getters, Reset, FMU-state functions and
 //! FreeInstance only), and `Fatal` accepts nothing but FreeInstance.
 
-use crate::instance::Phase::{self, *};
+use crate::phase::Phase::{self, *};
 
 /// Every function of the C API that operates on an instance.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -12,6 +12,7 @@
 //! - [`variables`], [`units`], [`description`]: the variable table, `modelDescription.xml` and
 //!   the GUID derived from it;
 //! - [`snapshot`]: the versioned, checked FMU-state byte format;
+//! - [`error`]: [`ModelError`], why a model refused a call; [`phase`]: the instance's phases;
 //! - [`logging`], [`resources`]: the master's logger, `fmuResourceLocation`;
 //! - [`reference`], [`package`], [`packager`]: the variable documentation, the `.fmu` archive and
 //!   the packager command every family ships.
@@ -24,6 +25,7 @@
 pub mod capi;
 pub mod capture;
 pub mod description;
+pub mod error;
 mod export;
 pub mod instance;
 pub mod legality;
@@ -31,6 +33,7 @@ pub mod logging;
 pub mod model;
 pub mod package;
 pub mod packager;
+pub mod phase;
 pub mod reference;
 pub mod resources;
 pub mod snapshot;
@@ -40,3 +43,5 @@ pub mod variables;
 /// The FMI 2.0 C types, from the crate the importer uses too, so both sides of the C API are
 /// written against one set of declarations.
 pub use fmi2_abi as fmi2;
+
+pub use error::ModelError;

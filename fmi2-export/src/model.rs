@@ -14,6 +14,7 @@ use std::borrow::Cow;
 use std::path::Path;
 use std::sync::{Arc, OnceLock};
 
+pub use crate::error::ModelError;
 use crate::variables::{Causality, Variable};
 
 /// Behaviour of one model instance. `values` is indexed by value reference.
@@ -23,7 +24,7 @@ pub trait Model: Send {
     /// initialization, and again after a tunable parameter changed. It must keep the dynamic state
     /// (a changed gain must not reset an integrator) and be deterministic: a state restored from a
     /// snapshot is reconfigured and must then step bit-identically.
-    fn configure(&mut self, values: &mut [f64]) -> Result<(), String>;
+    fn configure(&mut self, values: &mut [f64]) -> Result<(), ModelError>;
 
     /// Puts the dynamic state at its initial value, given the inputs at the start time.
     fn initialize(&mut self, values: &[f64]);
@@ -32,7 +33,7 @@ pub trait Model: Send {
     /// an initial condition (a plant's MuJoCo flags a huge initial velocity). An error fails the
     /// call that needed the initial state (typically `fmi2ExitInitializationMode`) with the
     /// reason. The default accepts every state.
-    fn check_initial_state(&self) -> Result<(), String> {
+    fn check_initial_state(&self) -> Result<(), ModelError> {
         Ok(())
     }
 
@@ -48,22 +49,25 @@ pub trait Model: Send {
 
     /// Advances the state from t to t + h with the inputs held constant over the step
     /// (the zero-order hold every FMI 2.0 CS master applies when `canInterpolateInputs="false"`).
-    fn step(&mut self, values: &[f64], h: f64) -> Result<(), String>;
+    fn step(&mut self, values: &[f64], h: f64) -> Result<(), ModelError>;
 
     /// The dynamic state, for FMU snapshots. Coefficients are not part of it: they are re-derived.
     fn state(&self) -> Vec<f64>;
 
     /// Restores what [`Model::state`] returned; rejects a vector of the wrong length.
-    fn set_state(&mut self, state: &[f64]) -> Result<(), String>;
+    fn set_state(&mut self, state: &[f64]) -> Result<(), ModelError>;
 }
 
 /// [`Model::set_state`] of a model without dynamic state (a static law, a signal source): only
 /// the empty state fits.
-pub fn restore_no_state(model: &str, state: &[f64]) -> Result<(), String> {
+pub fn restore_no_state(model: &'static str, state: &[f64]) -> Result<(), ModelError> {
     if state.is_empty() {
         Ok(())
     } else {
-        Err(format!("{model} has no state, got {} values", state.len()))
+        Err(ModelError::NoState {
+            model,
+            got: state.len(),
+        })
     }
 }
 
@@ -122,8 +126,12 @@ pub struct ModelInfo {
     /// Inline bytes rather than a `String`: Rust never drops statics, so heap memory owned by a
     /// static of this library would leak each time a master unloads it (dlclose), which
     /// valgrind reports as definitely lost.
-    pub guid_cache: OnceLock<[u8; crate::description::GUID_LEN]>,
+    pub guid_cache: OnceLock<[u8; GUID_LEN]>,
 }
+
+/// Length of a GUID as [`crate::description::guid_for`] writes it, `{8-4-4-4-12}`: the size of
+/// [`ModelInfo::guid_cache`].
+pub const GUID_LEN: usize = 38;
 
 impl ModelInfo {
     /// The start value of every variable (0 where none is declared), indexed by value reference.
@@ -148,21 +156,29 @@ impl ModelInfo {
 
     /// Start values with `overrides` (name, value) applied, or why an override does not fit:
     /// only parameters can be overridden, with values that pass their declared checks.
-    pub fn apply_overrides(&self, overrides: &[(String, f64)]) -> Result<Vec<f64>, String> {
+    pub fn apply_overrides(&self, overrides: &[(String, f64)]) -> Result<Vec<f64>, ModelError> {
         let mut starts = self.start_values();
         for (name, value) in overrides {
             let v = self
                 .variable(name)
-                .ok_or_else(|| format!("`{}` has no variable `{name}`", self.model_identifier))?;
+                .ok_or_else(|| ModelError::UnknownVariable {
+                    model: self.model_identifier.to_string(),
+                    name: name.clone(),
+                })?;
             if v.causality != Causality::Parameter {
-                return Err(format!("`{name}` is not a parameter"));
+                return Err(ModelError::NotAParameter { name: name.clone() });
             }
-            v.check(*value).map_err(|e| format!("`{name}`: {e}"))?;
+            v.check(*value)
+                .map_err(|violation| ModelError::OutOfBounds {
+                    name: name.clone(),
+                    violation,
+                })?;
             if !v.kind.holds(*value) {
-                return Err(format!(
-                    "`{name}` = {value} is not a valid {} value",
-                    v.kind.xml()
-                ));
+                return Err(ModelError::WrongKind {
+                    name: name.clone(),
+                    value: *value,
+                    kind: v.kind.xml(),
+                });
             }
             starts[v.vr as usize] = *value;
         }
@@ -204,8 +220,11 @@ pub struct Instantiation {
 /// One FMU family: the set of models one shared library serves. `fmi2Instantiate` asks it for
 /// the model whose description has the GUID the master passes.
 pub trait Family {
+    /// Why no model fits; `fmi2Instantiate` logs its message.
+    type Error: std::error::Error;
+
     /// The model whose description has `guid`, given the unpacked `resources/` folder (`None`
     /// when the master passed no usable `fmuResourceLocation`). The error says what the binary
     /// provides and how to fix the mismatch.
-    fn instantiate(guid: &str, resources: Option<&Path>) -> Result<Instantiation, String>;
+    fn instantiate(guid: &str, resources: Option<&Path>) -> Result<Instantiation, Self::Error>;
 }

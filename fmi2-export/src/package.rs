@@ -14,6 +14,7 @@ use zip::CompressionMethod;
 use zip::write::SimpleFileOptions;
 
 use crate::description;
+use crate::error::ModelError;
 use crate::model::ModelInfo;
 use crate::reference;
 use crate::resources::{self, START_VALUES_FILE};
@@ -29,6 +30,13 @@ impl std::fmt::Display for PackageError {
 }
 
 impl std::error::Error for PackageError {}
+
+impl From<ModelError> for PackageError {
+    /// A description or an override the model rejects: its message.
+    fn from(e: ModelError) -> Self {
+        PackageError(e.to_string())
+    }
+}
 
 fn err(message: impl Into<String>) -> PackageError {
     PackageError(message.into())

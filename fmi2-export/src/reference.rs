@@ -174,6 +174,18 @@ pub fn markdown(doc: Document<'_>, models: &[&ModelInfo]) -> String {
     m
 }
 
+/// A committed reference that differs from what [`markdown`] generates.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("{} is out of date (first difference at {first_difference}); regenerate it with `{regenerate}`", path.display())]
+pub struct OutOfDate {
+    /// The committed file.
+    pub path: std::path::PathBuf,
+    /// Where the two first differ: `line N`, or `the end` when one is a prefix of the other.
+    pub first_difference: String,
+    /// The command that writes the file.
+    pub regenerate: String,
+}
+
 /// Fails (with the first differing line and the command that fixes it) when the committed
 /// reference at `path` differs from what [`markdown`] generates: the staleness check each family
 /// runs as a test.
@@ -181,22 +193,22 @@ pub fn check_committed(
     path: &std::path::Path,
     doc: Document<'_>,
     models: &[&ModelInfo],
-) -> Result<(), String> {
+) -> Result<(), OutOfDate> {
     let committed = std::fs::read_to_string(path).unwrap_or_default();
     let generated = markdown(doc, models);
     if committed == generated {
         return Ok(());
     }
-    let line = committed
+    let first_difference = committed
         .lines()
         .zip(generated.lines())
         .position(|(a, b)| a != b)
         .map_or_else(|| "the end".to_string(), |i| format!("line {}", i + 1));
-    Err(format!(
-        "{} is out of date (first difference at {line}); regenerate it with `{}`",
-        path.display(),
-        doc.regenerate
-    ))
+    Err(OutOfDate {
+        path: path.to_owned(),
+        first_difference,
+        regenerate: doc.regenerate.to_owned(),
+    })
 }
 
 #[cfg(test)]

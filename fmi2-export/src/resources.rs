@@ -8,6 +8,7 @@
 //! from its resources is rejected.
 
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
 /// The override file's name inside `resources/`.
 pub const START_VALUES_FILE: &str = "start_values.txt";
@@ -71,8 +72,46 @@ pub fn file_uri(dir: &Path) -> String {
     uri
 }
 
+/// Why the start values of `resources/` cannot be read.
+#[derive(Debug, Clone, thiserror::Error)]
+#[non_exhaustive]
+pub enum StartValuesError {
+    /// A line that is not `name = value`.
+    #[error("line {line}: expected `name = value`, got `{text}`")]
+    Syntax {
+        /// 1-based line number.
+        line: usize,
+        /// The line, without its comment.
+        text: String,
+    },
+    /// A value that is not a number.
+    #[error("line {line}: `{text}` is not a number")]
+    NotANumber {
+        /// 1-based line number.
+        line: usize,
+        /// The value as written.
+        text: String,
+    },
+    /// A syntax error in the file at `path`.
+    #[error("{}: {error}", path.display())]
+    InFile {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong with its text.
+        error: Box<StartValuesError>,
+    },
+    /// The file exists but cannot be read.
+    #[error("{}: {error}", path.display())]
+    Read {
+        /// The file.
+        path: PathBuf,
+        /// The system's error.
+        error: Arc<std::io::Error>,
+    },
+}
+
 /// Parses `name = value` lines (`#` starts a comment). Returns the pairs in file order.
-pub fn parse_start_values(text: &str) -> Result<Vec<(String, f64)>, String> {
+pub fn parse_start_values(text: &str) -> Result<Vec<(String, f64)>, StartValuesError> {
     let mut out = Vec::new();
     for (n, line) in text.lines().enumerate() {
         let line = line.split('#').next().unwrap_or("").trim();
@@ -81,11 +120,17 @@ pub fn parse_start_values(text: &str) -> Result<Vec<(String, f64)>, String> {
         }
         let (name, value) = line
             .split_once('=')
-            .ok_or_else(|| format!("line {}: expected `name = value`, got `{line}`", n + 1))?;
+            .ok_or_else(|| StartValuesError::Syntax {
+                line: n + 1,
+                text: line.to_owned(),
+            })?;
         let value: f64 = value
             .trim()
             .parse()
-            .map_err(|_| format!("line {}: `{}` is not a number", n + 1, value.trim()))?;
+            .map_err(|_| StartValuesError::NotANumber {
+                line: n + 1,
+                text: value.trim().to_owned(),
+            })?;
         out.push((name.trim().to_string(), value));
     }
     Ok(out)
@@ -101,15 +146,21 @@ pub fn render_start_values(overrides: &[(String, f64)]) -> String {
 }
 
 /// Reads the override file in the unpacked `resources/` folder; `Ok(empty)` when there is none.
-pub fn read_start_values(dir: Option<&Path>) -> Result<Vec<(String, f64)>, String> {
+pub fn read_start_values(dir: Option<&Path>) -> Result<Vec<(String, f64)>, StartValuesError> {
     let Some(dir) = dir else {
         return Ok(Vec::new());
     };
     let path = dir.join(START_VALUES_FILE);
     match std::fs::read_to_string(&path) {
-        Ok(text) => parse_start_values(&text).map_err(|e| format!("{}: {e}", path.display())),
+        Ok(text) => parse_start_values(&text).map_err(|e| StartValuesError::InFile {
+            path,
+            error: Box::new(e),
+        }),
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(Vec::new()),
-        Err(e) => Err(format!("{}: {e}", path.display())),
+        Err(e) => Err(StartValuesError::Read {
+            path,
+            error: Arc::new(e),
+        }),
     }
 }
 
@@ -151,7 +202,7 @@ mod tests {
             ("N".to_string(), 4.0),
             ("x".to_string(), -1e-300),
         ];
-        assert_eq!(parse_start_values(&render_start_values(&v)), Ok(v));
+        assert_eq!(parse_start_values(&render_start_values(&v)).ok(), Some(v));
         assert!(parse_start_values("Kp 3").is_err());
         assert!(parse_start_values("Kp = three").is_err());
     }

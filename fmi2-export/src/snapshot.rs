@@ -16,11 +16,49 @@
 
 use sha2::{Digest, Sha256};
 
-use crate::instance::Phase;
+use crate::phase::Phase;
 
 const MAGIC: &[u8; 8] = b"CFMUSTAT";
 const VERSION: u32 = 1;
 const CHECK_LEN: usize = 8;
+
+/// Why bytes are not a serialized state of this FMU.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[non_exhaustive]
+pub enum SnapshotError {
+    /// The bytes do not start with the format's magic.
+    #[error("not a serialized state of this FMU (bad magic)")]
+    BadMagic,
+    /// The bytes end before the format does.
+    #[error("serialized state is truncated")]
+    Truncated,
+    /// Another version of the format.
+    #[error("serialized state has format version {version}, this FMU reads {VERSION}")]
+    Version {
+        /// The version the bytes declare.
+        version: u32,
+    },
+    /// The checksum does not match the content.
+    #[error("serialized state is corrupted or truncated (checksum mismatch)")]
+    Checksum,
+    /// A state of another FMU (or of this one with other start values).
+    #[error("serialized state belongs to FMU {theirs}, not {ours}")]
+    ForeignGuid {
+        /// The GUID the bytes carry.
+        theirs: String,
+        /// The GUID of the instance.
+        ours: String,
+    },
+    /// The phase byte is not a phase.
+    #[error("serialized state has an invalid phase")]
+    Phase,
+    /// The stop-time flag is neither 0 nor 1.
+    #[error("serialized state has an invalid flag")]
+    Flag,
+    /// Bytes after the last field.
+    #[error("serialized state has trailing bytes")]
+    TrailingBytes,
+}
 
 /// A saved FMU state.
 #[derive(Debug, Clone, PartialEq)]
@@ -91,12 +129,12 @@ impl Snapshot {
     }
 
     /// Parses bytes written by [`Snapshot::to_bytes`] for the same GUID.
-    pub fn from_bytes(bytes: &[u8], guid: &str) -> Result<Snapshot, String> {
+    pub fn from_bytes(bytes: &[u8], guid: &str) -> Result<Snapshot, SnapshotError> {
         if bytes.len() < MAGIC.len() + 4 || &bytes[..MAGIC.len()] != MAGIC {
-            return Err("not a serialized state of this FMU (bad magic)".into());
+            return Err(SnapshotError::BadMagic);
         }
         if bytes.len() < CHECK_LEN + MAGIC.len() + 4 {
-            return Err("serialized state is truncated".into());
+            return Err(SnapshotError::Truncated);
         }
         let (body, check) = bytes.split_at(bytes.len() - CHECK_LEN);
         let mut r = Reader {
@@ -105,26 +143,24 @@ impl Snapshot {
         };
         let version = r.u32()?;
         if version != VERSION {
-            return Err(format!(
-                "serialized state has format version {version}, this FMU reads {VERSION}"
-            ));
+            return Err(SnapshotError::Version { version });
         }
         if Sha256::digest(body)[..CHECK_LEN] != *check {
-            return Err("serialized state is corrupted or truncated (checksum mismatch)".into());
+            return Err(SnapshotError::Checksum);
         }
         let n = r.u32()? as usize;
         let their_guid = r.take(n)?;
         if their_guid != guid.as_bytes() {
-            return Err(format!(
-                "serialized state belongs to FMU {}, not {guid}",
-                String::from_utf8_lossy(their_guid)
-            ));
+            return Err(SnapshotError::ForeignGuid {
+                theirs: String::from_utf8_lossy(their_guid).into_owned(),
+                ours: guid.to_owned(),
+            });
         }
-        let phase = phase_from(r.u8()?).ok_or("serialized state has an invalid phase")?;
+        let phase = phase_from(r.u8()?).ok_or(SnapshotError::Phase)?;
         let stop_defined = match r.u8()? {
             0 => false,
             1 => true,
-            _ => return Err("serialized state has an invalid flag".into()),
+            _ => return Err(SnapshotError::Flag),
         };
         let time = r.f64()?;
         let start_time = r.f64()?;
@@ -132,7 +168,7 @@ impl Snapshot {
         let values = r.f64s()?;
         let state = r.f64s()?;
         if r.pos != body.len() {
-            return Err("serialized state has trailing bytes".into());
+            return Err(SnapshotError::TrailingBytes);
         }
         Ok(Snapshot {
             phase,
@@ -151,30 +187,30 @@ struct Reader<'a> {
 }
 
 impl<'a> Reader<'a> {
-    fn take(&mut self, n: usize) -> Result<&'a [u8], String> {
+    fn take(&mut self, n: usize) -> Result<&'a [u8], SnapshotError> {
         let end = self.pos.checked_add(n).filter(|e| *e <= self.bytes.len());
-        let end = end.ok_or_else(|| "serialized state is truncated".to_string())?;
+        let end = end.ok_or(SnapshotError::Truncated)?;
         let out = &self.bytes[self.pos..end];
         self.pos = end;
         Ok(out)
     }
-    fn u8(&mut self) -> Result<u8, String> {
+    fn u8(&mut self) -> Result<u8, SnapshotError> {
         Ok(self.take(1)?[0])
     }
-    fn u32(&mut self) -> Result<u32, String> {
+    fn u32(&mut self) -> Result<u32, SnapshotError> {
         let mut a = [0u8; 4];
         a.copy_from_slice(self.take(4)?);
         Ok(u32::from_le_bytes(a))
     }
-    fn f64(&mut self) -> Result<f64, String> {
+    fn f64(&mut self) -> Result<f64, SnapshotError> {
         let mut a = [0u8; 8];
         a.copy_from_slice(self.take(8)?);
         Ok(f64::from_le_bytes(a))
     }
-    fn f64s(&mut self) -> Result<Vec<f64>, String> {
+    fn f64s(&mut self) -> Result<Vec<f64>, SnapshotError> {
         let n = self.u32()? as usize;
         if n > self.bytes.len() / 8 {
-            return Err("serialized state is truncated".into());
+            return Err(SnapshotError::Truncated);
         }
         (0..n).map(|_| self.f64()).collect()
     }

@@ -315,20 +315,47 @@ impl Variable {
     }
 
     /// Checks a candidate value against type, finiteness and bounds; the error names the rule.
-    pub fn check(&self, value: f64) -> Result<(), String> {
+    pub fn check(&self, value: f64) -> Result<(), Violation> {
         if !value.is_finite() {
-            return Err(format!("{value} is not a finite number"));
+            return Err(Violation::NotFinite { value });
         }
         if let Some(min) = self.min
             && value < min
         {
-            return Err(format!("{value} is below min = {min}"));
+            return Err(Violation::BelowMin { value, min });
         }
         if let Some(max) = self.max
             && value > max
         {
-            return Err(format!("{value} is above max = {max}"));
+            return Err(Violation::AboveMax { value, max });
         }
         Ok(())
     }
+}
+
+/// The declared rule a value breaks ([`Variable::check`]).
+#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
+pub enum Violation {
+    /// NaN or infinite.
+    #[error("{value} is not a finite number")]
+    NotFinite {
+        /// The value given.
+        value: f64,
+    },
+    /// Below the declared `min`.
+    #[error("{value} is below min = {min}")]
+    BelowMin {
+        /// The value given.
+        value: f64,
+        /// The declared minimum.
+        min: f64,
+    },
+    /// Above the declared `max`.
+    #[error("{value} is above max = {max}")]
+    AboveMax {
+        /// The value given.
+        value: f64,
+        /// The declared maximum.
+        max: f64,
+    },
 }

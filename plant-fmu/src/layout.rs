@@ -134,21 +134,41 @@ fn parameter(
     )
 }
 
+/// A signal whose unit the export layer does not define (so no description can declare it).
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error(
+    "{model}: signal `{signal}` has unit `{unit}`, which fmi2-export does not define; \
+     add it with its SI exponents to fmi2-export/src/units.rs"
+)]
+pub struct UnknownUnit {
+    /// The model file.
+    pub model: String,
+    /// The signal's name.
+    pub signal: String,
+    /// Its unit.
+    pub unit: String,
+}
+
 /// A unit the description can define, or the error that says where to add it.
-fn known_unit(unit: &str, signal: &str, model: &str) -> Result<(), String> {
+fn known_unit(unit: &str, signal: &str, model: &str) -> Result<(), UnknownUnit> {
     if units::find(unit).is_some() {
         Ok(())
     } else {
-        Err(format!(
-            "{model}: signal `{signal}` has unit `{unit}`, which fmi2-export does not define; \
-             add it with its SI exponents to fmi2-export/src/units.rs"
-        ))
+        Err(UnknownUnit {
+            model: model.to_owned(),
+            signal: signal.to_owned(),
+            unit: unit.to_owned(),
+        })
     }
 }
 
 /// The variable table of `plant` (see the module documentation for the order). `model` names
 /// the model file in error messages.
-pub fn variables(plant: &Plant, layout: &Layout, model: &str) -> Result<Vec<Variable>, String> {
+pub fn variables(
+    plant: &Plant,
+    layout: &Layout,
+    model: &str,
+) -> Result<Vec<Variable>, UnknownUnit> {
     let mut vars = Vec::with_capacity(layout.len());
     for (causality, signals) in [
         (Causality::Input, plant.inputs()),

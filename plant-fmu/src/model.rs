@@ -10,8 +10,9 @@
 use std::path::PathBuf;
 use std::sync::{Arc, Mutex};
 
+use fmi2_export::ModelError;
 use fmi2_export::model::Model;
-use mujoco_plant::{Disturbance, Perturbation, Plant, PlantState};
+use mujoco_plant::{Disturbance, Perturbation, Plant, PlantError, PlantState};
 
 use crate::layout::Layout;
 
@@ -23,15 +24,13 @@ static COMPILE: Mutex<()> = Mutex::new(());
 pub fn build(
     path: &std::path::Path,
     configure: impl FnOnce(mujoco_plant::PlantBuilder) -> mujoco_plant::PlantBuilder,
-) -> Result<Plant, String> {
+) -> Result<Plant, PlantError> {
     // Warnings become fmi2Error with the reason, not a MUJOCO_LOG.TXT in the host's folder.
     mujoco_plant::keep_mujoco_log_out_of_the_working_directory();
     let _guard = COMPILE
         .lock()
         .unwrap_or_else(|poisoned| poisoned.into_inner());
-    configure(Plant::builder(path))
-        .build()
-        .map_err(|e| e.to_string())
+    configure(Plant::builder(path)).build()
 }
 
 /// One instance of a plant FMU.
@@ -43,7 +42,7 @@ pub struct PlantModel {
     /// The parameter values `plant` was built with.
     built_with: Vec<f64>,
     /// Why the initial conditions could not be applied (MuJoCo rejected the state).
-    initial_error: Option<String>,
+    initial_error: Option<PlantError>,
 }
 
 impl PlantModel {
@@ -58,15 +57,15 @@ impl PlantModel {
         }
     }
 
-    fn plant(&mut self) -> Result<&mut Plant, String> {
+    fn plant(&mut self) -> Result<&mut Plant, ModelError> {
         self.plant
             .as_mut()
-            .ok_or_else(|| "the plant is not built yet".to_owned())
+            .ok_or(ModelError::NotConfigured("the plant is not built yet"))
     }
 }
 
 impl Model for PlantModel {
-    fn configure(&mut self, values: &mut [f64]) -> Result<(), String> {
+    fn configure(&mut self, values: &mut [f64]) -> Result<(), ModelError> {
         // Every parameter is fixed, so they change only before initialization ends, when there is
         // no dynamic state to keep: a plant built with other values is simply built again.
         let l = &*self.layout;
@@ -111,7 +110,8 @@ impl Model for PlantModel {
                 b = b.perturb(Perturbation::NoGravity);
             }
             b
-        })?;
+        })
+        .map_err(ModelError::physics)?;
         self.built_with = parameters.to_vec();
         self.plant = Some(plant);
         Ok(())
@@ -137,11 +137,13 @@ impl Model for PlantModel {
             }
             Ok(())
         };
-        self.initial_error = apply().err().map(|e| e.to_string());
+        self.initial_error = apply().err();
     }
 
-    fn check_initial_state(&self) -> Result<(), String> {
-        self.initial_error.clone().map_or(Ok(()), Err)
+    fn check_initial_state(&self) -> Result<(), ModelError> {
+        self.initial_error
+            .clone()
+            .map_or(Ok(()), |e| Err(ModelError::physics(e)))
     }
 
     fn outputs(&self, values: &mut [f64]) {
@@ -151,14 +153,14 @@ impl Model for PlantModel {
         }
     }
 
-    fn step(&mut self, values: &[f64], h: f64) -> Result<(), String> {
+    fn step(&mut self, values: &[f64], h: f64) -> Result<(), ModelError> {
         let inputs = self.layout.inputs;
         let plant = self.plant()?;
-        let n = plant.substeps_for(h).map_err(|e| e.to_string())?;
+        let n = plant.substeps_for(h).map_err(ModelError::physics)?;
         for (i, &u) in values[..inputs].iter().enumerate() {
             plant.set_input(i, u);
         }
-        plant.step_substeps(n).map_err(|e| e.to_string())
+        plant.step_substeps(n).map_err(ModelError::physics)
     }
 
     fn state(&self) -> Vec<f64> {
@@ -168,10 +170,10 @@ impl Model for PlantModel {
             .unwrap_or_default()
     }
 
-    fn set_state(&mut self, state: &[f64]) -> Result<(), String> {
-        let state = PlantState::from_f64s(state).map_err(|e| e.to_string())?;
+    fn set_state(&mut self, state: &[f64]) -> Result<(), ModelError> {
+        let state = PlantState::from_f64s(state).map_err(ModelError::physics)?;
         self.plant()?
             .restore_state(&state)
-            .map_err(|e| e.to_string())
+            .map_err(ModelError::physics)
     }
 }

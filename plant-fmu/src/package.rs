@@ -49,8 +49,8 @@ pub fn package_plant(
     mujoco: &Path,
     out_dir: &Path,
 ) -> Result<PathBuf, PackageError> {
-    let info = registry::describe(spec, models_dir).map_err(PackageError)?;
-    let starts = info.apply_overrides(overrides).map_err(PackageError)?;
+    let info = registry::describe(spec, models_dir)?;
+    let starts = info.apply_overrides(overrides)?;
     export::verify_library(library, &info, Some(models_dir))?;
     let read =
         |p: &Path| std::fs::read(p).map_err(|e| PackageError(format!("{}: {e}", p.display())));

@@ -6,15 +6,17 @@
 //! description and a model file that do not belong together are rejected at instantiation.
 
 use std::borrow::Cow;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::sync::{Arc, OnceLock};
 
+use fmi2_export::ModelError;
 use fmi2_export::description;
 use fmi2_export::model::{Factory, Family, Info, Instantiation, ModelInfo};
+use fmi2_export::package::PackageError;
 use fmi2_export::reference;
 use fmi2_export::resources;
 
-use crate::layout::{self, Layout};
+use crate::layout::{self, Layout, UnknownUnit};
 use crate::model::{self, PlantModel};
 
 /// `generationTool` of every plant FMU's `modelDescription.xml`.
@@ -68,6 +70,68 @@ pub static PLANTS: &[PlantSpec] = &[
     },
 ];
 
+/// Why a plant's description cannot be built from its model file.
+#[derive(Debug, Clone, thiserror::Error)]
+#[non_exhaustive]
+pub enum DescribeError {
+    /// The plant API cannot build the model.
+    #[error(transparent)]
+    Plant(#[from] mujoco_plant::PlantError),
+    /// A signal has a unit the export layer does not define.
+    #[error(transparent)]
+    Unit(#[from] UnknownUnit),
+}
+
+impl From<DescribeError> for PackageError {
+    fn from(e: DescribeError) -> Self {
+        PackageError(e.to_string())
+    }
+}
+
+/// Why `fmi2Instantiate` finds no plant for the GUID and resources it is given.
+#[derive(Debug, Clone, thiserror::Error)]
+#[non_exhaustive]
+pub enum InstantiateError {
+    /// No usable `fmuResourceLocation`.
+    #[error(
+        "a plant FMU needs its resources/ folder (the MuJoCo model), but \
+         fmuResourceLocation is missing or not a file: URI"
+    )]
+    NoResources,
+    /// `resources/start_values.txt` cannot be read.
+    #[error(transparent)]
+    StartValues(#[from] resources::StartValuesError),
+    /// A model file in `resources/` does not make a description.
+    #[error(transparent)]
+    Describe(#[from] DescribeError),
+    /// The packaged start values do not fit the description.
+    #[error(transparent)]
+    Overrides(#[from] ModelError),
+    /// `resources/` holds no model file of [`PLANTS`].
+    #[error("{} holds none of the model files this binary knows ({})", dir.display(), known.join(", "))]
+    NoModelFile {
+        /// The resources folder.
+        dir: PathBuf,
+        /// The main model files of [`PLANTS`].
+        known: Vec<&'static str>,
+    },
+    /// No model file of `resources/` has a description with this GUID.
+    #[error(
+        "fmuGUID {guid} matches no plant: {} holds {}. The modelDescription, binary and \
+         resources come from different builds: rebuild the FMU with `cargo fmu`.",
+        dir.display(),
+        seen.join(", ")
+    )]
+    UnknownGuid {
+        /// The GUID the master passed.
+        guid: String,
+        /// The resources folder.
+        dir: PathBuf,
+        /// Each model file found, with its description's GUID.
+        seen: Vec<String>,
+    },
+}
+
 /// Looks a plant up by modelIdentifier.
 pub fn find(model_identifier: &str) -> Option<&'static PlantSpec> {
     PLANTS
@@ -80,7 +144,7 @@ pub fn find(model_identifier: &str) -> Option<&'static PlantSpec> {
 ///
 /// # Errors
 /// The model does not load, or names a unit the export layer does not define.
-pub fn describe(spec: &PlantSpec, dir: &Path) -> Result<ModelInfo, String> {
+pub fn describe(spec: &PlantSpec, dir: &Path) -> Result<ModelInfo, DescribeError> {
     let path = dir.join(spec.file);
     let plant = model::build(&path, |b| b)?;
     let layout = Arc::new(Layout::of(&plant));
@@ -110,13 +174,14 @@ pub fn describe(spec: &PlantSpec, dir: &Path) -> Result<ModelInfo, String> {
 pub struct Plants;
 
 impl Family for Plants {
-    fn instantiate(guid: &str, resources: Option<&Path>) -> Result<Instantiation, String> {
+    type Error = InstantiateError;
+
+    fn instantiate(
+        guid: &str,
+        resources: Option<&Path>,
+    ) -> Result<Instantiation, InstantiateError> {
         let Some(dir) = resources else {
-            return Err(
-                "a plant FMU needs its resources/ folder (the MuJoCo model), but \
-                        fmuResourceLocation is missing or not a file: URI"
-                    .to_owned(),
-            );
+            return Err(InstantiateError::NoResources);
         };
         let overrides = resources::read_start_values(Some(dir))?;
         let mut seen = Vec::new();
@@ -138,19 +203,16 @@ impl Family for Plants {
             seen.push(format!("{} {own}", spec.file));
         }
         if seen.is_empty() {
-            let files: Vec<&str> = PLANTS.iter().map(|s| s.file).collect();
-            return Err(format!(
-                "{} holds none of the model files this binary knows ({})",
-                dir.display(),
-                files.join(", ")
-            ));
+            return Err(InstantiateError::NoModelFile {
+                dir: dir.to_owned(),
+                known: PLANTS.iter().map(|s| s.file).collect(),
+            });
         }
-        Err(format!(
-            "fmuGUID {guid} matches no plant: {} holds {}. The modelDescription, binary and \
-             resources come from different builds: rebuild the FMU with `cargo fmu`.",
-            dir.display(),
-            seen.join(", ")
-        ))
+        Err(InstantiateError::UnknownGuid {
+            guid: guid.to_owned(),
+            dir: dir.to_owned(),
+            seen,
+        })
     }
 }
 

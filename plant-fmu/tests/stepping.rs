@@ -77,7 +77,7 @@ fn an_unstable_step_is_an_error_with_the_reason_and_stays_one() {
         model.step(&values, h).unwrap();
     }
     values[0] = 1e9;
-    let first = model.step(&values, h).unwrap_err();
+    let first = model.step(&values, h).unwrap_err().to_string();
     assert!(
         first.contains("mjWARN_BADQACC") || first.contains("mjWARN_BADQVEL"),
         "{first}"
@@ -88,7 +88,7 @@ fn an_unstable_step_is_an_error_with_the_reason_and_stays_one() {
     assert!(t > 5.0 * h - 1e-12 && t < 6.0 * h + 1e-12, "{first}");
     values[0] = 0.0;
     for _ in 0..3 {
-        assert_eq!(model.step(&values, h).unwrap_err(), first);
+        assert_eq!(model.step(&values, h).unwrap_err().to_string(), first);
     }
 }
 

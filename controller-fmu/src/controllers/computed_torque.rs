@@ -27,6 +27,8 @@
 use std::borrow::Cow;
 use std::sync::OnceLock;
 
+use fmi2_export::ModelError;
+
 use crate::controller::{Controller, ControllerInfo, Factory, GENERATION_TOOL};
 use crate::variables::Variable;
 
@@ -350,7 +352,7 @@ pub struct ComputedTorque {
 }
 
 impl Controller for ComputedTorque {
-    fn configure(&mut self, v: &mut [f64]) -> Result<(), String> {
+    fn configure(&mut self, v: &mut [f64]) -> Result<(), ModelError> {
         self.arm = Arm::from_values(v);
         Ok(())
     }
@@ -365,7 +367,7 @@ impl Controller for ComputedTorque {
         v[TAU..TAU + 3].copy_from_slice(&tau);
     }
 
-    fn step(&mut self, _v: &[f64], _h: f64) -> Result<(), String> {
+    fn step(&mut self, _v: &[f64], _h: f64) -> Result<(), ModelError> {
         Ok(())
     }
 
@@ -373,7 +375,7 @@ impl Controller for ComputedTorque {
         Vec::new()
     }
 
-    fn set_state(&mut self, s: &[f64]) -> Result<(), String> {
+    fn set_state(&mut self, s: &[f64]) -> Result<(), ModelError> {
         fmi2_export::model::restore_no_state("computed_torque", s)
     }
 }

@@ -22,6 +22,7 @@
 use std::sync::OnceLock;
 
 use control_math::statespace::Ss;
+use fmi2_export::ModelError;
 
 use std::borrow::Cow;
 
@@ -141,7 +142,7 @@ pub fn compensator(
     alpha: f64,
     order: usize,
     s0: f64,
-) -> Result<Ss, String> {
+) -> Result<Ss, ModelError> {
     let mut z = pade_lag(a, b, alpha, s0, order)?;
     z.gain *= kc;
     realize(&z)
@@ -150,7 +151,7 @@ pub fn compensator(
 impl LinearLaw for FoLag {
     const LIMIT: usize = LIMIT;
 
-    fn realize(&mut self, v: &mut [f64]) -> Result<Realization, String> {
+    fn realize(&mut self, v: &mut [f64]) -> Result<Realization, ModelError> {
         let c = compensator(v[KC], v[A], v[B], v[ALPHA], v[ORDER] as usize, v[S0])?;
         self.prefilter = v[TAU_F] > 0.0;
         // The compensator's states follow the prefilter's (see `with_prefilter`).

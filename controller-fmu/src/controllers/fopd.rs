@@ -20,6 +20,7 @@
 use std::sync::OnceLock;
 
 use control_math::statespace::Ss;
+use fmi2_export::ModelError;
 
 use std::borrow::Cow;
 
@@ -233,7 +234,7 @@ pub fn oustaloup_transfer(
     n: usize,
     wl: f64,
     wh: f64,
-) -> Result<Ss, String> {
+) -> Result<Ss, ModelError> {
     let mut ora = oustaloup(mu, wl, wh, n)?;
     ora.gain *= kp * kd;
     Ok(realize(&ora)?.parallel(&Ss::gain(kp)))
@@ -246,7 +247,7 @@ impl Fopd {
 }
 
 impl Controller for Fopd {
-    fn configure(&mut self, v: &mut [f64]) -> Result<(), String> {
+    fn configure(&mut self, v: &mut [f64]) -> Result<(), ModelError> {
         let mu = v[MU];
         self.method = v[METHOD] as i32;
         self.kp = v[KP];
@@ -267,7 +268,7 @@ impl Controller for Fopd {
             return self.law.configure(sys, limits, 0..0, v[BIAS]);
         }
         if !(mu > 0.0 && mu <= 2.0) {
-            return Err(format!("mu = {mu} must be in (0, 2]"));
+            return Err(ModelError::bad_parameter("mu", mu, "must be in (0, 2]"));
         }
         let memory = (v[MEMORY] as usize).saturating_sub(1);
         if self.gl.m != memory || self.gl.mu != mu {
@@ -304,7 +305,7 @@ impl Controller for Fopd {
         v[U] = self.limits.clamp(u);
     }
 
-    fn step(&mut self, v: &[f64], h: f64) -> Result<(), String> {
+    fn step(&mut self, v: &[f64], h: f64) -> Result<(), ModelError> {
         match self.h {
             None => {
                 self.h = Some(h);
@@ -313,9 +314,7 @@ impl Controller for Fopd {
                 }
             }
             Some(h0) if (h - h0).abs() > 1e-9 * h0 => {
-                return Err(format!(
-                    "communicationStepSize = {h} differs from the first step {h0}; this FMU needs a fixed step (canHandleVariableCommunicationStepSize=\"false\")"
-                ));
+                return Err(ModelError::StepSizeChanged { h, first: h0 });
             }
             Some(_) => {}
         }
@@ -338,8 +337,10 @@ impl Controller for Fopd {
         s
     }
 
-    fn set_state(&mut self, s: &[f64]) -> Result<(), String> {
-        let (&h, rest) = s.split_first().ok_or("empty FOPD state")?;
+    fn set_state(&mut self, s: &[f64]) -> Result<(), ModelError> {
+        let (&h, rest) = s
+            .split_first()
+            .ok_or(ModelError::MalformedState("empty FOPD state"))?;
         self.h = (h > 0.0).then_some(h);
         if self.method == OUSTALOUP {
             self.law.set_state(rest)?;
@@ -347,13 +348,14 @@ impl Controller for Fopd {
         }
         let (&head, hist) = rest
             .split_first()
-            .ok_or("FOPD state lacks the history head")?;
+            .ok_or(ModelError::MalformedState("FOPD state lacks the history head"))?;
         let m = self.gl.m;
         if hist.len() != m || !(head >= 0.0 && head.fract() == 0.0 && (head as usize) < m.max(1)) {
-            return Err(format!(
-                "FOPD history has {} samples, expected {m}",
-                hist.len()
-            ));
+            return Err(ModelError::HistoryLength {
+                model: "FOPD",
+                expected: m,
+                got: hist.len(),
+            });
         }
         self.gl.buf[..m].copy_from_slice(hist);
         self.gl.buf[m..].copy_from_slice(hist);

@@ -14,6 +14,7 @@
 use std::sync::OnceLock;
 
 use control_math::statespace::Ss;
+use fmi2_export::ModelError;
 
 use std::borrow::Cow;
 
@@ -114,7 +115,7 @@ pub static INFO: ControllerInfo = ControllerInfo {
 pub struct Fopi;
 
 /// `Kp + Ki · ORA(s^{−α})` as a SISO system; the Oustaloup states come first.
-pub fn transfer(kp: f64, ki: f64, alpha: f64, n: usize, wl: f64, wh: f64) -> Result<Ss, String> {
+pub fn transfer(kp: f64, ki: f64, alpha: f64, n: usize, wl: f64, wh: f64) -> Result<Ss, ModelError> {
     let mut ora = oustaloup(-alpha, wl, wh, n)?;
     ora.gain *= ki;
     Ok(realize(&ora)?.parallel(&Ss::gain(kp)))
@@ -123,10 +124,10 @@ pub fn transfer(kp: f64, ki: f64, alpha: f64, n: usize, wl: f64, wh: f64) -> Res
 impl LinearLaw for Fopi {
     const LIMIT: usize = LIMIT;
 
-    fn realize(&mut self, v: &mut [f64]) -> Result<Realization, String> {
+    fn realize(&mut self, v: &mut [f64]) -> Result<Realization, ModelError> {
         let alpha = v[ALPHA];
         if !(alpha > 0.0 && alpha < 1.0) {
-            return Err(format!("alpha = {alpha} must be in (0, 1)"));
+            return Err(ModelError::bad_parameter("alpha", alpha, "must be in (0, 1)"));
         }
         let n = v[N] as usize;
         let sys = error_driven(&transfer(v[KP], v[KI], alpha, n, v[W_LOW], v[W_HIGH])?);

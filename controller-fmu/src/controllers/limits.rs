@@ -9,6 +9,8 @@
 //! The three variables (`limit`, `u_min`, `u_max`) are declared by [`variables`] and read back by
 //! [`Limits::read`], so their order is defined in one place.
 
+use fmi2_export::ModelError;
+
 use crate::variables::Variable;
 
 /// Limit settings read from the value array. The default is off, which is also what an
@@ -84,9 +86,14 @@ impl Limits {
     }
 
     /// Checks that the bounds are ordered when limiting is on.
-    pub fn validate(&self) -> Result<(), String> {
+    pub fn validate(&self) -> Result<(), ModelError> {
         if self.on && self.min > self.max {
-            return Err(format!("u_min = {} > u_max = {}", self.min, self.max));
+            return Err(ModelError::Unordered {
+                low: "u_min",
+                low_value: self.min,
+                high: "u_max",
+                high_value: self.max,
+            });
         }
         Ok(())
     }

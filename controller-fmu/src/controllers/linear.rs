@@ -5,6 +5,7 @@
 use std::ops::Range;
 
 use control_math::statespace::{Ss, error_feedback};
+use fmi2_export::ModelError;
 use nalgebra::DMatrix;
 
 use crate::controller::Controller;
@@ -52,10 +53,10 @@ impl Linear {
         limits: Limits,
         hold: Range<usize>,
         bias: f64,
-    ) -> Result<(), String> {
+    ) -> Result<(), ModelError> {
         limits.validate()?;
         if hold.end > sys.order() {
-            return Err("internal: anti-windup states out of range".into());
+            return Err(ModelError::Internal("anti-windup states out of range"));
         }
         match &mut self.block {
             Some(b) => b.set_system(sys),
@@ -77,8 +78,8 @@ impl Linear {
     }
 
     /// Sets the state (e.g. the prefilter or noise filter at the initial measurement).
-    pub fn set_state(&mut self, x: &[f64]) -> Result<(), String> {
-        self.block.as_mut().ok_or("not configured")?.set_state(x)
+    pub fn set_state(&mut self, x: &[f64]) -> Result<(), ModelError> {
+        configured(&mut self.block)?.set_state(x)
     }
 
     /// Zeroes the state.
@@ -98,16 +99,12 @@ impl Linear {
 
     /// One exact ZOH step; with limits on, the `hold` states keep their values if the output is
     /// saturated and their change would push it further out.
-    pub fn step(&mut self, r: f64, y: f64, h: f64) -> Result<(), String> {
+    pub fn step(&mut self, r: f64, y: f64, h: f64) -> Result<(), ModelError> {
         if !self.limits.on || self.hold.is_empty() {
-            return self
-                .block
-                .as_mut()
-                .ok_or("not configured")?
-                .step(&[r, y], h);
+            return configured(&mut self.block)?.step(&[r, y], h);
         }
         let u0 = self.unclamped(r, y);
-        let block = self.block.as_mut().ok_or("not configured")?;
+        let block = configured(&mut self.block)?;
         let before: Vec<f64> = block.state()[self.hold.clone()].to_vec();
         block.step(&[r, y], h)?;
         let sys = block.system();
@@ -124,6 +121,13 @@ impl Linear {
         }
         Ok(())
     }
+}
+
+/// The configured block, or why there is none yet.
+fn configured(block: &mut Option<Block>) -> Result<&mut Block, ModelError> {
+    block
+        .as_mut()
+        .ok_or(ModelError::NotConfigured("not configured"))
 }
 
 /// What [`LinearLaw::realize`] derives from the parameters: the two-input system, the states
@@ -147,7 +151,7 @@ pub trait LinearLaw: Default + Send {
     const LIMIT: usize;
 
     /// The realization for the parameters in `v`; may write calculated parameters into `v`.
-    fn realize(&mut self, v: &mut [f64]) -> Result<Realization, String>;
+    fn realize(&mut self, v: &mut [f64]) -> Result<Realization, ModelError>;
 
     /// Puts the state at its initial value for the inputs in `v`; by default all zero.
     fn initialize(&self, law: &mut Linear, _v: &[f64]) {
@@ -163,7 +167,7 @@ pub struct LinearController<L> {
 }
 
 impl<L: LinearLaw> Controller for LinearController<L> {
-    fn configure(&mut self, v: &mut [f64]) -> Result<(), String> {
+    fn configure(&mut self, v: &mut [f64]) -> Result<(), ModelError> {
         let r = self.spec.realize(v)?;
         let limits = Limits::read(v, L::LIMIT);
         self.law.configure(r.sys, limits, r.hold, r.bias)
@@ -177,7 +181,7 @@ impl<L: LinearLaw> Controller for LinearController<L> {
         v[U] = self.law.output(v[R], v[Y]);
     }
 
-    fn step(&mut self, v: &[f64], h: f64) -> Result<(), String> {
+    fn step(&mut self, v: &[f64], h: f64) -> Result<(), ModelError> {
         self.law.step(v[R], v[Y], h)
     }
 
@@ -185,7 +189,7 @@ impl<L: LinearLaw> Controller for LinearController<L> {
         self.law.state()
     }
 
-    fn set_state(&mut self, s: &[f64]) -> Result<(), String> {
+    fn set_state(&mut self, s: &[f64]) -> Result<(), ModelError> {
         self.law.set_state(s)
     }
 }

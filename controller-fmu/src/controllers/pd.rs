@@ -12,6 +12,7 @@ use std::sync::OnceLock;
 use control_math::statespace::Ss;
 use control_math::zpk::Zpk;
 use num_complex::Complex64;
+use fmi2_export::ModelError;
 
 use std::borrow::Cow;
 
@@ -102,9 +103,9 @@ pub static INFO: ControllerInfo = ControllerInfo {
 pub struct Pd;
 
 /// `kp (Td s + 1)/(TN s + 1)` as a SISO system.
-pub fn transfer(kp: f64, td: f64, tn: f64) -> Result<Ss, String> {
+pub fn transfer(kp: f64, td: f64, tn: f64) -> Result<Ss, ModelError> {
     if tn <= 0.0 {
-        return Err(format!("TN = {tn} must be > 0"));
+        return Err(ModelError::bad_parameter("TN", tn, "must be > 0"));
     }
     let poles = vec![Complex64::new(-1.0 / tn, 0.0)];
     let z = if td == 0.0 {
@@ -126,7 +127,7 @@ pub fn transfer(kp: f64, td: f64, tn: f64) -> Result<Ss, String> {
 impl LinearLaw for Pd {
     const LIMIT: usize = LIMIT;
 
-    fn realize(&mut self, v: &mut [f64]) -> Result<Realization, String> {
+    fn realize(&mut self, v: &mut [f64]) -> Result<Realization, ModelError> {
         Ok(Realization {
             sys: error_driven(&transfer(v[KP], v[TD], v[TN])?),
             hold: 0..0,

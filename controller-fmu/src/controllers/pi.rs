@@ -8,6 +8,8 @@
 use std::borrow::Cow;
 use std::sync::OnceLock;
 
+use fmi2_export::ModelError;
+
 use crate::controller::{Controller, ControllerInfo, Factory, GENERATION_TOOL};
 use crate::controllers::limits::{LimitSpec, Limits, OutputRange};
 use crate::controllers::siso::{self, R, Signals, U, Y};
@@ -94,7 +96,7 @@ impl Pi {
 }
 
 impl Controller for Pi {
-    fn configure(&mut self, v: &mut [f64]) -> Result<(), String> {
+    fn configure(&mut self, v: &mut [f64]) -> Result<(), ModelError> {
         let limits = Limits::read(v, LIMIT);
         limits.validate()?;
         self.kp = v[KP];
@@ -112,7 +114,7 @@ impl Controller for Pi {
         v[U] = self.limits.clamp(u);
     }
 
-    fn step(&mut self, v: &[f64], h: f64) -> Result<(), String> {
+    fn step(&mut self, v: &[f64], h: f64) -> Result<(), ModelError> {
         let e = v[R] - v[Y];
         let hold = self.limits.hold_integrator(self.unclamped(e), self.ki * e);
         if !hold {
@@ -125,13 +127,17 @@ impl Controller for Pi {
         vec![self.integral]
     }
 
-    fn set_state(&mut self, s: &[f64]) -> Result<(), String> {
+    fn set_state(&mut self, s: &[f64]) -> Result<(), ModelError> {
         match s {
             [x] => {
                 self.integral = *x;
                 Ok(())
             }
-            _ => Err(format!("PI state has 1 value, got {}", s.len())),
+            _ => Err(ModelError::StateLength {
+                model: "PI",
+                expected: 1,
+                got: s.len(),
+            }),
         }
     }
 }

@@ -15,6 +15,8 @@
 use std::borrow::Cow;
 use std::sync::OnceLock;
 
+use fmi2_export::ModelError;
+
 use crate::controller::{ControllerInfo, Factory, GENERATION_TOOL};
 use crate::controllers::limits::{LimitSpec, OutputRange};
 use crate::controllers::linear::{Linear, LinearController, LinearLaw, Realization};
@@ -100,17 +102,17 @@ pub static INFO: ControllerInfo = ControllerInfo {
 pub struct Pid;
 
 /// The realization described in the module docs.
-pub fn realization(kp: f64, ki: f64, kd: f64, tf: f64) -> Result<Ss, String> {
+pub fn realization(kp: f64, ki: f64, kd: f64, tf: f64) -> Result<Ss, ModelError> {
     if tf <= 0.0 {
-        return Err(format!("Tf = {tf} must be > 0"));
+        return Err(ModelError::bad_parameter("Tf", tf, "must be > 0"));
     }
-    pid_filtered_measurement(kp, ki, kd, tf).map_err(|e| e.to_string())
+    pid_filtered_measurement(kp, ki, kd, tf).map_err(ModelError::numerics)
 }
 
 impl LinearLaw for Pid {
     const LIMIT: usize = LIMIT;
 
-    fn realize(&mut self, v: &mut [f64]) -> Result<Realization, String> {
+    fn realize(&mut self, v: &mut [f64]) -> Result<Realization, ModelError> {
         Ok(Realization {
             sys: realization(v[KP], v[KI], v[KD], v[TF])?,
             hold: 0..1,

@@ -7,6 +7,8 @@
 use std::borrow::Cow;
 use std::sync::OnceLock;
 
+use fmi2_export::ModelError;
+
 use crate::controller::{Controller, ControllerInfo, Factory, GENERATION_TOOL};
 use crate::variables::Variable;
 
@@ -50,7 +52,7 @@ pub struct Sum {
 }
 
 impl Controller for Sum {
-    fn configure(&mut self, v: &mut [f64]) -> Result<(), String> {
+    fn configure(&mut self, v: &mut [f64]) -> Result<(), ModelError> {
         self.ka = v[KA];
         self.kb = v[KB];
         Ok(())
@@ -62,7 +64,7 @@ impl Controller for Sum {
         v[Y] = self.ka * v[A] + self.kb * v[B];
     }
 
-    fn step(&mut self, _v: &[f64], _h: f64) -> Result<(), String> {
+    fn step(&mut self, _v: &[f64], _h: f64) -> Result<(), ModelError> {
         Ok(())
     }
 
@@ -70,7 +72,7 @@ impl Controller for Sum {
         Vec::new()
     }
 
-    fn set_state(&mut self, s: &[f64]) -> Result<(), String> {
+    fn set_state(&mut self, s: &[f64]) -> Result<(), ModelError> {
         fmi2_export::model::restore_no_state("the sum", s)
     }
 }

@@ -18,6 +18,7 @@ use std::borrow::Cow;
 use std::sync::OnceLock;
 
 use control_math::waveform::Waveform;
+use fmi2_export::ModelError;
 
 use crate::controller::{Controller, ControllerInfo, Factory, GENERATION_TOOL};
 use crate::variables::Variable;
@@ -131,7 +132,7 @@ pub static INFO: ControllerInfo = ControllerInfo {
 };
 
 /// The waveform the parameters in `v` describe.
-pub fn from_parameters(v: &[f64]) -> Result<Waveform, String> {
+pub fn from_parameters(v: &[f64]) -> Result<Waveform, ModelError> {
     let time = v[TIME];
     Ok(match v[KIND] as i32 {
         0 => Waveform::Constant { value: v[VALUE] },
@@ -157,7 +158,13 @@ pub fn from_parameters(v: &[f64]) -> Result<Waveform, String> {
             slope: v[SLOPE],
             final_value: (v[LIMITED] != 0.0).then_some(v[FINAL]),
         },
-        k => return Err(format!("kind = {k} is not one of 0..4 ({})", KINDS.join(", "))),
+        k => {
+            return Err(ModelError::BadParameter {
+                name: "kind".into(),
+                value: f64::from(k),
+                rule: format!("is not one of 0..4 ({})", KINDS.join(", ")).into(),
+            });
+        }
     })
 }
 
@@ -180,7 +187,7 @@ impl Default for Source {
 }
 
 impl Controller for Source {
-    fn configure(&mut self, v: &mut [f64]) -> Result<(), String> {
+    fn configure(&mut self, v: &mut [f64]) -> Result<(), ModelError> {
         self.waveform = from_parameters(v)?;
         Ok(())
     }
@@ -195,7 +202,7 @@ impl Controller for Source {
         self.time = time;
     }
 
-    fn step(&mut self, _v: &[f64], _h: f64) -> Result<(), String> {
+    fn step(&mut self, _v: &[f64], _h: f64) -> Result<(), ModelError> {
         Ok(())
     }
 
@@ -203,7 +210,7 @@ impl Controller for Source {
         Vec::new()
     }
 
-    fn set_state(&mut self, s: &[f64]) -> Result<(), String> {
+    fn set_state(&mut self, s: &[f64]) -> Result<(), ModelError> {
         fmi2_export::model::restore_no_state("the waveform", s)
     }
 }

@@ -11,26 +11,86 @@
 //! approximation is meant for, and no unstable controller pole.
 
 use control_math::zpk::Zpk;
+use fmi2_export::ModelError;
+use num_complex::Complex64;
+
+/// Why an approximation is not available for the parameters asked for.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum ApproxError {
+    /// Oustaloup's order outside `0 < |alpha| < 1`.
+    #[error("Oustaloup needs 0 < |alpha| < 1, got {alpha}")]
+    OustaloupOrder {
+        /// The fractional order.
+        alpha: f64,
+    },
+    /// Oustaloup's band is empty or not positive.
+    #[error("Oustaloup band needs 0 < w_low < w_high, got [{low}, {high}]")]
+    OustaloupBand {
+        /// The lower edge, rad/s.
+        low: f64,
+        /// The upper edge, rad/s.
+        high: f64,
+    },
+    /// No zero/pole pair asked for.
+    #[error("Oustaloup order N must be at least 1")]
+    OustaloupPairs,
+    /// A lag/lead whose coefficients or expansion point are not positive.
+    #[error(
+        "need a > 0, b > 0, alpha > 0, s0 > 0; got a = {a}, b = {b}, alpha = {alpha}, s0 = {s0}"
+    )]
+    LagParameters {
+        /// Lead time constant.
+        a: f64,
+        /// Lag time constant.
+        b: f64,
+        /// Fractional order.
+        alpha: f64,
+        /// Expansion point.
+        s0: f64,
+    },
+    /// A Padé order outside 1..=12.
+    #[error("Padé order must be in 1..=12, got {n}")]
+    PadeOrder {
+        /// The order asked for.
+        n: usize,
+    },
+    /// The approximant would make an unstable controller.
+    #[error("the order-{n} Padé approximant about s0 = {s0} has an unstable pole {pole}")]
+    UnstablePole {
+        /// The order.
+        n: usize,
+        /// The expansion point.
+        s0: f64,
+        /// The first pole in the closed right half-plane.
+        pole: Complex64,
+    },
+    /// control-math's approximation failed.
+    #[error(transparent)]
+    Design(#[from] control_math::Error),
+}
+
+impl From<ApproxError> for ModelError {
+    fn from(e: ApproxError) -> Self {
+        ModelError::numerics(e)
+    }
+}
 
 /// Oustaloup's approximation of `s^α`, `0 < |α| < 1`, with `n` zero/pole pairs on [ωl, ωh].
 ///
 /// |α| < 1 is required because eq. (6) approximates a fractional power only; integer parts are
 /// realized exactly by the controllers themselves.
-pub fn oustaloup(alpha: f64, wl: f64, wh: f64, n: usize) -> Result<Zpk, String> {
+pub fn oustaloup(alpha: f64, wl: f64, wh: f64, n: usize) -> Result<Zpk, ApproxError> {
     if !(alpha != 0.0 && alpha.abs() < 1.0) {
-        return Err(format!("Oustaloup needs 0 < |alpha| < 1, got {alpha}"));
+        return Err(ApproxError::OustaloupOrder { alpha });
     }
     if !(wl > 0.0 && wh > wl && wh.is_finite()) {
-        return Err(format!(
-            "Oustaloup band needs 0 < w_low < w_high, got [{wl}, {wh}]"
-        ));
+        return Err(ApproxError::OustaloupBand { low: wl, high: wh });
     }
     if n == 0 {
-        return Err("Oustaloup order N must be at least 1".into());
+        return Err(ApproxError::OustaloupPairs);
     }
-    control_math::approx::oustaloup(alpha, n, wl, wh)
-        .map(|o| o.zpk)
-        .map_err(|e| e.to_string())
+    Ok(control_math::approx::oustaloup(alpha, n, wl, wh)?.zpk)
 }
 
 /// The [n/n] Padé approximant of the FO lag/lead `((as+1)/(bs+1))^α` about s = s0 (unit gain:
@@ -39,21 +99,16 @@ pub fn oustaloup(alpha: f64, wl: f64, wh: f64, n: usize) -> Result<Zpk, String> 
 /// Fails for an order beyond 12 (the approximant's coefficients are then ill-conditioned) and
 /// if the result has a pole in the closed right half-plane (an unstable controller would be
 /// worse than no approximation).
-pub fn pade_lag(a: f64, b: f64, alpha: f64, s0: f64, n: usize) -> Result<Zpk, String> {
+pub fn pade_lag(a: f64, b: f64, alpha: f64, s0: f64, n: usize) -> Result<Zpk, ApproxError> {
     if !(a > 0.0 && b > 0.0 && alpha > 0.0 && s0 > 0.0) {
-        return Err(format!(
-            "need a > 0, b > 0, alpha > 0, s0 > 0; got a = {a}, b = {b}, alpha = {alpha}, s0 = {s0}"
-        ));
+        return Err(ApproxError::LagParameters { a, b, alpha, s0 });
     }
     if n == 0 || n > 12 {
-        return Err(format!("Padé order must be in 1..=12, got {n}"));
+        return Err(ApproxError::PadeOrder { n });
     }
-    let z =
-        control_math::approx::pade_fo_lag(1.0, a, b, alpha, n, s0).map_err(|e| e.to_string())?;
-    if let Some(p) = z.poles.iter().find(|p| p.re >= 0.0) {
-        return Err(format!(
-            "the order-{n} Padé approximant about s0 = {s0} has an unstable pole {p}"
-        ));
+    let z = control_math::approx::pade_fo_lag(1.0, a, b, alpha, n, s0)?;
+    if let Some(&pole) = z.poles.iter().find(|p| p.re >= 0.0) {
+        return Err(ApproxError::UnstablePole { n, s0, pole });
     }
     Ok(z)
 }
@@ -75,7 +130,6 @@ pub fn gl_weights(mu: f64, len: usize) -> Vec<f64> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use num_complex::Complex64;
 
     #[test]
     fn pade_about_two_reproduces_paper_000_eq_16() {
@@ -107,7 +161,12 @@ mod tests {
         let exact = kc * ((0.0114243 * 2.0 + 1.0) / (21.7816 * 2.0 + 1.0f64)).powf(0.503186);
         let at_s0 = kc * z.eval(Complex64::new(2.0, 0.0)).re;
         assert!((at_s0 - exact).abs() < 1e-12 * exact);
-        assert!(pade_lag(0.0114243, 21.7816, 0.503186, 2.0, 13).is_err());
+        assert_eq!(
+            pade_lag(0.0114243, 21.7816, 0.503186, 2.0, 13)
+                .unwrap_err()
+                .to_string(),
+            "Padé order must be in 1..=12, got 13"
+        );
     }
 
     #[test]
@@ -121,8 +180,14 @@ mod tests {
         let deg = |w: f64| z.eval(Complex64::new(0.0, w)).arg().to_degrees();
         assert!((deg(wc) + 63.0).abs() < 3.0, "{}", deg(wc));
         assert!((deg(0.5) + 63.0).abs() < 9.0 && (deg(0.5) - deg(20.0)).abs() < 1e-9);
-        assert!(oustaloup(1.0, 0.1, 100.0, 4).is_err());
-        assert!(oustaloup(0.5, 10.0, 1.0, 4).is_err());
+        assert_eq!(
+            oustaloup(1.0, 0.1, 100.0, 4).unwrap_err().to_string(),
+            "Oustaloup needs 0 < |alpha| < 1, got 1"
+        );
+        assert_eq!(
+            oustaloup(0.5, 10.0, 1.0, 4).unwrap_err().to_string(),
+            "Oustaloup band needs 0 < w_low < w_high, got [10, 1]"
+        );
     }
 
     #[test]

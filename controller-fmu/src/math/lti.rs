@@ -10,14 +10,17 @@
 //! approximations' zeros and poles spread over several decades, where a single companion form
 //! would be badly conditioned.
 
+use std::sync::Arc;
+
 use control_math::statespace::Ss;
 use control_math::zpk::Zpk;
+use fmi2_export::ModelError;
 use nalgebra::DMatrix;
 use num_complex::Complex64;
 
-/// The cascade realization of `z`, with the error as an FMU message.
-pub fn realize(z: &Zpk) -> Result<Ss, String> {
-    Ss::from_zpk(z).map_err(|e| e.to_string())
+/// The cascade realization of `z`, with the error as an FMU's.
+pub fn realize(z: &Zpk) -> Result<Ss, ModelError> {
+    Ss::from_zpk(z).map_err(ModelError::numerics)
 }
 
 /// Transfer matrix entry (output i, input j) at s: `C (sI − A)⁻¹ B + D`, for checking a
@@ -90,13 +93,12 @@ impl Block {
     }
 
     /// Sets the state; fails on a length mismatch.
-    pub fn set_state(&mut self, x: &[f64]) -> Result<(), String> {
+    pub fn set_state(&mut self, x: &[f64]) -> Result<(), ModelError> {
         if x.len() != self.x.len() {
-            return Err(format!(
-                "state has {} entries, expected {}",
-                x.len(),
-                self.x.len()
-            ));
+            return Err(ModelError::StateEntries {
+                expected: self.x.len(),
+                got: x.len(),
+            });
         }
         self.x.copy_from_slice(x);
         Ok(())
@@ -112,16 +114,16 @@ impl Block {
     }
 
     /// Advances by h with `u` held; recomputes Φ, Γ only when h changes.
-    pub fn step(&mut self, u: &[f64], h: f64) -> Result<(), String> {
+    pub fn step(&mut self, u: &[f64], h: f64) -> Result<(), ModelError> {
         let n = self.x.len();
         if n == 0 {
             return Ok(());
         }
         if self.cache.as_ref().is_none_or(|d| d.h != h) {
-            let (phi, gamma) = self
-                .sys
-                .zoh(h)
-                .map_err(|e| format!("the discretization at h = {h} failed: {e}"))?;
+            let (phi, gamma) = self.sys.zoh(h).map_err(|e| ModelError::Discretization {
+                h,
+                cause: Arc::new(e),
+            })?;
             // nalgebra stores column-major: the transpose's storage is the row-major order.
             self.cache = Some(Discrete {
                 h,
@@ -130,7 +132,7 @@ impl Block {
             });
         }
         let Some(d) = &self.cache else {
-            return Err("internal: no discretization".into());
+            return Err(ModelError::Internal("no discretization"));
         };
         let m = self.sys.b.ncols();
         for i in 0..n {
@@ -147,7 +149,7 @@ impl Block {
         if self.x.iter().all(|x| x.is_finite()) {
             Ok(())
         } else {
-            Err("the controller state became non-finite".into())
+            Err(ModelError::NonFiniteState("controller"))
         }
     }
 }

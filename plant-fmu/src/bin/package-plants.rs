@@ -42,7 +42,7 @@ impl Packager for Plants {
     }
 
     fn describe(id: &str, options: &Options) -> Result<Info, PackageError> {
-        let info = registry::describe(spec(id)?, models(options)).map_err(PackageError)?;
+        let info = registry::describe(spec(id)?, models(options))?;
         Ok(Info::Shared(Arc::new(info)))
     }
 
