@@ -3,7 +3,7 @@
 //! evaluate) at the instance's time, bit for bit, for every kind and at the boundary instants;
 //! `sum` is `ka·a + kb·b` with direct feedthrough.
 
-mod common;
+use crate::common;
 
 use common::Fmu;
 use control_math::waveform::Waveform;

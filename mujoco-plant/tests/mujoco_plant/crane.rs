@@ -2,7 +2,7 @@
 // Test helpers outside #[test] functions panic on failure by design.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
-mod common;
+use crate::common;
 
 use common::{fit_integrator_lag, model, paper002_input, rel, zero_crossing_frequency};
 use mujoco_plant::Plant;

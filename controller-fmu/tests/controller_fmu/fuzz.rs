@@ -3,7 +3,7 @@
 //! never return fmi2Fatal (that would mean a contained panic: a bug), and must never hand out a
 //! non-finite output.
 
-mod common;
+use crate::common;
 
 use std::ffi::{CString, c_char};
 

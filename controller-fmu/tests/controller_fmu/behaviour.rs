@@ -1,7 +1,7 @@
 //! Run-time behaviour through the C API: concurrency, FMU states, step-size handling, declared
 //! dependencies, resource locations and packaged start values.
 
-mod common;
+use crate::common;
 
 use std::ffi::c_char;
 

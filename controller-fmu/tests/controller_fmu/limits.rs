@@ -15,7 +15,7 @@
 //! Always: with limit on the output never leaves [u_min, u_max]; with limit off, any u_min/u_max
 //! change nothing (bit for bit), and where an analytic law exists the output follows it.
 
-mod common;
+use crate::common;
 
 use common::Fmu;
 use controller_fmu::capi::fmi2SetBoolean;

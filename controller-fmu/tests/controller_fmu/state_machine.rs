@@ -1,6 +1,6 @@
 //! The FMI 2.0 CS state machine and argument checks, through the C API.
 
-mod common;
+use crate::common;
 
 use std::ffi::CString;
 

@@ -1,0 +1,6 @@
+//! The integration tests of this crate, in one test binary (one link instead of 3): one
+//! module per concern.
+
+mod approximations;
+mod reference;
+mod solvers;
