@@ -11,11 +11,16 @@ use super::FmiError;
 use super::library::Library;
 use super::logger::{LogSink, cosim_fmi2_logger};
 use super::model_description::ModelDescription;
+use super::state::SavedState;
 use super::status_name;
 use fmi2_abi::{
     FMI2_CO_SIMULATION, FMI2_FALSE, FMI2_FATAL, FMI2_OK, FMI2_TRUE, FMI2_WARNING, fmi2Boolean,
-    fmi2CallbackFunctions, fmi2Component, fmi2Status, fmi2ValueReference,
+    fmi2CallbackFunctions, fmi2Component, fmi2FMUstate, fmi2Status, fmi2ValueReference,
 };
+
+/// Gives every instance of the process its own number, so a state handle is never restored
+/// into an instance that did not save it.
+static NEXT_ID: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(1);
 
 /// The importer-side view of the FMI 2.0 CS state machine.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -37,6 +42,12 @@ pub struct Instance {
     name: String,
     state: State,
     time: f64,
+    id: u64,
+    /// `canGetAndSetFMUstate` and `canSerializeFMUstate` as the description declares them.
+    can_save: bool,
+    can_serialize: bool,
+    /// States saved as handles (the FMU cannot serialize), freed with the instance.
+    saved: Vec<fmi2FMUstate>,
     // Both must outlive the component: the FMU keeps pointers to them.
     _callbacks: Box<fmi2CallbackFunctions>,
     sink: Box<LogSink>,
@@ -120,6 +131,10 @@ impl Instance {
             name: name.to_string(),
             state: State::Instantiated,
             time: 0.0,
+            id: NEXT_ID.fetch_add(1, std::sync::atomic::Ordering::Relaxed),
+            can_save: md.can_get_and_set_state,
+            can_serialize: md.can_serialize_state,
+            saved: Vec::new(),
             _callbacks: callbacks,
             sink,
         })
@@ -375,10 +390,119 @@ impl Instance {
     }
 }
 
+/// FMU states (FMI 2.0 §2.1.8).
+impl Instance {
+    /// States in which a state may be saved or restored.
+    const STATEFUL: [State; 4] = [
+        State::Instantiated,
+        State::InitializationMode,
+        State::StepComplete,
+        State::Terminated,
+    ];
+
+    /// Whether a saved state can be serialized to bytes (`canSerializeFMUstate`).
+    pub fn can_serialize_state(&self) -> bool {
+        self.can_serialize && self.library.state.is_some()
+    }
+
+    fn state_functions(&self, function: &'static str) -> Result<crate::state::StateFunctions, FmiError> {
+        match self.library.state {
+            Some(f) if self.can_save => Ok(f),
+            _ => Err(FmiError::Usage(format!(
+                "{function}: instance '{}' cannot save its state: its FMU does not declare \
+                 canGetAndSetFMUstate=\"true\" (or lacks the FMU-state functions)",
+                self.name
+            ))),
+        }
+    }
+
+    /// Saves the complete state: as bytes when the FMU can serialize it (`serialize` and
+    /// `canSerializeFMUstate`), else as a handle the instance keeps.
+    pub fn save_state(&mut self, serialize: bool) -> Result<SavedState, FmiError> {
+        self.expect_state("fmi2GetFMUstate", &Self::STATEFUL)?;
+        let f = self.state_functions("fmi2GetFMUstate")?;
+        let mut handle: fmi2FMUstate = std::ptr::null_mut();
+        // SAFETY: the component is live; a null handle asks the FMU for a new state.
+        let status = unsafe { (f.get)(self.component, &mut handle) };
+        self.check("fmi2GetFMUstate", status)?;
+        if !(serialize && self.can_serialize) {
+            self.saved.push(handle);
+            return Ok(SavedState::Handle {
+                instance: self.id,
+                slot: self.saved.len() - 1,
+            });
+        }
+        let bytes = self.serialize(handle);
+        // SAFETY: the handle came from fmi2GetFMUstate above and is freed once.
+        let status = unsafe { (f.free)(self.component, &mut handle) };
+        let bytes = bytes?;
+        self.check("fmi2FreeFMUstate", status)?;
+        Ok(SavedState::Bytes(bytes))
+    }
+
+    fn serialize(&mut self, handle: fmi2FMUstate) -> Result<Vec<u8>, FmiError> {
+        let f = self.state_functions("fmi2SerializeFMUstate")?;
+        let mut size = 0usize;
+        // SAFETY: the component and the handle are live.
+        let status = unsafe { (f.size)(self.component, handle, &mut size) };
+        self.check("fmi2SerializedFMUstateSize", status)?;
+        let mut bytes = vec![0u8; size];
+        // SAFETY: `bytes` has the `size` bytes the FMU asked for.
+        let status =
+            unsafe { (f.serialize)(self.component, handle, bytes.as_mut_ptr().cast(), size) };
+        self.check("fmi2SerializeFMUstate", status)?;
+        Ok(bytes)
+    }
+
+    /// Puts the instance back into a saved state.
+    pub fn restore_state(&mut self, saved: &SavedState) -> Result<(), FmiError> {
+        self.expect_state("fmi2SetFMUstate", &Self::STATEFUL)?;
+        let f = self.state_functions("fmi2SetFMUstate")?;
+        match saved {
+            SavedState::Handle { instance, slot } => {
+                let handle = match self.saved.get(*slot) {
+                    Some(h) if *instance == self.id => *h,
+                    _ => {
+                        return Err(FmiError::Usage(format!(
+                            "fmi2SetFMUstate: the state was saved by another instance than \
+                             '{}', and its FMU cannot serialize states (canSerializeFMUstate)",
+                            self.name
+                        )));
+                    }
+                };
+                // SAFETY: the handle is one this component saved and has not freed.
+                let status = unsafe { (f.set)(self.component, handle) };
+                self.check("fmi2SetFMUstate", status)
+            }
+            SavedState::Bytes(bytes) => {
+                let mut handle: fmi2FMUstate = std::ptr::null_mut();
+                // SAFETY: `bytes` is a live slice of its length; a null handle asks for a new
+                // state.
+                let status = unsafe {
+                    (f.deserialize)(self.component, bytes.as_ptr().cast(), bytes.len(), &mut handle)
+                };
+                self.check("fmi2DeSerializeFMUstate", status)?;
+                // SAFETY: the handle came from fmi2DeSerializeFMUstate above.
+                let status = unsafe { (f.set)(self.component, handle) };
+                // SAFETY: freed once, whatever fmi2SetFMUstate returned.
+                let freed = unsafe { (f.free)(self.component, &mut handle) };
+                self.check("fmi2SetFMUstate", status)?;
+                self.check("fmi2FreeFMUstate", freed)
+            }
+        }
+    }
+}
+
 impl Drop for Instance {
     fn drop(&mut self) {
         if self.state == State::StepComplete {
             let _ = self.terminate();
+        }
+        if let Some(f) = self.library.state {
+            for mut s in self.saved.drain(..) {
+                // SAFETY: each handle came from this component's fmi2GetFMUstate, freed once.
+                unsafe { (f.free)(self.component, &mut s) };
+            }
         }
         // SAFETY: component came from fmi2Instantiate and is freed exactly once.
         unsafe { (self.library.free_instance)(self.component) };

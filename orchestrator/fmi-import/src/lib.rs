@@ -10,6 +10,7 @@ pub mod instance;
 pub mod library;
 pub mod logger;
 pub mod model_description;
+pub mod state;
 
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -17,6 +18,7 @@ use std::sync::Arc;
 pub use instance::Instance;
 pub use library::Library;
 pub use model_description::{Causality, ModelDescription, ScalarVariable, Variability};
+pub use state::SavedState;
 
 /// The C name of a status an FMU returned, for messages; a value outside the enum is possible
 /// from a broken FMU and is named as such.

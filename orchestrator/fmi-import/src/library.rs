@@ -10,6 +10,8 @@ use fmi2_abi::{
     fmi2TerminateTYPE,
 };
 
+use crate::state::StateFunctions;
+
 /// The resolved entry points. The `libloading::Library` is kept so the pointers stay valid.
 pub struct Library {
     pub(crate) instantiate: fmi2InstantiateTYPE,
@@ -27,6 +29,9 @@ pub struct Library {
     pub(crate) set_integer: fmi2SetIntegerTYPE,
     pub(crate) set_boolean: fmi2SetBooleanTYPE,
     pub(crate) do_step: fmi2DoStepTYPE,
+    /// The FMU-state functions, when the binary exports all six (an FMU that declares
+    /// `canGetAndSetFMUstate="false"` need not).
+    pub(crate) state: Option<StateFunctions>,
     pub(crate) version: String,
     _library: libloading::Library,
 }
@@ -73,6 +78,7 @@ impl Library {
                 set_integer: *library.get(b"fmi2SetInteger\0")?,
                 set_boolean: *library.get(b"fmi2SetBoolean\0")?,
                 do_step: *library.get(b"fmi2DoStep\0")?,
+                state: StateFunctions::resolve(&library),
                 version,
                 _library: library,
             })

@@ -96,6 +96,10 @@ pub struct ModelDescription {
     /// `canBeInstantiatedOnlyOncePerProcess`: a second instance needs its own copy of the
     /// binary.
     pub instantiate_once: bool,
+    /// `canGetAndSetFMUstate`: the instance can save and restore its state.
+    pub can_get_and_set_state: bool,
+    /// `canSerializeFMUstate`: a saved state can be turned into bytes and back.
+    pub can_serialize_state: bool,
     pub variables: Vec<ScalarVariable>,
     pub default_experiment: DefaultExperiment,
     /// `<ModelStructure><Outputs>`: per output (index into `variables`), the variables it
@@ -231,6 +235,8 @@ impl ModelDescription {
             can_handle_variable_step: cs.attribute("canHandleVariableCommunicationStepSize")
                 == Some("true"),
             instantiate_once: cs.attribute("canBeInstantiatedOnlyOncePerProcess") == Some("true"),
+            can_get_and_set_state: cs.attribute("canGetAndSetFMUstate") == Some("true"),
+            can_serialize_state: cs.attribute("canSerializeFMUstate") == Some("true"),
             variables,
             default_experiment,
             warnings,
