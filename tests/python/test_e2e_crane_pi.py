@@ -69,7 +69,8 @@ def test_crane_pi_run_csv_metrics_and_zenoh(tmp_path, cosim_bin):
     assert len(rows) == 1001
     ix, ir = header.index("plant.x [m]"), header.index("ref.x [m]")
     final_x = rows[-1][ix]
-    # The payload swing moves x by a few mm (see tests/tests/e2e_crane_pi.rs): mean of the last 2 s.
+    # The payload swing moves x by a few mm (see tests/tests/integration/e2e_crane_pi.rs): mean of
+    # the last 2 s.
     tail = [r[ix] for r in rows[-201:]]
     assert abs(sum(tail) / len(tail) - 0.27) < 0.27 * 0.01, f"x does not settle at the 0.27 m reference"
     assert abs(final_x - 0.27) < 0.27 * 0.03, f"final x {final_x} m does not reach the 0.27 m reference"

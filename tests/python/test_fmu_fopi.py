@@ -79,7 +79,8 @@ def test_step_response_is_within_four_percent_of_the_true_fractional_pi():
 
 def test_frequency_error_of_oustaloup_inside_its_band():
     # The numbers stated in controller-fmu/README.md (asserted for the FMU's own state-space
-    # system in controller-fmu/tests/frequency.rs): s^-α and the whole law Kp + Ki s^-α.
+    # system in controller-fmu/tests/controller_fmu/frequency.rs): s^-α and the whole law
+    # Kp + Ki s^-α.
     from test_fmu_fo_lag import max_errors, zpk_at
 
     k, z, p = oustaloup(-ALPHA, 0.1, 100.0, 4)

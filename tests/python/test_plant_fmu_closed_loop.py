@@ -7,7 +7,7 @@
 (b) libcosim's own fixed-step master couples crane3d.fmu and pi.fmu with
     `connect_real_variables` and runs the crane_pi experiment to completion.
 
-The engine's order (orchestrator/src/engine.rs, `Engine::new` and `Engine::run`):
+The engine's order (orchestrator/core/src/engine.rs, `Engine::from_system` and `Engine::run`):
 - set-up: the plant is built and its initial joint positions set; each controller is
   instantiated, `fmi2SetupExperiment(0, stop_time)`, `fmi2EnterInitializationMode`, its scenario
   parameters set. Then, with the bus holding time 0, the references at 0 and the plant outputs at
@@ -46,7 +46,7 @@ SCENARIOS = ROOT / "scenarios"
 # --- the scenario's signals -------------------------------------------------------------------
 
 def waveform(spec: dict):
-    """orchestrator/src/scenario.rs `Waveform::value` for the kinds the scenarios here use."""
+    """control-math/src/waveform.rs `Waveform::value` for the kinds the scenarios here use."""
     kind = spec["kind"]
     if kind == "constant":
         return lambda t: spec["value"]

@@ -1,6 +1,7 @@
 """Same physics as the native plant: each plant FMU, driven by FMPy's `simulate_fmu` with a
 deterministic input sequence, returns the native plant API's trajectory bit for bit; and the
-crane FMU identifies as paper 002's Table 1 with the procedure of mujoco-plant/tests/crane.rs.
+crane FMU identifies as paper 002's Table 1 with the procedure of
+mujoco-plant/tests/mujoco_plant/crane.rs.
 
 The native trajectory comes from mujoco-plant's `replay` example, which steps `Plant` with the
 same input values read from a CSV (Python's `repr` and Rust's `f64` parser round-trip exactly).
@@ -30,7 +31,8 @@ from fmpy import read_model_description, simulate_fmu
 
 from conftest import ROOT, plant_fmu
 
-#: Paper 002, Table 1: (K, T) of K/(s(Ts+1)) per axis, as in mujoco-plant/tests/crane.rs.
+#: Paper 002, Table 1: (K, T) of K/(s(Ts+1)) per axis, as in
+#: mujoco-plant/tests/mujoco_plant/crane.rs.
 TABLE1 = {"x": (0.3075, 0.1906), "y": (0.3176, 0.1066)}
 #: crane.rs's tolerance on K and T (relative), with its reasoning there.
 TABLE1_TOLERANCE = 0.02
@@ -127,8 +129,8 @@ def test_fmu_steps_bit_for_bit_like_the_native_plant(fmu, replay_bin, tmp_path):
 
 
 # --- paper 002's identification on the FMU ----------------------------------------------------
-# The least-squares fit of mujoco-plant/tests/common/mod.rs, line for line: output-error
-# Gauss-Newton with a finite-difference Jacobian and step halving, started from the
+# The least-squares fit of mujoco-plant/tests/mujoco_plant/common/mod.rs, line for line:
+# output-error Gauss-Newton with a finite-difference Jacobian and step halving, started from the
 # equation-error estimate.
 
 def integrator_lag_response(k, t, u, h):

@@ -8,7 +8,7 @@
     x ends within 2 % of the 0.27 m reference.
 (c) FMPy runs the same archive twice, and both agree with libcosim step by step:
     - a low-level loop over the archive's FMUs (fmpy.fmi2.FMU2Slave) in libcosim's fixed-step
-      semantics (orchestrator/src/ssp/export.rs, "Timing"): start values, then in initialization
+      semantics (orchestrator/ssp/src/export.rs, "Timing"): start values, then in initialization
       mode one output→input transfer per component, exit; each step k every component steps
       from t_k = k·h_ns/1e9 by t_{k+1} − t_k with the inputs of the previous transfer, then
       all outputs are transferred. Same binaries, same inputs, same doubles: the tolerance is

@@ -4,7 +4,7 @@ Each scenario is exported with `cosim export-ssp`, run in libcosimpy (`from_ssp_
 base step of its osp:FixedStepAlgorithm annotation) and in `cosim run`. The plant's outputs
 must agree to 1e-9 after every communication step (in practice they are the same doubles: the
 same FMU binaries, the same inputs, libcosim's integer-nanosecond time points and its
-initialization; see orchestrator/src/engine.rs, "Jacobi").
+initialization; see orchestrator/core/src/engine.rs, "Jacobi").
 """
 
 from __future__ import annotations

@@ -7,7 +7,7 @@ first-order-lag plant, and `cosim run` closes the loop from a general-form TOML 
     loop). The response equals the discrete solution of the loop computed here exactly as the
     FMUs compute it.
 (b) SSP: the same three-FMU system written by hand (SystemStructure.ssd + resources/*.fmu, the
-    OSP annotations spelled as orchestrator/src/ssp/write.rs documents). libcosimpy runs it and
+    OSP annotations spelled as orchestrator/ssp/src/write.rs documents). libcosimpy runs it and
     agrees with the TOML run; `cosim run X.ssp` must give the TOML run's signals exactly.
 (c) Tolerance: the lag's modelDescription.xml bent the ways real-world FMUs bend FMI 2.0 loads
     with exactly one warning naming the deviation; what would run wrong is refused.

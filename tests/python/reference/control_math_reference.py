@@ -1,4 +1,4 @@
-"""Reference numbers for control-math/tests/*.rs, computed with python-control / scipy.
+"""Reference numbers for control-math/tests/control_math/*.rs, computed with python-control / scipy.
 
 Run: .venv/bin/python tests/python/reference/control_math_reference.py
 The printed values are pasted (with this file named) into the Rust tests.
