@@ -130,7 +130,8 @@ def zpk_at(k, zeros, poles):
 def test_frequency_error_of_eq_16_against_the_exact_compensator():
     # The numbers stated in controller-fmu/README.md (the Rust test
     # tests/controller_fmu/frequency.rs asserts the same for the state-space system the FMU steps).
-    # numpy's complex power is the principal branch, as for C(jω) on the right half of the arguments it takes here.
+    # numpy's complex power is the principal branch, as for C(jω) on the right half of the
+    # arguments it takes here.
     exact = lambda s: KC * ((A * s + 1) / (B * s + 1)) ** ALPHA  # noqa: E731
     approx = zpk_at(*pade_about())
     for band, stated in {(0.1, 100.0): (0.386, 5.46), (0.3, 40.0): (0.376, 2.35), (1.0, 10.0): (0.0519, 0.193)}.items():
