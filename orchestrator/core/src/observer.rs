@@ -12,7 +12,7 @@
 
 use std::time::Duration;
 
-use crate::engine::Signal;
+use crate::system::model::Signal;
 
 /// Why an observer could not record.
 #[derive(Debug, thiserror::Error)]
@@ -211,6 +211,56 @@ impl Observer for Pacer {
                 break;
             }
             std::thread::sleep(wait.min(Duration::from_millis(50)));
+        }
+        Ok(())
+    }
+}
+
+/// Every row in memory, column-major: one vector per signal, plus the communication point of
+/// each row. What [`crate::session::Session::rows`] hands out.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Columns {
+    pub signals: Vec<Signal>,
+    /// The communication point (k) of each row.
+    pub points: Vec<u64>,
+    /// One vector per signal, in the order of `signals`.
+    pub columns: Vec<Vec<f64>>,
+}
+
+impl Columns {
+    /// The number of rows.
+    pub fn rows(&self) -> usize {
+        self.points.len()
+    }
+
+    /// The values of one signal, by name.
+    pub fn column(&self, name: &str) -> Option<&[f64]> {
+        let j = self.signals.iter().position(|s| s.name == name)?;
+        Some(&self.columns[j])
+    }
+
+    /// Drops the rows from communication point `point` on (after a restore to that point).
+    pub fn truncate_at(&mut self, point: u64) {
+        let keep = self.points.partition_point(|&k| k < point);
+        self.points.truncate(keep);
+        for c in &mut self.columns {
+            c.truncate(keep);
+        }
+    }
+}
+
+impl Observer for Columns {
+    fn start(&mut self, signals: &[Signal]) -> Result<(), RecordingError> {
+        self.signals = signals.to_vec();
+        self.points.clear();
+        self.columns = vec![Vec::new(); signals.len()];
+        Ok(())
+    }
+
+    fn step(&mut self, step: u64, values: &[f64]) -> Result<(), RecordingError> {
+        self.points.push(step);
+        for (c, v) in self.columns.iter_mut().zip(values) {
+            c.push(*v);
         }
         Ok(())
     }

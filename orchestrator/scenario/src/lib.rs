@@ -4,8 +4,11 @@
 //! any working directory. Unknown keys are errors (a typo must not silently fall back to a
 //! default). See `cosim run --help` and scenarios/crane_pi.toml for the format.
 
+pub mod builder;
 pub mod overrides;
 pub mod system;
+
+pub use builder::SystemBuilder;
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};

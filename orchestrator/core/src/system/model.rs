@@ -28,6 +28,32 @@ impl std::fmt::Display for ParameterValue {
     }
 }
 
+impl From<f64> for ParameterValue {
+    fn from(x: f64) -> Self {
+        Self::Real(x)
+    }
+}
+
+impl From<i64> for ParameterValue {
+    fn from(i: i64) -> Self {
+        Self::Integer(i)
+    }
+}
+
+impl From<bool> for ParameterValue {
+    fn from(b: bool) -> Self {
+        Self::Bool(b)
+    }
+}
+
+/// A named signal with its unit: one column of the bus.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct Signal {
+    pub name: String,
+    pub unit: String,
+    pub description: String,
+}
+
 /// A component's name, unique within its system (letters, digits, `_`, `-`).
 #[derive(Debug, Clone, PartialEq, Eq, PartialOrd, Ord, Hash)]
 pub struct ComponentId(pub String);

@@ -119,3 +119,22 @@ impl Load {
         }
     }
 }
+
+impl PlantSection {
+    /// The nominal plant of an MJCF model: no perturbation, no load, gravity on.
+    pub fn new(model: impl Into<PathBuf>) -> Self {
+        Self {
+            model: model.into(),
+            mass_scale: BTreeMap::new(),
+            gain_scale: BTreeMap::new(),
+            input_delay: BTreeMap::new(),
+            friction: BTreeMap::new(),
+            armature: BTreeMap::new(),
+            gravity: true,
+            point_mass: Vec::new(),
+            load: Vec::new(),
+            initial_position: BTreeMap::new(),
+            initial_velocity: BTreeMap::new(),
+        }
+    }
+}

@@ -27,7 +27,7 @@
 use std::collections::BTreeMap;
 
 use super::model::{ComponentId, ComponentKind, Linear, PortRef, Source, System};
-use crate::engine::Signal;
+use super::model::Signal;
 use control_math::waveform::Waveform;
 
 /// The type of a port's values (all travel on the bus as `f64`).

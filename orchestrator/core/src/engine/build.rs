@@ -1,0 +1,306 @@
+//! Making a system ready to run: each component loaded (native plants built, FMUs unpacked or
+//! taken from the cache, instantiated, set up, their parameters set in initialization mode),
+//! the wiring resolved against their interfaces, each bound to the bus, then initialized by
+//! the algorithm's rule.
+
+use std::sync::Arc;
+
+use fmi_import::{Fmu, Instance};
+use mujoco_plant::Plant;
+
+use super::feed::Feed;
+use super::fmu::{FmuComponent, fmu_interface, set_parameter_by_name};
+use super::plant::{PlantComponent, build_plant, plant_interface};
+use super::{ComponentInfo, Engine, EngineError, Phase, Result, Unit, fmi, init, plant_err};
+use crate::cache::FmuCache;
+use crate::system::model::{Algorithm, Component, ComponentKind, ParameterValue, System};
+use crate::system::wiring::{self, Interface, InputWiring, Role, Wiring, source_interface};
+
+/// A component while it is being set up.
+enum Loaded {
+    Source,
+    Fmu {
+        fmu: Arc<Fmu>,
+        instance: Instance,
+        multiple: u32,
+    },
+    Plant(Box<Plant>),
+}
+
+impl Engine {
+    /// Loads the plants and the FMUs, resolves the wiring, initialises the FMUs. Each FMU file
+    /// is unpacked and loaded once for this engine, and instantiated as often as it is used.
+    pub fn from_system(system: &System, debug_logging: bool) -> Result<Self> {
+        Self::from_system_cached(system, debug_logging, &FmuCache::new())
+    }
+
+    /// As [`Engine::from_system`], taking loaded FMUs from `cache` (and leaving the ones it
+    /// loads there): a sweep or a repeated run unpacks and loads each FMU once and instantiates
+    /// it fresh per run.
+    pub fn from_system_cached(
+        system: &System,
+        debug_logging: bool,
+        cache: &FmuCache,
+    ) -> Result<Self> {
+        let h = system.experiment.step;
+        let mut loaded = Vec::new();
+        let mut interfaces = Vec::new();
+        let mut components = Vec::new();
+        for (i, c) in system.components.iter().enumerate() {
+            let (l, iface, info) = load(system, i, c, h, debug_logging, cache)?;
+            loaded.push(l);
+            interfaces.push(iface);
+            components.push(info);
+        }
+        let wiring = wiring::resolve(system, &interfaces)?;
+        let units = bind(system, loaded, &interfaces, &wiring)?;
+        Self::initialized(system, wiring, units, components)
+    }
+
+    /// The engine at its start: the bus at t = start (sources, native plants' outputs), the
+    /// components initialized, the units in stepping order.
+    fn initialized(
+        system: &System,
+        wiring: Wiring,
+        mut units: Vec<Option<Unit>>,
+        components: Vec<ComponentInfo>,
+    ) -> Result<Self> {
+        let exp = system.experiment;
+        let h = exp.step;
+        let mut sources = Vec::new();
+        for (c, comp) in system.components.iter().enumerate() {
+            if let ComponentKind::Source(signals) = &comp.kind {
+                for (&(p, slot), _) in wiring.components[c].outputs.iter().zip(signals) {
+                    sources.push((slot, signals[p].signal));
+                }
+            }
+        }
+        let applied_inputs = wiring
+            .components
+            .iter()
+            .flat_map(|c| c.inputs.iter().filter_map(|w| w.column))
+            .collect();
+        let steps = ((exp.stop - exp.start) / h).round() as u64;
+        let mut bus = vec![0.0; wiring.signals.len()];
+        // Inputs at t = 0 are set during initialisation, as FMI 2.0 intends.
+        bus[0] = exp.start;
+        for (slot, w) in &sources {
+            bus[*slot] = w.value(exp.start);
+        }
+        for u in units.iter_mut().flatten().filter(|u| !u.init_mode) {
+            let name = u.name.clone();
+            u.publish(super::Group::Delayed, &mut bus)
+                .map_err(super::at(|| format!("component '{name}'")))?;
+        }
+        match exp.algorithm {
+            Algorithm::GaussSeidel => init::in_passes(&mut units, &mut bus, exp.start)?,
+            Algorithm::Jacobi => init::like_libcosim(&mut units, &mut bus, exp.start)?,
+        }
+        let mut ordered = Vec::new();
+        for &c in &wiring.order {
+            if let Some(u) = units[c].take() {
+                ordered.push(u);
+            }
+        }
+        Ok(Self {
+            bus,
+            signals: wiring.signals,
+            sources,
+            unit_names: ordered.iter().map(|u| u.name.clone()).collect(),
+            units: ordered,
+            algorithm: exp.algorithm,
+            clock: super::Clock::new(exp.algorithm, exp.start, h),
+            step: h,
+            steps,
+            k: 0,
+            phase: Phase::Ready,
+            unconnected: wiring.unconnected,
+            applied_inputs,
+            components,
+            profile: None,
+            drawing: Vec::new(),
+            scene_unit: None,
+            pose: None,
+            held: Vec::new(),
+        })
+    }
+}
+
+/// Loads component `i`: its interface for the wiring and its line of `run.json`.
+fn load(
+    system: &System,
+    i: usize,
+    c: &Component,
+    h: f64,
+    debug_logging: bool,
+    cache: &FmuCache,
+) -> Result<(Loaded, Interface, ComponentInfo)> {
+    let info = |kind, path, step_multiple, substeps| ComponentInfo {
+        name: c.id.to_string(),
+        kind,
+        path,
+        step_multiple,
+        substeps,
+    };
+    Ok(match &c.kind {
+        ComponentKind::Source(_) => (
+            Loaded::Source,
+            source_interface(&c.kind).unwrap_or(Interface {
+                role: Role::Source,
+                ports: Vec::new(),
+            }),
+            info("source", None, None, None),
+        ),
+        ComponentKind::NativePlant(section) => {
+            let plant = build_plant(section, h)?;
+            let iface = plant_interface(&plant);
+            let about = info(
+                "plant",
+                Some(section.model.display().to_string()),
+                None,
+                Some(plant.substeps()),
+            );
+            (Loaded::Plant(Box::new(plant)), iface, about)
+        }
+        ComponentKind::Fmu {
+            path,
+            parameters,
+            step_multiple,
+        } => {
+            let fmu = cache
+                .get(path)
+                .map_err(fmi(|| format!("component[{i}] '{}'", c.id)))?;
+            let instance = instantiate(system, c, &fmu, parameters, debug_logging)?;
+            let iface = fmu_interface(fmu.model_description());
+            let about = info(
+                "fmu",
+                Some(path.display().to_string()),
+                Some(u64::from(*step_multiple)),
+                None,
+            );
+            let multiple = (*step_multiple).max(1);
+            (
+                Loaded::Fmu {
+                    fmu,
+                    instance,
+                    multiple,
+                },
+                iface,
+                about,
+            )
+        }
+    })
+}
+
+/// Instantiates an FMU, sets up its experiment and, in initialization mode, its parameters.
+fn instantiate(
+    system: &System,
+    c: &Component,
+    fmu: &Fmu,
+    parameters: &[(String, ParameterValue)],
+    debug_logging: bool,
+) -> Result<Instance> {
+    let exp = system.experiment;
+    let md = fmu.model_description();
+    let ctx = || format!("component '{}'", c.id);
+    let mut instance = fmu
+        .instantiate(c.id.as_str(), debug_logging)
+        .map_err(fmi(ctx))?;
+    instance
+        .setup_experiment(exp.start, Some(exp.stop))
+        .map_err(fmi(ctx))?;
+    instance.enter_initialization_mode().map_err(fmi(ctx))?;
+    for (name, value) in parameters {
+        set_parameter_by_name(&mut instance, md, name, *value).map_err(|error| {
+            EngineError::Parameter {
+                context: format!(
+                    "component '{}' ('{}'): parameters.{name} = {value}",
+                    c.id,
+                    fmu.path().display()
+                ),
+                error,
+            }
+        })?;
+    }
+    Ok(instance)
+}
+
+/// How an input gets its value, from its resolved wiring.
+fn feed(w: &InputWiring) -> Feed {
+    match w.direct {
+        Some(slot) => Feed::Direct(slot),
+        None => Feed::Sum {
+            terms: w.terms.iter().map(|t| (t.slot, t.transform)).collect(),
+            disturbances: w.disturbances.clone(),
+            column: w.column,
+        },
+    }
+}
+
+/// Binds each loaded component to the bus (declaration order; `None` for sources).
+fn bind(
+    system: &System,
+    loaded: Vec<Loaded>,
+    interfaces: &[Interface],
+    wiring: &Wiring,
+) -> Result<Vec<Option<Unit>>> {
+    let mut units = Vec::new();
+    for (c, l) in loaded.into_iter().enumerate() {
+        let cw = &wiring.components[c];
+        let iface = &interfaces[c];
+        let inputs: Vec<(String, Feed)> = cw
+            .inputs
+            .iter()
+            .map(|w| (iface.ports[w.port].name.clone(), feed(w)))
+            .collect();
+        let slots = |ft: bool| -> Vec<usize> {
+            cw.outputs
+                .iter()
+                .zip(&cw.feedthrough)
+                .filter(|(_, f)| **f == ft)
+                .map(|(&(_, s), _)| s)
+                .collect()
+        };
+        let name = system.components[c].id.to_string();
+        let unit = match l {
+            Loaded::Source => None,
+            Loaded::Plant(plant) => {
+                let indices = inputs
+                    .iter()
+                    .map(|(name, _)| {
+                        plant
+                            .input_index(name)
+                            .map_err(plant_err(|| format!("plant input '{name}'")))
+                    })
+                    .collect::<Result<Vec<_>>>()?;
+                let outputs = cw.outputs.iter().map(|&(p, _)| p).collect();
+                let component = PlantComponent::new(*plant, indices, outputs);
+                Some(Unit::new(name, Box::new(component), 1, inputs, slots(true), slots(false)))
+            }
+            Loaded::Fmu {
+                fmu,
+                instance,
+                multiple,
+            } => {
+                let ins: Vec<_> = cw.inputs.iter().map(|w| &iface.ports[w.port]).collect();
+                let outs: Vec<_> = cw
+                    .outputs
+                    .iter()
+                    .zip(&cw.feedthrough)
+                    .map(|(&(p, _), &ft)| (&iface.ports[p], ft))
+                    .collect();
+                let component = FmuComponent::new(fmu, instance, &ins, &outs);
+                Some(Unit::new(
+                    name,
+                    Box::new(component),
+                    u64::from(multiple),
+                    inputs,
+                    slots(true),
+                    slots(false),
+                ))
+            }
+        };
+        units.push(unit);
+    }
+    Ok(units)
+}

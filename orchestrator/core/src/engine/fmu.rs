@@ -1,0 +1,361 @@
+//! An FMI 2.0 Co-Simulation instance as a [`Component`]: its bound ports as value references
+//! grouped by type, so each step makes one `fmi2SetXxx`/`fmi2GetXxx` call per type and group.
+
+use std::sync::Arc;
+
+use fmi_import::model_description::VariableType;
+use fmi_import::{Causality, FmiError, Fmu, Instance, ModelDescription, Variability};
+
+use super::component::{Component, ComponentError, ComponentState, Group};
+use crate::system::model::ParameterValue;
+use crate::system::wiring::{Interface, PortInfo, PortKind, PortType, Role};
+
+/// The interface of a loaded FMU: its Real, Integer and Boolean inputs and outputs, in
+/// variable order, with their direct feedthrough.
+pub fn fmu_interface(md: &ModelDescription) -> Interface {
+    let ports = md
+        .variables
+        .iter()
+        .filter_map(|v| {
+            let kind = match v.causality {
+                Causality::Input => PortKind::Input,
+                Causality::Output => PortKind::Output,
+                _ => return None,
+            };
+            let ty = port_type(&v.kind)?;
+            Some(PortInfo {
+                name: v.name.clone(),
+                kind,
+                ty,
+                unit: v.unit().to_string(),
+                description: v.description.clone(),
+                depends_on: match kind {
+                    PortKind::Output => md
+                        .dependencies_of(&v.name)
+                        .map(|d| d.into_iter().map(str::to_string).collect()),
+                    PortKind::Input => None,
+                },
+            })
+        })
+        .collect();
+    Interface {
+        role: Role::Fmu,
+        ports,
+    }
+}
+
+fn port_type(kind: &VariableType) -> Option<PortType> {
+    match kind {
+        VariableType::Real { .. } => Some(PortType::Real),
+        VariableType::Integer { .. } => Some(PortType::Integer),
+        VariableType::Boolean { .. } => Some(PortType::Boolean),
+        _ => None,
+    }
+}
+
+/// Value references of one type, with the positions of their values in the binding order.
+#[derive(Debug, Default)]
+struct Typed<T> {
+    vrs: Vec<u32>,
+    at: Vec<usize>,
+    buffer: Vec<T>,
+}
+
+impl<T: Copy + Default> Typed<T> {
+    fn push(&mut self, vr: u32, at: usize) {
+        self.vrs.push(vr);
+        self.at.push(at);
+        self.buffer.push(T::default());
+    }
+}
+
+/// Ports of one direction (the inputs, or one output group), split by FMI type.
+#[derive(Debug, Default)]
+struct Ports {
+    real: Typed<f64>,
+    integer: Typed<i32>,
+    boolean: Typed<i32>,
+}
+
+impl Ports {
+    fn new(md: &ModelDescription, ports: &[&PortInfo]) -> Self {
+        let mut p = Ports::default();
+        let vr = |name: &str| md.variable(name).map_or(0, |v| v.value_reference);
+        for (at, port) in ports.iter().enumerate() {
+            let r = vr(&port.name);
+            match port.ty {
+                PortType::Real => p.real.push(r, at),
+                PortType::Integer => p.integer.push(r, at),
+                PortType::Boolean => p.boolean.push(r, at),
+            }
+        }
+        p
+    }
+
+    fn set(&mut self, instance: &mut Instance, values: &[f64]) -> Result<(), FmiError> {
+        if !self.real.vrs.is_empty() {
+            for (b, &i) in self.real.buffer.iter_mut().zip(&self.real.at) {
+                *b = values[i];
+            }
+            instance.set_real(&self.real.vrs, &self.real.buffer)?;
+        }
+        if !self.integer.vrs.is_empty() {
+            for (b, &i) in self.integer.buffer.iter_mut().zip(&self.integer.at) {
+                *b = values[i] as i32;
+            }
+            instance.set_integer(&self.integer.vrs, &self.integer.buffer)?;
+        }
+        if !self.boolean.vrs.is_empty() {
+            let values: Vec<bool> = self.boolean.at.iter().map(|&i| values[i] != 0.0).collect();
+            instance.set_boolean(&self.boolean.vrs, &values)?;
+        }
+        Ok(())
+    }
+
+    fn get(&mut self, instance: &mut Instance, out: &mut [f64]) -> Result<(), FmiError> {
+        if !self.real.vrs.is_empty() {
+            instance.get_real(&self.real.vrs, &mut self.real.buffer)?;
+            for (&i, v) in self.real.at.iter().zip(&self.real.buffer) {
+                out[i] = *v;
+            }
+        }
+        if !self.integer.vrs.is_empty() {
+            instance.get_integer(&self.integer.vrs, &mut self.integer.buffer)?;
+            for (&i, v) in self.integer.at.iter().zip(&self.integer.buffer) {
+                out[i] = f64::from(*v);
+            }
+        }
+        if !self.boolean.vrs.is_empty() {
+            instance.get_boolean(&self.boolean.vrs, &mut self.boolean.buffer)?;
+            for (&i, v) in self.boolean.at.iter().zip(&self.boolean.buffer) {
+                out[i] = if *v != 0 { 1.0 } else { 0.0 };
+            }
+        }
+        Ok(())
+    }
+}
+
+/// An FMU instance bound to the bus.
+pub(crate) struct FmuComponent {
+    instance: Instance,
+    inputs: Ports,
+    feedthrough: Ports,
+    delayed: Ports,
+    /// Kept so the library outlives the instance and variables can be looked up by name.
+    fmu: Arc<Fmu>,
+    /// Inputs fed by a connection: [`Component::set_variable`] refuses them.
+    connected: Vec<String>,
+}
+
+impl FmuComponent {
+    /// `inputs` are the connected inputs in binding order; `outputs` every output with its
+    /// feedthrough flag.
+    pub(crate) fn new(
+        fmu: Arc<Fmu>,
+        instance: Instance,
+        inputs: &[&PortInfo],
+        outputs: &[(&PortInfo, bool)],
+    ) -> Self {
+        let md = fmu.model_description();
+        let group = |ft: bool| -> Vec<&PortInfo> {
+            outputs
+                .iter()
+                .filter(|(_, f)| *f == ft)
+                .map(|(p, _)| *p)
+                .collect()
+        };
+        Self {
+            inputs: Ports::new(md, inputs),
+            feedthrough: Ports::new(md, &group(true)),
+            delayed: Ports::new(md, &group(false)),
+            connected: inputs.iter().map(|p| p.name.clone()).collect(),
+            instance,
+            fmu,
+        }
+    }
+
+    fn variable(&self, name: &str) -> Result<&fmi_import::ScalarVariable, ComponentError> {
+        self.fmu.model_description().variable(name).ok_or_else(|| {
+            ComponentError::Unsupported(format!(
+                "FMU '{}' has no variable '{name}'",
+                self.fmu.path().display()
+            ))
+        })
+    }
+}
+
+impl Component for FmuComponent {
+    fn set_inputs(&mut self, values: &[f64]) -> Result<(), ComponentError> {
+        Ok(self.inputs.set(&mut self.instance, values)?)
+    }
+
+    fn get_outputs(&mut self, group: Group, out: &mut [f64]) -> Result<(), ComponentError> {
+        let ports = match group {
+            Group::Feedthrough => &mut self.feedthrough,
+            Group::Delayed => &mut self.delayed,
+        };
+        Ok(ports.get(&mut self.instance, out)?)
+    }
+
+    fn exit_initialization_mode(&mut self) -> Result<(), ComponentError> {
+        Ok(self.instance.exit_initialization_mode()?)
+    }
+
+    fn do_step(&mut self, t: f64, h: f64) -> Result<(), ComponentError> {
+        Ok(self.instance.do_step_at(t, h)?)
+    }
+
+    fn terminate(&mut self) -> Result<(), ComponentError> {
+        Ok(self.instance.terminate()?)
+    }
+
+    fn get_variable(&mut self, name: &str) -> Result<f64, ComponentError> {
+        let v = self.variable(name)?;
+        let vr = [v.value_reference];
+        match &v.kind {
+            VariableType::Real { .. } => {
+                let mut x = [0.0];
+                self.instance.get_real(&vr, &mut x)?;
+                Ok(x[0])
+            }
+            VariableType::Integer { .. } => {
+                let mut x = [0];
+                self.instance.get_integer(&vr, &mut x)?;
+                Ok(f64::from(x[0]))
+            }
+            VariableType::Boolean { .. } => {
+                let mut x = [0];
+                self.instance.get_boolean(&vr, &mut x)?;
+                Ok(if x[0] != 0 { 1.0 } else { 0.0 })
+            }
+            kind => Err(ComponentError::Unsupported(format!(
+                "'{name}' is {}: only Real, Integer and Boolean variables have a value here",
+                type_name(kind)
+            ))),
+        }
+    }
+
+    fn set_variable(&mut self, name: &str, value: f64) -> Result<(), ComponentError> {
+        let v = self.variable(name)?.clone();
+        let refuse = |why: &str| Err(ComponentError::Unsupported(format!("'{name}' {why}")));
+        match v.causality {
+            Causality::Input if self.connected.iter().any(|c| c == name) => {
+                return refuse(
+                    "is fed by a connection: override it (Session::override_input) instead",
+                );
+            }
+            Causality::Input => {}
+            Causality::Parameter if v.variability == Variability::Tunable => {}
+            Causality::Parameter => {
+                return refuse(
+                    "is a fixed parameter: set it before the start, in the system's parameters",
+                );
+            }
+            _ => return refuse("is neither an input nor a tunable parameter: it cannot be set"),
+        }
+        let value = match port_type(&v.kind) {
+            Some(PortType::Real) => ParameterValue::Real(value),
+            Some(PortType::Integer) => ParameterValue::Integer(value as i64),
+            Some(PortType::Boolean) => ParameterValue::Bool(value != 0.0),
+            None => return refuse("is not a Real, Integer or Boolean variable"),
+        };
+        set_parameter(&mut self.instance, &v, value).map_err(|e| match e {
+            ParameterError::Fmi(e) => ComponentError::Fmi(e),
+            e => ComponentError::Unsupported(e.to_string()),
+        })
+    }
+
+    fn save_state(&mut self, serialize: bool) -> Result<ComponentState, ComponentError> {
+        Ok(ComponentState::Fmu(self.instance.save_state(serialize)?))
+    }
+
+    fn restore_state(&mut self, state: &ComponentState) -> Result<(), ComponentError> {
+        match state {
+            ComponentState::Fmu(s) => Ok(self.instance.restore_state(s)?),
+            ComponentState::Plant(_) => Err(ComponentError::Unsupported(format!(
+                "instance '{}' is an FMU: the state given is a native plant's",
+                self.instance.name()
+            ))),
+        }
+    }
+}
+
+/// Why a value could not be given to an FMU variable. The message is the one a scenario's
+/// `parameters.<name> = <value>` error ends with.
+#[derive(Debug, thiserror::Error)]
+pub enum ParameterError {
+    /// The FMU has no parameter of that name (the description's message, with the fix).
+    #[error("{0}")]
+    NoSuchParameter(String),
+    #[error("{0} does not fit a 32-bit FMI Integer")]
+    TooBig(i64),
+    #[error("'{name}' is {kind}; write {example}")]
+    WrongType {
+        name: String,
+        kind: &'static str,
+        example: &'static str,
+    },
+    #[error("{0}")]
+    Fmi(#[from] FmiError),
+}
+
+/// Sets a parameter's value by name, checking that the FMU has a parameter of that name and a
+/// type the value fits.
+pub(crate) fn set_parameter_by_name(
+    instance: &mut Instance,
+    md: &ModelDescription,
+    name: &str,
+    value: ParameterValue,
+) -> Result<(), ParameterError> {
+    let var = md
+        .parameter(name)
+        .map_err(|e| ParameterError::NoSuchParameter(e.to_string()))?
+        .clone();
+    set_parameter(instance, &var, value)
+}
+
+fn set_parameter(
+    instance: &mut Instance,
+    var: &fmi_import::ScalarVariable,
+    value: ParameterValue,
+) -> Result<(), ParameterError> {
+    let vr = [var.value_reference];
+    match (&var.kind, value) {
+        (VariableType::Real { .. }, ParameterValue::Real(x)) => instance.set_real(&vr, &[x]),
+        (VariableType::Real { .. }, ParameterValue::Integer(i)) => {
+            instance.set_real(&vr, &[i as f64])
+        }
+        (VariableType::Integer { .. }, ParameterValue::Integer(i)) => {
+            let i = i32::try_from(i).map_err(|_| ParameterError::TooBig(i))?;
+            instance.set_integer(&vr, &[i])
+        }
+        (VariableType::Boolean { .. }, ParameterValue::Bool(b)) => instance.set_boolean(&vr, &[b]),
+        (kind, _) => {
+            return Err(ParameterError::WrongType {
+                name: var.name.clone(),
+                kind: type_name(kind),
+                example: example(kind),
+            });
+        }
+    }
+    .map_err(ParameterError::Fmi)
+}
+
+fn type_name(kind: &VariableType) -> &'static str {
+    match kind {
+        VariableType::Real { .. } => "a Real",
+        VariableType::Integer { .. } => "an Integer",
+        VariableType::Boolean { .. } => "a Boolean",
+        VariableType::String { .. } => "a String (not settable from a scenario)",
+        VariableType::Enumeration => "an Enumeration (not settable from a scenario)",
+    }
+}
+
+fn example(kind: &VariableType) -> &'static str {
+    match kind {
+        VariableType::Real { .. } => "a number such as 1.5",
+        VariableType::Integer { .. } => "a whole number such as 4",
+        VariableType::Boolean { .. } => "true or false",
+        _ => "another parameter",
+    }
+}
