@@ -65,7 +65,10 @@ impl FmuCache {
 
     /// How many FMU files are loaded here.
     pub fn len(&self) -> usize {
-        self.loaded.lock().unwrap_or_else(PoisonError::into_inner).len()
+        self.loaded
+            .lock()
+            .unwrap_or_else(PoisonError::into_inner)
+            .len()
     }
 
     /// Whether nothing is loaded yet.

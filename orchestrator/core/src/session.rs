@@ -19,7 +19,7 @@
 //! finished with the failure at once, and the session refuses further steps).
 
 use crate::engine::snapshot::Snapshot;
-use crate::engine::{Engine, EngineError, Ended};
+use crate::engine::{Ended, Engine, EngineError};
 use crate::interrupt::StopFlag;
 use crate::observer::{Columns, Observer};
 

@@ -405,7 +405,10 @@ impl Instance {
         self.can_serialize && self.library.state.is_some()
     }
 
-    fn state_functions(&self, function: &'static str) -> Result<crate::state::StateFunctions, FmiError> {
+    fn state_functions(
+        &self,
+        function: &'static str,
+    ) -> Result<crate::state::StateFunctions, FmiError> {
         match self.library.state {
             Some(f) if self.can_save => Ok(f),
             _ => Err(FmiError::Usage(format!(
@@ -479,7 +482,12 @@ impl Instance {
                 // SAFETY: `bytes` is a live slice of its length; a null handle asks for a new
                 // state.
                 let status = unsafe {
-                    (f.deserialize)(self.component, bytes.as_ptr().cast(), bytes.len(), &mut handle)
+                    (f.deserialize)(
+                        self.component,
+                        bytes.as_ptr().cast(),
+                        bytes.len(),
+                        &mut handle,
+                    )
                 };
                 self.check("fmi2DeSerializeFMUstate", status)?;
                 // SAFETY: the handle came from fmi2DeSerializeFMUstate above.

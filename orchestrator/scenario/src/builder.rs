@@ -21,9 +21,9 @@ use std::path::{Path, PathBuf};
 use cosim_core::system::model::System;
 
 use crate::{
-    Algorithm, ComponentSection, ConnectionSection, DisturbanceSection, FmuSection,
-    MetricsSection, ParameterValue, PlantSection, ReferenceSection, RunSection, Scenario,
-    ScenarioError, TelemetrySection, Waveform,
+    Algorithm, ComponentSection, ConnectionSection, DisturbanceSection, FmuSection, MetricsSection,
+    ParameterValue, PlantSection, ReferenceSection, RunSection, Scenario, ScenarioError,
+    TelemetrySection, Waveform,
 };
 
 /// A scenario under construction. Every method takes and returns the builder; nothing is
@@ -165,7 +165,13 @@ impl SystemBuilder {
         self.connection(from, to, Some(factor), Some(offset))
     }
 
-    fn connection(mut self, from: &str, to: &str, factor: Option<f64>, offset: Option<f64>) -> Self {
+    fn connection(
+        mut self,
+        from: &str,
+        to: &str,
+        factor: Option<f64>,
+        offset: Option<f64>,
+    ) -> Self {
         self.scenario.connections.push(ConnectionSection {
             from: from.to_string(),
             to: to.to_string(),

@@ -6,4 +6,5 @@ mod e2e_crane_pi;
 mod failure_containment;
 mod paper_scenarios;
 mod scenario_digests;
+mod session;
 mod systems;

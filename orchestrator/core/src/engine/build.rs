@@ -14,7 +14,7 @@ use super::plant::{PlantComponent, build_plant, plant_interface};
 use super::{ComponentInfo, Engine, EngineError, Phase, Result, Unit, fmi, init, plant_err};
 use crate::cache::FmuCache;
 use crate::system::model::{Algorithm, Component, ComponentKind, ParameterValue, System};
-use crate::system::wiring::{self, Interface, InputWiring, Role, Wiring, source_interface};
+use crate::system::wiring::{self, InputWiring, Interface, Role, Wiring, source_interface};
 
 /// A component while it is being set up.
 enum Loaded {
@@ -275,7 +275,14 @@ fn bind(
                     .collect::<Result<Vec<_>>>()?;
                 let outputs = cw.outputs.iter().map(|&(p, _)| p).collect();
                 let component = PlantComponent::new(*plant, indices, outputs);
-                Some(Unit::new(name, Box::new(component), 1, inputs, slots(true), slots(false)))
+                Some(Unit::new(
+                    name,
+                    Box::new(component),
+                    1,
+                    inputs,
+                    slots(true),
+                    slots(false),
+                ))
             }
             Loaded::Fmu {
                 fmu,

@@ -11,7 +11,10 @@ pub(crate) enum Feed {
     Direct(usize),
     /// Held at a value by [`crate::session::Session::override_input`], written to the
     /// column if the input has one.
-    Held { value: f64, column: Option<usize> },
+    Held {
+        value: f64,
+        column: Option<usize>,
+    },
     /// `0.0 + Σ terms`, then `+ Σ disturbances`, written to the column if it has one.
     Sum {
         terms: Vec<(usize, Option<Linear>)>,
@@ -51,7 +54,6 @@ impl Feed {
         }
     }
 }
-
 
 impl Feed {
     /// The bus column that shows the value applied, if the input has one.

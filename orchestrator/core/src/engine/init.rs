@@ -17,7 +17,9 @@ pub(super) fn in_passes(units: &mut [Option<Unit>], bus: &mut [f64], start: f64)
             let context = || format!("component '{name}'");
             u.gather(bus, start).map_err(at(context))?;
             u.set_inputs().map_err(at(context))?;
-            u.component.exit_initialization_mode().map_err(at(context))?;
+            u.component
+                .exit_initialization_mode()
+                .map_err(at(context))?;
             if stateful_pass {
                 u.publish(Group::Delayed, bus).map_err(at(context))?;
             }
@@ -41,11 +43,7 @@ fn publish_all(u: &mut Unit, bus: &mut [f64]) -> Result<(), super::ComponentErro
 /// then all outputs are read onto the bus (a Jacobi iteration: every component sees the bus as
 /// the previous iteration left it). Then every one leaves initialization mode and its outputs
 /// are published.
-pub(super) fn like_libcosim(
-    units: &mut [Option<Unit>],
-    bus: &mut [f64],
-    start: f64,
-) -> Result<()> {
+pub(super) fn like_libcosim(units: &mut [Option<Unit>], bus: &mut [f64], start: f64) -> Result<()> {
     let count = units.iter().flatten().filter(|u| u.init_mode).count();
     for iteration in 0..count {
         if iteration > 0 {
@@ -67,7 +65,9 @@ pub(super) fn like_libcosim(
     for u in units.iter_mut().flatten().filter(|u| u.init_mode) {
         let name = u.name.clone();
         let context = || format!("component '{name}'");
-        u.component.exit_initialization_mode().map_err(at(context))?;
+        u.component
+            .exit_initialization_mode()
+            .map_err(at(context))?;
         publish_all(u, bus).map_err(at(context))?;
     }
     Ok(())

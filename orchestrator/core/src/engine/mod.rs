@@ -413,7 +413,11 @@ impl Engine {
         self.close(observers, result)
     }
 
-    fn step_to_end(&mut self, observers: &mut [&mut dyn Observer], stop: &StopFlag) -> Result<Ended> {
+    fn step_to_end(
+        &mut self,
+        observers: &mut [&mut dyn Observer],
+        stop: &StopFlag,
+    ) -> Result<Ended> {
         loop {
             let interrupted = stop.requested().filter(|_| self.k < self.steps);
             if self.k == self.steps || interrupted.is_some() {
@@ -484,11 +488,7 @@ impl Engine {
         self.pose = match self.scene_unit.and_then(|i| self.plant_of(i)) {
             Some(plant) => {
                 let scene = plant.scene();
-                for (o, _) in observers
-                    .iter_mut()
-                    .zip(&self.drawing)
-                    .filter(|(_, d)| **d)
-                {
+                for (o, _) in observers.iter_mut().zip(&self.drawing).filter(|(_, d)| **d) {
                     o.scene(&scene).map_err(recording)?;
                 }
                 Some(Pose {
@@ -524,7 +524,8 @@ impl Engine {
             Algorithm::GaussSeidel => {
                 for (i, u) in self.units.iter_mut().enumerate() {
                     if u.active(k) {
-                        u.gather(&mut self.bus, t).map_err(at(|| format!("t = {t} s")))?;
+                        u.gather(&mut self.bus, t)
+                            .map_err(at(|| format!("t = {t} s")))?;
                         let p = self.profile.as_mut().map(|p| &mut p.do_step[i]);
                         step_unit(u, &clock, k, n, p)?;
                         u.publish(Group::Feedthrough, &mut self.bus)
@@ -535,7 +536,8 @@ impl Engine {
             Algorithm::Jacobi => {
                 for u in &mut self.units {
                     if u.active(k) {
-                        u.gather(&mut self.bus, t).map_err(at(|| format!("t = {t} s")))?;
+                        u.gather(&mut self.bus, t)
+                            .map_err(at(|| format!("t = {t} s")))?;
                     }
                 }
                 for (i, u) in self.units.iter_mut().enumerate() {
@@ -627,7 +629,9 @@ impl Engine {
 
     /// The index of the first native plant among the units.
     fn scene_unit(&self) -> Option<usize> {
-        self.units.iter().position(|u| u.component.plant().is_some())
+        self.units
+            .iter()
+            .position(|u| u.component.plant().is_some())
     }
 
     fn plant_of(&self, unit: usize) -> Option<&Plant> {

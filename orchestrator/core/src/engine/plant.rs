@@ -113,7 +113,10 @@ impl Component for PlantComponent {
     }
 
     fn set_variable(&mut self, name: &str, value: f64) -> Result<(), ComponentError> {
-        let index = self.plant.input_index(name).map_err(|_| self.unknown(name))?;
+        let index = self
+            .plant
+            .input_index(name)
+            .map_err(|_| self.unknown(name))?;
         if self.inputs.contains(&index) {
             return Err(ComponentError::Unsupported(format!(
                 "'{name}' is a plant input the engine sets at every step: override it \

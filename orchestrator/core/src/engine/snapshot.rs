@@ -225,7 +225,11 @@ impl Engine {
         if self.phase == Phase::Ended {
             return Err(self.misuse("restore", "the run has ended"));
         }
-        let names: Vec<&str> = snapshot.components.iter().map(|(n, _)| n.as_str()).collect();
+        let names: Vec<&str> = snapshot
+            .components
+            .iter()
+            .map(|(n, _)| n.as_str())
+            .collect();
         if snapshot.layout != self.layout() || names != self.unit_names {
             return Err(EngineError::Invalid {
                 context: "restore".into(),

@@ -26,8 +26,8 @@
 
 use std::collections::BTreeMap;
 
-use super::model::{ComponentId, ComponentKind, Linear, PortRef, Source, System};
 use super::model::Signal;
+use super::model::{ComponentId, ComponentKind, Linear, PortRef, Source, System};
 use control_math::waveform::Waveform;
 
 /// The type of a port's values (all travel on the bus as `f64`).
