@@ -1,7 +1,7 @@
 //! The integration tests of this crate, in one test binary (one link instead of 6): one
 //! module per concern.
 
-mod crate_graph;
+mod architecture;
 mod e2e_crane_pi;
 mod failure_containment;
 mod paper_scenarios;
