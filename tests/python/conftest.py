@@ -21,18 +21,56 @@ def root():
     return ROOT
 
 
+def profile_dir() -> pathlib.Path:
+    """Where the test command's cargo profile puts its binaries: target/release unless
+    $COSIM_TEST_PROFILE says otherwise (scripts/test.sh builds everything in one profile)."""
+    profile = os.environ.get("COSIM_TEST_PROFILE", "release")
+    return target_dir() / ("debug" if profile == "dev" else profile)
+
+
+def build_hint(args: str) -> str:
+    profile = os.environ.get("COSIM_TEST_PROFILE", "release")
+    return f"cargo build --profile {profile} {args}"
+
+
 @pytest.fixture(scope="session")
 def cosim_bin():
-    """The `cosim` binary: $COSIM_BIN, else the debug build `cargo test` makes."""
+    """The `cosim` binary: $COSIM_BIN, else the one the test command's profile built."""
     env = os.environ.get("COSIM_BIN")
-    path = pathlib.Path(env) if env else ROOT / "target" / "debug" / "cosim"
-    return built(path, "cargo build -p orchestrator")
+    path = pathlib.Path(env) if env else profile_dir() / "cosim"
+    return built(path, build_hint("-p cosim --bin cosim"))
+
+
+def example_bin(package: str, name: str) -> pathlib.Path:
+    """An example the test command built (`cargo test --workspace` builds every example)."""
+    return built(profile_dir() / "examples" / name, build_hint(f"-p {package} --example {name}"))
+
+
+# Ports: the tests run in parallel (pytest-xdist), so each worker takes its ports from a range
+# of its own, below Linux's ephemeral range (32768-60999, where the kernel and zenoh pick
+# ports of their own), and checks that nothing else holds the one it takes.
+_PORTS_PER_WORKER = 500
+_next_port = [0]
+
+
+def _worker_index() -> int:
+    worker = os.environ.get("PYTEST_XDIST_WORKER", "gw0")  # "gw0", "gw1", ... or unset
+    return int(worker[2:]) if worker.startswith("gw") and worker[2:].isdigit() else 0
 
 
 def free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
+    """A TCP port on 127.0.0.1 that no other test worker hands out and nothing listens on."""
+    base = 20000 + _worker_index() * _PORTS_PER_WORKER
+    for _ in range(_PORTS_PER_WORKER):
+        port = base + _next_port[0] % _PORTS_PER_WORKER
+        _next_port[0] += 1
+        with socket.socket() as s:
+            try:
+                s.bind(("127.0.0.1", port))
+            except OSError:
+                continue
+            return port
+    raise RuntimeError(f"no free port in {base}..{base + _PORTS_PER_WORKER}")
 
 
 #: The plant FMUs `cargo fmu` packages (plant-fmu's registry), by modelIdentifier.
@@ -51,7 +89,5 @@ def plant_fmu(model_identifier: str) -> pathlib.Path:
 
 @pytest.fixture(scope="session")
 def replay_bin():
-    """mujoco-plant's `replay` example (the native plant API stepped with inputs from a CSV), in
-    the debug build `cargo test --workspace` makes of every example."""
-    return built(target_dir() / "debug" / "examples" / "replay",
-                 "cargo build -p mujoco-plant --example replay")
+    """mujoco-plant's `replay` example (the native plant API stepped with inputs from a CSV)."""
+    return example_bin("mujoco-plant", "replay")

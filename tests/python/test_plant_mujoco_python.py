@@ -14,13 +14,17 @@ import mujoco
 import numpy as np
 import pytest
 
+from conftest import example_bin
+
 MODELS = [("crane3d.xml", 400), ("neuroarm.xml", 600), ("neuroarm_torque.xml", 600), ("beam.xml", 300)]
 
 
 def rust_trajectory(root, model, steps, tmp_path):
     out = tmp_path / f"{model}.csv"
+    # The example the test command built (not `cargo run`: no build inside a test, and the
+    # parallel workers do not queue on cargo's lock).
     subprocess.run(
-        ["cargo", "run", "-q", "-p", "mujoco-plant", "--example", "trajectory", "--",
+        [str(example_bin("mujoco-plant", "trajectory")),
          str(root / "models" / model), str(steps), str(out)],
         cwd=root, check=True, timeout=600,
     )
