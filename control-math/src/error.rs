@@ -19,9 +19,6 @@ pub enum Error {
     /// A closed loop is unstable where a stable one is required.
     #[error("closed loop is unstable: {0}")]
     Unstable(String),
-    /// Writing an output file failed.
-    #[error("output: {0}")]
-    Output(String),
     /// A numerical procedure failed (singular matrix, non-finite value, optimiser error).
     #[error("numerical failure: {0}")]
     Numerical(String),

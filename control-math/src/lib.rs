@@ -3,7 +3,7 @@
 //! responses of rational loops, rational approximations of fractional operators (Oustaloup,
 //! Padé), step metrics, and the design methods of the four papers.
 //!
-//! Everything here is pure (no I/O except [`plot`]), so the run-time controllers can reuse the
+//! Everything here is pure (no I/O; the Bode plots are drawn by `cosim-outputs`), so the run-time controllers can reuse the
 //! approximations and the command line can reuse the designs.
 
 pub mod analysis;
@@ -17,7 +17,6 @@ pub mod margins;
 pub mod metrics;
 pub mod numeric;
 pub mod nyquist;
-pub mod plot;
 pub mod poly;
 pub mod response;
 pub mod statespace;

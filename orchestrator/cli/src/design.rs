@@ -14,7 +14,7 @@ use control_math::design::optimal_pi::{PiConstraints, PsoOptions, optimal_pi};
 use control_math::design::pd::pd_design;
 use control_math::freq::{bode, log_grid};
 use control_math::margins::Band;
-use control_math::plot::bode_svg;
+use cosim_outputs::bode::bode_svg;
 use serde::Serialize;
 use std::path::{Path, PathBuf};
 

@@ -30,10 +30,13 @@ impl Stamp {
     }
 }
 
+/// The loaded FMUs by file, with the version of the file each was loaded from.
+type Loaded = HashMap<PathBuf, (Stamp, Arc<Fmu>)>;
+
 /// A cache of loaded FMUs, shared by clones (and threads: the workers of a sweep).
 #[derive(Debug, Clone, Default)]
 pub struct FmuCache {
-    loaded: Arc<Mutex<HashMap<PathBuf, (Stamp, Arc<Fmu>)>>>,
+    loaded: Arc<Mutex<Loaded>>,
 }
 
 impl FmuCache {

@@ -1,8 +1,9 @@
 //! What a run writes, each as an [`cosim_core::observer::Observer`] fed row by row:
 //! [`csv`] (`signals.csv`), [`metrics`] (step and disturbance figures), [`plot`] (SVG),
-//! [`mcap`] (`run.mcap`, on the channels of [`channels`]). [`rows`] hands rows to an output's own
+//! [`bode`] (a controller design's Bode plot, SVG), [`mcap`] (`run.mcap`, on the channels of [`channels`]). [`rows`] hands rows to an output's own
 //! thread in blocks; [`spill`] keeps per-run values on disk instead of in memory.
 
+pub mod bode;
 pub mod channels;
 pub mod csv;
 pub mod mcap;

@@ -1,15 +1,26 @@
 //! Bode plots as SVG (plotters' SVG backend: text is written as SVG `<text>`, so no font files
 //! are needed on the machine).
 
-use crate::error::{Error, Result};
-use crate::freq::Bode;
+use control_math::freq::Bode;
 use plotters::prelude::*;
 use std::path::Path;
 
 const COLORS: [RGBColor; 6] = [BLUE, RED, GREEN, MAGENTA, CYAN, BLACK];
 
-fn err<E: std::fmt::Display>(e: E) -> Error {
-    Error::Output(e.to_string())
+/// Why a Bode plot could not be drawn or written.
+#[derive(Debug, thiserror::Error)]
+pub enum BodeError {
+    #[error("invalid argument: nothing to plot")]
+    NoCurves,
+    /// Plotters' message.
+    #[error("output: {0}")]
+    Draw(String),
+}
+
+type Result<T> = std::result::Result<T, BodeError>;
+
+fn err<E: std::fmt::Display>(e: E) -> BodeError {
+    BodeError::Draw(e.to_string())
 }
 
 /// Writes magnitude (dB) and phase (degrees) panels of the named curves to `path`, with a
@@ -22,7 +33,7 @@ pub fn bode_svg(
 ) -> Result<()> {
     let first = curves
         .first()
-        .ok_or_else(|| Error::InvalidArgument("nothing to plot".into()))?;
+        .ok_or(BodeError::NoCurves)?;
     let (w0, w1) = (first.1.omega[0], first.1.omega[first.1.omega.len() - 1]);
     let finite = |v: &[f64]| {
         v.iter()
