@@ -132,11 +132,25 @@ impl Observer for CsvWriter {
     }
 }
 
+/// Why [`read_rows`] could not read a CSV back.
+#[derive(Debug, thiserror::Error)]
+pub enum ReadError {
+    #[error(transparent)]
+    Io(#[from] std::io::Error),
+    /// A field that is not a number, quoted as it was written.
+    #[error("{value:?}: {source}")]
+    Value {
+        value: String,
+        #[source]
+        source: std::num::ParseFloatError,
+    },
+}
+
 /// Reads a CSV written by [`CsvWriter`] back, row by row, holding one line at a time: the
 /// header's column names and an iterator over the rows' values.
 pub fn read_rows(
     path: &Path,
-) -> std::io::Result<(Vec<String>, impl Iterator<Item = std::io::Result<Vec<f64>>>)> {
+) -> Result<(Vec<String>, impl Iterator<Item = Result<Vec<f64>, ReadError>>), ReadError> {
     use std::io::BufRead;
     let mut lines = std::io::BufReader::new(File::open(path)?).lines();
     let header = lines.next().transpose()?.unwrap_or_default();
@@ -145,8 +159,9 @@ pub fn read_rows(
         line?
             .split(',')
             .map(|v| {
-                v.parse::<f64>().map_err(|e| {
-                    std::io::Error::new(std::io::ErrorKind::InvalidData, format!("{v:?}: {e}"))
+                v.parse::<f64>().map_err(|source| ReadError::Value {
+                    value: v.to_string(),
+                    source,
                 })
             })
             .collect()

@@ -66,8 +66,14 @@ pub enum ClientOp {
     Unsupported(String),
 }
 
+/// A client's text message that is not one: not JSON, or no `op`. Sent back to the client
+/// as an error status, in these words.
+#[derive(Debug, thiserror::Error)]
+#[error("not a client message: {0}")]
+pub struct ParseError(#[from] serde_json::Error);
+
 /// Parses a client's text message.
-pub fn parse_client(text: &str) -> Result<ClientOp, String> {
+pub fn parse_client(text: &str) -> Result<ClientOp, ParseError> {
     #[derive(serde::Deserialize)]
     struct Sub {
         id: u32,
@@ -82,8 +88,7 @@ pub fn parse_client(text: &str) -> Result<ClientOp, String> {
         #[serde(default, rename = "subscriptionIds")]
         subscription_ids: Vec<u32>,
     }
-    let m: Message =
-        serde_json::from_str(text).map_err(|e| format!("not a client message: {e}"))?;
+    let m: Message = serde_json::from_str(text)?;
     Ok(match m.op.as_str() {
         "subscribe" => ClientOp::Subscribe(
             m.subscriptions

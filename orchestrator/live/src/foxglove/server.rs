@@ -385,7 +385,7 @@ fn on_request(shared: &Shared, id: u64, control: &mpsc::UnboundedSender<Message>
             )));
         }
         Err(e) => {
-            let _ = control.send(Message::text(protocol::status(2, &e)));
+            let _ = control.send(Message::text(protocol::status(2, &e.to_string())));
         }
     }
     shared.recount(&state);
