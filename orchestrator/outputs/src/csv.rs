@@ -146,11 +146,12 @@ pub enum ReadError {
     },
 }
 
+/// One row of values read back, or why it could not be.
+pub type Row = Result<Vec<f64>, ReadError>;
+
 /// Reads a CSV written by [`CsvWriter`] back, row by row, holding one line at a time: the
 /// header's column names and an iterator over the rows' values.
-pub fn read_rows(
-    path: &Path,
-) -> Result<(Vec<String>, impl Iterator<Item = Result<Vec<f64>, ReadError>>), ReadError> {
+pub fn read_rows(path: &Path) -> Result<(Vec<String>, impl Iterator<Item = Row>), ReadError> {
     use std::io::BufRead;
     let mut lines = std::io::BufReader::new(File::open(path)?).lines();
     let header = lines.next().transpose()?.unwrap_or_default();
