@@ -9,7 +9,7 @@ use anyhow::{Context, Result};
 use cosim_core::interrupt::{StopFlag, exit_status, signal_name};
 use cosim_core::system::model::Algorithm;
 use cosim_outputs::metrics::StepMetrics;
-use cosim_run::{Job, RunOptions, default_out_dir, execute_job};
+use cosim_run::{Job, RunOptions, Source, default_out_dir, execute_job};
 use cosim_scenario::overrides::parse_override;
 use cosim_scenario::{Scenario, TelemetrySection, TlsSection};
 use cosim_ssp as ssp;
@@ -153,8 +153,8 @@ pub struct Args {
     pub realtime: Option<f64>,
     /// Co-simulation algorithm (overrides run.algorithm): gauss-seidel steps the components in
     /// the order of their connections, jacobi steps each from the previous communication point.
-    #[arg(long, value_name = "ALGORITHM", value_parser = ["gauss-seidel", "jacobi"])]
-    pub algorithm: Option<String>,
+    #[arg(long, value_name = "ALGORITHM", value_parser = algorithm_parser())]
+    pub algorithm: Option<Algorithm>,
     /// Time every FMU's fmi2DoStep calls and the recording; print the totals at the end and
     /// write them to run.json under "profile" (the sum of the DoStep times is the physical
     /// limit: no master steps faster than its components).
@@ -168,9 +168,19 @@ pub struct Args {
     pub quiet: bool,
 }
 
+/// `--algorithm`: the core's spellings, offered as clap's possible values (so that help and
+/// errors list them), parsed onto [`Algorithm`].
+fn algorithm_parser() -> impl clap::builder::TypedValueParser<Value = Algorithm> {
+    use clap::builder::TypedValueParser as _;
+    const ALL: [Algorithm; 2] = [Algorithm::GaussSeidel, Algorithm::Jacobi];
+    clap::builder::PossibleValuesParser::new(ALL.map(Algorithm::name))
+        // Only the possible values get here, and each is one of `ALL`'s names.
+        .map(|name| Algorithm::parse(&name).unwrap_or_default())
+}
+
 /// Runs the scenario; the exit code is 0, or 128 + the signal's number for an interrupted run.
 pub fn run(args: Args) -> Result<ExitCode> {
-    let algorithm = args.algorithm.as_deref().and_then(Algorithm::parse);
+    let algorithm = args.algorithm;
     // An SSP: kept open (its extracted archive) until the run is over.
     let mut opened = None;
     let (job, out_dir) = if ssp::system::is_ssp(&args.scenario) {
@@ -204,7 +214,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
             system,
             telemetry,
             metrics: Vec::new(),
-            source: "ssp",
+            source: Source::Ssp,
             mcap: !args.no_mcap,
         };
         opened = Some(o);

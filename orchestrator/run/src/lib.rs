@@ -12,10 +12,10 @@ use std::time::{Duration, Instant};
 
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
-use cosim_core::engine::{Ended, Engine, EngineError, Profile, Recording, Signal};
+use cosim_core::engine::{ComponentInfo, Ended, Engine, EngineError, Profile, Recording, Signal};
 use cosim_core::interrupt::{StopFlag, signal_name};
 use cosim_core::observer::{Observer, Outcome, Pacer, RecordingError};
-use cosim_core::system::model::System;
+use cosim_core::system::model::{Algorithm, ComponentKind, System};
 use cosim_live::foxglove::FoxgloveLive;
 use cosim_live::telemetry::{Telemetry, TelemetryError};
 use cosim_outputs::channels::RunChannels;
@@ -68,8 +68,8 @@ pub struct Job {
     pub system: System,
     pub telemetry: TelemetrySection,
     pub metrics: Vec<MetricSpec>,
-    /// What the run came from (`run.json`'s `source`): `scenario` or `ssp`.
-    pub source: &'static str,
+    /// What the run came from (`run.json`'s `source`).
+    pub source: Source,
     /// Write `run.mcap` ([`cosim_outputs::mcap`]).
     pub mcap: bool,
 }
@@ -82,10 +82,20 @@ impl Job {
             system: scenario.system(),
             telemetry: scenario.telemetry.clone(),
             metrics: metric_specs(scenario),
-            source: "scenario",
+            source: Source::Scenario,
             mcap: scenario.run.mcap,
         }
     }
+}
+
+/// Where a job's system came from (`run.json`'s `source`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Source {
+    /// A scenario file ([`Job::from_scenario`]).
+    Scenario,
+    /// An SSP archive (`cosim run system.ssp`).
+    Ssp,
 }
 
 /// How to run (what the scenario file does not say).
@@ -195,10 +205,10 @@ impl Observer for Progress {
 
 /// Writes `run.json` through a temporary file and a rename, so that a process killed meanwhile
 /// leaves the old or the new file, never half of one.
-fn write_run_json(path: &Path, value: &serde_json::Value) -> Result<(), RunError> {
+fn write_run_json(path: &Path, run: &RunJson) -> Result<(), RunError> {
     let tmp = path.with_extension("json.tmp");
     // A `Value` always serializes: its keys are strings.
-    let text = serde_json::to_string_pretty(value).unwrap_or_default();
+    let text = serde_json::to_string_pretty(&canonical(run)).unwrap_or_default();
     std::fs::write(&tmp, text)
         .and_then(|()| std::fs::rename(&tmp, path))
         .map_err(|source| RunError::Write {
@@ -213,7 +223,8 @@ pub fn execute(scenario: &Scenario, opts: &RunOptions) -> Result<RunReport, RunE
     execute_job(&Job::from_scenario(scenario), opts)
 }
 
-/// Runs a job (see [`execute`]).
+/// Runs a job (see [`execute`]): checks the options, readies the engine, says in `run.json`
+/// that the run is running, starts the observers, steps, and completes the results.
 pub fn execute_job(job: &Job, opts: &RunOptions) -> Result<RunReport, RunError> {
     if let Some(f) = opts.realtime
         && !(f.is_finite() && f > 0.0)
@@ -225,117 +236,36 @@ pub fn execute_job(job: &Job, opts: &RunOptions) -> Result<RunReport, RunError> 
         source,
     })?;
     let mut engine = Engine::from_system(&job.system, opts.debug_logging)?;
-    if opts.notices && !engine.unconnected().is_empty() {
-        let names: Vec<String> = engine.unconnected().iter().map(|p| p.to_string()).collect();
-        let native = engine.components().iter().any(|c| {
-            c.kind == "plant" && engine.unconnected().iter().any(|p| p.component.0 == c.name)
-        });
-        eprintln!(
-            "cosim: note: unconnected inputs keep their start values{}: {}",
-            if native {
-                " (native plant inputs: 0)"
-            } else {
-                ""
-            },
-            names.join(", ")
-        );
+    if opts.notices {
+        note_unconnected(job, &engine);
     }
-    let meta = run_metadata(job, &engine);
+    // Owned: the engine steps (mutably) while the metadata is still to be written.
+    let meta = canonical(&RunMeta::new(job, &engine));
     let run_json = opts.out_dir.join("run.json");
-    let mut summary = meta.clone();
-    summary["outcome"] = serde_json::json!({ "state": "running" });
-    write_run_json(&run_json, &summary)?;
+    write_run_json(&run_json, &RunJson::running(&meta))?;
 
     // One deadline for every subscriber waited for (Zenoh's, then a Foxglove client's).
     let deadline = Instant::now() + opts.wait_for_subscriber;
-    let mut telemetry = if job.telemetry.enabled {
-        let names: Vec<String> = engine.signals().iter().map(|s| s.name.clone()).collect();
-        let t = Telemetry::start(&job.telemetry, &job.name, &names, meta.to_string())?;
-        if !opts.wait_for_subscriber.is_zero()
-            && !t.wait_for_subscriber_until(
-                deadline.saturating_duration_since(Instant::now()),
-                &opts.stop,
-            )
-            && opts.stop.requested().is_none()
-        {
-            eprintln!(
-                "cosim: warning: no telemetry subscriber after {} s; running anyway",
-                opts.wait_for_subscriber.as_secs_f64()
-            );
-        }
-        Some(t)
-    } else {
-        None
-    };
+    let telemetry = start_telemetry(job, opts, &engine, &meta, deadline)?;
+    let live = start_foxglove(job, opts, &engine, deadline)?;
+    let mut rec = Recorders::new(job, opts, &engine, &meta, telemetry, live)?;
 
-    let mut live = match &opts.foxglove {
-        Some(address) => {
-            let scene = engine.scene();
-            let channels = RunChannels::new(
-                engine.signals(),
-                scene.as_ref().map(|(s, _)| s),
-                scene.as_ref().map_or(0, |(_, nq)| *nq),
-            );
-            let live = FoxgloveLive::bind(address, &job.name, channels, opts.foxglove_rate)?;
-            if opts.notices {
-                eprintln!(
-                    "cosim: Foxglove WebSocket server on ws://{} (Foxglove: Open connection → \
-                     Foxglove WebSocket; PlotJuggler: the Foxglove WebSocket source)",
-                    live.address()
-                );
-                if !live.address().ip().is_loopback() {
-                    eprintln!(
-                        "cosim: warning: the Foxglove server listens off loopback, unencrypted: \
-                         anyone on that network can watch this run"
-                    );
-                }
-            }
-            if !opts.wait_for_subscriber.is_zero() {
-                while !live.has_subscribers()
-                    && Instant::now() < deadline
-                    && opts.stop.requested().is_none()
-                {
-                    std::thread::sleep(Duration::from_millis(20));
-                }
-            }
-            Some(live)
-        }
-        None => None,
-    };
-
-    let csv = opts.out_dir.join("signals.csv");
-    let plot = opts.out_dir.join("plot.svg");
-    let mut csv_writer = CsvWriter::new(&csv);
-    let mut metrics = MetricsRecorder::new(job.metrics.clone(), &opts.out_dir);
-    let mut plotter = PlotRecorder::new(plot_panels(&job.metrics, &engine), &plot);
-    let mut progress = Progress(progress_bar(engine.steps(), opts.progress));
-    let mut mcap = job
-        .mcap
-        .then(|| McapRecorder::new(opts.out_dir.join("run.mcap"), &meta));
-    let mut pacer = match opts.realtime {
-        Some(f) => Some(Pacer::new(
-            Duration::try_from_secs_f64(engine.step_size() / f).map_err(|_| {
-                RunError::RealtimeTooSlow {
-                    factor: f,
-                    step: engine.step_size(),
-                }
-            })?,
-            opts.stop.clone(),
-        )),
-        None => None,
-    };
-    let mut observers: Vec<&mut dyn Observer> =
-        vec![&mut csv_writer, &mut metrics, &mut plotter, &mut progress];
-    if let Some(t) = telemetry.as_mut() {
+    let mut observers: Vec<&mut dyn Observer> = vec![
+        &mut rec.csv,
+        &mut rec.metrics,
+        &mut rec.plotter,
+        &mut rec.progress,
+    ];
+    if let Some(t) = rec.telemetry.as_mut() {
         observers.push(t);
     }
-    if let Some(m) = mcap.as_mut() {
+    if let Some(m) = rec.mcap.as_mut() {
         observers.push(m);
     }
-    if let Some(l) = live.as_mut() {
+    if let Some(l) = rec.live.as_mut() {
         observers.push(l);
     }
-    if let Some(p) = pacer.as_mut() {
+    if let Some(p) = rec.pacer.as_mut() {
         observers.push(p);
     }
     engine.set_profiling(opts.profile);
@@ -343,43 +273,213 @@ pub fn execute_job(job: &Job, opts: &RunOptions) -> Result<RunReport, RunError> 
     let outcome = engine.run_until(&mut observers, &opts.stop);
     let wall = started.elapsed();
     drop(observers);
-    if let Some(w) = plotter.warning() {
+    finish_run(&meta, run_json, &engine, rec, outcome, wall)
+}
+
+/// Says once, before the run, which inputs no connection feeds: they keep their start values
+/// (an FMU's) or are 0 (a native plant's), which is seldom what the system meant.
+fn note_unconnected(job: &Job, engine: &Engine) {
+    let unconnected = engine.unconnected();
+    if unconnected.is_empty() {
+        return;
+    }
+    let names: Vec<String> = unconnected.iter().map(|p| p.to_string()).collect();
+    let native = job.system.components.iter().any(|c| {
+        matches!(c.kind, ComponentKind::NativePlant(_))
+            && unconnected.iter().any(|p| p.component == c.id)
+    });
+    eprintln!(
+        "cosim: note: unconnected inputs keep their start values{}: {}",
+        if native {
+            " (native plant inputs: 0)"
+        } else {
+            ""
+        },
+        names.join(", ")
+    );
+}
+
+/// Starts publishing over Zenoh when the job asks for it, and waits for a subscriber until
+/// `deadline`: a watcher started with the run sees it from its first step. None by then is a
+/// warning, not an error (nor is a stop request, which ends the wait).
+fn start_telemetry(
+    job: &Job,
+    opts: &RunOptions,
+    engine: &Engine,
+    meta: &serde_json::Value,
+    deadline: Instant,
+) -> Result<Option<Telemetry>, RunError> {
+    if !job.telemetry.enabled {
+        return Ok(None);
+    }
+    let names: Vec<String> = engine.signals().iter().map(|s| s.name.clone()).collect();
+    let t = Telemetry::start(&job.telemetry, &job.name, &names, meta.to_string())?;
+    if !opts.wait_for_subscriber.is_zero()
+        && !t.wait_for_subscriber_until(
+            deadline.saturating_duration_since(Instant::now()),
+            &opts.stop,
+        )
+        && opts.stop.requested().is_none()
+    {
+        eprintln!(
+            "cosim: warning: no telemetry subscriber after {} s; running anyway",
+            opts.wait_for_subscriber.as_secs_f64()
+        );
+    }
+    Ok(Some(t))
+}
+
+/// Serves the run live over the Foxglove WebSocket protocol when asked (`--foxglove`), says
+/// where (and when that is off loopback, that anyone on the network can watch), and waits for a
+/// subscriber until `deadline`.
+fn start_foxglove(
+    job: &Job,
+    opts: &RunOptions,
+    engine: &Engine,
+    deadline: Instant,
+) -> Result<Option<FoxgloveLive>, RunError> {
+    let Some(address) = &opts.foxglove else {
+        return Ok(None);
+    };
+    let scene = engine.scene();
+    let channels = RunChannels::new(
+        engine.signals(),
+        scene.as_ref().map(|(s, _)| s),
+        scene.as_ref().map_or(0, |(_, nq)| *nq),
+    );
+    let live = FoxgloveLive::bind(address, &job.name, channels, opts.foxglove_rate)?;
+    if opts.notices {
+        eprintln!(
+            "cosim: Foxglove WebSocket server on ws://{} (Foxglove: Open connection → \
+             Foxglove WebSocket; PlotJuggler: the Foxglove WebSocket source)",
+            live.address()
+        );
+        if !live.address().ip().is_loopback() {
+            eprintln!(
+                "cosim: warning: the Foxglove server listens off loopback, unencrypted: \
+                 anyone on that network can watch this run"
+            );
+        }
+    }
+    if !opts.wait_for_subscriber.is_zero() {
+        while !live.has_subscribers()
+            && Instant::now() < deadline
+            && opts.stop.requested().is_none()
+        {
+            std::thread::sleep(Duration::from_millis(20));
+        }
+    }
+    Ok(Some(live))
+}
+
+/// Every observer of a run, by name: the engine gets them as one list, and after the run each
+/// is asked what it recorded.
+struct Recorders {
+    csv: CsvWriter,
+    csv_path: PathBuf,
+    metrics: MetricsRecorder,
+    plotter: PlotRecorder,
+    plot_path: PathBuf,
+    progress: Progress,
+    telemetry: Option<Telemetry>,
+    mcap: Option<McapRecorder>,
+    live: Option<FoxgloveLive>,
+    pacer: Option<Pacer>,
+}
+
+impl Recorders {
+    /// The standard outputs into `opts.out_dir`, beside the live ones already started. A pace
+    /// the clock cannot express (`--realtime` too small for the step) fails here, before the
+    /// first step.
+    fn new(
+        job: &Job,
+        opts: &RunOptions,
+        engine: &Engine,
+        meta: &serde_json::Value,
+        telemetry: Option<Telemetry>,
+        live: Option<FoxgloveLive>,
+    ) -> Result<Self, RunError> {
+        let csv_path = opts.out_dir.join("signals.csv");
+        let plot_path = opts.out_dir.join("plot.svg");
+        let csv = CsvWriter::new(&csv_path);
+        let metrics = MetricsRecorder::new(job.metrics.clone(), &opts.out_dir);
+        let plotter = PlotRecorder::new(plot_panels(&job.metrics, engine), &plot_path);
+        let progress = Progress(progress_bar(engine.steps(), opts.progress));
+        let mcap = job
+            .mcap
+            .then(|| McapRecorder::new(opts.out_dir.join("run.mcap"), meta));
+        let pacer = match opts.realtime {
+            Some(f) => Some(Pacer::new(
+                Duration::try_from_secs_f64(engine.step_size() / f).map_err(|_| {
+                    RunError::RealtimeTooSlow {
+                        factor: f,
+                        step: engine.step_size(),
+                    }
+                })?,
+                opts.stop.clone(),
+            )),
+            None => None,
+        };
+        Ok(Self {
+            csv,
+            csv_path,
+            metrics,
+            plotter,
+            plot_path,
+            progress,
+            telemetry,
+            mcap,
+            live,
+            pacer,
+        })
+    }
+}
+
+/// Completes the results once the engine stopped, in this order: `run.mcap` is closed before
+/// the final `run.json` is written (a recording that could not be completed is an error, and
+/// `run.json` then still says `running`), then the telemetry's last status and the Foxglove
+/// clients' goodbye go out.
+fn finish_run(
+    meta: &serde_json::Value,
+    run_json: PathBuf,
+    engine: &Engine,
+    rec: Recorders,
+    outcome: Result<Ended, EngineError>,
+    wall: Duration,
+) -> Result<RunReport, RunError> {
+    if let Some(w) = rec.plotter.warning() {
         eprintln!("cosim: warning: {w}");
     }
-
-    let rows = csv_writer.rows();
-    let metrics = metrics.metrics().to_vec();
+    let rows = rec.csv.rows();
+    let metrics = rec.metrics.metrics().to_vec();
     let state = match &outcome {
         Ok(end) => Outcome::from(*end).state(),
         Err(_) => "failed",
     };
-    summary["metrics"] = serde_json::json!(metrics);
-    summary["outcome"] = serde_json::json!({
-        "state": state,
-        "error": outcome.as_ref().err().map(ToString::to_string),
-        "rows": rows,
-        "wall_time_s": wall.as_secs_f64(),
-    });
-    if let Ok(Ended::Interrupted { signal }) = outcome {
-        summary["outcome"]["signal"] = signal_name(signal).into();
-    }
-    let mcap_path = match mcap.as_mut() {
-        Some(m) => {
+    let mcap = match rec.mcap {
+        Some(mut m) => {
             m.close(&metrics, state)?;
             Some(m.path().to_path_buf())
         }
         None => None,
     };
     let profile = engine.profile();
-    if let Some(p) = &profile {
-        summary["profile"] = serde_json::json!(p);
-    }
-    write_run_json(&run_json, &summary)?;
-    if let Some(t) = telemetry {
+    write_run_json(
+        &run_json,
+        &RunJson {
+            meta,
+            metrics: Some(&metrics),
+            outcome: RunState::ended(&outcome, state, rows, wall),
+            profile: profile.as_ref(),
+        },
+    )?;
+    if let Some(t) = rec.telemetry {
         t.status(&serde_json::json!({ "state": state, "metrics": metrics, "rows": rows }));
         t.close()?;
     }
-    let foxglove = live.map(|l| l.close(&metrics, state, Duration::from_secs(2)));
+    let foxglove = rec
+        .live
+        .map(|l| l.close(&metrics, state, Duration::from_secs(2)));
     Ok(RunReport {
         metrics,
         outcome,
@@ -387,14 +487,130 @@ pub fn execute_job(job: &Job, opts: &RunOptions) -> Result<RunReport, RunError> 
         wall,
         steps: engine.steps(),
         step: engine.step_size(),
-        csv,
+        csv: rec.csv_path,
         run_json,
-        plot,
-        mcap: mcap_path,
+        plot: rec.plot_path,
+        mcap,
         profile,
         foxglove,
-        plot_data: plotter,
+        plot_data: rec.plotter,
     })
+}
+
+/// What `run.json`'s keys hold, in the form they were always written in: serde_json's `Value`
+/// (its map a `BTreeMap`, the crate built without `preserve_order`) sorts the keys at every
+/// level, ours and those of the core's and the outputs' types alike. Readers compare these files
+/// byte for byte.
+fn canonical(value: &impl serde::Serialize) -> serde_json::Value {
+    // Our types always serialize: their keys are strings.
+    serde_json::to_value(value).unwrap_or_default()
+}
+
+/// `run.json` before the run steps: the system as the engine made it ready. It is also the
+/// telemetry's and `run.mcap`'s metadata.
+#[derive(Debug, serde::Serialize)]
+struct RunMeta<'a> {
+    algorithm: Algorithm,
+    components: &'a [ComponentInfo],
+    description: &'a str,
+    frame: Frame,
+    name: &'a str,
+    signals: &'a [Signal],
+    source: Source,
+    step: f64,
+    stepping_order: &'a [String],
+    stop_time: f64,
+}
+
+/// How a telemetry frame is laid out.
+#[derive(Debug, serde::Serialize)]
+struct Frame {
+    encoding: &'static str,
+    layout: &'static str,
+}
+
+impl<'a> RunMeta<'a> {
+    fn new(job: &'a Job, engine: &'a Engine) -> Self {
+        Self {
+            algorithm: engine.algorithm(),
+            components: engine.components(),
+            description: &job.description,
+            frame: Frame {
+                encoding: cosim_live::telemetry::FRAME_SCHEMA,
+                layout: "u64 LE step index, then f64 LE per signal in `signals` order",
+            },
+            name: &job.name,
+            signals: engine.signals(),
+            source: job.source,
+            step: engine.step_size(),
+            stepping_order: engine.stepping_order(),
+            stop_time: job.system.experiment.stop,
+        }
+    }
+}
+
+/// `run.json`: the metadata, how the run ended (or that it is running) and what it measured.
+#[derive(Debug, serde::Serialize)]
+struct RunJson<'a> {
+    /// [`RunMeta`], in its canonical form.
+    #[serde(flatten)]
+    meta: &'a serde_json::Value,
+    /// Absent while running.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    metrics: Option<&'a [StepMetrics]>,
+    outcome: RunState,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    profile: Option<&'a Profile>,
+}
+
+impl<'a> RunJson<'a> {
+    fn running(meta: &'a serde_json::Value) -> Self {
+        Self {
+            meta,
+            metrics: None,
+            outcome: RunState::Running { state: "running" },
+            profile: None,
+        }
+    }
+}
+
+/// `run.json`'s `outcome`.
+#[derive(Debug, serde::Serialize)]
+#[serde(untagged)]
+enum RunState {
+    Running {
+        state: &'static str,
+    },
+    Ended {
+        /// The run's error, `null` when it finished or was interrupted.
+        error: Option<String>,
+        rows: u64,
+        /// The signal's name (`SIGINT`, …) when one interrupted the run.
+        #[serde(skip_serializing_if = "Option::is_none")]
+        signal: Option<String>,
+        state: &'static str,
+        wall_time_s: f64,
+    },
+}
+
+impl RunState {
+    fn ended(
+        outcome: &Result<Ended, EngineError>,
+        state: &'static str,
+        rows: u64,
+        wall: Duration,
+    ) -> Self {
+        Self::Ended {
+            error: outcome.as_ref().err().map(ToString::to_string),
+            rows,
+            signal: match outcome {
+                Ok(Ended::Interrupted { signal }) => Some(signal_name(*signal)),
+                _ => None,
+            },
+            state,
+            wall_time_s: wall.as_secs_f64(),
+        }
+    }
 }
 
 /// The results folder: the option, else `run.output_dir`, else `results/<name>`.
@@ -415,24 +631,6 @@ fn progress_bar(steps: u64, visible: bool) -> ProgressBar {
         bar.set_style(style.progress_chars("=> "));
     }
     bar
-}
-
-fn run_metadata(job: &Job, engine: &Engine) -> serde_json::Value {
-    serde_json::json!({
-        "name": job.name,
-        "description": job.description,
-        "source": job.source,
-        "step": engine.step_size(),
-        "stop_time": job.system.experiment.stop,
-        "algorithm": engine.algorithm(),
-        "components": engine.components(),
-        "stepping_order": engine.stepping_order(),
-        "signals": engine.signals(),
-        "frame": {
-            "encoding": cosim_live::telemetry::FRAME_SCHEMA,
-            "layout": "u64 LE step index, then f64 LE per signal in `signals` order",
-        },
-    })
 }
 
 /// Step metrics of every `[[metrics]]` entry of an in-memory recording (what `execute` computes
@@ -496,4 +694,171 @@ fn plot_panels(metrics: &[MetricSpec], engine: &Engine) -> Vec<Panel> {
         });
     }
     panels
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use cosim_core::engine::StepTime;
+
+    /// `run.json` as it was assembled before it had types: `json!` objects, keys sorted.
+    fn by_json_macro(
+        meta: &RunMeta,
+        end: Option<(&RunState, &[StepMetrics], Option<&Profile>)>,
+    ) -> serde_json::Value {
+        let mut v = serde_json::json!({
+            "name": meta.name,
+            "description": meta.description,
+            "source": meta.source,
+            "step": meta.step,
+            "stop_time": meta.stop_time,
+            "algorithm": meta.algorithm,
+            "components": meta.components,
+            "stepping_order": meta.stepping_order,
+            "signals": meta.signals,
+            "frame": {
+                "encoding": cosim_live::telemetry::FRAME_SCHEMA,
+                "layout": "u64 LE step index, then f64 LE per signal in `signals` order",
+            },
+        });
+        match end {
+            None => v["outcome"] = serde_json::json!({ "state": "running" }),
+            Some((
+                RunState::Ended {
+                    error,
+                    rows,
+                    signal,
+                    state,
+                    wall_time_s,
+                },
+                metrics,
+                profile,
+            )) => {
+                v["metrics"] = serde_json::json!(metrics);
+                v["outcome"] = serde_json::json!({
+                    "state": state,
+                    "error": error,
+                    "rows": rows,
+                    "wall_time_s": wall_time_s,
+                });
+                if let Some(s) = signal {
+                    v["outcome"]["signal"] = s.clone().into();
+                }
+                if let Some(p) = profile {
+                    v["profile"] = serde_json::json!(p);
+                }
+            }
+            Some((RunState::Running { .. }, ..)) => unreachable!(),
+        }
+        v
+    }
+
+    /// The typed `run.json` is the same bytes as the `json!` one, running and ended, with and
+    /// without the optional keys.
+    #[test]
+    fn run_json_bytes_are_those_of_the_json_macro() {
+        let components = [
+            ComponentInfo {
+                name: "plant".into(),
+                kind: "plant",
+                path: Some("models/crane.xml".into()),
+                step_multiple: None,
+                substeps: Some(10),
+            },
+            ComponentInfo {
+                name: "pi".into(),
+                kind: "fmu",
+                path: Some("target/fmu/pi.fmu".into()),
+                step_multiple: Some(1),
+                substeps: None,
+            },
+        ];
+        let signals = [Signal {
+            name: "time".into(),
+            unit: "s".into(),
+            description: "simulated time".into(),
+        }];
+        let order = ["pi".to_string(), "plant".to_string()];
+        let meta = RunMeta {
+            algorithm: Algorithm::Jacobi,
+            components: &components,
+            description: "a \"quoted\" description",
+            frame: Frame {
+                encoding: cosim_live::telemetry::FRAME_SCHEMA,
+                layout: "u64 LE step index, then f64 LE per signal in `signals` order",
+            },
+            name: "crane_pi",
+            signals: &signals,
+            source: Source::Ssp,
+            step: 0.01,
+            stepping_order: &order,
+            stop_time: 1e-7,
+        };
+        let metrics = [StepMetrics {
+            signal: "y".into(),
+            reference: "r".into(),
+            unit: "m".into(),
+            event: "reference step".into(),
+            step_time: 0.5,
+            window_end: None,
+            final_reference: 1.0,
+            final_value: 0.999_999_999_999_9,
+            overshoot_percent: 12.3,
+            rise_time: Some(0.1),
+            settling_time: None,
+            iae: 1e-300,
+            ise: f64::NAN,
+            steady_state_error: -0.0,
+            peak_deviation: 3.0,
+            deviation_settling_time: Some(2.0),
+        }];
+        let profile = Profile {
+            do_step: vec![(
+                "pi".into(),
+                StepTime {
+                    total: Duration::from_micros(1234),
+                    calls: 100,
+                },
+            )],
+            do_step_total: Duration::from_micros(1234),
+            recording: Duration::from_nanos(5),
+            clock_overhead: Duration::from_nanos(20),
+        };
+        let pretty = |v: &serde_json::Value| serde_json::to_string_pretty(v).unwrap_or_default();
+        let meta_json = canonical(&meta);
+        let running = RunJson::running(&meta_json);
+        assert_eq!(
+            pretty(&canonical(&running)),
+            pretty(&by_json_macro(&meta, None))
+        );
+        assert_eq!(canonical(&meta).to_string(), {
+            let mut v = by_json_macro(&meta, None);
+            v.as_object_mut().map(|o| o.remove("outcome"));
+            v.to_string()
+        });
+        let outcomes = [
+            (Ok(Ended::Finished), "finished"),
+            (Ok(Ended::Interrupted { signal: 2 }), "interrupted"),
+            (
+                Err(EngineError::Invalid {
+                    context: "t = 0.1 s".into(),
+                    message: "unstable".into(),
+                }),
+                "failed",
+            ),
+        ];
+        for (outcome, state) in &outcomes {
+            for profile in [None, Some(&profile)] {
+                let outcome = RunState::ended(outcome, state, 101, Duration::from_millis(1500));
+                let expected = pretty(&by_json_macro(&meta, Some((&outcome, &metrics, profile))));
+                let run = RunJson {
+                    meta: &meta_json,
+                    metrics: Some(&metrics),
+                    outcome,
+                    profile,
+                };
+                assert_eq!(pretty(&canonical(&run)), expected);
+            }
+        }
+    }
 }
