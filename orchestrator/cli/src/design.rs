@@ -297,30 +297,10 @@ pub(crate) fn print_report(r: &LoopReport) {
 }
 
 /// Runs `cosim design`.
-pub fn run(args: Args) -> anyhow::Result<()> {
-    let (method, plant, controller, details, w_ref): (
-        &'static str,
-        Plant,
-        Controller,
-        serde_json::Value,
-        f64,
-    ) = match &args.method {
-        Method::Lambda { lambda } => {
-            let p = lambda_tuning(*lambda)?;
-            let c = Controller::Pid {
-                kp: p.kp,
-                ki: p.ki,
-                kd: p.kd,
-                tf: p.tf,
-            };
-            (
-                "lambda",
-                parse_plant("double-integrator")?,
-                c,
-                serde_json::json!({ "lambda": p.lambda, "closed_loop_poles": -1.0 / p.lambda, "mn_exact": p.kd / p.tf }),
-                1.0 / p.lambda,
-            )
-        }
+/// The controller of the method asked, with its figures.
+fn design(method: &Method) -> anyhow::Result<Designed> {
+    match method {
+        Method::Lambda { lambda } => lambda_design(*lambda),
         Method::FoLag {
             plant,
             wgc,
@@ -328,64 +308,13 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             b_max,
             pade_order,
             pade_center,
-        } => {
-            let g = parse_plant(plant)?;
-            let d = symmetrical_optimum(
-                &g.tf,
-                &SoSpec {
-                    wgc: *wgc,
-                    pm_deg: *pm,
-                    b_max: *b_max,
-                },
-            )
-            .context("symmetrical optimum (paper 000, problem 12)")?;
-            let l = d.lag;
-            let s0 = pade_center.unwrap_or(1.0 / (l.a * l.b).sqrt());
-            let z = pade_fo_lag(l.kc, l.a, l.b, l.alpha, *pade_order, s0)?;
-            let zeros: Vec<f64> = z.zeros.iter().map(|r| -r.re).collect();
-            let poles: Vec<f64> = z.poles.iter().map(|r| -r.re).collect();
-            (
-                "fo-lag",
-                g,
-                Controller::FoLag {
-                    kc: l.kc,
-                    a: l.a,
-                    b: l.b,
-                    alpha: l.alpha,
-                },
-                serde_json::json!({ "mu1": l.mu1, "mu3": l.mu3, "at_bound": d.at_bound, "mu3_limit_b_to_inf": d.mu3_limit,
-                        "pade": { "order": pade_order, "center": s0, "gain": z.gain, "zeros_neg": zeros, "poles_neg": poles } }),
-                *wgc,
-            )
-        }
+        } => fo_lag_design(plant, *wgc, *pm, *b_max, *pade_order, *pade_center),
         Method::Fopi {
             plant,
             alpha,
             pm,
             flat,
-        } => {
-            let g = parse_plant(plant)?;
-            let (k, t) = g
-                .integrator_lag
-                .ok_or_else(|| anyhow::anyhow!("Maione's rules need a plant K/(s(Ts+1))"))?;
-            let d = match (pm, flat) {
-                (_, true) => maione_fopi_flat(k, t, *alpha)?,
-                (Some(pm), false) => maione_fopi(k, t, *alpha, *pm)?,
-                (None, false) => bail!("give --pm DEG or --flat"),
-            };
-            let w = d.wgc;
-            (
-                "fopi",
-                g,
-                Controller::Fopi {
-                    kp: d.kp,
-                    ki: d.ki,
-                    alpha: d.alpha,
-                },
-                serde_json::to_value(d)?,
-                w,
-            )
-        }
+        } => fopi_design(plant, *alpha, *pm, *flat),
         Method::OptimalPi {
             plant,
             q_max,
@@ -414,49 +343,166 @@ pub fn run(args: Args) -> anyhow::Result<()> {
                 ki_bounds: (0.0, *gain_max),
                 ..PsoOptions::default()
             };
-            let e = optimal_pi(&g.tf, &cons, &o).context("optimal PI (paper 002)")?;
-            let w = (e.ki / e.kp).max(1e-3) * 10.0;
-            (
-                "optimal-pi",
-                g,
-                Controller::Pi { kp: e.kp, ki: e.ki },
-                serde_json::json!({ "iae": e.iae, "constraints": cons, "pso": o }),
-                w,
-            )
+            optimal_pi_design(g, &cons, &o)
         }
-        Method::Fopd { plant, wcg, pm } => {
-            let g = parse_plant(plant)?;
-            let sols = fopd_design(&g.tf, *wcg, *pm).context("FO-PD design (paper 003)")?;
-            let f = sols[0];
-            (
-                "fopd",
-                g,
-                Controller::Fopd {
-                    kp: f.kp,
-                    kd: f.kd,
-                    mu: f.mu,
-                },
-                serde_json::json!({ "all_solutions": sols }),
-                *wcg,
-            )
-        }
-        Method::Pd { plant, wcg, pm } => {
-            let g = parse_plant(plant)?;
-            let sols = pd_design(&g.tf, *wcg, *pm).context("PD design (paper 003)")?;
-            let p = sols[0];
-            (
-                "pd",
-                g,
-                Controller::Pd {
-                    kp: p.kp,
-                    td: p.td,
-                    tn: p.tn,
-                },
-                serde_json::json!({ "all_solutions": sols }),
-                *wcg,
-            )
-        }
+        Method::Fopd { plant, wcg, pm } => fopd_design_of(plant, *wcg, *pm),
+        Method::Pd { plant, wcg, pm } => pd_design_of(plant, *wcg, *pm),
+    }
+}
+
+/// Paper 001: the λ-tuned PID of the double integrator (closed-loop poles at −1/λ).
+fn lambda_design(lambda: f64) -> anyhow::Result<Designed> {
+    let p = lambda_tuning(lambda)?;
+    let c = Controller::Pid {
+        kp: p.kp,
+        ki: p.ki,
+        kd: p.kd,
+        tf: p.tf,
     };
+    Ok(Designed {
+        method: "lambda",
+        plant: parse_plant("double-integrator")?,
+        controller: c,
+        details: serde_json::json!({ "lambda": p.lambda, "closed_loop_poles": -1.0 / p.lambda, "mn_exact": p.kd / p.tf }),
+        w_ref: 1.0 / p.lambda,
+    })
+}
+
+/// Paper 000: the fractional lag of the symmetrical optimum, with the Padé approximation an
+/// FMU implements (its centre, gain, zeros and poles in the details).
+fn fo_lag_design(
+    plant: &str,
+    wgc: f64,
+    pm: f64,
+    b_max: Option<f64>,
+    pade_order: usize,
+    pade_center: Option<f64>,
+) -> anyhow::Result<Designed> {
+    let g = parse_plant(plant)?;
+    let d = symmetrical_optimum(
+        &g.tf,
+        &SoSpec {
+            wgc,
+            pm_deg: pm,
+            b_max,
+        },
+    )
+    .context("symmetrical optimum (paper 000, problem 12)")?;
+    let l = d.lag;
+    let s0 = pade_center.unwrap_or(1.0 / (l.a * l.b).sqrt());
+    let z = pade_fo_lag(l.kc, l.a, l.b, l.alpha, pade_order, s0)?;
+    let zeros: Vec<f64> = z.zeros.iter().map(|r| -r.re).collect();
+    let poles: Vec<f64> = z.poles.iter().map(|r| -r.re).collect();
+    Ok(Designed {
+        method: "fo-lag",
+        plant: g,
+        controller: Controller::FoLag {
+            kc: l.kc,
+            a: l.a,
+            b: l.b,
+            alpha: l.alpha,
+        },
+        details: serde_json::json!({ "mu1": l.mu1, "mu3": l.mu3, "at_bound": d.at_bound, "mu3_limit_b_to_inf": d.mu3_limit,
+                "pade": { "order": pade_order, "center": s0, "gain": z.gain, "zeros_neg": zeros, "poles_neg": poles } }),
+        w_ref: wgc,
+    })
+}
+
+/// Maione's FOPI rules for a plant K/(s(Ts+1)): a phase margin, or a flat phase.
+fn fopi_design(plant: &str, alpha: f64, pm: Option<f64>, flat: bool) -> anyhow::Result<Designed> {
+    let g = parse_plant(plant)?;
+    let (k, t) = g
+        .integrator_lag
+        .ok_or_else(|| anyhow::anyhow!("Maione's rules need a plant K/(s(Ts+1))"))?;
+    let d = match (pm, flat) {
+        (_, true) => maione_fopi_flat(k, t, alpha)?,
+        (Some(pm), false) => maione_fopi(k, t, alpha, pm)?,
+        (None, false) => bail!("give --pm DEG or --flat"),
+    };
+    let w = d.wgc;
+    Ok(Designed {
+        method: "fopi",
+        plant: g,
+        controller: Controller::Fopi {
+            kp: d.kp,
+            ki: d.ki,
+            alpha: d.alpha,
+        },
+        details: serde_json::to_value(d)?,
+        w_ref: w,
+    })
+}
+
+/// Paper 002: the PI of least IAE under the robustness constraints, found by the swarm.
+fn optimal_pi_design(g: Plant, cons: &PiConstraints, o: &PsoOptions) -> anyhow::Result<Designed> {
+    let e = optimal_pi(&g.tf, cons, o).context("optimal PI (paper 002)")?;
+    let w = (e.ki / e.kp).max(1e-3) * 10.0;
+    Ok(Designed {
+        method: "optimal-pi",
+        plant: g,
+        controller: Controller::Pi { kp: e.kp, ki: e.ki },
+        details: serde_json::json!({ "iae": e.iae, "constraints": cons, "pso": o }),
+        w_ref: w,
+    })
+}
+
+/// Paper 003: the FO-PD of the crossover and phase margin (the first solution; all in the
+/// details).
+fn fopd_design_of(plant: &str, wcg: f64, pm: f64) -> anyhow::Result<Designed> {
+    let g = parse_plant(plant)?;
+    let sols = fopd_design(&g.tf, wcg, pm).context("FO-PD design (paper 003)")?;
+    let f = sols[0];
+    Ok(Designed {
+        method: "fopd",
+        plant: g,
+        controller: Controller::Fopd {
+            kp: f.kp,
+            kd: f.kd,
+            mu: f.mu,
+        },
+        details: serde_json::json!({ "all_solutions": sols }),
+        w_ref: wcg,
+    })
+}
+
+/// Paper 003: the integer-order PD of the same specification, for comparison.
+fn pd_design_of(plant: &str, wcg: f64, pm: f64) -> anyhow::Result<Designed> {
+    let g = parse_plant(plant)?;
+    let sols = pd_design(&g.tf, wcg, pm).context("PD design (paper 003)")?;
+    let p = sols[0];
+    Ok(Designed {
+        method: "pd",
+        plant: g,
+        controller: Controller::Pd {
+            kp: p.kp,
+            td: p.td,
+            tn: p.tn,
+        },
+        details: serde_json::json!({ "all_solutions": sols }),
+        w_ref: wcg,
+    })
+}
+
+/// A design: what `run` analyses, plots, packages and prints.
+struct Designed {
+    method: &'static str,
+    plant: Plant,
+    controller: Controller,
+    /// The method's own figures (`details` in the JSON output).
+    details: serde_json::Value,
+    /// Where the Bode plot centres when the loop has no gain crossover.
+    w_ref: f64,
+}
+
+/// Designs by the method asked, then writes its Bode plot (and FMU) and prints the result.
+pub fn run(args: Args) -> anyhow::Result<()> {
+    let Designed {
+        method,
+        plant,
+        controller,
+        details,
+        w_ref,
+    } = design(&args.method)?;
     let ct = controller.tf()?;
     let achieved = analyze(&controller, &plant.tf, band_around(w_ref), None)?;
     let w_plot = achieved.margins.gain_crossover.unwrap_or(w_ref);
