@@ -253,7 +253,6 @@ pub fn run(args: Args) -> Result<ExitCode> {
     stop.on_signals()
         .context("cannot install the SIGINT/SIGTERM handlers")?;
     let opts = RunOptions {
-        out_dir,
         debug_logging: args.verbose,
         realtime: args.realtime,
         wait_for_subscriber: Duration::from_secs_f64(args.wait_for_subscriber.max(0.0)),
@@ -263,6 +262,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
         profile: args.profile,
         foxglove: args.foxglove.clone(),
         foxglove_rate: args.foxglove_rate,
+        ..RunOptions::new(out_dir.clone())
     };
     let what = if opened.is_some() { "SSP" } else { "scenario" };
     let report = execute_job(&job, &opts)

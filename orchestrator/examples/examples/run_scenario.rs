@@ -15,7 +15,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let out = args.next().unwrap_or_else(|| "results/example_run".into());
     let mut scenario = Scenario::load(&file)?;
     scenario.telemetry.enabled = false; // no Zenoh session for an example
-    let report = execute(&scenario, &RunOptions::new(out.as_ref()))?;
+    let report = execute(&scenario, &RunOptions::new(&out))?;
     println!("{} rows written to {}", report.rows, report.csv.display());
     for m in &report.metrics {
         println!("{m:?}");

@@ -31,9 +31,7 @@ pub fn bode_svg(
     curves: &[(String, Bode)],
     phase_marker: Option<f64>,
 ) -> Result<()> {
-    let first = curves
-        .first()
-        .ok_or(BodeError::NoCurves)?;
+    let first = curves.first().ok_or(BodeError::NoCurves)?;
     let (w0, w1) = (first.1.omega[0], first.1.omega[first.1.omega.len() - 1]);
     let finite = |v: &[f64]| {
         v.iter()

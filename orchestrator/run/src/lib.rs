@@ -16,6 +16,7 @@ use cosim_core::engine::{ComponentInfo, Ended, Engine, EngineError, Profile, Rec
 use cosim_core::interrupt::{StopFlag, signal_name};
 use cosim_core::observer::{Observer, Outcome, Pacer, RecordingError};
 use cosim_core::system::model::{Algorithm, ComponentKind, System};
+use cosim_core::{FmuCache, Session};
 use cosim_live::foxglove::FoxgloveLive;
 use cosim_live::telemetry::{Telemetry, TelemetryError};
 use cosim_outputs::channels::RunChannels;
@@ -121,6 +122,9 @@ pub struct RunOptions {
     pub foxglove: Option<String>,
     /// Rows per second of wall time served live at most (0: every row).
     pub foxglove_rate: f64,
+    /// Loaded FMUs to take from (and add to): clones share one cache, so the runs of a sweep
+    /// unpack and load each FMU once.
+    pub fmus: FmuCache,
 }
 
 impl RunOptions {
@@ -137,6 +141,7 @@ impl RunOptions {
             profile: false,
             foxglove: None,
             foxglove_rate: cosim_live::foxglove::DEFAULT_RATE,
+            fmus: FmuCache::new(),
         }
     }
 }
@@ -235,7 +240,7 @@ pub fn execute_job(job: &Job, opts: &RunOptions) -> Result<RunReport, RunError> 
         path: opts.out_dir.clone(),
         source,
     })?;
-    let mut engine = Engine::from_system(&job.system, opts.debug_logging)?;
+    let mut engine = Engine::from_system_cached(&job.system, opts.debug_logging, &opts.fmus)?;
     if opts.notices {
         note_unconnected(job, &engine);
     }
@@ -269,10 +274,14 @@ pub fn execute_job(job: &Job, opts: &RunOptions) -> Result<RunReport, RunError> 
         observers.push(p);
     }
     engine.set_profiling(opts.profile);
+    let mut session = Session::new(engine);
+    for o in observers {
+        session.observe(o);
+    }
     let started = Instant::now();
-    let outcome = engine.run_until(&mut observers, &opts.stop);
+    let outcome = session.run(&opts.stop);
     let wall = started.elapsed();
-    drop(observers);
+    let engine = session.into_engine();
     finish_run(&meta, run_json, &engine, rec, outcome, wall)
 }
 

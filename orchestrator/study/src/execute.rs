@@ -243,6 +243,8 @@ pub fn run_shard(
             t.interrupted += 1;
         }
     };
+    // Every run instantiates the FMUs fresh, from files unpacked and loaded once per shard.
+    let fmus = cosim_core::FmuCache::new();
     let fed = std::thread::scope(|scope| {
         for _ in 0..jobs {
             scope.spawn(|| {
@@ -260,7 +262,8 @@ pub fn run_shard(
                         count_interrupted();
                         continue;
                     }
-                    let done = execute_one(plan, scenario, shard, &run, &out.join(&run.id), opts);
+                    let done =
+                        execute_one(plan, scenario, shard, &run, &out.join(&run.id), opts, &fmus);
                     release_freed_memory();
                     if let Ok(mut t) = tally.lock() {
                         match &done {
@@ -329,6 +332,7 @@ fn execute_one(
     run: &PlannedRun,
     folder: &Path,
     opts: &ShardOptions,
+    fmus: &cosim_core::FmuCache,
 ) -> Result<Option<RunOutcome>, StudyError> {
     let started_unix_ns = SystemTime::now()
         .duration_since(UNIX_EPOCH)
@@ -357,6 +361,7 @@ fn execute_one(
             scenario.run.mcap = false;
             let run_opts = RunOptions {
                 stop: opts.stop.clone(),
+                fmus: fmus.clone(),
                 ..RunOptions::new(folder)
             };
             match execute(&scenario, &run_opts) {
