@@ -5,9 +5,7 @@ use std::sync::mpsc;
 use std::time::{Duration, Instant};
 
 use anyhow::{Result, anyhow};
-use zenoh::Wait;
-
-use cosim_live::telemetry::{decode_frame, zenoh_config};
+use cosim_live::watch::{Message, Watcher};
 use cosim_scenario::TelemetrySection;
 
 /// Arguments of `cosim watch`.
@@ -39,12 +37,6 @@ pub struct Args {
     pub timeout: f64,
 }
 
-enum Message {
-    Meta(serde_json::Value),
-    Frame(u64, Vec<f64>),
-    Status(serde_json::Value),
-}
-
 pub fn run(args: Args) -> Result<()> {
     let cfg = TelemetrySection {
         listen: args.listen.clone(),
@@ -55,40 +47,7 @@ pub fn run(args: Args) -> Result<()> {
         },
         ..TelemetrySection::default()
     };
-    let session = zenoh::open(zenoh_config(&cfg)?)
-        .wait()
-        .map_err(|e| anyhow!("cannot open a Zenoh session ({:?}): {e}", cfg.connect))?;
-    let base = format!("{}/{}", args.prefix, args.run);
-    let (tx, rx) = mpsc::channel();
-    let subscribe = |suffix: &str, tx: mpsc::Sender<Message>| {
-        let key = format!("{base}/{suffix}");
-        let kind = suffix.to_string();
-        session
-            .declare_subscriber(&key)
-            .callback(move |sample| {
-                let bytes = sample.payload().to_bytes();
-                let msg = match kind.as_str() {
-                    "frame" => decode_frame(&bytes).map(|(k, v)| Message::Frame(k, v)),
-                    "meta" => serde_json::from_slice(&bytes).ok().map(Message::Meta),
-                    _ => serde_json::from_slice(&bytes).ok().map(Message::Status),
-                };
-                if let Some(m) = msg {
-                    let _ = tx.send(m);
-                }
-            })
-            .wait()
-            .map_err(|e| anyhow!("cannot subscribe to {key}: {e}"))
-    };
-    let _subs = [
-        subscribe("meta", tx.clone())?,
-        subscribe("frame", tx.clone())?,
-        subscribe("status", tx.clone())?,
-    ];
-    // A run that is already going answers the metadata query.
-    if let Some(meta) = query_meta(&session, &base) {
-        let _ = tx.send(Message::Meta(meta));
-    }
-    drop(tx);
+    let watcher = Watcher::open(&cfg, &args.prefix, &args.run)?;
 
     let mut columns: Option<(Vec<String>, Vec<usize>)> = None;
     // Frames before the metadata (a subscriber that connected late): ask for it once.
@@ -96,7 +55,7 @@ pub fn run(args: Args) -> Result<()> {
     let mut last = Instant::now();
     let timeout = Duration::from_secs_f64(args.timeout);
     loop {
-        match rx.recv_timeout(Duration::from_millis(200)) {
+        match watcher.recv_timeout(Duration::from_millis(200)) {
             Ok(Message::Meta(meta)) => {
                 if columns.is_none() {
                     columns = Some(print_header(&meta, &args)?);
@@ -107,7 +66,7 @@ pub fn run(args: Args) -> Result<()> {
                 last = Instant::now();
                 if columns.is_none()
                     && !asked_meta
-                    && let Some(meta) = query_meta(&session, &base)
+                    && let Some(meta) = watcher.query_meta()
                 {
                     columns = Some(print_header(&meta, &args)?);
                 }
@@ -155,23 +114,6 @@ pub fn run(args: Args) -> Result<()> {
             Err(mpsc::RecvTimeoutError::Disconnected) => return Ok(()),
         }
     }
-}
-
-/// Asks the run for its metadata (the queryable on `<base>/meta`), waiting up to 2 s.
-fn query_meta(session: &zenoh::Session, base: &str) -> Option<serde_json::Value> {
-    let replies = session
-        .get(format!("{base}/meta"))
-        .timeout(Duration::from_secs(2))
-        .wait()
-        .ok()?;
-    while let Ok(reply) = replies.recv() {
-        if let Ok(sample) = reply.result()
-            && let Ok(meta) = serde_json::from_slice(&sample.payload().to_bytes())
-        {
-            return Some(meta);
-        }
-    }
-    None
 }
 
 /// Prints the header line for the chosen signals and returns it with their frame positions.
