@@ -1,10 +1,9 @@
 //! Systems: what the engine runs, in three steps kept apart.
 //!
 //! 1. [`model`]: the typed description — components (FMUs, native MuJoCo plants, sources),
-//!    connections between typed ports, additive disturbances, the experiment. A scenario file
-//!    becomes one with [`from_scenario`], whether it is written in today's form (`[plant]`,
-//!    `[[controller]]` with `inputs`/`outputs`, `[[reference]]`, `[[disturbance]]`) or in the
-//!    general form (`[[fmu]]`, `[[component]]`, `[[connection]]`), or a mix.
+//!    connections between typed ports, additive disturbances, the experiment. Readers make one:
+//!    `cosim-scenario` of a TOML scenario (and of a system built in code), `cosim-ssp` of an
+//!    SSP file. [`plant`] holds a native plant's section, perturbations and loads.
 //! 2. [`wiring`]: resolving the connections against the components' interfaces — types, units,
 //!    the bus layout, unconnected inputs, the Gauss–Seidel order, algebraic loops. Pure.
 //! 3. [`crate::engine::Engine`]: instantiates the components and steps them.
