@@ -282,34 +282,115 @@ type Feeds = BTreeMap<(usize, usize), Vec<(Source, Option<Linear>)>>;
 /// Resolves the system against its components' interfaces (one per component, same order).
 pub fn resolve(system: &System, interfaces: &[Interface]) -> Result<Wiring, WiringError> {
     assert_eq!(system.components.len(), interfaces.len());
-    let n = system.components.len();
-    let mut signals = vec![Signal {
-        name: "time".into(),
-        unit: "s".into(),
-        description: "simulation time".into(),
-    }];
-    let mut names = BTreeMap::new();
-    names.insert("time".to_string(), 0usize);
-    let mut add = |signals: &mut Vec<Signal>, s: Signal| -> Result<usize, WiringError> {
-        if names.contains_key(&s.name) {
+    let mut bus = Bus::new();
+    let mut components = outputs(system, interfaces, &mut bus)?;
+    let mut feeds = connections(system, interfaces)?;
+    let mut disturbances = disturbances(system, interfaces)?;
+    let (input_column, unconnected) =
+        input_columns(system, interfaces, &feeds, &disturbances, &mut bus)?;
+    for (c, iface) in interfaces.iter().enumerate() {
+        for (p, port) in iface.ports.iter().enumerate() {
+            if port.kind != PortKind::Input {
+                continue;
+            }
+            let column = input_column.get(&(c, p)).copied();
+            let terms: Vec<Term> = feeds
+                .remove(&(c, p))
+                .unwrap_or_default()
+                .into_iter()
+                .map(|(s, transform)| Term {
+                    slot: bus.slot_of(&s),
+                    transform,
+                })
+                .collect();
+            if column.is_none() && terms.is_empty() {
+                continue;
+            }
+            components[c].inputs.push(InputWiring {
+                port: p,
+                direct: if column.is_none() {
+                    Some(terms[0].slot)
+                } else {
+                    None
+                },
+                terms,
+                disturbances: disturbances.remove(&(c, p)).unwrap_or_default(),
+                column,
+            });
+        }
+    }
+    let order = match system.experiment.algorithm {
+        super::model::Algorithm::GaussSeidel => {
+            check_algebraic_loops(system, interfaces)?;
+            order(system, interfaces)
+        }
+        super::model::Algorithm::Jacobi => stepping(interfaces),
+    };
+    Ok(Wiring {
+        signals: bus.signals,
+        components,
+        order,
+        unconnected,
+    })
+}
+
+/// The bus being laid out: its signals in column order, and each name's column.
+struct Bus {
+    signals: Vec<Signal>,
+    names: BTreeMap<String, usize>,
+}
+
+impl Bus {
+    /// `time` in column 0.
+    fn new() -> Self {
+        let mut names = BTreeMap::new();
+        names.insert("time".to_string(), 0usize);
+        Self {
+            signals: vec![Signal {
+                name: "time".into(),
+                unit: "s".into(),
+                description: "simulation time".into(),
+            }],
+            names,
+        }
+    }
+
+    /// Adds the column of `<id>.<port>`; a name taken twice is an error.
+    fn add(&mut self, id: &ComponentId, p: &PortInfo) -> Result<usize, WiringError> {
+        let s = Signal {
+            name: format!("{id}.{}", p.name),
+            unit: p.unit.clone(),
+            description: p.description.clone(),
+        };
+        if self.names.contains_key(&s.name) {
             return Err(WiringError::DuplicateSignal(s.name));
         }
-        names.insert(s.name.clone(), signals.len());
-        signals.push(s);
-        Ok(signals.len() - 1)
-    };
-    let column = |id: &ComponentId, p: &PortInfo| Signal {
-        name: format!("{id}.{}", p.name),
-        unit: p.unit.clone(),
-        description: p.description.clone(),
-    };
+        self.names.insert(s.name.clone(), self.signals.len());
+        self.signals.push(s);
+        Ok(self.signals.len() - 1)
+    }
 
-    // Outputs, in declaration order.
-    let mut components = vec![ComponentWiring::default(); n];
+    /// The column a connection reads.
+    fn slot_of(&self, source: &Source) -> usize {
+        match source {
+            Source::Time => 0,
+            // Checked when the connections were resolved: the port exists and has a column.
+            Source::Port(port) => self.names.get(&port.to_string()).copied().unwrap_or(0),
+        }
+    }
+}
+
+/// Every component's outputs on the bus, in declaration order, with their feedthrough.
+fn outputs(
+    system: &System,
+    interfaces: &[Interface],
+    bus: &mut Bus,
+) -> Result<Vec<ComponentWiring>, WiringError> {
+    let mut components = vec![ComponentWiring::default(); system.components.len()];
     for (c, (comp, iface)) in system.components.iter().zip(interfaces).enumerate() {
         for (p, port) in iface.ports.iter().enumerate() {
             if port.kind == PortKind::Output {
-                let slot = add(&mut signals, column(&comp.id, port))?;
+                let slot = bus.add(&comp.id, port)?;
                 components[c].outputs.push((p, slot));
                 components[c]
                     .feedthrough
@@ -317,8 +398,12 @@ pub fn resolve(system: &System, interfaces: &[Interface]) -> Result<Wiring, Wiri
             }
         }
     }
+    Ok(components)
+}
 
-    // What feeds each input: (source, transform) in connection order; disturbances.
+/// What feeds each input: (source, transform) in connection order, each connection's ports
+/// found and its types and units checked.
+fn connections(system: &System, interfaces: &[Interface]) -> Result<Feeds, WiringError> {
     let mut feeds: Feeds = BTreeMap::new();
     for conn in &system.connections {
         let context = format!("connection {} -> {}", conn.from, conn.to);
@@ -364,16 +449,34 @@ pub fn resolve(system: &System, interfaces: &[Interface]) -> Result<Wiring, Wiri
             .or_default()
             .push((conn.from.clone(), conn.transform));
     }
+    Ok(feeds)
+}
+
+/// The disturbances added onto each input.
+fn disturbances(
+    system: &System,
+    interfaces: &[Interface],
+) -> Result<BTreeMap<(usize, usize), Vec<Waveform>>, WiringError> {
     let mut disturbances: BTreeMap<(usize, usize), Vec<Waveform>> = BTreeMap::new();
     for (i, d) in system.disturbances.iter().enumerate() {
         let context = format!("disturbance[{i}] onto {}", d.to);
         let (tc, tp) = find(system, interfaces, &d.to, PortKind::Input, &context)?;
         disturbances.entry((tc, tp)).or_default().push(d.signal);
     }
+    Ok(disturbances)
+}
 
-    // Inputs: columns for the summed ones, in declaration order; unconnected ones noted.
+/// Inputs: a column for each summed one (every native plant input, every FMU input fed by
+/// more than one plain connection), in declaration order; the unconnected ones noted.
+fn input_columns(
+    system: &System,
+    interfaces: &[Interface],
+    feeds: &Feeds,
+    disturbances: &BTreeMap<(usize, usize), Vec<Waveform>>,
+    bus: &mut Bus,
+) -> Result<(BTreeMap<(usize, usize), usize>, Vec<PortRef>), WiringError> {
     let mut unconnected = Vec::new();
-    let mut input_column: BTreeMap<(usize, usize), usize> = BTreeMap::new();
+    let mut input_column = BTreeMap::new();
     for (c, (comp, iface)) in system.components.iter().zip(interfaces).enumerate() {
         for (p, port) in iface.ports.iter().enumerate() {
             if port.kind != PortKind::Input {
@@ -393,68 +496,11 @@ pub fn resolve(system: &System, interfaces: &[Interface]) -> Result<Wiring, Wiri
                 });
             }
             if summed {
-                input_column.insert((c, p), add(&mut signals, column(&comp.id, port))?);
+                input_column.insert((c, p), bus.add(&comp.id, port)?);
             }
         }
     }
-
-    let slot_of = |source: &Source| -> usize {
-        match source {
-            Source::Time => 0,
-            Source::Port(port) => {
-                let name = port.to_string();
-                // Checked above: the port exists and has a column.
-                names.get(&name).copied().unwrap_or(0)
-            }
-        }
-    };
-    for (c, iface) in interfaces.iter().enumerate() {
-        for (p, port) in iface.ports.iter().enumerate() {
-            if port.kind != PortKind::Input {
-                continue;
-            }
-            let column = input_column.get(&(c, p)).copied();
-            let terms: Vec<Term> = feeds
-                .get(&(c, p))
-                .map(|f| {
-                    f.iter()
-                        .map(|(s, transform)| Term {
-                            slot: slot_of(s),
-                            transform: *transform,
-                        })
-                        .collect()
-                })
-                .unwrap_or_default();
-            if column.is_none() && terms.is_empty() {
-                continue;
-            }
-            components[c].inputs.push(InputWiring {
-                port: p,
-                direct: if column.is_none() {
-                    Some(terms[0].slot)
-                } else {
-                    None
-                },
-                terms,
-                disturbances: disturbances.remove(&(c, p)).unwrap_or_default(),
-                column,
-            });
-        }
-    }
-
-    let order = match system.experiment.algorithm {
-        super::model::Algorithm::GaussSeidel => {
-            check_algebraic_loops(system, interfaces)?;
-            order(system, interfaces)
-        }
-        super::model::Algorithm::Jacobi => stepping(interfaces),
-    };
-    Ok(Wiring {
-        signals,
-        components,
-        order,
-        unconnected,
-    })
+    Ok((input_column, unconnected))
 }
 
 /// Unit names compare after normalising the spellings of a product (`N.m`, `N*m`, `N·m`) and
