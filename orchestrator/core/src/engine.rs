@@ -1210,7 +1210,7 @@ fn set_parameter(
     name: &str,
     value: ParameterValue,
 ) -> Result<(), String> {
-    let var = md.parameter(name)?;
+    let var = md.parameter(name).map_err(|e| e.to_string())?;
     let vr = [var.value_reference];
     match (&var.kind, value) {
         (VariableType::Real { .. }, ParameterValue::Real(x)) => instance.set_real(&vr, &[x]),

@@ -16,7 +16,9 @@ use std::sync::Arc;
 
 pub use instance::Instance;
 pub use library::Library;
-pub use model_description::{Causality, ModelDescription, ScalarVariable, Variability};
+pub use model_description::{
+    Causality, ModelDescription, ModelDescriptionError, ScalarVariable, Variability,
+};
 
 /// The C name of a status an FMU returned, for messages; a value outside the enum is possible
 /// from a broken FMU and is named as such.
@@ -104,11 +106,10 @@ impl Fmu {
             path: path.clone(),
             message: "has no modelDescription.xml at its root".into(),
         })?;
-        let model_description =
-            ModelDescription::parse(&xml).map_err(|message| FmiError::Invalid {
-                path: path.clone(),
-                message,
-            })?;
+        let model_description = ModelDescription::parse(&xml).map_err(|e| FmiError::Invalid {
+            path: path.clone(),
+            message: e.to_string(),
+        })?;
         // Tolerated deviations from FMI 2.0 (see `model_description`): one line each, once per
         // load, to stderr as cosim's other warnings.
         for w in &model_description.warnings {

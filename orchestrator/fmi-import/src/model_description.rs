@@ -23,6 +23,69 @@
 use fmi2_abi::XmlName;
 pub use fmi2_abi::{Causality, Variability};
 
+/// Why a modelDescription.xml cannot be used: each variant names the element, attribute or
+/// variable at fault and carries the offending text.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ModelDescriptionError {
+    #[error("modelDescription.xml is not well-formed XML: {0}")]
+    NotXml(roxmltree::Error),
+    #[error("modelDescription.xml: the root element is not <fmiModelDescription>")]
+    NotModelDescription,
+    #[error("fmiVersion is \"{version}\"; only FMI 2.0 FMUs are supported")]
+    NotFmi2 { version: String },
+    #[error("is not a Co-Simulation FMU (no <CoSimulation> element); only FMI 2.0 CS is supported")]
+    NotCoSimulation,
+    #[error("<{element}> lacks the required attribute '{attribute}'")]
+    MissingAttribute { element: String, attribute: String },
+    #[error("<{element}> attribute {attribute}=\"{value}\" is not a number")]
+    NotANumber {
+        element: String,
+        attribute: String,
+        value: String,
+    },
+    #[error("<ScalarVariable> {index} (1-based) lacks the required attribute 'name'")]
+    NamelessVariable { index: usize },
+    #[error("variable '{variable}': valueReference=\"{value}\" is not an unsigned integer")]
+    BadValueReference { variable: String, value: String },
+    #[error("variable '{variable}': unknown {attribute} \"{value}\"")]
+    UnknownValue {
+        variable: String,
+        attribute: String,
+        value: String,
+    },
+    #[error("variable '{variable}' has no type element (<Real>, <Integer> …)")]
+    NoTypeElement { variable: String },
+    #[error("variable '{variable}': unknown type element <{element}>")]
+    UnknownType { variable: String, element: String },
+    #[error("variable '{variable}': <Integer> attribute start=\"{value}\" is not an integer")]
+    NotAnInteger { variable: String, value: String },
+    /// An attribute error of a variable's type element, prefixed with the variable.
+    #[error("variable '{variable}': {problem}")]
+    InVariable {
+        variable: String,
+        problem: Box<ModelDescriptionError>,
+    },
+    #[error(
+        "variables '{first}' and '{second}' are both settable and share the {base_type} \
+         valueReference {value_reference}; setting one would overwrite the other"
+    )]
+    SharedValueReference {
+        first: String,
+        second: String,
+        base_type: &'static str,
+        value_reference: u32,
+    },
+    #[error("<ModelStructure>: index \"{index}\" names no ScalarVariable")]
+    BadIndex { index: String },
+    #[error("the FMU has no parameter '{name}' (its parameters: {})", .parameters.join(", "))]
+    NoParameter {
+        name: String,
+        parameters: Vec<String>,
+    },
+}
+
+type Result<T, E = ModelDescriptionError> = std::result::Result<T, E>;
+
 /// The type of a scalar variable and its type-specific attributes.
 #[derive(Debug, Clone, PartialEq)]
 pub enum VariableType {
@@ -109,24 +172,19 @@ pub struct ModelDescription {
 
 impl ModelDescription {
     /// Parses the XML; the error says which element or attribute is wrong.
-    pub fn parse(xml: &str) -> Result<Self, String> {
-        let doc = roxmltree::Document::parse(xml)
-            .map_err(|e| format!("modelDescription.xml is not well-formed XML: {e}"))?;
+    pub fn parse(xml: &str) -> Result<Self> {
+        let doc = roxmltree::Document::parse(xml).map_err(ModelDescriptionError::NotXml)?;
         let root = doc.root_element();
         if root.tag_name().name() != "fmiModelDescription" {
-            return Err(
-                "modelDescription.xml: the root element is not <fmiModelDescription>".into(),
-            );
+            return Err(ModelDescriptionError::NotModelDescription);
         }
         let fmi_version = required(&root, "fmiVersion")?.to_string();
         if fmi_version != "2.0" {
-            return Err(format!(
-                "fmiVersion is \"{fmi_version}\"; only FMI 2.0 FMUs are supported"
-            ));
+            return Err(ModelDescriptionError::NotFmi2 {
+                version: fmi_version,
+            });
         }
-        let cs = child(&root, "CoSimulation").ok_or(
-            "is not a Co-Simulation FMU (no <CoSimulation> element); only FMI 2.0 CS is supported",
-        )?;
+        let cs = child(&root, "CoSimulation").ok_or(ModelDescriptionError::NotCoSimulation)?;
         let mut warnings = Vec::new();
         let unknown: Vec<String> = root
             .children()
@@ -181,7 +239,7 @@ impl ModelDescription {
         }
         check_value_references(&variables)?;
         let default_experiment = child(&root, "DefaultExperiment")
-            .map(|de| -> Result<DefaultExperiment, String> {
+            .map(|de| -> Result<DefaultExperiment> {
                 Ok(DefaultExperiment {
                     start_time: optional_f64(&de, "startTime")?,
                     stop_time: optional_f64(&de, "stopTime")?,
@@ -201,14 +259,12 @@ impl ModelDescription {
         }
         if let Some(outputs) = model_structure.and_then(|ms| child(&ms, "Outputs")) {
             for u in outputs.children().filter(|n| n.has_tag_name("Unknown")) {
-                let index = |text: &str| -> Result<usize, String> {
+                let index = |text: &str| -> Result<usize> {
                     text.parse::<usize>()
                         .ok()
                         .filter(|&i| i >= 1 && i <= variables.len())
                         .map(|i| i - 1)
-                        .ok_or_else(|| {
-                            format!("<ModelStructure>: index \"{text}\" names no ScalarVariable")
-                        })
+                        .ok_or_else(|| ModelDescriptionError::BadIndex { index: text.into() })
                 };
                 let output = index(required(&u, "index")?)?;
                 let dependencies = u
@@ -242,17 +298,15 @@ impl ModelDescription {
     }
 
     /// The parameter called `name`, or the message that lists the parameters there are.
-    pub fn parameter(&self, name: &str) -> Result<&ScalarVariable, String> {
+    pub fn parameter(&self, name: &str) -> Result<&ScalarVariable> {
         self.variable(name)
             .filter(|v| v.causality == Causality::Parameter)
-            .ok_or_else(|| {
-                format!(
-                    "the FMU has no parameter '{name}' (its parameters: {})",
-                    self.with_causality(Causality::Parameter)
-                        .map(|v| v.name.as_str())
-                        .collect::<Vec<_>>()
-                        .join(", ")
-                )
+            .ok_or_else(|| ModelDescriptionError::NoParameter {
+                name: name.into(),
+                parameters: self
+                    .with_causality(Causality::Parameter)
+                    .map(|v| v.name.clone())
+                    .collect(),
             })
     }
 
@@ -326,16 +380,17 @@ fn base_type(kind: &VariableType) -> &'static str {
 
 /// Refuses two settable variables of one base type with the same valueReference: writing one
 /// would overwrite the other. Aliases with at most one settable member are legal FMI 2.0.
-fn check_value_references(variables: &[ScalarVariable]) -> Result<(), String> {
+fn check_value_references(variables: &[ScalarVariable]) -> Result<()> {
     let mut seen: std::collections::HashMap<(&str, u32), &str> = Default::default();
     for v in variables.iter().filter(|v| settable(v)) {
         let key = (base_type(&v.kind), v.value_reference);
         if let Some(first) = seen.insert(key, &v.name) {
-            return Err(format!(
-                "variables '{first}' and '{}' are both settable and share the {} \
-                 valueReference {}; setting one would overwrite the other",
-                v.name, key.0, key.1
-            ));
+            return Err(ModelDescriptionError::SharedValueReference {
+                first: first.into(),
+                second: v.name.clone(),
+                base_type: key.0,
+                value_reference: key.1,
+            });
         }
     }
     Ok(())
@@ -345,26 +400,34 @@ fn child<'a, 'i>(node: &roxmltree::Node<'a, 'i>, name: &str) -> Option<roxmltree
     node.children().find(|n| n.has_tag_name(name))
 }
 
-fn required<'a>(node: &roxmltree::Node<'a, '_>, attr: &str) -> Result<&'a str, String> {
-    node.attribute(attr).ok_or_else(|| {
-        format!(
-            "<{}> lacks the required attribute '{attr}'",
-            node.tag_name().name()
-        )
-    })
+fn required<'a>(node: &roxmltree::Node<'a, '_>, attr: &str) -> Result<&'a str> {
+    node.attribute(attr)
+        .ok_or_else(|| ModelDescriptionError::MissingAttribute {
+            element: node.tag_name().name().into(),
+            attribute: attr.into(),
+        })
 }
 
-fn optional_f64(node: &roxmltree::Node<'_, '_>, attr: &str) -> Result<Option<f64>, String> {
+fn optional_f64(node: &roxmltree::Node<'_, '_>, attr: &str) -> Result<Option<f64>> {
     node.attribute(attr)
         .map(|s| {
-            s.trim().parse::<f64>().map_err(|_| {
-                format!(
-                    "<{}> attribute {attr}=\"{s}\" is not a number",
-                    node.tag_name().name()
-                )
-            })
+            s.trim()
+                .parse::<f64>()
+                .map_err(|_| ModelDescriptionError::NotANumber {
+                    element: node.tag_name().name().into(),
+                    attribute: attr.into(),
+                    value: s.into(),
+                })
         })
         .transpose()
+}
+
+/// [`optional_f64`] on a variable's type element: the error names the variable.
+fn variable_f64(node: &roxmltree::Node<'_, '_>, attr: &str, variable: &str) -> Result<Option<f64>> {
+    optional_f64(node, attr).map_err(|e| ModelDescriptionError::InVariable {
+        variable: variable.into(),
+        problem: Box::new(e),
+    })
 }
 
 /// An enumerated attribute of `<ScalarVariable>`: the XSD default when absent, an error naming
@@ -373,50 +436,55 @@ fn vocabulary<T: XmlName + Default>(
     sv: &roxmltree::Node<'_, '_>,
     attr: &str,
     name: &str,
-) -> Result<T, String> {
+) -> Result<T> {
     match sv.attribute(attr) {
         None => Ok(T::default()),
-        Some(text) => {
-            T::from_xml(text).ok_or_else(|| format!("variable '{name}': unknown {attr} \"{text}\""))
-        }
+        Some(text) => T::from_xml(text).ok_or_else(|| ModelDescriptionError::UnknownValue {
+            variable: name.into(),
+            attribute: attr.into(),
+            value: text.into(),
+        }),
     }
 }
 
 /// `<ScalarVariable>` number `index` (1-based, as `<ModelStructure>` counts).
-fn parse_variable(sv: &roxmltree::Node<'_, '_>, index: usize) -> Result<ScalarVariable, String> {
+fn parse_variable(sv: &roxmltree::Node<'_, '_>, index: usize) -> Result<ScalarVariable> {
     let name = sv
         .attribute("name")
-        .ok_or_else(|| {
-            format!("<ScalarVariable> {index} (1-based) lacks the required attribute 'name'")
-        })?
+        .ok_or(ModelDescriptionError::NamelessVariable { index })?
         .to_string();
     let vr_text = required(sv, "valueReference")?;
-    let value_reference = vr_text.parse::<u32>().map_err(|_| {
-        format!("variable '{name}': valueReference=\"{vr_text}\" is not an unsigned integer")
-    })?;
+    let value_reference =
+        vr_text
+            .parse::<u32>()
+            .map_err(|_| ModelDescriptionError::BadValueReference {
+                variable: name.clone(),
+                value: vr_text.into(),
+            })?;
     let causality: Causality = vocabulary(sv, "causality", &name)?;
     let variability: Variability = vocabulary(sv, "variability", &name)?;
-    let type_node = sv
-        .children()
-        .find(|n| n.is_element())
-        .ok_or_else(|| format!("variable '{name}' has no type element (<Real>, <Integer> …)"))?;
+    let type_node = sv.children().find(|n| n.is_element()).ok_or_else(|| {
+        ModelDescriptionError::NoTypeElement {
+            variable: name.clone(),
+        }
+    })?;
     let kind = match type_node.tag_name().name() {
         "Real" => VariableType::Real {
             unit: type_node.attribute("unit").map(str::to_string),
-            start: optional_f64(&type_node, "start")
-                .map_err(|e| format!("variable '{name}': {e}"))?,
-            min: optional_f64(&type_node, "min").map_err(|e| format!("variable '{name}': {e}"))?,
-            max: optional_f64(&type_node, "max").map_err(|e| format!("variable '{name}': {e}"))?,
+            start: variable_f64(&type_node, "start", &name)?,
+            min: variable_f64(&type_node, "min", &name)?,
+            max: variable_f64(&type_node, "max", &name)?,
         },
         "Integer" => VariableType::Integer {
             start: type_node
                 .attribute("start")
                 .map(|s| {
-                    s.trim().parse().map_err(|_| {
-                        format!(
-                            "variable '{name}': <Integer> attribute start=\"{s}\" is not an integer"
-                        )
-                    })
+                    s.trim()
+                        .parse()
+                        .map_err(|_| ModelDescriptionError::NotAnInteger {
+                            variable: name.clone(),
+                            value: s.into(),
+                        })
                 })
                 .transpose()?,
         },
@@ -429,7 +497,12 @@ fn parse_variable(sv: &roxmltree::Node<'_, '_>, index: usize) -> Result<ScalarVa
             start: type_node.attribute("start").map(str::to_string),
         },
         "Enumeration" => VariableType::Enumeration,
-        other => return Err(format!("variable '{name}': unknown type element <{other}>")),
+        other => {
+            return Err(ModelDescriptionError::UnknownType {
+                variable: name,
+                element: other.into(),
+            });
+        }
     };
     Ok(ScalarVariable {
         name,
@@ -489,18 +562,25 @@ mod tests {
             (Causality::Local, Variability::Continuous)
         );
         assert_eq!(md.variable("Kp").unwrap().variability, Variability::Tunable);
-        let e = ModelDescription::parse(&XML.replace("\"tunable\"", "\"Tunable\"")).unwrap_err();
+        let e = ModelDescription::parse(&XML.replace("\"tunable\"", "\"Tunable\""))
+            .unwrap_err()
+            .to_string();
         assert_eq!(e, "variable 'Kp': unknown variability \"Tunable\"");
-        let e = ModelDescription::parse(&XML.replace("\"input\"", "\"in\"")).unwrap_err();
+        let e = ModelDescription::parse(&XML.replace("\"input\"", "\"in\""))
+            .unwrap_err()
+            .to_string();
         assert_eq!(e, "variable 'r': unknown causality \"in\"");
     }
 
     #[test]
     fn rejects_fmi3_and_model_exchange_only() {
         let e = ModelDescription::parse(&XML.replace("fmiVersion=\"2.0\"", "fmiVersion=\"3.0\""))
-            .unwrap_err();
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("only FMI 2.0"), "{e}");
-        let e = ModelDescription::parse(&XML.replace("CoSimulation", "ModelExchange")).unwrap_err();
+        let e = ModelDescription::parse(&XML.replace("CoSimulation", "ModelExchange"))
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("Co-Simulation"), "{e}");
     }
 
@@ -554,7 +634,9 @@ mod tests {
 
     #[test]
     fn deviations_that_would_run_wrong_are_refused() {
-        let e = ModelDescription::parse(&PYTHONFMU.replace("name=\"y\" ", "")).unwrap_err();
+        let e = ModelDescription::parse(&PYTHONFMU.replace("name=\"y\" ", ""))
+            .unwrap_err()
+            .to_string();
         assert_eq!(
             e,
             "<ScalarVariable> 3 (1-based) lacks the required attribute 'name'"
@@ -563,7 +645,8 @@ mod tests {
         let e = ModelDescription::parse(
             &PYTHONFMU.replace("valueReference=\"1\"", "valueReference=\"0\""),
         )
-        .unwrap_err();
+        .unwrap_err()
+        .to_string();
         assert!(
             e.contains("'T' and 'u'") && e.contains("Real valueReference 0"),
             "{e}"
@@ -578,7 +661,8 @@ mod tests {
         let e = ModelDescription::parse(
             &PYTHONFMU.replace("<Real start=\"0\"/>", "<Integer start=\"0.5\"/>"),
         )
-        .unwrap_err();
+        .unwrap_err()
+        .to_string();
         assert!(e.contains("is not an integer"), "{e}");
     }
 }

@@ -269,6 +269,12 @@ pub enum ScenarioError {
     },
 }
 
+/// Why scenario text is not a scenario: the TOML is malformed, or a key is unknown or has the
+/// wrong type. Its message is toml's, on one line (the first line and the "at line N" part).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{}", one_line(&.0.to_string()))]
+pub struct SyntaxError(#[from] pub toml::de::Error);
+
 impl Scenario {
     /// Reads, parses and validates a scenario; paths are resolved against its folder.
     pub fn load(path: impl AsRef<Path>) -> Result<Self, ScenarioError> {
@@ -295,7 +301,7 @@ impl Scenario {
             message,
         };
         let mut scenario = if overrides.is_empty() {
-            Self::parse(&text).map_err(parse_error)?
+            Self::parse(&text).map_err(|e| parse_error(e.to_string()))?
         } else {
             let mut doc: toml::Table =
                 toml::from_str(&text).map_err(|e| parse_error(one_line(&e.to_string())))?;
@@ -312,8 +318,8 @@ impl Scenario {
     }
 
     /// Parses TOML text (paths stay as written).
-    pub fn parse(text: &str) -> Result<Self, String> {
-        toml::from_str(text).map_err(|e| one_line(&e.to_string()))
+    pub fn parse(text: &str) -> Result<Self, SyntaxError> {
+        Ok(toml::from_str(text)?)
     }
 
     fn resolve_paths(&mut self, base: &Path) {
@@ -627,8 +633,9 @@ mod tests {
 
     #[test]
     fn unknown_key_is_an_error_naming_it() {
-        let e =
-            Scenario::parse(&MINIMAL.replace("step = 0.01", "step = 0.01\nstpo = 3")).unwrap_err();
+        let e = Scenario::parse(&MINIMAL.replace("step = 0.01", "step = 0.01\nstpo = 3"))
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("stpo"), "{e}");
     }
 

@@ -22,8 +22,32 @@ pub enum OverrideError {
     #[error("--set {text:?}: '{path}' is not a dotted key such as run.stop_time")]
     NotDottedKey { text: String, path: String },
     /// The key does not fit the scenario document.
-    #[error("--set {path}: {message}")]
-    Apply { path: String, message: String },
+    #[error("--set {path}: {reason}")]
+    Apply { path: String, reason: ApplyError },
+}
+
+/// Why a dotted key does not fit the scenario document (the part after `--set <path>: `).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ApplyError {
+    /// A segment is missing (an array of tables selected without a key inside it).
+    #[error("empty key")]
+    EmptyKey,
+    /// The key selects into an array of tables the file has no entries of.
+    #[error("the scenario has no [[{array}]] entries to select from; add one to the file")]
+    NoEntries { array: String },
+    /// The key ends at an element of an array of tables.
+    #[error("'{array}.{selector}' is a whole table; name a key inside it")]
+    WholeTable { array: String, selector: String },
+    /// No element of the array has that name (or index).
+    #[error("no '{array}' entry named '{selector}' (there are: {})", .names.join(", "))]
+    NoEntry {
+        array: String,
+        selector: String,
+        names: Vec<String>,
+    },
+    /// The key goes through a value that is not a table.
+    #[error("'{key}' is a {kind}, not a table")]
+    NotATable { key: String, kind: &'static str },
 }
 
 type Result<T, E = OverrideError> = std::result::Result<T, E>;
@@ -113,10 +137,10 @@ fn split_top_level(text: &str) -> Vec<&str> {
 pub fn apply(doc: &mut toml::Table, overrides: &[Override], arrays: &[&str]) -> Result<()> {
     for o in overrides {
         let segments: Vec<&str> = o.path.split('.').collect();
-        set(doc, "", &segments, o.value.clone(), arrays).map_err(|message| {
+        set(doc, "", &segments, o.value.clone(), arrays).map_err(|reason| {
             OverrideError::Apply {
                 path: o.path.clone(),
-                message,
+                reason,
             }
         })?;
     }
@@ -129,8 +153,8 @@ fn set(
     segments: &[&str],
     value: Value,
     arrays: &[&str],
-) -> Result<(), String> {
-    let (first, rest) = segments.split_first().ok_or("empty key")?;
+) -> Result<(), ApplyError> {
+    let (first, rest) = segments.split_first().ok_or(ApplyError::EmptyKey)?;
     if rest.is_empty() {
         table.insert((*first).to_string(), value);
         return Ok(());
@@ -141,9 +165,7 @@ fn set(
         format!("{at}.{first}")
     };
     if !table.contains_key(*first) && arrays.contains(&here.as_str()) {
-        return Err(format!(
-            "the scenario has no [[{here}]] entries to select from; add one to the file"
-        ));
+        return Err(ApplyError::NoEntries { array: here });
     }
     let entry = table
         .entry((*first).to_string())
@@ -151,7 +173,7 @@ fn set(
     match entry {
         Value::Table(t) => set(t, &here, rest, value, arrays),
         Value::Array(items) => {
-            let (selector, rest) = rest.split_first().ok_or("empty key")?;
+            let (selector, rest) = rest.split_first().ok_or(ApplyError::EmptyKey)?;
             let names: Vec<String> = items
                 .iter()
                 .filter_map(|item| {
@@ -168,17 +190,22 @@ fn set(
                         .any(|k| item.get(k).and_then(Value::as_str) == Some(selector))
             });
             match found {
-                Some((_, Value::Table(_))) if rest.is_empty() => Err(format!(
-                    "'{here}.{selector}' is a whole table; name a key inside it"
-                )),
+                Some((_, Value::Table(_))) if rest.is_empty() => Err(ApplyError::WholeTable {
+                    array: here,
+                    selector: (*selector).into(),
+                }),
                 Some((_, Value::Table(t))) => set(t, &here, rest, value, arrays),
-                _ => Err(format!(
-                    "no '{here}' entry named '{selector}' (there are: {})",
-                    names.join(", ")
-                )),
+                _ => Err(ApplyError::NoEntry {
+                    array: here,
+                    selector: (*selector).into(),
+                    names,
+                }),
             }
         }
-        other => Err(format!("'{here}' is a {}, not a table", other.type_str())),
+        other => Err(ApplyError::NotATable {
+            key: here,
+            kind: other.type_str(),
+        }),
     }
 }
 

@@ -109,6 +109,9 @@ pub enum ExportError {
     /// An FMU the export needs is not built, or was built from other model files.
     #[error("{0}")]
     Fmu(String),
+    /// A controller FMU has no parameter of a `parameters` key's name.
+    #[error(transparent)]
+    NoParameter(#[from] fmi_import::ModelDescriptionError),
     /// A file could not be read.
     #[error("cannot read '{}'", path.display())]
     Read {
@@ -216,7 +219,7 @@ pub fn export(scenario: &Scenario) -> Result<Exported> {
     let plant_parameters = plant_parameters(plant, &plant_md)?;
 
     let mut names: BTreeSet<String> = BTreeSet::from([PLANT.to_string()]);
-    let mut claim = |name: String, who: &str| -> Result<String> {
+    let mut claim = |name: String, who: &str| {
         if names.insert(name.clone()) {
             Ok(name)
         } else {
@@ -802,9 +805,7 @@ fn plant_parameters(
 
 /// A scenario value as the type the FMU declares for parameter `name`.
 fn typed(md: &ModelDescription, name: &str, value: ParameterValue) -> Result<ParameterValue> {
-    let var = md
-        .parameter(name)
-        .map_err(|e| ExportError::Invalid(e.to_string()))?;
+    let var = md.parameter(name)?;
     Ok(match (&var.kind, value) {
         (VariableType::Real { .. }, ParameterValue::Real(x)) => ParameterValue::Real(x),
         (VariableType::Real { .. }, ParameterValue::Integer(i)) => ParameterValue::Real(i as f64),

@@ -18,14 +18,49 @@ use cosim_scenario::overrides::{OverrideError, parse_sweep};
 pub enum DesignError {
     #[error(transparent)]
     Grid(#[from] OverrideError),
-    #[error("--sample {text:?}: {message}")]
-    Sample { text: String, message: String },
+    #[error("--sample {text:?}: write KEY=DISTRIBUTION, e.g. plant.gain_scale.ux=uniform(0.5,2)")]
+    NotAssignment { text: String },
+    #[error("--sample {text:?}: {reason}")]
+    Sample {
+        text: String,
+        reason: DistributionError,
+    },
     #[error("--runs {runs}: {message}")]
     Runs { runs: usize, message: String },
     #[error("the sweep varies nothing: give --set KEY=V1,V2,… or --sample KEY=DISTRIBUTION")]
     Empty,
     #[error("'{key}' is both in --set and in --sample: vary a key one way")]
     TwiceVaried { key: String },
+}
+
+/// Why a distribution (the part of `--sample` after `=`) could not be parsed; `spec` is that
+/// text, trimmed.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum DistributionError {
+    #[error("'{spec}' is not a distribution; {}", KINDS)]
+    NotADistribution { spec: String },
+    #[error("'{spec}': close the parenthesis")]
+    Unclosed { spec: String },
+    #[error("'{spec}': the arguments must be numbers")]
+    NotNumbers { spec: String },
+    #[error("'{spec}': {kind} takes {count} finite numbers")]
+    Arity {
+        spec: String,
+        kind: String,
+        count: usize,
+    },
+    #[error("'{spec}': loguniform needs 0 < a")]
+    LogUniformBound { spec: String },
+    #[error("'{spec}': randint takes two integers")]
+    RandIntArguments { spec: String },
+    #[error(transparent)]
+    Choice(#[from] OverrideError),
+    #[error("unknown distribution '{kind}'; {}", KINDS)]
+    Unknown { kind: String },
+    #[error("'{spec}': the lower bound is above the upper one")]
+    BoundsReversed { spec: String },
+    #[error("'{spec}': sigma must not be negative")]
+    NegativeSigma { spec: String },
 }
 
 /// A distribution of one key's values.
@@ -48,22 +83,28 @@ pub enum Distribution {
 impl Distribution {
     /// Parses `uniform(a,b)`, `normal(mu,sigma)`, `loguniform(a,b)`, `randint(a,b)` or
     /// `choice(v1,v2,…)` (values as in `--set`).
-    pub fn parse(spec: &str) -> Result<Self, String> {
+    pub fn parse(spec: &str) -> Result<Self, DistributionError> {
+        use DistributionError as E;
         let spec = spec.trim();
+        let at = || spec.to_string();
         let (name, rest) = spec
             .split_once('(')
-            .ok_or_else(|| format!("'{spec}' is not a distribution; {KINDS}"))?;
+            .ok_or_else(|| E::NotADistribution { spec: at() })?;
         let args = rest
             .strip_suffix(')')
-            .ok_or_else(|| format!("'{spec}': close the parenthesis"))?;
-        let numbers = |n: usize| -> Result<Vec<f64>, String> {
+            .ok_or_else(|| E::Unclosed { spec: at() })?;
+        let numbers = |n: usize| -> Result<Vec<f64>, DistributionError> {
             let v: Vec<f64> = args
                 .split(',')
                 .map(|a| a.trim().parse::<f64>())
                 .collect::<Result<_, _>>()
-                .map_err(|_| format!("'{spec}': the arguments must be numbers"))?;
+                .map_err(|_| E::NotNumbers { spec: at() })?;
             if v.len() != n || v.iter().any(|x| !x.is_finite()) {
-                return Err(format!("'{spec}': {name} takes {n} finite numbers"));
+                return Err(E::Arity {
+                    spec: at(),
+                    kind: name.into(),
+                    count: n,
+                });
             }
             Ok(v)
         };
@@ -82,7 +123,7 @@ impl Distribution {
             "loguniform" => {
                 let v = numbers(2)?;
                 if v[0] <= 0.0 {
-                    return Err(format!("'{spec}': loguniform needs 0 < a"));
+                    return Err(E::LogUniformBound { spec: at() });
                 }
                 Self::LogUniform { lo: v[0], hi: v[1] }
             }
@@ -91,28 +132,24 @@ impl Distribution {
                     .split(',')
                     .map(|a| a.trim().parse::<i64>())
                     .collect::<Result<_, _>>()
-                    .map_err(|_| format!("'{spec}': randint takes two integers"))?;
+                    .map_err(|_| E::RandIntArguments { spec: at() })?;
                 if v.len() != 2 {
-                    return Err(format!("'{spec}': randint takes two integers"));
+                    return Err(E::RandIntArguments { spec: at() });
                 }
                 Self::RandInt { lo: v[0], hi: v[1] }
             }
             "choice" => {
-                let (_, values) = parse_sweep(&format!("k={args}")).map_err(|e| e.to_string())?;
+                let (_, values) = parse_sweep(&format!("k={args}"))?;
                 Self::Choice { values }
             }
-            other => return Err(format!("unknown distribution '{other}'; {KINDS}")),
+            other => return Err(E::Unknown { kind: other.into() }),
         };
         match &d {
             Self::Uniform { lo, hi } | Self::LogUniform { lo, hi } if lo > hi => {
-                Err(format!("'{spec}': the lower bound is above the upper one"))
+                Err(E::BoundsReversed { spec: at() })
             }
-            Self::RandInt { lo, hi } if lo > hi => {
-                Err(format!("'{spec}': the lower bound is above the upper one"))
-            }
-            Self::Normal { sigma, .. } if *sigma < 0.0 => {
-                Err(format!("'{spec}': sigma must not be negative"))
-            }
+            Self::RandInt { lo, hi } if lo > hi => Err(E::BoundsReversed { spec: at() }),
+            Self::Normal { sigma, .. } if *sigma < 0.0 => Err(E::NegativeSigma { spec: at() }),
             _ => Ok(d),
         }
     }
@@ -170,14 +207,12 @@ impl Design {
         let samples = sample
             .iter()
             .map(|text| {
-                let (key, spec) = text.split_once('=').ok_or_else(|| DesignError::Sample {
+                let (key, spec) = text
+                    .split_once('=')
+                    .ok_or_else(|| DesignError::NotAssignment { text: text.clone() })?;
+                let d = Distribution::parse(spec).map_err(|reason| DesignError::Sample {
                     text: text.clone(),
-                    message: "write KEY=DISTRIBUTION, e.g. plant.gain_scale.ux=uniform(0.5,2)"
-                        .into(),
-                })?;
-                let d = Distribution::parse(spec).map_err(|message| DesignError::Sample {
-                    text: text.clone(),
-                    message,
+                    reason,
                 })?;
                 Ok((key.trim().to_string(), d))
             })

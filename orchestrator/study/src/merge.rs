@@ -282,13 +282,12 @@ fn scan_folders(plan: &Plan, dirs: &[PathBuf]) -> Result<Scan, StudyError> {
 /// Problems named in full; beyond these, a count.
 const NAMED: usize = 5;
 
+/// What keeps shards from merging, one message each; joined into [`StudyError::Merge`].
+type Problems = Vec<String>;
+
 /// Pass 2 over the plan: every run's result is in exactly one folder, and every result of
 /// this plan is one of its runs.
-fn check_coverage(
-    plan: &Plan,
-    scan: &Scan,
-    allow_missing: bool,
-) -> Result<Vec<String>, StudyError> {
+fn check_coverage(plan: &Plan, scan: &Scan, allow_missing: bool) -> Result<Problems, StudyError> {
     // The shard count the results were made with, when they agree on one.
     let counts: BTreeSet<usize> = scan
         .shards
@@ -655,7 +654,7 @@ impl CsvOut {
         result: Option<&RunResult>,
         n_metrics: usize,
     ) -> Result<(), StudyError> {
-        let mut r: Vec<String> = vec![field(&run.id)];
+        let mut r = vec![field(&run.id)];
         r.extend(
             keys.iter()
                 .map(|k| run.overrides.get(k).map(value_text).unwrap_or_default())

@@ -630,19 +630,23 @@ mod tests {
         }
     }
 
-    fn load_text(text: &str) -> Result<(Plan, Vec<PlannedRun>), String> {
+    fn load_text(text: &str) -> Result<(Plan, Vec<PlannedRun>), StudyError> {
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("plan.json");
         std::fs::write(&path, text).unwrap();
-        let plan = Plan::load(&path).map_err(|e| e.to_string())?;
+        let plan = Plan::load(&path)?;
         let mut seen = Vec::new();
         plan.each_run(|k, r| {
             assert_eq!(k, seen.len());
             seen.push(r);
             Ok(())
-        })
-        .map_err(|e| e.to_string())?;
+        })?;
         Ok((plan, seen))
+    }
+
+    /// The message of the error loading `text` gives.
+    fn load_error(text: &str) -> String {
+        load_text(text).unwrap_err().to_string()
     }
 
     #[test]
@@ -657,15 +661,15 @@ mod tests {
     #[test]
     fn damaged_plans_are_refused_with_the_reason() {
         let text = plan_text(&runs(3), true);
-        let e = load_text(&text.replace("\"run-1\"", "\"run-9\"")).unwrap_err();
+        let e = load_error(&text.replace("\"run-1\"", "\"run-9\""));
         assert!(e.contains("edited or damaged"), "{e}");
-        let e = load_text(&text[..text.len() / 2]).unwrap_err();
+        let e = load_error(&text[..text.len() / 2]);
         assert!(e.contains("not complete JSON"), "{e}");
-        let e = load_text(&text.replace(FORMAT, "another-format")).unwrap_err();
+        let e = load_error(&text.replace(FORMAT, "another-format"));
         assert!(e.contains("not a sweep plan"), "{e}");
-        let e = load_text(&text.replace("\"version\": 1", "\"version\": 7")).unwrap_err();
+        let e = load_error(&text.replace("\"version\": 1", "\"version\": 7"));
         assert!(e.contains("version 7 is not 1"), "{e}");
-        let e = load_text("[1, 2]").unwrap_err();
+        let e = load_error("[1, 2]");
         assert!(e.contains("a sweep plan"), "{e}");
     }
 }
