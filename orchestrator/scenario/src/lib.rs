@@ -6,6 +6,7 @@
 
 pub mod overrides;
 pub mod system;
+mod validate;
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -13,7 +14,6 @@ use std::path::{Path, PathBuf};
 use serde::Deserialize;
 
 use crate::overrides::Override;
-use cosim_core::system::model::PortRef;
 
 /// A parsed scenario, with paths resolved against the scenario file's folder.
 #[derive(Debug, Clone, Deserialize)]
@@ -351,190 +351,6 @@ impl Scenario {
             self.run.output_dir = Some(resolve(dir));
         }
     }
-
-    /// Checks what serde cannot: positive times, legal names, no duplicate signals.
-    pub fn validate(&self, path: &Path) -> Result<(), ScenarioError> {
-        let invalid = |key: &str, value: String, fix: &str| ScenarioError::Invalid {
-            path: path.to_path_buf(),
-            key: key.into(),
-            value,
-            fix: fix.into(),
-        };
-        if !valid_name(&self.name) {
-            return Err(invalid(
-                "name",
-                format!("{:?}", self.name),
-                "use letters, digits, '_' and '-' only (it becomes a folder and a Zenoh key)",
-            ));
-        }
-        if !(self.run.step.is_finite() && self.run.step > 0.0) {
-            return Err(invalid(
-                "run.step",
-                self.run.step.to_string(),
-                "the communication step must be a positive number of seconds",
-            ));
-        }
-        if !(self.run.stop_time.is_finite() && self.run.stop_time >= self.run.step) {
-            return Err(invalid(
-                "run.stop_time",
-                self.run.stop_time.to_string(),
-                "must be a number of seconds ≥ run.step",
-            ));
-        }
-        let check_parameters = |at: &str,
-                                parameters: &BTreeMap<String, ParameterValue>|
-         -> Result<(), ScenarioError> {
-            for (var, value) in parameters {
-                if matches!(value, ParameterValue::Real(x) if !x.is_finite()) {
-                    return Err(invalid(
-                        &format!("{at}.parameters.{var}"),
-                        value.to_string(),
-                        "parameters must be finite numbers",
-                    ));
-                }
-            }
-            Ok(())
-        };
-        let check_plant = |at: &str, p: &PlantSection| check_plant_with(&invalid, at, p);
-        let mut names = std::collections::BTreeSet::new();
-        let mut name = |key: String, n: &str| -> Result<(), ScenarioError> {
-            if !valid_name(n) || ["plant", "ref", "time"].contains(&n) {
-                return Err(invalid(
-                    &key,
-                    format!("{n:?}"),
-                    "use letters, digits, '_' and '-', not 'plant', 'ref' or 'time'",
-                ));
-            }
-            if !names.insert(n.to_string()) {
-                return Err(invalid(
-                    &key,
-                    format!("{n:?}"),
-                    "component names must be unique",
-                ));
-            }
-            Ok(())
-        };
-        let step_multiple = |key: String, m: u32| -> Result<(), ScenarioError> {
-            if m == 0 {
-                return Err(invalid(
-                    &key,
-                    "0".into(),
-                    "a step multiple is a whole number ≥ 1",
-                ));
-            }
-            Ok(())
-        };
-        for (i, c) in self.controllers.iter().enumerate() {
-            name(format!("controller[{i}].name"), &c.name)?;
-            step_multiple(format!("controller[{i}].step_multiple"), c.step_multiple)?;
-            for (var, target) in &c.outputs {
-                if PortRef::parse(target).is_none() {
-                    return Err(invalid(
-                        &format!("controller[{i}].outputs.{var}"),
-                        format!("{target:?}"),
-                        "an output drives an input: write \"<component>.<input>\", e.g. \"plant.ux\"",
-                    ));
-                }
-            }
-            for (var, source) in &c.inputs {
-                if source != "time" && PortRef::parse(source).is_none() {
-                    return Err(invalid(
-                        &format!("controller[{i}].inputs.{var}"),
-                        format!("{source:?}"),
-                        "an input is fed by a signal: write \"<component>.<output>\", e.g. \"plant.x\"",
-                    ));
-                }
-            }
-            check_parameters(&format!("controller[{i}]"), &c.parameters)?;
-        }
-        for (i, f) in self.fmus.iter().enumerate() {
-            name(format!("fmu[{i}].name"), &f.name)?;
-            step_multiple(format!("fmu[{i}].step_multiple"), f.step_multiple)?;
-            check_parameters(&format!("fmu[{i}]"), &f.parameters)?;
-        }
-        for (i, c) in self.components.iter().enumerate() {
-            name(format!("component[{i}].name"), &c.name)?;
-            step_multiple(format!("component[{i}].step_multiple"), c.step_multiple)?;
-            check_parameters(&format!("component[{i}]"), &c.parameters)?;
-            match (&c.fmu, &c.plant) {
-                (Some(_), None) => {}
-                (None, Some(p)) => {
-                    check_plant(&format!("component[{i}].plant"), p)?;
-                    if c.step_multiple != 1 || !c.parameters.is_empty() {
-                        return Err(invalid(
-                            &format!("component[{i}]"),
-                            format!("{:?}", c.name),
-                            "a native plant takes its perturbations inside `plant = {…}`, and steps at the base step",
-                        ));
-                    }
-                }
-                _ => {
-                    return Err(invalid(
-                        &format!("component[{i}]"),
-                        format!("{:?}", c.name),
-                        "give exactly one of `fmu = \"….fmu\"` and `plant = { model = \"….xml\" }`",
-                    ));
-                }
-            }
-        }
-        for (i, c) in self.connections.iter().enumerate() {
-            if c.from != "time" && PortRef::parse(&c.from).is_none() {
-                return Err(invalid(
-                    &format!("connection[{i}].from"),
-                    format!("{:?}", c.from),
-                    "write \"<component>.<output>\" (or \"time\")",
-                ));
-            }
-            if PortRef::parse(&c.to).is_none() {
-                return Err(invalid(
-                    &format!("connection[{i}].to"),
-                    format!("{:?}", c.to),
-                    "write \"<component>.<input>\"",
-                ));
-            }
-            for (key, v) in [("factor", c.factor), ("offset", c.offset)] {
-                if let Some(v) = v
-                    && !v.is_finite()
-                {
-                    return Err(invalid(
-                        &format!("connection[{i}].{key}"),
-                        v.to_string(),
-                        "must be a finite number",
-                    ));
-                }
-            }
-        }
-        let mut refs = std::collections::BTreeSet::new();
-        for (i, r) in self.references.iter().enumerate() {
-            if !valid_name(&r.name) || !refs.insert(r.name.clone()) {
-                return Err(invalid(
-                    &format!("reference[{i}].name"),
-                    format!("{:?}", r.name),
-                    "reference names must be unique and use letters, digits, '_' and '-'",
-                ));
-            }
-        }
-        for (i, d) in self.disturbances.iter().enumerate() {
-            if PortRef::parse(&d.target).is_none() {
-                return Err(invalid(
-                    &format!("disturbance[{i}].target"),
-                    format!("{:?}", d.target),
-                    "a disturbance is added to an input: write \"<component>.<input>\", e.g. \"plant.ux\"",
-                ));
-            }
-        }
-        if let Some(p) = &self.plant {
-            check_plant("plant", p)?;
-        }
-        if self.telemetry.mode != "peer" && self.telemetry.mode != "client" {
-            return Err(invalid(
-                "telemetry.mode",
-                format!("{:?}", self.telemetry.mode),
-                "use \"peer\" or \"client\"",
-            ));
-        }
-        Ok(())
-    }
 }
 
 impl Scenario {
@@ -542,59 +358,6 @@ impl Scenario {
     pub fn system(&self) -> cosim_core::system::model::System {
         crate::system::from_scenario(self)
     }
-}
-
-/// Checks the perturbations of a plant section at key `at`.
-fn check_plant_with(
-    invalid: &dyn Fn(&str, String, &str) -> ScenarioError,
-    at: &str,
-    p: &PlantSection,
-) -> Result<(), ScenarioError> {
-    for (body, f) in &p.mass_scale {
-        if !(f.is_finite() && *f > 0.0) {
-            return Err(invalid(
-                &format!("{at}.mass_scale.{body}"),
-                f.to_string(),
-                "a mass factor must be a positive number (1.1 = +10 %)",
-            ));
-        }
-    }
-    for (actuator, f) in &p.gain_scale {
-        if !f.is_finite() {
-            return Err(invalid(
-                &format!("{at}.gain_scale.{actuator}"),
-                f.to_string(),
-                "a gain factor must be a finite number",
-            ));
-        }
-    }
-    for (key, map) in [("friction", &p.friction), ("armature", &p.armature)] {
-        for (joint, v) in map {
-            if !(v.is_finite() && *v >= 0.0) {
-                return Err(invalid(
-                    &format!("{at}.{key}.{joint}"),
-                    v.to_string(),
-                    "give a non-negative number (N or N·m for friction, kg or kg·m² for armature)",
-                ));
-            }
-        }
-    }
-    for (i, m) in p.point_mass.iter().enumerate() {
-        if !(m.mass.is_finite() && m.mass > 0.0) {
-            return Err(invalid(
-                &format!("{at}.point_mass[{i}].mass"),
-                m.mass.to_string(),
-                "a point mass must be positive, in kg",
-            ));
-        }
-    }
-    Ok(())
-}
-
-fn valid_name(s: &str) -> bool {
-    !s.is_empty()
-        && s.chars()
-            .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-')
 }
 
 /// toml's messages span several lines (with a source excerpt); keep the first line and the

@@ -185,6 +185,60 @@ pub fn export_to(scenario: &Scenario, out: &Path) -> Result<Exported> {
 /// Maps a loaded scenario to an SSP system (see the module documentation). Errors name the
 /// scenario key at fault, or the FMU that is missing and how to build it.
 pub fn export(scenario: &Scenario) -> Result<Exported> {
+    let plant = exported_plant(scenario)?;
+    let mut b = Builder {
+        dirs: search_dirs(scenario, &plant.model),
+        names: BTreeSet::from([PLANT.to_string()]),
+        components: Vec::new(),
+        connections: Vec::new(),
+        fmus: Vec::new(),
+    };
+
+    // The plant FMU and its parameters.
+    let plant_fmu = b.plant_fmu(&plant.model)?;
+    let plant_md = describe(&plant_fmu)?;
+    let plant_parameters = plant_parameters(plant, &plant_md)?;
+
+    let refs = add_references(&mut b, scenario)?;
+    let mut mds = add_controllers(&mut b, scenario)?;
+    mds.insert(PLANT.into(), plant_md.clone());
+    let feeds = collect_feeds(scenario, &mds)?;
+
+    // Wire: plant inputs first (a controller input may name one as its signal), then the
+    // controllers' inputs.
+    let order: Vec<(String, String)> = plant_md
+        .with_causality(Causality::Input)
+        .map(|v| (PLANT.to_string(), v.name.clone()))
+        .filter(|k| feeds.contains_key(k))
+        .chain(feeds.keys().filter(|(c, _)| c != PLANT).cloned())
+        .collect();
+    let mut wiring = Wiring {
+        refs: &refs,
+        mds: &mds,
+        drivers: BTreeMap::new(),
+        time_source: None,
+    };
+    for to in order {
+        wiring.input(&mut b, &feeds[&to], to)?;
+    }
+
+    // The plant goes last.
+    let source = b.add_fmu(&plant_fmu);
+    b.components.push(Pending {
+        name: PLANT.into(),
+        source,
+        md: plant_md,
+        parameters: plant_parameters,
+        step_size_hint: None,
+    });
+
+    Ok(b.finish(scenario))
+}
+
+/// The scenario's plant, once the scenario is of the form the export maps: the general form
+/// (`[[fmu]]`, `[[component]]`, `[[connection]]`) has no mapping yet, and the exported system
+/// is built around the plant FMU, so a scenario without a plant cannot be exported.
+fn exported_plant(scenario: &Scenario) -> Result<&PlantSection> {
     for (key, n) in [
         ("fmu", scenario.fmus.len()),
         ("component", scenario.components.len()),
@@ -199,50 +253,43 @@ pub fn export(scenario: &Scenario) -> Result<Exported> {
             );
         }
     }
-    let plant = scenario.plant.as_ref().ok_or_else(|| {
+    scenario.plant.as_ref().ok_or_else(|| {
         ExportError::Unsupported(
             "the scenario has no [plant]: export-ssp exports it as its plant FMU and needs one"
                 .into(),
         )
-    })?;
-    let h = scenario.run.step;
-    let mut b = Builder {
-        dirs: search_dirs(scenario, &plant.model),
-        components: Vec::new(),
-        connections: Vec::new(),
-        fmus: Vec::new(),
-    };
+    })
+}
 
-    // The plant FMU and its parameters.
-    let plant_fmu = b.plant_fmu(&plant.model)?;
-    let plant_md = describe(&plant_fmu)?;
-    let plant_parameters = plant_parameters(plant, &plant_md)?;
+/// A component's name in the exported system.
+type Name = String;
 
-    let mut names: BTreeSet<String> = BTreeSet::from([PLANT.to_string()]);
-    let mut claim = |name: String, who: &str| {
-        if names.insert(name.clone()) {
-            Ok(name)
-        } else {
-            fail!(
-                Invalid,
-                "{who}: the exported system already has a component named '{name}' (rename it)"
-            )
-        }
-    };
+/// The component of each `[[reference]]`, by reference name.
+type Refs<'s> = BTreeMap<&'s str, String>;
 
-    // References.
-    let mut refs: BTreeMap<&str, String> = BTreeMap::new();
+/// A signal-source component per `[[reference]]`, named `ref_<name>`; returns the component
+/// of each reference name, for the signals `ref.<name>`.
+fn add_references<'s>(b: &mut Builder, scenario: &'s Scenario) -> Result<Refs<'s>> {
+    let mut refs = BTreeMap::new();
     for (i, r) in scenario.references.iter().enumerate() {
-        let name = claim(format!("ref_{}", r.name), &format!("reference[{i}]"))?;
+        let name = b.claim(format!("ref_{}", r.name), &format!("reference[{i}]"))?;
         b.waveform(&name, &r.signal)?;
-        refs.insert(&r.name, name);
+        refs.insert(r.name.as_str(), name);
     }
+    Ok(refs)
+}
 
-    // Controllers.
-    let mut mds: BTreeMap<String, ModelDescription> = BTreeMap::new();
+/// A component per `[[controller]]`, with its parameters typed as its FMU declares them;
+/// returns each controller's model description, by component name, for the wiring.
+fn add_controllers(
+    b: &mut Builder,
+    scenario: &Scenario,
+) -> Result<BTreeMap<String, ModelDescription>> {
+    let h = scenario.run.step;
+    let mut mds = BTreeMap::new();
     for (i, c) in scenario.controllers.iter().enumerate() {
         let key = format!("controller[{i}]");
-        let name = claim(c.name.clone(), &format!("{key}.name"))?;
+        let name = b.claim(c.name.clone(), &format!("{key}.name"))?;
         let md = describe(&c.fmu).at(|| format!("{key} '{}'", c.name))?;
         let mut parameters = Vec::new();
         for (p, value) in &c.parameters {
@@ -260,32 +307,23 @@ pub fn export(scenario: &Scenario) -> Result<Exported> {
             step_size_hint: (c.step_multiple != 1).then(|| f64::from(c.step_multiple) * h),
         });
     }
-    mds.insert(PLANT.into(), plant_md.clone());
+    Ok(mds)
+}
 
-    // What feeds each input (a plant input, or a controller input that a controller output or
-    // a disturbance targets): the controller's own `inputs` entry, then controller outputs in
-    // scenario order, then disturbances. Sources are signal names, resolved below.
+/// What feeds each input (a plant input, or a controller input that a controller output or
+/// a disturbance targets): the controller's own `inputs` entry, then controller outputs in
+/// scenario order, then disturbances. Sources are signal names, resolved by [`Wiring`].
+fn collect_feeds(
+    scenario: &Scenario,
+    mds: &BTreeMap<String, ModelDescription>,
+) -> Result<BTreeMap<(String, String), Vec<Feed>>> {
     let mut feeds: BTreeMap<(String, String), Vec<Feed>> = BTreeMap::new();
-    let target = |t: &str, key: &str| -> Result<(String, String)> {
-        let (comp, var) = t.split_once('.').ok_or_else(|| {
-            ExportError::Invalid(format!(
-                "{key} = \"{t}\": write \"<component>.<input>\", e.g. \"plant.ux\""
-            ))
-        })?;
-        let md = mds.get(comp).ok_or_else(|| {
-            ExportError::Invalid(format!(
-                "{key} = \"{t}\": no component '{comp}' (plant or a [[controller]])"
-            ))
-        })?;
-        real_variable(md, var, Causality::Input).at(|| format!("{key} = \"{t}\""))?;
-        Ok((comp.to_string(), var.to_string()))
-    };
     for (i, c) in scenario.controllers.iter().enumerate() {
         for (var, t) in &c.outputs {
             let key = format!("controller[{i}].outputs.{var}");
             real_variable(&mds[&c.name], var, Causality::Output)
                 .at(|| format!("{key} ('{}')", c.fmu.display()))?;
-            let to = target(t, &key)?;
+            let to = input_target(mds, t, &key)?;
             feeds
                 .entry(to)
                 .or_default()
@@ -293,7 +331,7 @@ pub fn export(scenario: &Scenario) -> Result<Exported> {
         }
     }
     for (i, d) in scenario.disturbances.iter().enumerate() {
-        let to = target(&d.target, &format!("disturbance[{i}].target"))?;
+        let to = input_target(mds, &d.target, &format!("disturbance[{i}].target"))?;
         feeds
             .entry(to)
             .or_default()
@@ -310,18 +348,43 @@ pub fn export(scenario: &Scenario) -> Result<Exported> {
                 .insert(0, Feed::Signal(key, signal.clone()));
         }
     }
+    Ok(feeds)
+}
 
-    // Wire: plant inputs first (a controller input may name one as its signal), then the
-    // controllers' inputs. One source connects directly, more through a chain of sums.
-    let order: Vec<(String, String)> = plant_md
-        .with_causality(Causality::Input)
-        .map(|v| (PLANT.to_string(), v.name.clone()))
-        .filter(|k| feeds.contains_key(k))
-        .chain(feeds.keys().filter(|(c, _)| c != PLANT).cloned())
-        .collect();
-    let mut drivers: BTreeMap<String, (String, String)> = BTreeMap::new();
-    let mut time_source: Option<String> = None;
-    for to in order {
+/// The input `t` (`<component>.<input>`, at scenario key `key`) that an output or a
+/// disturbance targets: a Real input of the plant or of a controller.
+fn input_target(
+    mds: &BTreeMap<String, ModelDescription>,
+    t: &str,
+    key: &str,
+) -> Result<(String, String)> {
+    let (comp, var) = t.split_once('.').ok_or_else(|| {
+        ExportError::Invalid(format!(
+            "{key} = \"{t}\": write \"<component>.<input>\", e.g. \"plant.ux\""
+        ))
+    })?;
+    let md = mds.get(comp).ok_or_else(|| {
+        ExportError::Invalid(format!(
+            "{key} = \"{t}\": no component '{comp}' (plant or a [[controller]])"
+        ))
+    })?;
+    real_variable(md, var, Causality::Input).at(|| format!("{key} = \"{t}\""))?;
+    Ok((comp.to_string(), var.to_string()))
+}
+
+/// Wiring the inputs, one after the other: a component's signal may name what drives a plant
+/// input wired before it, and the `time` source is made once, by the first input that asks.
+struct Wiring<'a> {
+    refs: &'a Refs<'a>,
+    mds: &'a BTreeMap<String, ModelDescription>,
+    /// The port that drives each plant input wired so far.
+    drivers: BTreeMap<String, (String, String)>,
+    time_source: Option<String>,
+}
+
+impl Wiring<'_> {
+    /// Connects input `to` from its feeds: one feed directly, more through a chain of sums.
+    fn input(&mut self, b: &mut Builder, feeds: &[Feed], to: (String, String)) -> Result<()> {
         let label = if to.0 == PLANT {
             to.1.clone()
         } else {
@@ -329,7 +392,7 @@ pub fn export(scenario: &Scenario) -> Result<Exported> {
         };
         let mut ports = Vec::new();
         let mut disturbances = 0;
-        for feed in &feeds[&to] {
+        for feed in feeds {
             ports.push(match feed {
                 Feed::Port(c, v) => (c.clone(), v.clone()),
                 Feed::Disturbance(i, w) => {
@@ -339,65 +402,66 @@ pub fn export(scenario: &Scenario) -> Result<Exported> {
                     } else {
                         format!("dist_{label}_{disturbances}")
                     };
-                    let name = claim(name, &format!("disturbance[{i}]"))?;
+                    let name = b.claim(name, &format!("disturbance[{i}]"))?;
                     b.waveform(&name, w)?;
                     (name, "y".into())
                 }
+                Feed::Signal(key, signal) if signal == "time" => (self.time(b, key)?, "y".into()),
                 Feed::Signal(key, signal) => {
-                    if signal == "time" {
-                        let name = match &time_source {
-                            Some(name) => name.clone(),
-                            None => {
-                                let name = claim("time".into(), key)?;
-                                b.waveform(
-                                    &name,
-                                    &Waveform::Ramp {
-                                        time: 0.0,
-                                        slope: 1.0,
-                                        final_value: None,
-                                    },
-                                )?;
-                                time_source = Some(name.clone());
-                                name
-                            }
-                        };
-                        (name, "y".into())
-                    } else {
-                        signal_port(signal, key, &refs, &mds, &drivers)?
-                    }
+                    signal_port(signal, key, self.refs, self.mds, &self.drivers)?
                 }
             });
         }
-        let mut acc = ports[0].clone();
-        for (j, next) in ports[1..].iter().enumerate() {
-            let name = if j == 0 {
-                format!("sum_{label}")
-            } else {
-                format!("sum_{label}_{}", j + 1)
-            };
-            let name = claim(name, &format!("input {}.{}", to.0, to.1))?;
-            b.sum(&name)?;
-            b.connect(acc, (name.clone(), "a".into()));
-            b.connect(next.clone(), (name.clone(), "b".into()));
-            acc = (name, "y".into());
-        }
+        let acc = sum_chain(b, &label, &to, &ports)?;
         if to.0 == PLANT {
-            drivers.insert(to.1.clone(), acc.clone());
+            self.drivers.insert(to.1.clone(), acc.clone());
         }
         b.connect(acc, to);
+        Ok(())
     }
 
-    // The plant goes last.
-    let source = b.add_fmu(&plant_fmu);
-    b.components.push(Pending {
-        name: PLANT.into(),
-        source,
-        md: plant_md,
-        parameters: plant_parameters,
-        step_size_hint: None,
-    });
+    /// The component of signal `time` (a unit ramp), made by the first input (at `key`) that
+    /// names it.
+    fn time(&mut self, b: &mut Builder, key: &str) -> Result<Name> {
+        if let Some(name) = &self.time_source {
+            return Ok(name.clone());
+        }
+        let name = b.claim("time".into(), key)?;
+        b.waveform(
+            &name,
+            &Waveform::Ramp {
+                time: 0.0,
+                slope: 1.0,
+                final_value: None,
+            },
+        )?;
+        self.time_source = Some(name.clone());
+        Ok(name)
+    }
+}
 
-    Ok(b.finish(scenario))
+/// The sum of `ports` for input `to`: the first port itself, or a chain of two-input sum
+/// components `sum_<label>`, `sum_<label>_2` …; returns the port that carries the total.
+fn sum_chain(
+    b: &mut Builder,
+    label: &str,
+    to: &(String, String),
+    ports: &[(String, String)],
+) -> Result<(String, String)> {
+    let mut acc = ports[0].clone();
+    for (j, next) in ports[1..].iter().enumerate() {
+        let name = if j == 0 {
+            format!("sum_{label}")
+        } else {
+            format!("sum_{label}_{}", j + 1)
+        };
+        let name = b.claim(name, &format!("input {}.{}", to.0, to.1))?;
+        b.sum(&name)?;
+        b.connect(acc, (name.clone(), "a".into()));
+        b.connect(next.clone(), (name.clone(), "b".into()));
+        acc = (name, "y".into());
+    }
+    Ok(acc)
 }
 
 /// One source of an input, before it is a port.
@@ -415,7 +479,7 @@ enum Feed {
 fn signal_port(
     signal: &str,
     key: &str,
-    refs: &BTreeMap<&str, String>,
+    refs: &Refs,
     mds: &BTreeMap<String, ModelDescription>,
     drivers: &BTreeMap<String, (String, String)>,
 ) -> Result<(String, String)> {
@@ -464,12 +528,26 @@ struct Pending {
 
 struct Builder {
     dirs: Vec<PathBuf>,
+    /// The component names taken so far (the plant's from the start).
+    names: BTreeSet<String>,
     components: Vec<Pending>,
     connections: Vec<Connection>,
     fmus: Vec<(String, PathBuf)>,
 }
 
 impl Builder {
+    /// Takes component name `name` for `who` (a scenario key), refusing one already taken.
+    fn claim(&mut self, name: String, who: &str) -> Result<Name> {
+        if self.names.insert(name.clone()) {
+            Ok(name)
+        } else {
+            fail!(
+                Invalid,
+                "{who}: the exported system already has a component named '{name}' (rename it)"
+            )
+        }
+    }
+
     /// The archive name of an FMU file, added once: `resources/<file name>`, or
     /// `resources/<stem>_2.fmu` … when two different files share a name.
     fn add_fmu(&mut self, path: &Path) -> String {
