@@ -278,6 +278,8 @@ fn find(
 
 /// What feeds each input (component, port): its connections' sources and transforms.
 type Feeds = BTreeMap<(usize, usize), Vec<(Source, Option<Linear>)>>;
+/// The bus column of each summed input, by (component, port).
+type Columns = BTreeMap<(usize, usize), usize>;
 
 /// Resolves the system against its components' interfaces (one per component, same order).
 pub fn resolve(system: &System, interfaces: &[Interface]) -> Result<Wiring, WiringError> {
@@ -474,7 +476,7 @@ fn input_columns(
     feeds: &Feeds,
     disturbances: &BTreeMap<(usize, usize), Vec<Waveform>>,
     bus: &mut Bus,
-) -> Result<(BTreeMap<(usize, usize), usize>, Vec<PortRef>), WiringError> {
+) -> Result<(Columns, Vec<PortRef>), WiringError> {
     let mut unconnected = Vec::new();
     let mut input_column = BTreeMap::new();
     for (c, (comp, iface)) in system.components.iter().zip(interfaces).enumerate() {
