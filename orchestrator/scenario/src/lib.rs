@@ -272,8 +272,10 @@ pub enum ScenarioError {
 /// Why scenario text is not a scenario: the TOML is malformed, or a key is unknown or has the
 /// wrong type. Its message is toml's, on one line (the first line and the "at line N" part).
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
+/// Not a `source`: the message already holds toml's, and a chain printed with `{:#}` would
+/// repeat it.
 #[error("{}", one_line(&.0.to_string()))]
-pub struct SyntaxError(#[from] pub toml::de::Error);
+pub struct SyntaxError(pub toml::de::Error);
 
 impl Scenario {
     /// Reads, parses and validates a scenario; paths are resolved against its folder.
@@ -319,7 +321,7 @@ impl Scenario {
 
     /// Parses TOML text (paths stay as written).
     pub fn parse(text: &str) -> Result<Self, SyntaxError> {
-        Ok(toml::from_str(text)?)
+        toml::from_str(text).map_err(SyntaxError)
     }
 
     fn resolve_paths(&mut self, base: &Path) {
