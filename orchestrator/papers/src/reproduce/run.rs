@@ -1,13 +1,15 @@
 //! One co-simulation of an experiment: a scenario of `scenarios/` with the figure's variation as
-//! overrides, run in-process (the engine, not a `cosim` child) into a temporary folder, with
-//! telemetry and the MCAP recording off; the signals the figure needs are read back from its
-//! `signals.csv`.
+//! overrides, run in-process through the core's [`Session`] (the engine, not a `cosim` child),
+//! its rows kept in memory: no results folder, no telemetry, no recording. The rows are the ones
+//! `cosim run` would write to `signals.csv` (which holds shortest-round-trip values, so the
+//! numbers are the same to the bit).
 
 use std::cell::RefCell;
 use std::path::Path;
 
 use super::ReproduceError;
-use cosim_run::{RunOptions, execute};
+use cosim_core::interrupt::StopFlag;
+use cosim_core::{Engine, Session};
 use cosim_scenario::Scenario;
 use cosim_scenario::overrides::Override;
 
@@ -70,33 +72,26 @@ pub(super) fn run_scenario(
     };
     COMMANDS.with(|c| c.borrow_mut().push(command(file, overrides)));
     let path = repo.join("scenarios").join(file);
-    let mut scenario = Scenario::load_with(&path, overrides).map_err(|e| fail(e.to_string()))?;
-    scenario.telemetry.enabled = false;
-    scenario.run.mcap = false;
-    let dir = tempfile::tempdir().map_err(|e| fail(e.to_string()))?;
-    let report =
-        execute(&scenario, &RunOptions::new(dir.path())).map_err(|e| fail(e.to_string()))?;
-    report.outcome.map_err(|e| fail(e.to_string()))?;
-    let (names, rows) =
-        cosim_outputs::csv::read_rows(&report.csv).map_err(|e| fail(e.to_string()))?;
-    let find = |name: &str| {
-        names
+    let scenario = Scenario::load_with(&path, overrides).map_err(|e| fail(e.to_string()))?;
+    let engine = Engine::from_system(&scenario.system(), false).map_err(|e| fail(e.to_string()))?;
+    let mut session = Session::new(engine);
+    session.record();
+    session
+        .run(&StopFlag::default())
+        .map_err(|e| fail(e.to_string()))?;
+    let rows = session
+        .rows()
+        .ok_or_else(|| fail("the session kept no rows".into()))?;
+    let column = |name: &str| {
+        rows.column(name)
+            .map(<[f64]>::to_vec)
+            .ok_or_else(|| fail(format!("the run has no signal '{name}'")))
+    };
+    Ok(Trace {
+        t: column("time")?,
+        columns: columns
             .iter()
-            .position(|n| n.split(" [").next() == Some(name))
-            .ok_or_else(|| fail(format!("signals.csv has no column '{name}'")))
-    };
-    let jt = find("time")?;
-    let js: Vec<usize> = columns.iter().map(|c| find(c)).collect::<Result<_, _>>()?;
-    let mut trace = Trace {
-        t: Vec::new(),
-        columns: vec![Vec::new(); js.len()],
-    };
-    for row in rows {
-        let row = row.map_err(|e| fail(e.to_string()))?;
-        trace.t.push(row[jt]);
-        for (col, &j) in trace.columns.iter_mut().zip(&js) {
-            col.push(row[j]);
-        }
-    }
-    Ok(trace)
+            .map(|c| column(c))
+            .collect::<Result<_, _>>()?,
+    })
 }
