@@ -185,11 +185,38 @@ fn saturation(runs: &[&Trace]) -> String {
     }
 }
 
+/// Values joined by " / " (one per joint or per gain).
+fn slashed(v: impl IntoIterator<Item = String>) -> String {
+    v.into_iter().collect::<Vec<_>>().join(" / ")
+}
+
 fn percents(v: &[f64]) -> String {
-    v.iter()
-        .map(|x| format!("{x:.1} %"))
-        .collect::<Vec<_>>()
-        .join(" / ")
+    slashed(v.iter().map(|x| format!("{x:.1} %")))
+}
+
+/// Each joint's overshoot in a co-simulation of motor-shaft step `step`.
+fn overshoots(tr: &Trace, step: f64) -> Vec<f64> {
+    (0..3)
+        .map(|j| overshoot(&tr.t, &tr.columns[j], step))
+        .collect()
+}
+
+/// Joint `j`'s angle q = q_m/N of a co-simulation.
+fn joint(tr: &Trace, j: usize) -> Vec<f64> {
+    tr.columns[j].iter().map(|v| v / GEAR).collect()
+}
+
+/// The largest minus the smallest value.
+fn spread(v: &[f64]) -> f64 {
+    v.iter().copied().fold(f64::NEG_INFINITY, f64::max)
+        - v.iter().copied().fold(f64::INFINITY, f64::min)
+}
+
+/// Per joint, the spread of its overshoots over the runs (one vector of joints per run).
+fn joint_spreads(os: &[Vec<f64>]) -> Vec<f64> {
+    (0..3)
+        .map(|j| spread(&os.iter().map(|os| os[j]).collect::<Vec<_>>()))
+        .collect()
 }
 
 /// Every claim of paper 000, its figures written into `figures`.
@@ -199,33 +226,33 @@ pub fn claims(repo: &Path, figures: &Path) -> Result<Vec<Claim>, ReproduceError>
     let lin_pf = linear(1.0, T, true)?;
     let free = cosim(repo, FREE)?;
     let pf = cosim(repo, NOMINAL)?;
-    let os = |tr: &Trace, step: f64| -> Vec<f64> {
-        (0..3)
-            .map(|j| overshoot(&tr.t, &tr.columns[j], step))
-            .collect()
-    };
-    let (os_free, os_pf) = (os(&free, STEP), os(&pf, STEP));
-    let (os_lin_free, os_lin_pf) = (
-        overshoot(&lin_free.t, &lin_free.y, STEP),
-        overshoot(&lin_pf.t, &lin_pf.y, STEP),
-    );
     let os_loaded: Vec<f64> = loaded
         .iter()
         .map(|&t| linear(1.0, t, false).map(|r| overshoot(&r.t, &r.y, STEP)))
         .collect::<Result<_, _>>()?;
+    figs_8_9(
+        figures,
+        [
+            ("with F(s)", &pf, &lin_pf),
+            ("without F(s)", &free, &lin_free),
+        ],
+    )?;
+    Ok(vec![
+        without_prefilter(&free, &lin_free, &loaded, &os_loaded),
+        with_prefilter(&pf, &lin_pf),
+        iso_damping(repo, figures)?,
+    ])
+}
 
-    // Figs. 8 and 9: per joint, the joint angle (q = q_m/N) and the voltage, both set-ups.
-    let joint =
-        |tr: &Trace, j: usize| -> Vec<f64> { tr.columns[j].iter().map(|v| v / GEAR).collect() };
+/// Figs. 8 and 9: per joint, the joint angle (q = q_m/N) and the voltage of both set-ups
+/// (labelled), co-simulation and linear model.
+fn figs_8_9(figures: &Path, setups: [(&str, &Trace, &Response); 2]) -> Result<(), ReproduceError> {
     let mut fig8 = Vec::new();
     let mut fig9 = Vec::new();
     for j in 0..3 {
         let mut q = Vec::new();
         let mut u = Vec::new();
-        for (label, tr, lin) in [
-            ("with F(s)", &pf, &lin_pf),
-            ("without F(s)", &free, &lin_free),
-        ] {
+        for (label, tr, lin) in setups {
             q.push(Curve {
                 label: format!("{label}, MuJoCo"),
                 t: tr.t.clone(),
@@ -266,8 +293,20 @@ pub fn claims(repo: &Path, figures: &Path) -> Result<Vec<Claim>, ReproduceError>
     }
     plot_panels(&fig8, &figures.join("000_fig8.svg"))?;
     plot_panels(&fig9, &figures.join("000_fig9.svg"))?;
+    Ok(())
+}
 
-    let mut out = Vec::new();
+/// Figs. 8–9 without the prefilter: the compensator alone overshoots by about 30 % (within
+/// [`ABOUT`]). The difference to the linear model is the link inertia the motors also turn: the
+/// cause quotes the loaded time constants and the linear model's overshoot on them.
+fn without_prefilter(
+    free: &Trace,
+    lin_free: &Response,
+    loaded: &[f64; 3],
+    os_loaded: &[f64],
+) -> Claim {
+    let os_free = overshoots(free, STEP);
+    let os_lin_free = overshoot(&lin_free.t, &lin_free.y, STEP);
     let about = |v: f64| (v - 30.0).abs() <= ABOUT;
     let co = os_free.iter().all(|&v| about(v));
     let mut cause = agreement(
@@ -275,7 +314,7 @@ pub fn claims(repo: &Path, figures: &Path) -> Result<Vec<Claim>, ReproduceError>
         Some(co),
         &format!("every joint's overshoot within 30 ± {ABOUT} %"),
     );
-    cause += &saturation(&[&free]);
+    cause += &saturation(&[free]);
     cause += &format!(
         " The difference to the linear model is the link inertia: each motor also turns its link, \
          which (at q = 0, MuJoCo's mass matrix) lengthens its time constant from {:.2} ms to {} \
@@ -283,14 +322,10 @@ pub fn claims(repo: &Path, figures: &Path) -> Result<Vec<Claim>, ReproduceError>
          \"the high gear ratio makes the links negligible\" holds for K, not for T \
          (models/README.md).",
         1e3 * T,
-        loaded
-            .iter()
-            .map(|t| format!("{:.2}", 1e3 * t))
-            .collect::<Vec<_>>()
-            .join(" / "),
-        percents(&os_loaded)
+        slashed(loaded.iter().map(|t| format!("{:.2}", 1e3 * t))),
+        percents(os_loaded)
     );
-    out.push(Claim {
+    Claim {
         paper: "000",
         figure: "Figs. 8–9, without prefilter".into(),
         statement:
@@ -300,9 +335,15 @@ pub fn claims(repo: &Path, figures: &Path) -> Result<Vec<Claim>, ReproduceError>
         cosim: format!("joints 1 / 2 / 3: {}", percents(&os_free)),
         verdict: verdict(Some(co)),
         cause,
-    });
+    }
+}
+
+/// Figs. 8–9 with the prefilter F(s): no overshoot on any joint (below [`NONE`]).
+fn with_prefilter(pf: &Trace, lin_pf: &Response) -> Claim {
+    let os_pf = overshoots(pf, STEP);
+    let os_lin_pf = overshoot(&lin_pf.t, &lin_pf.y, STEP);
     let co = os_pf.iter().all(|&v| v < NONE);
-    out.push(Claim {
+    Claim {
         paper: "000",
         figure: "Figs. 8–9, with prefilter F(s) = 1/(0.5 s + 1)".into(),
         statement:
@@ -316,9 +357,15 @@ pub fn claims(repo: &Path, figures: &Path) -> Result<Vec<Claim>, ReproduceError>
             Some(co),
             &format!("every joint's overshoot below {NONE} %"),
         ),
-    });
+    }
+}
 
-    // Iso-damping: the overshoot without prefilter under process-gain changes.
+/// The iso-damping runs without prefilter at every gain of [`GAINS`]: the linear model's
+/// overshoot, each joint's in the co-simulation, and the co-simulations; drawn as
+/// `000_isodamping.svg`.
+type IsoRuns = (Vec<f64>, Vec<Vec<f64>>, Vec<Trace>);
+
+fn iso_damping_runs(repo: &Path, figures: &Path) -> Result<IsoRuns, ReproduceError> {
     let mut lin_os = Vec::new();
     let mut co_os: Vec<Vec<f64>> = Vec::new();
     let mut runs = Vec::new();
@@ -337,7 +384,7 @@ pub fn claims(repo: &Path, figures: &Path) -> Result<Vec<Claim>, ReproduceError>
         let Response { t, y, .. } = linear(g, T, false)?;
         lin_os.push(overshoot(&t, &y, STEP));
         let tr = cosim(repo, Setup { gain: g, ..ISO })?;
-        co_os.push(os(&tr, ISO_STEP));
+        co_os.push(overshoots(&tr, ISO_STEP));
         for (j, (_, curves)) in panels.iter_mut().enumerate() {
             curves.push(Curve {
                 label: format!("K×{g}, MuJoCo"),
@@ -353,13 +400,15 @@ pub fn claims(repo: &Path, figures: &Path) -> Result<Vec<Claim>, ReproduceError>
         runs.push(tr);
     }
     plot_panels(&panels, &figures.join("000_isodamping.svg"))?;
-    let spread = |v: &[f64]| {
-        v.iter().copied().fold(f64::NEG_INFINITY, f64::max)
-            - v.iter().copied().fold(f64::INFINITY, f64::min)
-    };
-    let co_spread: Vec<f64> = (0..3)
-        .map(|j| spread(&co_os.iter().map(|os| os[j]).collect::<Vec<_>>()))
-        .collect();
+    Ok((lin_os, co_os, runs))
+}
+
+/// Iso-damping (sec. 4): the flat phase around ωgc keeps the overshoot without prefilter the same
+/// under process-gain changes (spread at most [`SAME`] points per joint); the cause explains the
+/// linear model's spread and, where the arm's is larger, reruns without gravity.
+fn iso_damping(repo: &Path, figures: &Path) -> Result<Claim, ReproduceError> {
+    let (lin_os, co_os, runs) = iso_damping_runs(repo, figures)?;
+    let co_spread = joint_spreads(&co_os);
     let co = co_spread.iter().all(|&s| s <= SAME);
     let lin_ok = spread(&lin_os) <= SAME;
     let mut cause = agreement(
@@ -376,42 +425,9 @@ pub fn claims(repo: &Path, figures: &Path) -> Result<Vec<Claim>, ReproduceError>
     }
     cause += &saturation(&runs.iter().collect::<Vec<_>>());
     if !co {
-        let flat: Vec<Vec<f64>> = GAINS
-            .iter()
-            .map(|&g| {
-                cosim(
-                    repo,
-                    Setup {
-                        gain: g,
-                        gravity: false,
-                        ..ISO
-                    },
-                )
-                .map(|tr| os(&tr, ISO_STEP))
-            })
-            .collect::<Result<_, _>>()?;
-        let spreads: Vec<f64> = (0..3)
-            .map(|j| spread(&flat.iter().map(|os| os[j]).collect::<Vec<_>>()))
-            .collect();
-        cause += &format!(
-            " Cause, found by rerunning without gravity (the paper's decoupled linear motors have \
-             none): the spreads become {} points (joints 1 / 2 / 3){}. Gravity loads the shoulder \
-             and the elbow, and the compensator has no integrator (its DC gain is finite), so \
-             the load leaves an offset that grows as the process gain falls, which moves the \
-             overshoot of joints 2 and 3.",
-            spreads
-                .iter()
-                .map(|s| format!("{s:.1}"))
-                .collect::<Vec<_>>()
-                .join(" / "),
-            if spreads.iter().all(|&s| s <= SAME) {
-                ", within the threshold: the flat-phase property holds on the arm itself"
-            } else {
-                ", still beyond the threshold"
-            }
-        );
+        cause += &iso_damping_gravity(repo)?;
     }
-    out.push(Claim {
+    Ok(Claim {
         paper: "000",
         figure: "Iso-damping (sec. 4), without prefilter".into(),
         statement: "The flat phase around ωgc keeps the overshoot the same for wide variations of the process gain".into(),
@@ -419,10 +435,42 @@ pub fn claims(repo: &Path, figures: &Path) -> Result<Vec<Claim>, ReproduceError>
         cosim: format!(
             "joint 1, gain ×0.5 / ×1 / ×2: {} (spread per joint {})",
             percents(&co_os.iter().map(|os| os[0]).collect::<Vec<_>>()),
-            co_spread.iter().map(|s| format!("{s:.1}")).collect::<Vec<_>>().join(" / ")
+            slashed(co_spread.iter().map(|s| format!("{s:.1}")))
         ),
         verdict: if co { Verdict::Holds } else { Verdict::DoesNotHold },
         cause,
-    });
-    Ok(out)
+    })
+}
+
+/// Why the arm's overshoot spreads more than the threshold, found by rerunning the iso-damping
+/// runs without gravity (the paper's decoupled linear motors have none).
+fn iso_damping_gravity(repo: &Path) -> Result<String, ReproduceError> {
+    let flat: Vec<Vec<f64>> = GAINS
+        .iter()
+        .map(|&g| {
+            cosim(
+                repo,
+                Setup {
+                    gain: g,
+                    gravity: false,
+                    ..ISO
+                },
+            )
+            .map(|tr| overshoots(&tr, ISO_STEP))
+        })
+        .collect::<Result<_, _>>()?;
+    let spreads = joint_spreads(&flat);
+    Ok(format!(
+        " Cause, found by rerunning without gravity (the paper's decoupled linear motors have \
+         none): the spreads become {} points (joints 1 / 2 / 3){}. Gravity loads the shoulder \
+         and the elbow, and the compensator has no integrator (its DC gain is finite), so \
+         the load leaves an offset that grows as the process gain falls, which moves the \
+         overshoot of joints 2 and 3.",
+        slashed(spreads.iter().map(|s| format!("{s:.1}"))),
+        if spreads.iter().all(|&s| s <= SAME) {
+            ", within the threshold: the flat-phase property holds on the arm itself"
+        } else {
+            ", still beyond the threshold"
+        }
+    ))
 }

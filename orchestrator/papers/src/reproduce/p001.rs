@@ -172,9 +172,7 @@ fn runs(repo: &Path, d: &Design) -> Result<Runs, ReproduceError> {
     let mut linear_runs = Vec::new();
     let mut unloaded = Vec::new();
     for &m in &MASSES {
-        let tr = cosim(repo, d, m, true)?;
-        let metrics = [0, 1, 2].map(|j| step_metrics(&tr.t, &tr.columns[j], j, d));
-        cosim_runs.push((m, tr, metrics));
+        cosim_runs.push(cosim_run(repo, d, m, true)?);
         unloaded.push(linear(d, m, false)?);
         let r = linear(d, m, true)?;
         // The linear loop is the same for every joint; joint 1's step (0 → 1 rad) is its own.
@@ -287,15 +285,44 @@ pub fn claims(repo: &Path, figures: &Path) -> Result<Vec<Claim>, ReproduceError>
             ),
         )?;
     }
-    // The investigation: the same runs without gravity.
+    let flat = without_gravity(repo, figures, &slow)?;
+    let gravity = GravityCause {
+        flat: &flat,
+        mismatch: gravity_mismatch(repo, 1.1)?,
+    };
+    let mut out = vec![
+        fig5_nominal(&slow),
+        fig5_masses(&slow, &gravity),
+        fig5_joint1(&slow, &flat),
+    ];
+    for (d, r) in DESIGNS.iter().zip([&slow, &fast]) {
+        out.push(unit_load(d, r, &gravity));
+    }
+    out.push(fig6_settling(&slow, &fast));
+    out.push(fig6_masses(repo, &fast)?);
+    Ok(out)
+}
+
+/// One co-simulation of design `d` with links `m` times heavier, with its step metrics per joint.
+fn cosim_run(
+    repo: &Path,
+    d: &Design,
+    m: f64,
+    gravity: bool,
+) -> Result<(f64, Trace, [StepMetrics; 3]), ReproduceError> {
+    let tr = cosim(repo, d, m, gravity)?;
+    let s = [0, 1, 2].map(|j| step_metrics(&tr.t, &tr.columns[j], j, d));
+    Ok((m, tr, s))
+}
+
+/// The investigation of Fig. 5: its co-simulations rerun without gravity (plant and computed
+/// torque's model), beside the same linear runs, and drawn as `001_fig5_without_gravity.svg`;
+/// what the causes of the λ = 0.5 claims quote.
+fn without_gravity(repo: &Path, figures: &Path, slow: &Runs) -> Result<Runs, ReproduceError> {
     let flat = Runs {
         cosim: MASSES
             .iter()
-            .map(|&m| {
-                let tr = cosim(repo, &DESIGNS[0], m, false)?;
-                let s = [0, 1, 2].map(|j| step_metrics(&tr.t, &tr.columns[j], j, &DESIGNS[0]));
-                Ok((m, tr, s))
-            })
+            .map(|&m| cosim_run(repo, &DESIGNS[0], m, false))
             .collect::<Result<_, ReproduceError>>()?,
         linear: slow
             .linear
@@ -311,8 +338,19 @@ pub fn claims(repo: &Path, figures: &Path) -> Result<Vec<Claim>, ReproduceError>
         "001_fig5_without_gravity.svg",
         "Fig. 5 without gravity (plant and computed torque)",
     )?;
-    let mismatch = gravity_mismatch(repo, 1.1)?;
-    let gravity_cause = |what: &str| {
+    Ok(flat)
+}
+
+/// What the λ = 0.5 claims that fail on our arm name as their cause: the runs without gravity and
+/// the gravity the computed torque leaves uncompensated with links 10 % heavier.
+struct GravityCause<'a> {
+    flat: &'a Runs,
+    mismatch: [f64; 3],
+}
+
+impl GravityCause<'_> {
+    /// The cause's text, `what` naming what the runs without gravity show.
+    fn text(&self, what: &str) -> String {
         format!(
             " Cause, found by rerunning without gravity (plant and computed torque's model): \
              {what}: {}. The arm's link data are our assumption (no public NeuroArm data, \
@@ -322,21 +360,24 @@ pub fn claims(repo: &Path, figures: &Path) -> Result<Vec<Claim>, ReproduceError>
              (k_i = 2) cannot hold it: its response to a unit load already peaks at 0.23 rad. \
              The paper's arm, with its own (heavier, geared) links, is not ours; the figure \
              cannot be checked on the real data.",
-            per_mass(&flat, overshoots),
-            list(mismatch.iter().map(|a| format!("{a:.1}"))),
-            mismatch.iter().copied().fold(0.0, f64::max)
+            per_mass(self.flat, overshoots),
+            list(self.mismatch.iter().map(|a| format!("{a:.1}"))),
+            self.mismatch.iter().copied().fold(0.0, f64::max)
         )
-    };
+    }
+}
 
-    let mut out = Vec::new();
-    let all = |r: &Runs, f: &dyn Fn(&StepMetrics) -> bool| {
-        r.cosim.iter().all(|(_, _, s)| s.iter().all(f))
-    };
-    // Fig. 5: nominal, no overshoot.
+/// Whether `f` holds for every joint of every co-simulation of `r`.
+fn all_joints(r: &Runs, f: &dyn Fn(&StepMetrics) -> bool) -> bool {
+    r.cosim.iter().all(|(_, _, s)| s.iter().all(f))
+}
+
+/// Fig. 5, nominal links: the reference step without overshoot on every joint (below [`NONE`]).
+fn fig5_nominal(slow: &Runs) -> Claim {
     let nominal = &slow.cosim[0].2;
     let co = nominal.iter().all(|s| s.settled && s.overshoot < NONE);
     let lin = slow.linear[0].2.overshoot < NONE;
-    out.push(Claim {
+    Claim {
         paper: "001",
         figure: "Fig. 5 (λ = 0.5), nominal".into(),
         statement: "Step responses are without overshoot for the nominal case".into(),
@@ -348,9 +389,13 @@ pub fn claims(repo: &Path, figures: &Path) -> Result<Vec<Claim>, ReproduceError>
             Some(co),
             &format!("every joint's overshoot below {NONE} %"),
         ),
-    });
-    // Fig. 5: stability preserved under mass variations, joints 2 and 3 deteriorate.
-    let co = all(&slow, &|s| s.settled);
+    }
+}
+
+/// Fig. 5, links +10/20/30 %: stability preserved under the mass variations (every run settles);
+/// where it does not on our arm, the runs without gravity say why.
+fn fig5_masses(slow: &Runs, gravity: &GravityCause) -> Claim {
+    let co = all_joints(slow, &|s| s.settled);
     let lin = slow.linear.iter().all(|(_, _, s)| s.settled);
     let mut cause = agreement(
         Some(lin),
@@ -358,47 +403,71 @@ pub fn claims(repo: &Path, figures: &Path) -> Result<Vec<Claim>, ReproduceError>
         "every run (links ×1.1, ×1.2, ×1.3) settles within 2 % of its step before the load and over the last second",
     );
     if !co {
-        cause += &gravity_cause("joints 1 / 2 / 3 overshoot");
+        cause += &gravity.text("joints 1 / 2 / 3 overshoot");
     }
-    out.push(Claim {
+    Claim {
         paper: "001",
         figure: "Fig. 5 (λ = 0.5), links +10/20/30 %".into(),
         statement: "Joints 2 and 3 deteriorate as the masses deviate (overshoot grows, settling slightly longer), but stability is preserved".into(),
-        linear: per_mass_linear(&slow),
-        cosim: per_mass(&slow, overshoots),
+        linear: per_mass_linear(slow),
+        cosim: per_mass(slow, overshoots),
         verdict: verdict(Some(co)),
         cause,
-    });
-    // Fig. 5: joint 1 practically unchanged.
-    let deviation = |r: &Runs, d: &Design| -> Vec<f64> {
-        let (_, nominal, _) = &r.cosim[0];
-        r.cosim[1..]
-            .iter()
-            .map(|(_, tr, _)| {
-                tr.t.iter()
-                    .zip(&tr.columns[0])
-                    .zip(&nominal.columns[0])
-                    .filter(|((t, _), _)| **t < d.load_time)
-                    .map(|((_, a), b)| (a - b).abs())
-                    .fold(0.0, f64::max)
-            })
-            .collect()
-    };
-    let dev = deviation(&slow, &DESIGNS[0]);
+    }
+}
+
+/// The largest deviation of `a` from `b` (sampled at `t`) before `until`.
+fn max_deviation(t: &[f64], a: &[f64], b: &[f64], until: f64) -> f64 {
+    t.iter()
+        .zip(a)
+        .zip(b)
+        .filter(|((t, _), _)| **t < until)
+        .map(|((_, a), b)| (a - b).abs())
+        .fold(0.0, f64::max)
+}
+
+/// Per heavier mass, q1's largest deviation from the nominal co-simulation before the load.
+fn q1_deviation(r: &Runs, d: &Design) -> Vec<f64> {
+    let (_, nominal, _) = &r.cosim[0];
+    r.cosim[1..]
+        .iter()
+        .map(|(_, tr, _)| max_deviation(&tr.t, &tr.columns[0], &nominal.columns[0], d.load_time))
+        .collect()
+}
+
+/// Fig. 5, joint 1: its step response practically unchanged by the mass variations (within
+/// [`SAME`] of the nominal run before the load); where the linear model already moves it, the
+/// cause says why (the loop gain 1/m) and quotes the runs without gravity.
+fn fig5_joint1(slow: &Runs, flat: &Runs) -> Claim {
+    let load_time = DESIGNS[0].load_time;
+    let dev = q1_deviation(slow, &DESIGNS[0]);
     let lin_dev: Vec<f64> = slow.linear[1..]
         .iter()
-        .map(|(_, r, _)| {
-            r.t.iter()
-                .zip(&r.y)
-                .zip(&slow.linear[0].1.y)
-                .filter(|((t, _), _)| **t < DESIGNS[0].load_time)
-                .map(|((_, a), b)| (a - b).abs())
-                .fold(0.0, f64::max)
-        })
+        .map(|(_, r, _)| max_deviation(&r.t, &r.y, &slow.linear[0].1.y, load_time))
         .collect();
     let co = dev.iter().all(|&d| d <= SAME);
     let lin = lin_dev.iter().all(|&d| d <= SAME);
-    out.push(Claim {
+    let basis =
+        format!("q1 within {SAME} rad (2 % of its step) of the nominal run before the load");
+    let mut cause = agreement(Some(lin), Some(co), &basis);
+    if !lin {
+        cause += &format!(
+            " Heavier links lower every joint's loop gain to 1/m (the computed torque \
+                 scales v by the nominal inertia): the λ = 0.5 loop on (1/m)/s² alone moves \
+                 joint 1 by the amounts in the linear column, so the statement needs joint \
+                 1's inertia to change much less than the links' masses. On our arm it \
+                 scales with them (its inertia about the vertical is links 2, 3 and the \
+                 wrist); without gravity q1 deviates by {} rad. The paper does not say which \
+                 inertias its variations change; a base inertia dominated by parts it did not \
+                 scale (turntable, motors) would keep joint 1 unchanged. Not settled further.",
+            list(
+                q1_deviation(flat, &DESIGNS[0])
+                    .iter()
+                    .map(|d| format!("{d:.3}"))
+            )
+        );
+    }
+    Claim {
         paper: "001",
         figure: "Fig. 5 (λ = 0.5), joint 1".into(),
         statement:
@@ -413,104 +482,92 @@ pub fn claims(repo: &Path, figures: &Path) -> Result<Vec<Claim>, ReproduceError>
             list(dev.iter().map(|d| format!("{d:.3}")))
         ),
         verdict: verdict(Some(co)),
-        cause: agreement(
-            Some(lin),
-            Some(co),
-            &format!("q1 within {SAME} rad (2 % of its step) of the nominal run before the load"),
-        ) + &if lin {
-            String::new()
-        } else {
-            format!(
-                " Heavier links lower every joint's loop gain to 1/m (the computed torque \
-                     scales v by the nominal inertia): the λ = 0.5 loop on (1/m)/s² alone moves \
-                     joint 1 by the amounts in the linear column, so the statement needs joint \
-                     1's inertia to change much less than the links' masses. On our arm it \
-                     scales with them (its inertia about the vertical is links 2, 3 and the \
-                     wrist); without gravity q1 deviates by {} rad. The paper does not say which \
-                     inertias its variations change; a base inertia dominated by parts it did not \
-                     scale (turntable, motors) would keep joint 1 unchanged. Not settled further.",
-                list(
-                    deviation(&flat, &DESIGNS[0])
-                        .iter()
-                        .map(|d| format!("{d:.3}"))
-                )
-            )
-        },
-    });
-    // The unit loads.
-    for (d, r) in DESIGNS.iter().zip([&slow, &fast]) {
-        let m: Vec<_> = r
-            .cosim
-            .iter()
-            .map(|(_, tr, _)| {
-                disturbance_metrics_with(&tr.t, &tr.columns[0], QD[0], d.load_time, LOAD_RULE)
-            })
-            .collect();
-        let lm: Vec<_> = r
-            .linear
-            .iter()
-            .map(|(_, rr, _)| disturbance_metrics_with(&rr.t, &rr.y, 1.0, d.load_time, LOAD_RULE))
-            .collect();
-        let describe = |m: &DisturbanceMetrics| {
-            if m.settled {
-                format!(
-                    "peak {:.4} rad, recovery {}",
-                    m.peak,
-                    m.recovery.map_or("–".into(), |r| format!("{r:.2} s"))
-                )
-            } else {
-                format!("does not settle (peak {:.3} rad)", m.peak)
-            }
-        };
-        let (statement, judge, basis): (&str, fn(&DisturbanceMetrics) -> bool, String) = if d.lambda
-            == 0.5
-        {
-            (
-                "A unit load disturbance on joint 1 from t = 10 s is successfully compensated",
-                |m| m.settled,
-                "q1 returns within 2 % of the load's peak deviation and stays there over the last second, in every run".into(),
-            )
-        } else {
-            (
-                "The unit load on joint 1 at t = 2 s is compensated so efficiently that it can barely be seen",
-                |m| m.settled && m.peak <= BARELY,
-                format!(
-                    "q1 settles after the load and its peak deviation is at most {BARELY} rad (1 % of the step), in every run"
-                ),
-            )
-        };
-        let co = m.iter().all(judge);
-        let lin = lm.iter().all(judge);
-        let mut cause = agreement(Some(lin), Some(co), &basis);
-        if !co && d.lambda == 0.5 {
-            cause += &gravity_cause("before the load, joints 1 / 2 / 3 overshoot");
-        }
-        out.push(Claim {
-            paper: "001",
-            figure: format!("Fig. {} (λ = {}), unit load on joint 1", d.figure, d.lambda),
-            statement: statement.into(),
-            linear: list(
-                r.linear
-                    .iter()
-                    .zip(&lm)
-                    .map(|((mm, _, _), x)| format!("×{mm}: {}", describe(x))),
-            ),
-            cosim: list(
-                r.cosim
-                    .iter()
-                    .zip(&m)
-                    .map(|((mm, _, _), x)| format!("×{mm}: {}", describe(x))),
-            ),
-            verdict: verdict(Some(co)),
-            cause,
-        });
+        cause,
     }
-    // Fig. 6: shorter settling for each joint.
+}
+
+/// A load response in the report: its peak and recovery, or that it does not settle.
+fn describe_load(m: &DisturbanceMetrics) -> String {
+    if m.settled {
+        format!(
+            "peak {:.4} rad, recovery {}",
+            m.peak,
+            m.recovery.map_or("–".into(), |r| format!("{r:.2} s"))
+        )
+    } else {
+        format!("does not settle (peak {:.3} rad)", m.peak)
+    }
+}
+
+/// A design's statement about the unit load, the rule that judges a run and the rule's text:
+/// for λ = 0.5 compensated (q1 settles again), for λ = 0.1 barely seen (peak at most
+/// [`BARELY`]).
+type LoadRule = (&'static str, fn(&DisturbanceMetrics) -> bool, String);
+
+fn load_rule(d: &Design) -> LoadRule {
+    if d.lambda == 0.5 {
+        (
+            "A unit load disturbance on joint 1 from t = 10 s is successfully compensated",
+            |m| m.settled,
+            "q1 returns within 2 % of the load's peak deviation and stays there over the last second, in every run".into(),
+        )
+    } else {
+        (
+            "The unit load on joint 1 at t = 2 s is compensated so efficiently that it can barely be seen",
+            |m| m.settled && m.peak <= BARELY,
+            format!(
+                "q1 settles after the load and its peak deviation is at most {BARELY} rad (1 % of the step), in every run"
+            ),
+        )
+    }
+}
+
+/// Figs. 5 and 6, the unit load on joint 1: compensated in every run ([`load_rule`]); for
+/// λ = 0.5 a failure on our arm quotes the runs without gravity.
+fn unit_load(d: &Design, r: &Runs, gravity: &GravityCause) -> Claim {
+    let m: Vec<_> = r
+        .cosim
+        .iter()
+        .map(|(_, tr, _)| {
+            disturbance_metrics_with(&tr.t, &tr.columns[0], QD[0], d.load_time, LOAD_RULE)
+        })
+        .collect();
+    let lm: Vec<_> = r
+        .linear
+        .iter()
+        .map(|(_, rr, _)| disturbance_metrics_with(&rr.t, &rr.y, 1.0, d.load_time, LOAD_RULE))
+        .collect();
+    let (statement, judge, basis) = load_rule(d);
+    let co = m.iter().all(judge);
+    let lin = lm.iter().all(judge);
+    let mut cause = agreement(Some(lin), Some(co), &basis);
+    if !co && d.lambda == 0.5 {
+        cause += &gravity.text("before the load, joints 1 / 2 / 3 overshoot");
+    }
+    let masses = |ms: &mut dyn Iterator<Item = f64>, x: &[DisturbanceMetrics]| {
+        list(
+            ms.zip(x)
+                .map(|(mm, x)| format!("×{mm}: {}", describe_load(x))),
+        )
+    };
+    Claim {
+        paper: "001",
+        figure: format!("Fig. {} (λ = {}), unit load on joint 1", d.figure, d.lambda),
+        statement: statement.into(),
+        linear: masses(&mut r.linear.iter().map(|(mm, _, _)| *mm), &lm),
+        cosim: masses(&mut r.cosim.iter().map(|(mm, _, _)| *mm), &m),
+        verdict: verdict(Some(co)),
+        cause,
+    }
+}
+
+/// Fig. 6 against Fig. 5: with λ = 0.1 every joint's 2 % settling time (nominal links) shorter.
+fn fig6_settling(slow: &Runs, fast: &Runs) -> Claim {
     let settle = |r: &Runs| r.cosim[0].2.map(|s| s.settling);
-    let (s5, s6) = (settle(&slow), settle(&fast));
+    let (s5, s6) = (settle(slow), settle(fast));
     let co = s5.iter().zip(&s6).all(|(a, b)| b < a);
     let lin = fast.linear[0].2.settling < slow.linear[0].2.settling;
-    out.push(Claim {
+    Claim {
         paper: "001",
         figure: "Fig. 6 (λ = 0.1) against Fig. 5".into(),
         statement: "For λ = 0.1 the settling time of each joint is shorter".into(),
@@ -529,9 +586,13 @@ pub fn claims(repo: &Path, figures: &Path) -> Result<Vec<Claim>, ReproduceError>
             Some(co),
             "every joint's 2 % settling time, nominal links, shorter with λ = 0.1",
         ),
-    });
-    // Fig. 6: overshoot negligible under mass variations.
-    let co = all(&fast, &|s| s.settled && s.overshoot <= NEGLIGIBLE);
+    }
+}
+
+/// Fig. 6, links +10/20/30 %: the overshoot negligible (at most [`NEGLIGIBLE`]) under the mass
+/// variations; where it is not on our arm, [`fig6_cause`] reruns to find why.
+fn fig6_masses(repo: &Path, fast: &Runs) -> Result<Claim, ReproduceError> {
+    let co = all_joints(fast, &|s| s.settled && s.overshoot <= NEGLIGIBLE);
     let lin = fast
         .linear
         .iter()
@@ -542,54 +603,58 @@ pub fn claims(repo: &Path, figures: &Path) -> Result<Vec<Claim>, ReproduceError>
         &format!("every joint's overshoot at most {NEGLIGIBLE} %, links ×1 to ×1.3"),
     );
     if !co {
-        let flat: Vec<[StepMetrics; 3]> = MASSES
-            .iter()
-            .map(|&m| {
-                let tr = cosim(repo, &DESIGNS[1], m, false)?;
-                Ok([0, 1, 2].map(|j| step_metrics(&tr.t, &tr.columns[j], j, &DESIGNS[1])))
-            })
-            .collect::<Result<_, ReproduceError>>()?;
-        let mismatch = gravity_mismatch(repo, 1.3)?;
-        // Joint 3 alone (joints 1 and 2 held at 0), without gravity, links ×1.3.
-        let alone = cosim_with(
-            repo,
-            &DESIGNS[1],
-            1.3,
-            false,
-            vec![
-                set("reference.q1.signal.final", 0.0),
-                set("reference.q2.signal.final", 0.0),
-            ],
-        )?;
-        let alone = step_metrics(&alone.t, &alone.columns[2], 2, &DESIGNS[1]);
-        cause += &format!(
-            " Cause, found by rerunning: without gravity (plant and computed torque's model) the \
-             overshoots become {}; the gravity the computed torque leaves uncompensated with \
-             links 30 % heavier accelerates the joints at qd by {} rad/s² (joints 1 / 2 / 3). \
-             What remains without gravity is the share (1 − 1/m) of the Coriolis and centrifugal \
-             torques the computed torque leaves uncompensated: with joints 1 and 2 held still, \
-             joint 3's overshoot (links ×1.3, no gravity) is {:.1} %. Joint 3's step is only \
-             0.215 rad (from π/4), so a small deviation is a large share of it.",
-            list(
-                MASSES
-                    .iter()
-                    .zip(&flat)
-                    .map(|(m, s)| format!("×{m}: {}", overshoots(s)))
-            ),
-            list(mismatch.iter().map(|a| format!("{a:.1}"))),
-            alone.overshoot
-        );
+        cause += &fig6_cause(repo)?;
     }
-    out.push(Claim {
+    Ok(Claim {
         paper: "001",
         figure: "Fig. 6 (λ = 0.1), links +10/20/30 %".into(),
-        statement: "Mass variations do not affect the overshoot, which can practically be neglected".into(),
-        linear: per_mass_linear(&fast),
-        cosim: per_mass(&fast, overshoots),
+        statement:
+            "Mass variations do not affect the overshoot, which can practically be neglected".into(),
+        linear: per_mass_linear(fast),
+        cosim: per_mass(fast, overshoots),
         verdict: verdict(Some(co)),
         cause,
-    });
-    Ok(out)
+    })
+}
+
+/// Why Fig. 6's overshoot grows on our arm, found by rerunning λ = 0.1: without gravity, the
+/// gravity mismatch with links 30 % heavier, and joint 3 alone (joints 1 and 2 held at 0)
+/// without gravity, what the uncompensated Coriolis and centrifugal torques leave.
+fn fig6_cause(repo: &Path) -> Result<String, ReproduceError> {
+    let flat: Vec<[StepMetrics; 3]> = MASSES
+        .iter()
+        .map(|&m| cosim_run(repo, &DESIGNS[1], m, false).map(|(_, _, s)| s))
+        .collect::<Result<_, ReproduceError>>()?;
+    let mismatch = gravity_mismatch(repo, 1.3)?;
+    // Joint 3 alone (joints 1 and 2 held at 0), without gravity, links ×1.3.
+    let alone = cosim_with(
+        repo,
+        &DESIGNS[1],
+        1.3,
+        false,
+        vec![
+            set("reference.q1.signal.final", 0.0),
+            set("reference.q2.signal.final", 0.0),
+        ],
+    )?;
+    let alone = step_metrics(&alone.t, &alone.columns[2], 2, &DESIGNS[1]);
+    Ok(format!(
+        " Cause, found by rerunning: without gravity (plant and computed torque's model) the \
+         overshoots become {}; the gravity the computed torque leaves uncompensated with \
+         links 30 % heavier accelerates the joints at qd by {} rad/s² (joints 1 / 2 / 3). \
+         What remains without gravity is the share (1 − 1/m) of the Coriolis and centrifugal \
+         torques the computed torque leaves uncompensated: with joints 1 and 2 held still, \
+         joint 3's overshoot (links ×1.3, no gravity) is {:.1} %. Joint 3's step is only \
+         0.215 rad (from π/4), so a small deviation is a large share of it.",
+        list(
+            MASSES
+                .iter()
+                .zip(&flat)
+                .map(|(m, s)| format!("×{m}: {}", overshoots(s)))
+        ),
+        list(mismatch.iter().map(|a| format!("{a:.1}"))),
+        alone.overshoot
+    ))
 }
 
 fn per_mass_linear(r: &Runs) -> String {

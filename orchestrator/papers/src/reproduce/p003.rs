@@ -312,48 +312,103 @@ fn pair(label: &str, tr: &Trace, lin: &(Vec<f64>, Vec<f64>)) -> Vec<Curve> {
     ]
 }
 
+/// The controllers, PD first; the sensors, the paper's (tip) first.
+const LAWS: [Law; 2] = [Law::Pd, Law::Fopd];
+const SENSORS: [Sensor; 2] = [Sensor::Tip, Sensor::Collocated];
+
+/// A linear response: time and the deviation from the rest.
+type Linear = (Vec<f64>, Vec<f64>);
+
+/// Every run of paper 003: the free beam (without and with the tip mass), each law with each
+/// sensor (`cosim[law][sensor][tip mass]`) and the linear loops (`lin[law][tip mass]`).
+struct Runs {
+    free: Trace,
+    /// Mode 1 of the free beam without and with the tip mass [Hz].
+    f0: f64,
+    f1: f64,
+    lin_free: Linear,
+    cosim: Vec<Vec<[Trace; 2]>>,
+    lin: Vec<[Linear; 2]>,
+}
+
+impl Runs {
+    /// The hit's metrics of co-simulation `[law][sensor][mass]`.
+    fn hit(&self, l: usize, s: usize, mass: usize) -> Hit {
+        hit(&self.cosim[l][s][mass])
+    }
+
+    /// The hit's metrics of linear loop `[law][mass]`.
+    fn lin_hit(&self, l: usize, mass: usize) -> Hit {
+        hit_metrics(&self.lin[l][mass].0, &self.lin[l][mass].1)
+    }
+}
+
+/// The hit's metrics of a co-simulation (on the tip sensor's signal).
+fn hit(tr: &Trace) -> Hit {
+    hit_metrics(&tr.t, &tr.columns[0])
+}
+
 /// Every claim of paper 003, its figures written into `figures`.
 pub fn claims(repo: &Path, figures: &Path) -> Result<Vec<Claim>, ReproduceError> {
+    let runs = experiments(repo)?;
+    figs_6_7(figures, &runs)?;
+    fig8(figures, &runs)?;
+    Ok(vec![
+        free_response(&runs),
+        fopd_settles(&runs),
+        pd_against_fopd(repo, &runs)?,
+        tip_mass(&runs),
+    ])
+}
+
+/// Runs every experiment: the free beam, then each law with each sensor without and with the tip
+/// mass, then the linear loops (the tip mass's as the free beam's ratio of mode-1 frequencies).
+fn experiments(repo: &Path) -> Result<Runs, ReproduceError> {
     let free = cosim(repo, None, Sensor::Tip, false, Vec::new())?;
     let free_tip = cosim(repo, None, Sensor::Tip, true, Vec::new())?;
     let free_end = free.t.last().copied().unwrap_or(8.0);
     let f0 = frequency(&free.t, &free.columns[0], HIT + 0.5);
     let f1 = frequency(&free_tip.t, &free_tip.columns[0], HIT + 0.5);
     let lin_free = linear(None, 1.0, free_end)?;
-    let stop = STOP;
-    let laws = [Law::Pd, Law::Fopd];
-    let sensors = [Sensor::Tip, Sensor::Collocated];
-    // runs[law][sensor][tip mass]
-    let mut runs: Vec<Vec<[Trace; 2]>> = Vec::new();
-    for law in laws {
+    let mut cosim_runs: Vec<Vec<[Trace; 2]>> = Vec::new();
+    for law in LAWS {
         let mut per_sensor = Vec::new();
-        for sensor in sensors {
+        for sensor in SENSORS {
             per_sensor.push([
                 cosim(repo, Some(law), sensor, false, Vec::new())?,
                 cosim(repo, Some(law), sensor, true, Vec::new())?,
             ]);
         }
-        runs.push(per_sensor);
+        cosim_runs.push(per_sensor);
     }
-    let hit = |tr: &Trace| hit_metrics(&tr.t, &tr.columns[0]);
-    let lin: Vec<[(Vec<f64>, Vec<f64>); 2]> = laws
+    let lin = LAWS
         .iter()
-        .map(|&l| Ok([linear(Some(l), 1.0, stop)?, linear(Some(l), f1 / f0, stop)?]))
+        .map(|&l| Ok([linear(Some(l), 1.0, STOP)?, linear(Some(l), f1 / f0, STOP)?]))
         .collect::<Result<_, ReproduceError>>()?;
-    let lin_hit = |l: usize, mass: usize| hit_metrics(&lin[l][mass].0, &lin[l][mass].1);
+    Ok(Runs {
+        free,
+        f0,
+        f1,
+        lin_free,
+        cosim: cosim_runs,
+        lin,
+    })
+}
 
-    // Figs. 6 and 7: free response, active suppression, zoom.
-    for (l, law) in laws.iter().enumerate() {
+/// Figs. 6 (FO-PD) and 7 (PD): the free response, the active suppression on both sensors (the
+/// linear model beside the tip sensor's) and a zoom on the hit.
+fn figs_6_7(figures: &Path, runs: &Runs) -> Result<(), ReproduceError> {
+    for (l, law) in LAWS.iter().enumerate() {
         let mut active = pair(
             &format!("{}, {}", law.name(), Sensor::Tip.label()),
-            &runs[l][0][0],
-            &lin[l][0],
+            &runs.cosim[l][0][0],
+            &runs.lin[l][0],
         );
         active.extend(
             pair(
                 &format!("{}, {}", law.name(), Sensor::Collocated.label()),
-                &runs[l][1][0],
-                &lin[l][0],
+                &runs.cosim[l][1][0],
+                &runs.lin[l][0],
             )
             .into_iter()
             .take(1),
@@ -369,7 +424,7 @@ pub fn claims(repo: &Path, figures: &Path) -> Result<Vec<Claim>, ReproduceError>
                     format!(
                         "Paper 003 Fig. {fig} (left): free response to the coil-2 hit: hall − rest [V] against time [s]"
                     ),
-                    pair("free beam", &free, &lin_free),
+                    pair("free beam", &runs.free, &runs.lin_free),
                 ),
                 (
                     format!(
@@ -390,15 +445,19 @@ pub fn claims(repo: &Path, figures: &Path) -> Result<Vec<Claim>, ReproduceError>
             &figures.join(format!("003_fig{fig}.svg")),
         )?;
     }
-    // Fig. 8: the tip mass, PD (left) and FO-PD (right).
-    let panels: Vec<(String, Vec<Curve>)> = laws
+    Ok(())
+}
+
+/// Fig. 8: the hit with and without the tip mass, both sensors, PD (left) and FO-PD (right).
+fn fig8(figures: &Path, runs: &Runs) -> Result<(), ReproduceError> {
+    let panels: Vec<(String, Vec<Curve>)> = LAWS
         .iter()
         .enumerate()
         .map(|(l, law)| {
             let mut curves = Vec::new();
-            for (s, sensor) in sensors.iter().enumerate() {
+            for (s, sensor) in SENSORS.iter().enumerate() {
                 for (m, label) in ["nominal", "2 g tip mass"].iter().enumerate() {
-                    let tr = &runs[l][s][m];
+                    let tr = &runs.cosim[l][s][m];
                     let h = hit(tr);
                     curves.push(crop(
                         &Curve {
@@ -421,32 +480,46 @@ pub fn claims(repo: &Path, figures: &Path) -> Result<Vec<Claim>, ReproduceError>
         })
         .collect();
     plot_panels(&panels, &figures.join("003_fig8.svg"))?;
+    Ok(())
+}
 
-    let mut out = Vec::new();
-    // The free beam.
-    let (hf, hl) = (hit(&free), hit_metrics(&lin_free.0, &lin_free.1));
+/// Figs. 6–7 (left): the free beam takes longer than [`FREE_BEYOND`] to settle after the hit.
+fn free_response(runs: &Runs) -> Claim {
+    let (hf, hl) = (
+        hit(&runs.free),
+        hit_metrics(&runs.lin_free.0, &runs.lin_free.1),
+    );
     let beyond = |h: &Hit| h.m.recovery.is_none_or(|r| r > FREE_BEYOND);
-    out.push(Claim {
+    Claim {
         paper: "003",
         figure: "Figs. 6–7 (left), free response".into(),
         statement: "The uncompensated beam's settling time after the hit is greater than 6 s"
             .into(),
         linear: recovery_text(&hl),
-        cosim: format!("{} (mode 1 at {f0:.2} Hz)", recovery_text(&hf)),
+        cosim: format!("{} (mode 1 at {:.2} Hz)", recovery_text(&hf), runs.f0),
         verdict: verdict(Some(beyond(&hf))),
         cause: agreement(
             Some(beyond(&hl)),
             Some(beyond(&hf)),
             "the deviation from the rest returns within 2 % of its peak after more than 6 s",
         ),
-    });
-    // FO-PD within 0.2 s.
-    let fast = |h: &Hit| h.m.settled && h.m.recovery.is_some_and(|r| r < FAST);
-    let fo_tip = hit(&runs[1][0][0]);
-    let fo_col = hit(&runs[1][1][0]);
+    }
+}
+
+/// Settled within [`FAST`] of the hit.
+fn settles_fast(h: &Hit) -> bool {
+    h.m.settled && h.m.recovery.is_some_and(|r| r < FAST)
+}
+
+/// Fig. 6: the FO-PD settles within 0.2 s on the paper's sensor; the cause adds the collocated
+/// sensor's result, the coil's saturation in the first 0.2 s and the offset of the rest.
+fn fopd_settles(runs: &Runs) -> Claim {
+    let fo = &runs.cosim[1][0][0];
+    let fo_tip = hit(fo);
+    let fo_col = runs.hit(1, 1, 0);
     let mut cause = agreement(
-        Some(fast(&lin_hit(1, 0))),
-        Some(fast(&fo_tip)),
+        Some(settles_fast(&runs.lin_hit(1, 0))),
+        Some(settles_fast(&fo_tip)),
         "with the paper's sensor, the deviation from the rest is back within 2 % of its peak within 0.2 s of the hit and stays there",
     );
     cause += &format!(
@@ -455,36 +528,42 @@ pub fn claims(repo: &Path, figures: &Path) -> Result<Vec<Claim>, ReproduceError>
          that factor and the crossover with it; our earlier scenario read that sensor, which is \
          why it settled in about 0.5 s (fixed: beam_fopd.toml now reads the tip sensor).",
         describe(&fo_col),
-        static_ratio(&runs[1][0][0])
+        static_ratio(fo)
     );
     cause += &format!(
         " The co-simulation rings where the linear model decays smoothly: coil 1 can only \
          attract, and in the first 0.2 s after the hit it sits at 0 V (it would have to push) \
          for {:.0} ms and at 10 V for {:.0} ms; the linear model's actuator pushes and pulls \
          without limit.",
-        1e3 * saturated(&runs[1][0][0], 0.0),
-        1e3 * saturated(&runs[1][0][0], 10.0)
+        1e3 * saturated(fo, 0.0),
+        1e3 * saturated(fo, 10.0)
     );
-    cause += &offset_text(&runs[1][0][0], fo_tip.rest);
-    out.push(Claim {
+    cause += &offset_text(fo, fo_tip.rest);
+    Claim {
         paper: "003",
         figure: "Fig. 6, FO-PD".into(),
         statement: "With the FO-PD the closed loop settles in less than 200 ms".into(),
-        linear: describe(&lin_hit(1, 0)),
+        linear: describe(&runs.lin_hit(1, 0)),
         cosim: format!("{}: {}", Sensor::Tip.label(), describe(&fo_tip)),
-        verdict: verdict(Some(fast(&fo_tip))),
+        verdict: verdict(Some(settles_fast(&fo_tip))),
         cause,
-    });
-    // PD: later, more oscillations.
+    }
+}
+
+/// Fig. 7 against Fig. 6: the PD settles later and with more oscillations than the FO-PD; the
+/// cause notes where the paper's linear model disagrees, reruns an unsettled PD
+/// ([`pd_instability`]) and adds the collocated sensor's results.
+fn pd_against_fopd(repo: &Path, runs: &Runs) -> Result<Claim, ReproduceError> {
     let better = |fo: &Hit, pd: &Hit| {
         fo.m.settled
             && pd.m.settled
             && fo.m.recovery < pd.m.recovery
             && fo.oscillations < pd.oscillations
     };
-    let pd_tip = hit(&runs[0][0][0]);
-    let pd_col = hit(&runs[0][1][0]);
-    let lin_ok = better(&lin_hit(1, 0), &lin_hit(0, 0));
+    let (fo_tip, fo_col) = (runs.hit(1, 0, 0), runs.hit(1, 1, 0));
+    let (pd_tip, pd_col) = (runs.hit(0, 0, 0), runs.hit(0, 1, 0));
+    let (lin_fo, lin_pd) = (runs.lin_hit(1, 0), runs.lin_hit(0, 0));
+    let lin_ok = better(&lin_fo, &lin_pd);
     let mut cause = agreement(
         Some(lin_ok),
         Some(better(&fo_tip, &pd_tip)),
@@ -496,41 +575,52 @@ pub fn claims(repo: &Path, figures: &Path) -> Result<Vec<Claim>, ReproduceError>
                    PD's filter pole at 1149 rad/s is far above the crossover, so its loop is the \
                    better damped). The paper's comparison is of its experiments only.";
     }
-    cause += &pd_instability(repo, &runs[0][0][0])?;
+    cause += &pd_instability(repo, &runs.cosim[0][0][0])?;
     cause += &format!(
         " With the collocated sensor both settle: FO-PD {}, PD {}.",
         describe(&fo_col),
         describe(&pd_col)
     );
-    out.push(Claim {
+    Ok(Claim {
         paper: "003",
         figure: "Fig. 7 against Fig. 6, PD".into(),
         statement: "The PD gives a greater settling time than the FO-PD and more oscillations until the vibration is cancelled".into(),
-        linear: format!("PD {}; FO-PD {}", describe(&lin_hit(0, 0)), describe(&lin_hit(1, 0))),
+        linear: format!("PD {}; FO-PD {}", describe(&lin_pd), describe(&lin_fo)),
         cosim: format!("{}: PD {}; FO-PD {}", Sensor::Tip.label(), describe(&pd_tip), describe(&fo_tip)),
         verdict: verdict(Some(better(&fo_tip, &pd_tip))),
         cause,
-    });
-    // Fig. 8: the tip mass.
-    let change = |a: &Hit, b: &Hit| match (a.m.recovery, b.m.recovery) {
+    })
+}
+
+/// The change of settling time the tip mass makes, when both runs settle.
+fn settling_change(a: &Hit, b: &Hit) -> Option<f64> {
+    match (a.m.recovery, b.m.recovery) {
         (Some(x), Some(y)) if a.m.settled && b.m.settled => Some((y - x).abs()),
         _ => None,
-    };
-    let robust = |fo: (&Hit, &Hit), pd: (&Hit, &Hit)| -> bool {
-        fast(fo.1)
-            && match (change(fo.0, fo.1), change(pd.0, pd.1)) {
-                (Some(f), Some(p)) => f <= p,
-                (Some(_), None) => true,
-                _ => false,
-            }
-    };
-    let hits = |l: usize, s: usize| (hit(&runs[l][s][0]), hit(&runs[l][s][1]));
+    }
+}
+
+/// Fig. 8's robustness, on (without, with the tip mass) of each law: the FO-PD still settles
+/// within [`FAST`] and its settling time changes no more than the PD's (a PD that stops settling
+/// counts as the larger change).
+fn robust(fo: (&Hit, &Hit), pd: (&Hit, &Hit)) -> bool {
+    settles_fast(fo.1)
+        && match (settling_change(fo.0, fo.1), settling_change(pd.0, pd.1)) {
+            (Some(f), Some(p)) => f <= p,
+            (Some(_), None) => true,
+            _ => false,
+        }
+}
+
+/// Fig. 8: with the 2 g tip mass the FO-PD is the more robust ([`robust`]); the cause gives the
+/// mode-1 shift and the collocated sensor's results.
+fn tip_mass(runs: &Runs) -> Claim {
+    let hits = |l: usize, s: usize| (runs.hit(l, s, 0), runs.hit(l, s, 1));
     let (fo_t, pd_t) = (hits(1, 0), hits(0, 0));
     let (fo_c, pd_c) = (hits(1, 1), hits(0, 1));
-    let lin_robust = robust(
-        (&lin_hit(1, 0), &lin_hit(1, 1)),
-        (&lin_hit(0, 0), &lin_hit(0, 1)),
-    );
+    let lin = |l: usize| (runs.lin_hit(l, 0), runs.lin_hit(l, 1));
+    let (lin_fo, lin_pd) = (lin(1), lin(0));
+    let lin_robust = robust((&lin_fo.0, &lin_fo.1), (&lin_pd.0, &lin_pd.1));
     let co = robust((&fo_t.0, &fo_t.1), (&pd_t.0, &pd_t.1));
     let mut cause = agreement(
         Some(lin_robust),
@@ -538,11 +628,13 @@ pub fn claims(repo: &Path, figures: &Path) -> Result<Vec<Claim>, ReproduceError>
         "with the 2 g mass the FO-PD still settles within 0.2 s, and its settling time changes no more than the PD's (a PD that stops settling counts as the larger change)",
     );
     cause += &format!(
-        " The 2 g mass (at {} + {:?} m, as models/README.md) lowers mode 1 from {f0:.2} to {f1:.2} Hz \
+        " The 2 g mass (at {} + {:?} m, as models/README.md) lowers mode 1 from {:.2} to {:.2} Hz \
          in the co-simulation; the linear model takes the same ratio on ω_n, its static gain kept. \
          With the collocated sensor: FO-PD {} → {}; PD {} → {} ({}).",
         TIP_MASS.0,
         TIP_MASS.2,
+        runs.f0,
+        runs.f1,
         describe(&fo_c.0),
         describe(&fo_c.1),
         describe(&pd_c.0),
@@ -553,16 +645,16 @@ pub fn claims(repo: &Path, figures: &Path) -> Result<Vec<Claim>, ReproduceError>
             "the claim does not hold there"
         }
     );
-    out.push(Claim {
+    Claim {
         paper: "003",
         figure: "Fig. 8, 2 g tip mass".into(),
         statement: "With a 2 g mass near the free end the fractional order controller again has an outstanding performance (it is the more robust)".into(),
         linear: format!(
             "FO-PD {} → {}; PD {} → {}",
-            describe(&lin_hit(1, 0)),
-            describe(&lin_hit(1, 1)),
-            describe(&lin_hit(0, 0)),
-            describe(&lin_hit(0, 1))
+            describe(&lin_fo.0),
+            describe(&lin_fo.1),
+            describe(&lin_pd.0),
+            describe(&lin_pd.1)
         ),
         cosim: format!(
             "{}: FO-PD {} → {}; PD {} → {}",
@@ -574,8 +666,7 @@ pub fn claims(repo: &Path, figures: &Path) -> Result<Vec<Claim>, ReproduceError>
         ),
         verdict: verdict(Some(co)),
         cause,
-    });
-    Ok(out)
+    }
 }
 
 /// How long coil 1 sits at `level` (its 0 V or 10 V limit) in the 0.2 s after the hit [s].
