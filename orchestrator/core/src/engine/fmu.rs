@@ -74,7 +74,10 @@ impl<T: Copy + Default> Typed<T> {
 struct Ports {
     real: Typed<f64>,
     integer: Typed<i32>,
+    /// Booleans as `fmi2GetBoolean` writes them; `flags` as `set_boolean` takes them (inputs),
+    /// so no step allocates.
     boolean: Typed<i32>,
+    flags: Vec<bool>,
 }
 
 impl Ports {
@@ -89,6 +92,7 @@ impl Ports {
                 PortType::Boolean => p.boolean.push(r, at),
             }
         }
+        p.flags = vec![false; p.boolean.vrs.len()];
         p
     }
 
@@ -106,8 +110,10 @@ impl Ports {
             instance.set_integer(&self.integer.vrs, &self.integer.buffer)?;
         }
         if !self.boolean.vrs.is_empty() {
-            let values: Vec<bool> = self.boolean.at.iter().map(|&i| values[i] != 0.0).collect();
-            instance.set_boolean(&self.boolean.vrs, &values)?;
+            for (b, &i) in self.flags.iter_mut().zip(&self.boolean.at) {
+                *b = values[i] != 0.0;
+            }
+            instance.set_boolean(&self.boolean.vrs, &self.flags)?;
         }
         Ok(())
     }
