@@ -1,7 +1,7 @@
 //! Loaded FMUs kept for reuse: a sweep or a repeated run unpacks and loads each FMU file once
 //! and instantiates it fresh per run, as libcosim shares one loaded model between its slaves.
 //!
-//! A file is known by its path, its length and its modification time, so an FMU rewritten in
+//! A file is known by its canonical path, its length and its modification time, so an FMU rewritten in
 //! place (`cosim design --fmu`, `cargo fmu`) is loaded anew. An FMU that can be instantiated
 //! only once per process (`canBeInstantiatedOnlyOncePerProcess`) is never shared: each use
 //! gets its own unpacked copy.
@@ -49,10 +49,12 @@ impl FmuCache {
     /// (and kept, unless it may be instantiated only once per process).
     pub fn get(&self, path: &Path) -> Result<Arc<Fmu>, FmiError> {
         let stamp = Stamp::of(path);
+        // One entry per file, however the path spells it (`scenarios/../target/fmu/pi.fmu`).
+        let key = std::fs::canonicalize(path).unwrap_or_else(|_| path.to_path_buf());
         // A panic elsewhere while holding the lock leaves the map consistent: entries are
         // inserted whole.
         let mut loaded = self.loaded.lock().unwrap_or_else(PoisonError::into_inner);
-        if let (Some(stamp), Some((cached, fmu))) = (&stamp, loaded.get(path))
+        if let (Some(stamp), Some((cached, fmu))) = (&stamp, loaded.get(&key))
             && stamp == cached
         {
             return Ok(Arc::clone(fmu));
@@ -61,7 +63,7 @@ impl FmuCache {
         if let Some(stamp) = stamp
             && !fmu.model_description().instantiate_once
         {
-            loaded.insert(path.to_path_buf(), (stamp, Arc::clone(&fmu)));
+            loaded.insert(key, (stamp, Arc::clone(&fmu)));
         }
         Ok(fmu)
     }

@@ -253,6 +253,19 @@ fn the_fmu_cache_loads_each_file_once_and_changes_nothing() {
         runs.push(r.data.iter().map(|v| v.to_bits()).collect::<Vec<_>>());
     }
     assert_eq!(cache.len(), 1);
+    // One load: the cache hands out the FMU it holds (the scenario's spelling of the path,
+    // `scenarios/../target/fmu/pi.fmu`, and this one are one file), not a fresh copy each time.
+    let pi = repo_root().join("target/fmu/pi.fmu");
+    assert!(std::sync::Arc::ptr_eq(
+        &cache.get(&pi).unwrap(),
+        &cache.get(&pi).unwrap()
+    ));
+    assert_eq!(cache.len(), 1, "the two spellings of one path are one entry");
+    // A fresh cache loads its own.
+    assert!(!std::sync::Arc::ptr_eq(
+        &cache.get(&pi).unwrap(),
+        &FmuCache::new().get(&pi).unwrap()
+    ));
     let mut plain = Recording::default();
     engine(&system).run(&mut [&mut plain]).unwrap();
     let plain: Vec<u64> = plain.data.iter().map(|v| v.to_bits()).collect();
