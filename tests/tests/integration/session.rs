@@ -9,7 +9,7 @@ use cosim_core::observer::Columns;
 use cosim_core::system::model::System;
 use cosim_core::{FmuCache, Session};
 use cosim_run::{RunOptions, execute};
-use cosim_scenario::{Scenario, SystemBuilder, Waveform};
+use cosim_scenario::{Scenario, SystemBuilder};
 use integration_tests::{built_fmu, repo_root};
 
 fn crane_pi() -> Scenario {
@@ -142,34 +142,7 @@ fn a_restored_snapshot_reruns_to_the_bit_in_memory_and_from_bytes() {
 #[test]
 fn crane_pi_built_in_code_is_the_toml_scenario() {
     let toml = crane_pi();
-    let built = SystemBuilder::new("crane_pi", 10.0, 0.01)
-        .plant(repo_root().join("models/crane3d.xml"))
-        .fmu("pi_x", repo_root().join("target/fmu/pi.fmu"))
-        .parameter("pi_x", "Kp", 25.32)
-        .parameter("pi_x", "Ki", 31.1)
-        .parameter("pi_x", "limit", true)
-        .reference(
-            "x",
-            "m",
-            Waveform::Step {
-                time: 0.5,
-                initial: 0.0,
-                final_value: 0.27,
-            },
-        )
-        .connect("ref.x", "pi_x.r")
-        .connect("plant.x", "pi_x.y")
-        .connect("pi_x.u", "plant.ux")
-        .disturbance(
-            "plant.ux",
-            Waveform::Step {
-                time: 5.0,
-                initial: 0.0,
-                final_value: 0.3,
-            },
-        )
-        .system()
-        .unwrap();
+    let built = cosim_examples::crane_pi().system().unwrap();
     let mut a = Recording::default();
     engine(&toml.system()).run(&mut [&mut a]).unwrap();
     let mut b = Recording::default();
@@ -260,7 +233,11 @@ fn the_fmu_cache_loads_each_file_once_and_changes_nothing() {
         &cache.get(&pi).unwrap(),
         &cache.get(&pi).unwrap()
     ));
-    assert_eq!(cache.len(), 1, "the two spellings of one path are one entry");
+    assert_eq!(
+        cache.len(),
+        1,
+        "the two spellings of one path are one entry"
+    );
     // A fresh cache loads its own.
     assert!(!std::sync::Arc::ptr_eq(
         &cache.get(&pi).unwrap(),
