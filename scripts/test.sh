@@ -19,14 +19,31 @@ target=${CARGO_TARGET_DIR:-$root/target}
 stage() { echo "test: $1 ($(( SECONDS - stage_start )) s)" >&2; stage_start=$SECONDS; }
 stage_start=$SECONDS
 bash scripts/setup-mujoco.sh
-bash scripts/setup-system.sh
-bash scripts/setup-python.sh
-stage "set-up done"
+# The Debian packages and the Python venv install while cargo compiles (they wait on the
+# network and the disk, the build on the CPU); the tests start once both are done.
+setup_log=$(mktemp)
+{ bash scripts/setup-system.sh && bash scripts/setup-python.sh; } >"$setup_log" 2>&1 &
+setup_pid=$!
 cargo fmu
 stage "FMUs built (target/fmu)"
 # Builds every test binary, and target/$out_dir/cosim and the examples, which the Python tests
-# drive. The closing line counts the tests.
-if cargo nextest --version >/dev/null 2>&1; then
+# drive.
+nextest=0
+cargo nextest --version >/dev/null 2>&1 && nextest=1
+if (( nextest )); then
+  cargo nextest run --workspace --cargo-profile "$profile" --no-run
+else
+  cargo test --workspace --profile "$profile" --no-run --quiet
+fi
+stage "tests built"
+status=0
+wait "$setup_pid" || status=$?
+cat "$setup_log" >&2
+rm -f "$setup_log"
+(( status == 0 )) || { echo "test: the set-up failed (above)" >&2; exit "$status"; }
+stage "set-up done (Debian packages, Python venv)"
+# The closing line counts the tests.
+if (( nextest )); then
   cargo nextest run --workspace --cargo-profile "$profile" --no-fail-fast \
     --status-level fail --final-status-level slow
 else

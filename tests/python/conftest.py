@@ -1,7 +1,9 @@
 """Shared fixtures: repository paths and the built artifacts the tests check."""
+import json
 import os
 import pathlib
 import socket
+import time
 
 import pytest
 
@@ -91,3 +93,45 @@ def plant_fmu(model_identifier: str) -> pathlib.Path:
 def replay_bin():
     """mujoco-plant's `replay` example (the native plant API stepped with inputs from a CSV)."""
     return example_bin("mujoco-plant", "replay")
+
+
+
+class RunStatus:
+    """A run's `cosim/<run>/status` samples, for checking its frames against its final status.
+
+    The telemetry's promise, which holds however busy the machine: every frame a run published
+    arrives, and a frame is missing only if the run counted it in its final status's
+    `dropped_frames` (its publishing thread lagged by more than its queue; Zenoh itself puts with
+    congestion control *block* and drops nothing)."""
+
+    def __init__(self, session, run: str):
+        self.samples = []
+        self._sub = session.declare_subscriber(
+            f"cosim/{run}/status", lambda s: self.samples.append(json.loads(s.payload.to_bytes())))
+
+    def final(self):
+        return next((s for s in self.samples if s["state"] != "running"), None)
+
+    def wait(self, received, timeout: float = 10.0) -> None:
+        """Waits until the final status is in and `received()` frames account for it."""
+        deadline = time.time() + timeout
+        while time.time() < deadline:
+            end = self.final()
+            if end is not None and received() >= end["rows"] - end["dropped_frames"]:
+                return
+            time.sleep(0.05)
+
+    def undeclare(self) -> None:
+        self._sub.undeclare()
+
+    def assert_accounted(self, steps, n_rows: int) -> None:
+        """Every published frame of the run's `n_rows` arrived, once."""
+        end = self.final()
+        assert end is not None, "no final status"
+        assert end["rows"] == n_rows, end
+        steps = list(steps)
+        assert len(steps) == len(set(steps)), "a frame arrived twice"
+        assert set(steps) <= set(range(n_rows)), f"frames outside the run's {n_rows} steps"
+        assert len(steps) == n_rows - end["dropped_frames"], (
+            f"received {len(steps)} of {n_rows} frames, the run counted "
+            f"{end['dropped_frames']} dropped")

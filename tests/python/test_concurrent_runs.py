@@ -9,7 +9,7 @@ import time
 
 import zenoh
 
-from conftest import FMU_DIR, ROOT, built, free_port
+from conftest import RunStatus, FMU_DIR, ROOT, built, free_port
 
 
 def test_a_second_run_joins_the_first_runs_network(cosim_bin, tmp_path):
@@ -77,18 +77,17 @@ def test_a_client_run_publishes_through_a_router(cosim_bin, tmp_path):
     with zenoh.open(router_conf), zenoh.open(client_conf) as client:
         subs = [client.declare_subscriber("cosim/routed/frame", on_frame),
                 client.declare_subscriber("cosim/routed/meta", lambda s: metas.append(s.payload.to_bytes()))]
+        status = RunStatus(client, "routed")
         p = subprocess.run(
             [str(cosim_bin), "run", str(ROOT / "scenarios" / "crane_pi.toml"), "--set", "name=routed",
              "--set", 'telemetry.mode="client"', "--set", "telemetry.listen=[]", "--connect", endpoint,
              "--wait-for-subscriber", "20", "--realtime", "10", "--quiet", "--out", str(tmp_path / "run")],
             capture_output=True, text=True, timeout=120)
-        deadline = time.time() + 10
-        while len(frames) < 1001 and time.time() < deadline:
-            time.sleep(0.05)
+        status.wait(lambda: len(frames))
         for s in subs:
             s.undeclare()
+        status.undeclare()
     assert p.returncode == 0, p.stderr
     assert metas and json.loads(metas[0])["name"] == "routed"
-    # Paced at 10x real time the loop never outruns the network: every frame arrives.
-    steps = sorted(int.from_bytes(f[:8], "little") for f in frames)
-    assert steps == list(range(1001)), f"{len(steps)} frames"
+    # Through the router too, every frame the run published arrives.
+    status.assert_accounted([int.from_bytes(f[:8], "little") for f in frames], 1001)

@@ -11,7 +11,7 @@ import time
 
 import zenoh
 
-from conftest import FMU_DIR, ROOT, built, free_port
+from conftest import RunStatus, FMU_DIR, ROOT, built, free_port
 
 sys.path.insert(0, str(ROOT / "clients" / "python"))
 import cosim_watch  # noqa: E402  (the README's client: its decoder is exercised here)
@@ -28,7 +28,7 @@ def test_crane_pi_run_csv_metrics_and_zenoh(tmp_path, cosim_bin):
     built(FMU_DIR / "pi.fmu", "cargo fmu")
     sub_port, cosim_port = free_port(), free_port()
     session = cosim_watch.open_session(listen=[f"tcp/127.0.0.1:{sub_port}"])
-    frames, metas, statuses = [], [], []
+    frames, metas = [], []
     lock = threading.Lock()
 
     def on_frame(sample):
@@ -43,24 +43,23 @@ def test_crane_pi_run_csv_metrics_and_zenoh(tmp_path, cosim_bin):
     subs = [
         session.declare_subscriber("cosim/crane_pi/frame", on_frame),
         session.declare_subscriber("cosim/crane_pi/meta", lambda s: metas.append(json.loads(s.payload.to_bytes()))),
-        session.declare_subscriber("cosim/crane_pi/status", lambda s: statuses.append(json.loads(s.payload.to_bytes()))),
     ]
+    status = RunStatus(session, "crane_pi")
     out = tmp_path / "run"
     proc = subprocess.run(
         [str(cosim_bin), "run", str(ROOT / "scenarios" / "crane_pi.toml"), "--out", str(out),
          "--listen", f"tcp/127.0.0.1:{cosim_port}", "--connect", f"tcp/127.0.0.1:{sub_port}",
-         # Paced at 20× real time (0.5 s): publishing never blocks the loop (congestion control
-         # "drop"), so an unpaced burst on a loaded machine could drop frames the test counts.
+         # Paced at 20× real time (0.5 s), so a subscriber keeps up; a frame it could miss is
+         # counted by the run (RunStatus).
          "--wait-for-subscriber", "20", "--realtime", "20", "--quiet"],
         capture_output=True, text=True, timeout=120,
     )
     assert proc.returncode == 0, proc.stderr
     header, rows = read_csv(out / "signals.csv")
-    deadline = time.time() + 10
-    while time.time() < deadline and (len(frames) < len(rows) or not any(s["state"] == "finished" for s in statuses)):
-        time.sleep(0.05)
+    status.wait(lambda: len(frames))
     for s in subs:
         s.undeclare()
+    status.undeclare()
 
     # The CSV: time plus every signal, units in the header, 10 s at 10 ms.
     assert header[0] == "time [s]"
@@ -93,15 +92,15 @@ def test_crane_pi_run_csv_metrics_and_zenoh(tmp_path, cosim_bin):
     assert abs(dist["peak_deviation"] - peak) < 1e-12
     assert (out / "plot.svg").stat().st_size > 1000
 
-    # Zenoh: every frame arrived, decodes to exactly the CSV values, in the meta's signal order.
+    # Zenoh: every published frame arrived, decodes to exactly the CSV values, in the meta's
+    # signal order.
     assert metas, "no metadata received"
     names = [f"{s['name']} [{s['unit']}]" for s in metas[0]["signals"]]
     assert names == header
-    by_step = dict(frames)
-    assert sorted(by_step) == list(range(len(rows))), f"received {len(by_step)} of {len(rows)} frames"
-    for k, row in enumerate(rows):
-        assert by_step[k] == row, f"frame {k} differs from CSV row {k}"
-    assert statuses[-1]["state"] == "finished"
+    status.assert_accounted([k for k, _ in frames], len(rows))
+    for k, values in frames:
+        assert values == rows[k], f"frame {k} differs from CSV row {k}"
+    assert status.samples[-1]["state"] == "finished"
     # The client's decoder agrees with the documented layout.
     payload = struct.pack("<Q3d", 7, 1.0, -2.5, 3.25)
     assert cosim_watch.decode_frame(payload) == (7, [1.0, -2.5, 3.25])

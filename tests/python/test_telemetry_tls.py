@@ -10,7 +10,7 @@ import time
 import pytest
 import zenoh
 
-from conftest import FMU_DIR, ROOT, built, free_port
+from conftest import RunStatus, FMU_DIR, ROOT, built, free_port
 
 
 def openssl(*args, cwd):
@@ -76,17 +76,19 @@ def test_mutual_tls_admits_a_certified_client_only(cosim_bin, tmp_path, pki):
         stderr=subprocess.PIPE, text=True)
     frames = []
     with open_when_listening(client(endpoint, pki["ca"], pki["client_cert"], pki["client_key"])) as s:
-        sub = s.declare_subscriber("cosim/mtls_run/frame", lambda x: frames.append(1))
+        sub = s.declare_subscriber(
+            "cosim/mtls_run/frame",
+            lambda x: frames.append(int.from_bytes(bytes(x.payload.to_bytes())[:8], "little")))
+        status = RunStatus(s, "mtls_run")
         # Trusting the CA is not enough: without a certificate of its own a client is refused.
         with pytest.raises(Exception):
             zenoh.open(client(endpoint, pki["ca"]))
         _, err = run.communicate(timeout=120)
-        wait = time.time() + 10
-        while len(frames) < 201 and time.time() < wait:
-            time.sleep(0.05)
+        status.wait(lambda: len(frames))
         sub.undeclare()
+        status.undeclare()
     assert run.returncode == 0, err
-    assert len(frames) == 201
+    status.assert_accounted(frames, 201)
 
 
 def test_frames_arrive_over_tls_and_a_client_without_the_ca_is_refused(cosim_bin, tmp_path, pki):
@@ -115,14 +117,14 @@ def test_frames_arrive_over_tls_and_a_client_without_the_ca_is_refused(cosim_bin
     assert session is not None, "could not connect over TLS"
     with session:
         sub = session.declare_subscriber("cosim/tls_run/frame", on_frame)
+        status = RunStatus(session, "tls_run")
         # A client that trusts another CA does not get through the handshake.
         with pytest.raises(Exception):
             zenoh.open(client(endpoint, pki["other"]))
         _, err = run.communicate(timeout=120)
-        wait = time.time() + 10
-        while len(frames) < 1001 and time.time() < wait:
-            time.sleep(0.05)
+        status.wait(lambda: len(frames))
         sub.undeclare()
+        status.undeclare()
     assert run.returncode == 0, err
     assert "not on loopback" not in err
-    assert sorted(frames) == list(range(1001)), f"{len(frames)} frames"
+    status.assert_accounted(frames, 1001)

@@ -11,10 +11,17 @@
 //! - `cosim/<run>/status` — JSON `{"state": "running" | "finished" | "interrupted" | "failed",
 //!   ...}`.
 //!
-//! Publishing is non-blocking: the loop copies each row into a block ([`cosim_outputs::rows`], lossy)
-//! and a thread of its own puts the frames (congestion control `Drop`), so neither Zenoh nor a
-//! slow subscriber slows the co-simulation loop; frames carry their step index so a receiver
-//! can see any gap. A block goes out at 32 rows or 1 ms, so a paced run's frames leave at once.
+//! Publishing is non-blocking for the loop: the loop copies each row into a block
+//! ([`cosim_outputs::rows`], lossy) and a thread of its own puts the frames, so neither Zenoh nor
+//! a slow subscriber slows the co-simulation loop. That thread puts with congestion control
+//! `Block`: Zenoh never drops a frame silently (with `Drop` it would after 1 ms without a free
+//! batch, which a busy machine reaches), a slow subscriber holds back only the thread, and a
+//! subscriber that takes nothing for 5 s is disconnected by Zenoh (its
+//! `congestion_control/block/wait_before_close`). Frames are lost only where they are counted:
+//! when the thread lags by more than its queue, the blocks the loop cannot hand over are dropped
+//! ([`Telemetry::dropped`]; the final status carries the count as `dropped_frames`). Frames
+//! carry their step index, so a receiver sees any gap. A block goes out at 32 rows or 1 ms, so a
+//! paced run's frames leave at once.
 
 use std::time::{Duration, Instant};
 
@@ -76,6 +83,8 @@ pub struct Telemetry {
     /// thread's own.
     frame: zenoh::pubsub::Publisher<'static>,
     rows: Option<RowThread<FrameSink>>,
+    /// Frames the publishing thread had no room for, kept once the thread is done.
+    dropped: u64,
     /// The row handed on: the step index, then the bus.
     row: Vec<f64>,
     status_key: String,
@@ -114,11 +123,15 @@ impl BlockSink for FrameSink {
 }
 
 /// Frames go to the publishing thread in blocks of 32 rows or 1 ms, whichever comes first,
-/// and are dropped (the step index shows the gap) rather than waited for.
+/// and are dropped (the step index shows the gap, [`Telemetry::dropped`] counts them) rather
+/// than waited for. 64 blocks in flight let the thread, which puts with congestion control
+/// `Block`, stall for 2 048 frames (2 s of a 1 kHz run) before one is dropped: on a busy
+/// machine the thread (niced below the loop) lags by tens of milliseconds.
 const FRAME_POLICY: FlushPolicy = FlushPolicy {
     rows: 32,
     interval: Duration::from_millis(1),
     lossy: true,
+    blocks: 64,
 };
 
 impl std::fmt::Debug for Telemetry {
@@ -268,7 +281,7 @@ impl Telemetry {
             session
                 .declare_publisher(format!("{base}/frame"))
                 .encoding(Encoding::APPLICATION_OCTET_STREAM.with_schema(FRAME_SCHEMA))
-                .congestion_control(CongestionControl::Drop)
+                .congestion_control(CongestionControl::Block)
                 .wait()
                 .map_err(|e| TelemetryError::Declare {
                     what: format!("{base}/frame"),
@@ -282,7 +295,7 @@ impl Telemetry {
                 let publisher = session
                     .declare_publisher(format!("{base}/signal/{name}"))
                     .encoding(Encoding::APPLICATION_OCTET_STREAM)
-                    .congestion_control(CongestionControl::Drop)
+                    .congestion_control(CongestionControl::Block)
                     .wait()
                     .map_err(|e| TelemetryError::Declare {
                         what: format!("{base}/signal/{name}"),
@@ -336,6 +349,7 @@ impl Telemetry {
             session,
             frame,
             rows: Some(rows),
+            dropped: 0,
             row: Vec::new(),
             status_key,
             meta_key,
@@ -394,15 +408,17 @@ impl Telemetry {
         }
     }
 
-    /// Frames not published because the publishing thread lagged.
+    /// Frames not published because the publishing thread lagged by more than its queue: the
+    /// only frames a subscriber can miss while it keeps up (see the module documentation).
     pub fn dropped(&self) -> u64 {
-        self.rows.as_ref().map_or(0, RowThread::dropped)
+        self.dropped + self.rows.as_ref().map_or(0, RowThread::dropped)
     }
 
-    /// Publishes the frames handed on so far.
+    /// Publishes the frames handed on so far (after it, [`Telemetry::dropped`] is final).
     pub fn flush(&mut self) {
         if let Some(mut r) = self.rows.take() {
             let _ = r.finish();
+            self.dropped += r.dropped();
         }
     }
 

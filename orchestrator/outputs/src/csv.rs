@@ -196,7 +196,7 @@ mod tests {
             FlushPolicy {
                 rows: 3,
                 interval: Duration::from_secs(60),
-                lossy: false,
+                ..FlushPolicy::FILE
             },
         );
         w.start(&signals(2)).unwrap();
@@ -227,7 +227,7 @@ mod tests {
             FlushPolicy {
                 rows: 1_000_000,
                 interval: Duration::from_millis(20),
-                lossy: false,
+                ..FlushPolicy::FILE
             },
         );
         w.start(&signals(1)).unwrap();

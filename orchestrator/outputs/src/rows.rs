@@ -5,19 +5,17 @@
 //!
 //! Flush policy: a block goes to the writer when it holds [`FlushPolicy::rows`] rows (1024) or,
 //! checked at every communication point, when [`FlushPolicy::interval`] (0.5 s) of wall time has
-//! passed since the last one, whichever comes first. At most [`BLOCKS_IN_FLIGHT`] blocks wait
-//! for the writer (the loop waits when the writer falls behind), so memory does not grow with
-//! the run; written blocks are recycled. A lossy policy ([`FlushPolicy::lossy`], for live
-//! viewers) never waits: a block the writer has no room for is dropped, and counted.
+//! passed since the last one, whichever comes first. At most [`FlushPolicy::blocks`] blocks
+//! (2 for files) wait for the writer (the loop waits when the writer falls behind), so memory
+//! does not grow with the run; written blocks are recycled. A lossy policy
+//! ([`FlushPolicy::lossy`], for live viewers) never waits: a block the writer has no room for is
+//! dropped, and counted ([`RowThread::dropped`]); its headroom is its number of blocks.
 
 use std::sync::mpsc::{Receiver, SyncSender, TryRecvError};
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
 use cosim_core::observer::RecordingError;
-
-/// Blocks handed to the writer thread and not yet written, at most.
-pub const BLOCKS_IN_FLIGHT: usize = 2;
 
 /// When rows go from the loop to the writer; see the module documentation.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -28,15 +26,24 @@ pub struct FlushPolicy {
     pub interval: Duration,
     /// Drop a block rather than wait for the writer (files never do: they must be whole).
     pub lossy: bool,
+    /// Blocks handed to the writer and not yet written, at most: the bound on memory, and for a
+    /// lossy policy how long the writer may stall before rows are dropped.
+    pub blocks: usize,
+}
+
+impl FlushPolicy {
+    /// A file's: blocks of 1024 rows or 0.5 s, two in flight, never lossy.
+    pub const FILE: Self = Self {
+        rows: 1024,
+        interval: Duration::from_millis(500),
+        lossy: false,
+        blocks: 2,
+    };
 }
 
 impl Default for FlushPolicy {
     fn default() -> Self {
-        Self {
-            rows: 1024,
-            interval: Duration::from_millis(500),
-            lossy: false,
-        }
+        Self::FILE
     }
 }
 
@@ -85,10 +92,11 @@ impl<S: BlockSink> RowThread<S> {
         let columns = columns.max(1);
         let policy = FlushPolicy {
             rows: policy.rows.max(1),
+            blocks: policy.blocks.max(1),
             ..policy
         };
-        let (blocks, incoming) = std::sync::mpsc::sync_channel::<Vec<f64>>(BLOCKS_IN_FLIGHT);
-        let (recycle, spare) = std::sync::mpsc::sync_channel::<Vec<f64>>(BLOCKS_IN_FLIGHT + 1);
+        let (blocks, incoming) = std::sync::mpsc::sync_channel::<Vec<f64>>(policy.blocks);
+        let (recycle, spare) = std::sync::mpsc::sync_channel::<Vec<f64>>(policy.blocks + 1);
         let thread = std::thread::Builder::new()
             .name(name.into())
             .spawn(move || {

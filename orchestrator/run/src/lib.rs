@@ -482,8 +482,18 @@ fn finish_run(
             profile: profile.as_ref(),
         },
     )?;
-    if let Some(t) = rec.telemetry {
-        t.status(&serde_json::json!({ "state": state, "metrics": metrics, "rows": rows }));
+    if let Some(mut t) = rec.telemetry {
+        t.flush();
+        let dropped = t.dropped();
+        if dropped > 0 {
+            eprintln!(
+                "cosim: warning: telemetry: {dropped} of {rows} frames were not published (the \
+                 publishing thread lagged); signals.csv has every row"
+            );
+        }
+        t.status(&serde_json::json!({
+            "state": state, "metrics": metrics, "rows": rows, "dropped_frames": dropped
+        }));
         t.close()?;
     }
     let foxglove = rec

@@ -106,6 +106,7 @@ const LIVE_POLICY: FlushPolicy = FlushPolicy {
     rows: 32,
     interval: Duration::from_millis(20),
     lossy: true,
+    blocks: 2,
 };
 
 /// The live observer (see the module documentation).
