@@ -1,6 +1,7 @@
-//! control-math against python-control / scipy. Reference numbers come from
-//! tests/python/reference/control_math_reference.py (python-control 0.10.2, scipy 1.17.1); each
-//! tolerance says what limits the agreement.
+//! control-math against python-control / scipy. The reference numbers are in `reference.json`
+//! beside this file, written by tests/python/reference/control_math_reference.py with the pinned
+//! python-control and scipy; tests/python/test_reference_scripts.py recomputes them and fails if
+//! the file is not what those libraries give. Each tolerance says what limits the agreement.
 
 #![allow(clippy::unwrap_used)] // helpers outside #[test] fns panic on failure, as a test should
 
@@ -15,36 +16,35 @@ fn tf(n: &[f64], d: &[f64]) -> Tf {
     Tf::rational(n, d).unwrap()
 }
 
+/// `reference.json`.
+fn reference() -> serde_json::Value {
+    serde_json::from_str(include_str!("reference.json")).unwrap()
+}
+
+fn num(v: &serde_json::Value) -> f64 {
+    v.as_f64().unwrap()
+}
+
+fn nums(v: &serde_json::Value) -> Vec<f64> {
+    v.as_array().unwrap().iter().map(num).collect()
+}
+
 #[test]
 fn margins_match_python_control() {
     // (loop, gm, pm, wpc, wgc, ms); python-control computes the crossings as polynomial roots,
     // we refine by Brent: both are exact to ~1e-12, tolerance 1e-8 relative.
-    let cases = [
+    // null: an infinite gain margin, no phase crossover.
+    let r = reference();
+    let cases = r["margins"].as_array().unwrap().iter().map(|c| {
         (
-            tf(&[0.3176 * 31.45, 0.3176 * 28.0], &[0.1066, 1.0, 0.0, 0.0]),
-            f64::INFINITY,
-            43.88259629728935,
-            f64::NAN,
-            7.750827105587476,
-            1.6060659743441656,
-        ),
-        (
-            tf(&[50.0], &[1.0, 6.0, 11.0, 6.0]),
-            1.2,
-            5.9902941318199225,
-            3.3166247903554,
-            3.0475941168856617,
-            11.367370319372174,
-        ),
-        (
-            tf(&[3.0, 4.0, 2.0], &[0.125, 1.0, 0.0, 0.0, 0.0]),
-            0.2,
-            43.545411155675566,
-            0.8944271909999159,
-            2.9022049180524374,
-            1.4310835055998652,
-        ),
-    ];
+            tf(&nums(&c["num"]), &nums(&c["den"])),
+            c["gm"].as_f64().unwrap_or(f64::INFINITY),
+            num(&c["pm"]),
+            c["wpc"].as_f64().unwrap_or(f64::NAN),
+            num(&c["wgc"]),
+            num(&c["ms"]),
+        )
+    });
     for (l, gm, pm, wpc, wgc, msv) in cases {
         let m = margins(&l, Band::default()).unwrap();
         let rel = |a: f64, b: f64| ((a - b) / b).abs();
@@ -98,53 +98,50 @@ fn step_response_and_step_info_match_python_control() {
         &control_math::approx::ApproxOptions::papers(),
     )
     .unwrap();
-    for (i, v) in [
-        (1000, 0.3599150492524782),
-        (5000, 1.0760872077505392),
-        (10000, 1.0156496926775482),
-    ] {
+    let reference = reference();
+    let want = &reference["step"];
+    for sample in want["samples"].as_array().unwrap() {
+        let (i, v) = (sample[0].as_u64().unwrap() as usize, num(&sample[1]));
         assert!((r.y[i] - v).abs() < 1e-10, "y[{i}] = {} vs {v}", r.y[i]);
     }
     let info = step_info(&r.t, &r.y, 1.0, 0.02).unwrap();
     // Same sample-based definitions: identical up to the time grid (1e-9 s).
-    assert!((info.rise_time - 1.463).abs() < 1e-9);
-    assert!((info.settling_time - 8.41).abs() < 1e-9);
-    assert!((info.overshoot - 25.38267145851565).abs() < 1e-7);
-    assert!((info.peak_time - 3.428).abs() < 1e-9);
+    assert!((info.rise_time - num(&want["rise_time"])).abs() < 1e-9);
+    assert!((info.settling_time - num(&want["settling_time"])).abs() < 1e-9);
+    assert!((info.overshoot - num(&want["overshoot"])).abs() < 1e-7);
+    assert!((info.peak_time - num(&want["peak_time"])).abs() < 1e-9);
 }
 
 #[test]
 fn eq16_pade_matches_scipy_pade() {
     // scipy.interpolate.pade on binom(α, k), mapped to s: same construction, independent code;
     // agreement limited by the two root finders (~1e-10).
-    let z = pade_fo_lag(6.6517, 0.0114243, 21.7816, 0.503186, 4, 2.0).unwrap();
+    let reference = reference();
+    let e = &reference["eq16"];
+    let (kc, a, b, alpha) = (num(&e["kc"]), num(&e["a"]), num(&e["b"]), num(&e["alpha"]));
+    let (order, s0) = (e["order"].as_u64().unwrap() as usize, num(&e["s0"]));
+    let z = pade_fo_lag(kc, a, b, alpha, order, s0).unwrap();
     let mut zeros: Vec<f64> = z.zeros.iter().map(|r| -r.re).collect();
     let mut poles: Vec<f64> = z.poles.iter().map(|r| -r.re).collect();
     zeros.sort_by(f64::total_cmp);
     poles.sort_by(f64::total_cmp);
-    let rz = [
-        0.310786831222384,
-        1.434251389372473,
-        5.67266988937538,
-        37.27023699031879,
-    ];
-    let rp = [
-        0.107550387439856,
-        0.705507998164066,
-        2.79007939661918,
-        12.881826508766105,
-    ];
+    let (rz, rp) = (nums(&e["zeros"]), nums(&e["poles"]));
+    assert_eq!((zeros.len(), poles.len()), (rz.len(), rp.len()));
     for (a, b) in zeros.iter().zip(rz).chain(poles.iter().zip(rp)) {
         assert!((a - b).abs() / b < 1e-9, "{a} vs {b}");
     }
-    // exact at the expansion point s0 = 2
-    let exact = control_math::catalog::fo_lag(6.6517, 0.0114243, 21.7816, 0.503186)
-        .eval(Complex64::new(2.0, 0.0));
-    assert!((z.eval(Complex64::new(2.0, 0.0)) - exact).norm() < 1e-12);
+    // exact at the expansion point s0
+    let exact = control_math::catalog::fo_lag(kc, a, b, alpha).eval(Complex64::new(s0, 0.0));
+    assert!((z.eval(Complex64::new(s0, 0.0)) - exact).norm() < 1e-12);
 }
 
 #[test]
 fn delay_pade_matches_python_control() {
-    let h = pade_delay(0.2, 5).unwrap().eval(Complex64::new(0.0, 3.0));
-    assert!((h - Complex64::new(0.8253356149098803, -0.5646424733947402)).norm() < 1e-10);
+    let reference = reference();
+    let d = &reference["delay_pade"];
+    let order = d["order"].as_u64().unwrap() as usize;
+    let h = pade_delay(num(&d["tau"]), order)
+        .unwrap()
+        .eval(Complex64::new(0.0, num(&d["w"])));
+    assert!((h - Complex64::new(num(&d["re"]), num(&d["im"]))).norm() < 1e-10);
 }
