@@ -1,6 +1,9 @@
 //! Cost of one communication step per controller: `fmi2DoStep` through the C API (with and
 //! without the Set/Get calls a master makes around it) against calling the controller directly.
 //!
+//! Every status is checked as a master checks it (a non-OK status panics, naming the call and the
+//! status): a benchmark of calls that fail would time the error path.
+//!
 //! `cargo bench -p controller-fmu --bench dostep`
 
 // Benchmark set-up code: a failed unwrap is a broken benchmark, reported at once.
@@ -18,6 +21,14 @@ use controller_fmu::variables::Causality;
 use criterion::{Criterion, criterion_group, criterion_main};
 
 struct Instance(fmi2Component);
+
+/// A master's check of a call's status: anything but fmi2OK stops the benchmark.
+fn ok(status: fmi2Status, call: &str) {
+    if status != FMI2_OK {
+        let name = status_name(status).unwrap_or("an undefined status");
+        panic!("{call} returned {name} ({status})");
+    }
+}
 
 impl Drop for Instance {
     fn drop(&mut self) {
@@ -54,12 +65,18 @@ fn instantiate(info: &ControllerInfo, overrides: &[(&str, f64)]) -> Instance {
             },
             _ => unsafe { fmi2SetReal(c, &v.vr, 1, value) },
         };
-        assert_eq!(st, FMI2_OK);
+        ok(st, &format!("fmi2Set of {name}"));
     }
     unsafe {
-        assert_eq!(fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0), FMI2_OK);
-        assert_eq!(fmi2EnterInitializationMode(c), FMI2_OK);
-        assert_eq!(fmi2ExitInitializationMode(c), FMI2_OK);
+        ok(
+            fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0),
+            "fmi2SetupExperiment",
+        );
+        ok(
+            fmi2EnterInitializationMode(c),
+            "fmi2EnterInitializationMode",
+        );
+        ok(fmi2ExitInitializationMode(c), "fmi2ExitInitializationMode");
     }
     Instance(c)
 }
@@ -80,9 +97,8 @@ fn bench_controller(c: &mut Criterion, label: &str, id: &str, overrides: &[(&str
     let mut t = 0.0;
     group.bench_function("fmi2DoStep", |b| {
         b.iter(|| {
-            let st = unsafe { fmi2DoStep(fmu.0, t, h, 1) };
+            ok(unsafe { fmi2DoStep(fmu.0, t, h, 1) }, "fmi2DoStep");
             t += h;
-            black_box(st)
         })
     });
 
@@ -96,9 +112,15 @@ fn bench_controller(c: &mut Criterion, label: &str, id: &str, overrides: &[(&str
             x = (x + 0.001).fract();
             ins.iter_mut().for_each(|v| *v = x);
             unsafe {
-                fmi2SetReal(fmu.0, inputs.as_ptr(), inputs.len(), ins.as_ptr());
-                fmi2DoStep(fmu.0, t, h, 1);
-                fmi2GetReal(fmu.0, outputs.as_ptr(), outputs.len(), outs.as_mut_ptr());
+                ok(
+                    fmi2SetReal(fmu.0, inputs.as_ptr(), inputs.len(), ins.as_ptr()),
+                    "fmi2SetReal",
+                );
+                ok(fmi2DoStep(fmu.0, t, h, 1), "fmi2DoStep");
+                ok(
+                    fmi2GetReal(fmu.0, outputs.as_ptr(), outputs.len(), outs.as_mut_ptr()),
+                    "fmi2GetReal",
+                );
             }
             t += h;
             black_box(outs[0])

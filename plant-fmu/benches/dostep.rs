@@ -94,6 +94,15 @@ impl Stepper for Native {
     }
 }
 
+/// A master's check of a call's status: anything but fmi2OK stops the benchmark (a benchmark
+/// of calls that fail would time the error path).
+fn ok(status: fmi2Status, call: &str) {
+    if status != FMI2_OK {
+        let name = status_name(status).unwrap_or("an undefined status");
+        panic!("{call} returned {name} ({status})");
+    }
+}
+
 /// What a master does each step, through the exported C functions.
 struct Fmu {
     id: &'static str,
@@ -182,10 +191,15 @@ impl Stepper for Fmu {
         }
         unsafe {
             let (c, n, m) = (self.c, self.inputs.len(), self.outputs.len());
-            fmi2SetReal(c, self.inputs.as_ptr(), n, self.ins.as_ptr());
-            let st = fmi2DoStep(c, self.t, self.h, FMI2_TRUE);
-            assert_eq!(st, FMI2_OK);
-            fmi2GetReal(c, self.outputs.as_ptr(), m, self.outs.as_mut_ptr());
+            ok(
+                fmi2SetReal(c, self.inputs.as_ptr(), n, self.ins.as_ptr()),
+                "fmi2SetReal",
+            );
+            ok(fmi2DoStep(c, self.t, self.h, FMI2_TRUE), "fmi2DoStep");
+            ok(
+                fmi2GetReal(c, self.outputs.as_ptr(), m, self.outs.as_mut_ptr()),
+                "fmi2GetReal",
+            );
         }
         self.t += self.h;
         black_box(&self.outs);
