@@ -10,11 +10,12 @@ import re
 import subprocess
 import zipfile
 
+import numpy as np
 import pytest
 from fmpy import read_model_description
 from fmpy.validation import validate_fmu
 
-from test_fmu_common import ALL_FMUS, XSD, fmu_path, model_description_xml, run, tool
+from test_fmu_common import ALL_FMUS, XSD, fmu_path, model_description_xml, run, simulate, tool
 
 
 @pytest.mark.parametrize("fmu", ALL_FMUS)
@@ -67,25 +68,76 @@ def test_package_layout_and_binary(fmu, tmp_path):
     assert len(exported) == 44, sorted(exported)
 
 
-@pytest.mark.parametrize("fmu", ALL_FMUS)
-def test_libcosimpy_runs_it(fmu):
+#: libcosim's base step for the run below, and the steps run.
+LIBCOSIM_STEP_NS, LIBCOSIM_STEPS = 1_000_000, 200
+#: Parameters for an FMU without inputs whose defaults keep its output at 0 for 0.2 s (the
+#: waveform's default step comes at 1 s): a 5 Hz sine from 0.05 s.
+PARAMETERS = {"waveform": {"kind": 3, "time": 0.05, "frequency": 5.0}}
+
+
+def libcosim_outputs(fmu: str, start: dict, outputs: list[int]) -> np.ndarray:
+    """libcosim's fixed-step master on the FMU alone, with `start` values (value reference:
+    value; the Real inputs are held at theirs): each output after steps 1 … N, one row per
+    step."""
+    from libcosimpy.CosimEnums import CosimVariableType
     from libcosimpy.CosimExecution import CosimExecution
     from libcosimpy.CosimObserver import CosimObserver
     from libcosimpy.CosimSlave import CosimLocalSlave
 
-    md = read_model_description(str(fmu_path(fmu)))
-    outputs = [v for v in md.modelVariables if v.causality == "output"]
-    step_ns = 1_000_000
-    execution = CosimExecution.from_step_size(step_size=step_ns)
-    slave = CosimLocalSlave(fmu_path=str(fmu_path(fmu)), instance_name=f"{fmu}_0")
-    index = execution.add_local_slave(local_slave=slave)
+    execution = CosimExecution.from_step_size(step_size=LIBCOSIM_STEP_NS)
+    index = execution.add_local_slave(local_slave=CosimLocalSlave(fmu_path=str(fmu_path(fmu)),
+                                                                  instance_name=f"{fmu}_0"))
     assert index >= 0
-    observer = CosimObserver.create_last_value()
-    assert execution.add_observer(observer=observer)
-    for v in md.modelVariables:
-        if v.causality == "input" and v.type == "Real":
-            assert execution.real_initial_value(index, v.valueReference, 0.1)
-    assert execution.simulate_until(target_time=200 * step_ns)
-    values = observer.last_real_values(index, [v.valueReference for v in outputs])
-    assert len(values) == len(outputs)
-    assert all(value == value and abs(value) < 1e12 for value in values), values
+    series = CosimObserver.create_time_series(buffer_size=LIBCOSIM_STEPS + 10)
+    assert execution.add_observer(observer=series)
+    for vr in outputs:
+        series.start_time_series(index, value_reference=vr, variable_type=CosimVariableType.REAL)
+    for vr, value in start.items():
+        if isinstance(value, int):
+            assert execution.integer_initial_value(index, vr, value)
+        else:
+            assert execution.real_initial_value(index, vr, value)
+    assert execution.simulate_until(target_time=LIBCOSIM_STEPS * LIBCOSIM_STEP_NS)
+    columns = []
+    for vr in outputs:
+        _, numbers, values = series.time_series_real_samples(index, vr, from_step=1,
+                                                             sample_count=LIBCOSIM_STEPS)
+        assert list(numbers) == list(range(1, LIBCOSIM_STEPS + 1)), vr
+        columns.append(values)
+    return np.array(columns).T
+
+
+@pytest.mark.parametrize("fmu", ALL_FMUS)
+def test_libcosimpy_runs_it(fmu):
+    """libcosim's strict loader and fixed-step master run the FMU, and its outputs after every
+    step are FMPy's for the same FMU, the same held inputs (Real input i at 0.1·(i + 1), so that
+    an error signal r − y is not 0) and the same 1 ms step: the same binary doing the same
+    arithmetic. The masters hand it the same step in slightly different doubles: libcosim
+    h = 1e6 ns / 1e9 at t_k = k·1e6 ns / 1e9, FMPy t_n = n·h and a step size t_{n+1} − t_n, which
+    is h only to within an ulp of t (≤ 2.2e-16·t, so Δh/h ≤ 2.2e-16·t/h ≤ 4.4e-14 over 200
+    steps). An output that integrates over the run can therefore differ by that relative amount,
+    not more; the bound is 1e-12 of the output's scale, and what each FMU shows is printed (0 or
+    a few ulps)."""
+    md = read_model_description(str(fmu_path(fmu)))
+    outputs = [v for v in md.modelVariables if v.causality == "output" and v.type == "Real"]
+    inputs = [v for v in md.modelVariables if v.causality == "input" and v.type == "Real"]
+    assert outputs, f"{fmu} has no Real output to compare"
+    held = {v.name: 0.1 * (i + 1) for i, v in enumerate(inputs)} | PARAMETERS.get(fmu, {})
+    by_name = {v.name: v for v in md.modelVariables}
+    lib = libcosim_outputs(fmu, {by_name[k].valueReference: v for k, v in held.items()},
+                           [v.valueReference for v in outputs])
+    h = LIBCOSIM_STEP_NS / 1e9
+    result, messages = simulate(fmu, start_time=0.0, stop_time=LIBCOSIM_STEPS * h, step_size=h,
+                                output_interval=h, start_values=held,
+                                output=[v.name for v in outputs])
+    assert not [m for m in messages if "rror" in m], messages
+    assert len(result) == LIBCOSIM_STEPS + 1
+    for j, v in enumerate(outputs):
+        fmpy, ours = np.asarray(result[v.name][1:], dtype=float), lib[:, j]
+        assert np.all(np.isfinite(ours)), (v.name, ours)
+        err = float(np.max(np.abs(ours - fmpy)))
+        scale = max(float(np.max(np.abs(fmpy))), 1e-300)
+        print(f"{fmu}.{v.name}: max |libcosim - FMPy| = {err:.3g} (scale {scale:.3g})")
+        assert err <= 1e-12 * scale, (v.name, err, scale)
+    # Not a comparison of two idle FMUs: some output is driven away from 0.
+    assert np.any(lib != 0), f"{fmu}: every output stayed 0; the comparison would check nothing"
