@@ -12,6 +12,9 @@ root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 cd "$root"
 profile=${COSIM_TEST_PROFILE:-release}
 export COSIM_TEST_PROFILE=$profile
+# The set-up below installs every tool the tests use, so a test that would skip for a missing
+# tool fails instead (tests/support/required_tools.rs, tests/python/conftest.py).
+export COSIM_REQUIRE_TOOLS=1
 # `cargo build --profile dev` puts its output in target/debug.
 out_dir=$profile
 [[ $profile == dev ]] && out_dir=debug

@@ -9,6 +9,30 @@ ROOT = pathlib.Path(__file__).resolve().parents[2]
 FMU_DIR = ROOT / "target" / "fmu"
 
 
+#: scripts/test.sh sets it: there every tool is installed, so a skipped test fails (the same
+#: variable makes the Rust tests' missing-tool skips failures: tests/support/required_tools.rs).
+REQUIRE_TOOLS = os.environ.get("COSIM_REQUIRE_TOOLS") == "1"
+
+
+def _fail_skipped(report):
+    if REQUIRE_TOOLS and report.skipped and not hasattr(report, "wasxfail"):
+        reason = report.longrepr[2] if isinstance(report.longrepr, tuple) else report.longrepr
+        report.outcome = "failed"
+        report.longrepr = f"skipped while COSIM_REQUIRE_TOOLS=1 requires every check to run: {reason}"
+
+
+@pytest.hookimpl(hookwrapper=True)
+def pytest_runtest_makereport(item, call):
+    outcome = yield
+    _fail_skipped(outcome.get_result())
+
+
+@pytest.hookimpl(hookwrapper=True)
+def pytest_make_collect_report(collector):
+    outcome = yield
+    _fail_skipped(outcome.get_result())
+
+
 def built(path: pathlib.Path, how: str) -> pathlib.Path:
     if not path.exists():
         shown = path.relative_to(ROOT) if path.is_relative_to(ROOT) else path

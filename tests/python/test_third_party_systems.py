@@ -335,10 +335,6 @@ def test_libcosim_runs_the_ssp_as_the_discrete_solution(ssp):
 
 
 def test_cosim_runs_the_ssp_as_the_toml(fmus, ssp, cosim_bin, tmp_path):
-    help_text = subprocess.run([str(cosim_bin), "run", "--help"], capture_output=True, text=True).stdout
-    if ".ssp" not in help_text and "SSP" not in help_text:
-        pytest.skip("`cosim run X.ssp` does not exist yet (orchestrator/src/ssp/system.rs, "
-                    "cli/run.rs); the SSP is checked by FMPy and libcosimpy above")
     (tmp_path / "s.toml").write_text(toml(fmus, True))
     proc = run(cosim_bin, tmp_path, "s.toml", "--out", "toml", "--algorithm", "jacobi")
     assert proc.returncode == 0, proc.stderr

@@ -7,13 +7,15 @@
 use std::fs;
 use std::io::Write;
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
 use cosim_ssp::read::{self, SspError};
 use cosim_ssp::{
     Component, Connection, Connector, ConnectorKind, ConnectorType, Experiment, Linear,
     ParameterValue, SystemFile,
 };
+
+#[path = "../../../tests/support/required_tools.rs"]
+mod required_tools;
 
 fn fixtures() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/ssp")
@@ -596,28 +598,12 @@ fn path_errors() {
     );
 }
 
-/// The schemas FMPy ships (SSP 1.0), found from the workspace's `.venv`.
-fn ssp_schemas() -> Option<PathBuf> {
-    let venv_lib = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../.venv/lib");
-    for e in fs::read_dir(venv_lib).ok()? {
-        let dir = e.ok()?.path().join("site-packages/fmpy/ssp/schema");
-        if dir.join("SystemStructureDescription.xsd").is_file() {
-            return Some(dir);
-        }
-    }
-    None
-}
-
 #[test]
 fn valid_fixture_is_schema_valid_ssp() {
-    let Some(schemas) = ssp_schemas() else {
-        eprintln!("skipped: no FMPy SSP schemas under ../.venv (run scripts/setup-python.sh)");
+    let repo = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let Some(schemas) = required_tools::ssp_schemas(&repo) else {
         return;
     };
-    if Command::new("xmllint").arg("--version").output().is_err() {
-        eprintln!("skipped: xmllint is not on PATH (run scripts/setup-system.sh)");
-        return;
-    }
     for (file, schema) in [
         ("SystemStructure.ssd", "SystemStructureDescription.xsd"),
         (
@@ -625,17 +611,6 @@ fn valid_fixture_is_schema_valid_ssp() {
             "SystemStructureParameterValues.xsd",
         ),
     ] {
-        let out = Command::new("xmllint")
-            .arg("--noout")
-            .arg("--schema")
-            .arg(schemas.join(schema))
-            .arg(valid().join(file))
-            .output()
-            .unwrap();
-        assert!(
-            out.status.success(),
-            "{file} does not validate against {schema}: {}",
-            String::from_utf8_lossy(&out.stderr)
-        );
+        schemas.validate(&valid().join(file), schema);
     }
 }

@@ -98,10 +98,10 @@ fn metadata(no_deps: bool) -> serde_json::Value {
 
 /// One workspace member, as far as these rules look at it.
 #[derive(Debug)]
-struct Member {
+pub(crate) struct Member {
     name: String,
     /// The folder of its Cargo.toml.
-    dir: PathBuf,
+    pub(crate) dir: PathBuf,
     /// (dependency name, kind: "normal", "build" or "dev").
     deps: Vec<(String, String)>,
     /// Every crate type of its targets other than tests, benches and examples.
@@ -163,12 +163,12 @@ fn members(meta: &serde_json::Value) -> Vec<Member> {
         .collect()
 }
 
-fn workspace() -> Vec<Member> {
+pub(crate) fn workspace() -> Vec<Member> {
     members(&metadata(true))
 }
 
 /// Every `.rs` file under `dir`, sorted.
-fn rust_files(dir: &Path) -> Vec<PathBuf> {
+pub(crate) fn rust_files(dir: &Path) -> Vec<PathBuf> {
     let mut out = Vec::new();
     let mut stack = vec![dir.to_path_buf()];
     while let Some(d) = stack.pop() {
@@ -188,7 +188,7 @@ fn rust_files(dir: &Path) -> Vec<PathBuf> {
     out
 }
 
-fn relative(path: &Path) -> String {
+pub(crate) fn relative(path: &Path) -> String {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"))
         .parent()
         .expect("repository root");

@@ -1,4 +1,4 @@
-//! The integration tests of this crate, in one test binary (one link instead of 6): one
+//! The integration tests of this crate, in one test binary (one link instead of 7): one
 //! module per concern.
 
 mod architecture;
@@ -8,3 +8,4 @@ mod paper_scenarios;
 mod scenario_digests;
 mod session;
 mod systems;
+mod test_rules;

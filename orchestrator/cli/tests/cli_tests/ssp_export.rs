@@ -7,6 +7,9 @@ use std::io::Read as _;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
+#[path = "../../../../tests/support/required_tools.rs"]
+mod required_tools;
+
 fn repo() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
         .parent()
@@ -46,17 +49,6 @@ fn entries(ssp: &Path) -> Vec<(String, Vec<u8>)> {
             (e.name().to_string(), bytes)
         })
         .collect()
-}
-
-/// FMPy's copy of the SSP 1.0 schema in the project's venv, if installed.
-fn ssd_xsd() -> Option<PathBuf> {
-    let lib = repo().join(".venv/lib");
-    std::fs::read_dir(lib).ok()?.flatten().find_map(|d| {
-        let xsd = d
-            .path()
-            .join("site-packages/fmpy/ssp/schema/SystemStructureDescription.xsd");
-        xsd.is_file().then_some(xsd)
-    })
 }
 
 #[test]
@@ -148,34 +140,12 @@ fn crane_pi_archive() {
     assert!(std::fs::read(&ssp).unwrap() == std::fs::read(&again).unwrap());
 
     // The .ssd validates against the SSP 1.0 XSD that FMPy ships.
-    let Some(xsd) = ssd_xsd() else {
-        eprintln!(
-            "note: FMPy's SSP schema is not in .venv (scripts/setup-python.sh): XSD check skipped"
-        );
+    let Some(schemas) = required_tools::ssp_schemas(&repo()) else {
         return;
     };
     let ssd_path = dir.path().join("SystemStructure.ssd");
     std::fs::write(&ssd_path, &ssd).unwrap();
-    let out = match Command::new("xmllint")
-        .arg("--noout")
-        .arg("--schema")
-        .arg(&xsd)
-        .arg(&ssd_path)
-        .output()
-    {
-        Ok(out) => out,
-        Err(e) => {
-            eprintln!(
-                "note: xmllint not runnable ({e}; scripts/setup-system.sh): XSD check skipped"
-            );
-            return;
-        }
-    };
-    assert!(
-        out.status.success(),
-        "xmllint: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    schemas.validate(&ssd_path, "SystemStructureDescription.xsd");
 }
 
 /// Writes a crane scenario (absolute paths) with `extra` appended to its [plant] section.
