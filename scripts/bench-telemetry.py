@@ -15,13 +15,20 @@
    process of their own at `nice --client-nice` (default 10): on a machine of few cores a
    client that reads every message of an unpaced run needs a core of its own, which a viewer on
    another machine would not take from the loop; --client-nice 0 shows the cost when it does.
-2. Frame latency over Zenoh at 1 kHz: `neuroarm_pid` (1 ms steps) paced at real time for
+2. A stalled Foxglove client: `crane_pi` unpaced with the WebSocket server serving every row
+   (--foxglove --foxglove-rate 0, Zenoh and MCAP off), alone and with a client that subscribes
+   to every channel and never reads (its queue fills and the rest is dropped); the ratio of the
+   loop's speed with the stalled client to the speed alone (1.0 = the client costs nothing),
+   median of --repeat interleaved pairs, and the messages dropped. tests/python/test_foxglove_ws.py
+   checks what holds whatever the machine's load: such a run finishes, records every row and
+   counts every message it dropped.
+3. Frame latency over Zenoh at 1 kHz: `neuroarm_pid` (1 ms steps) paced at real time for
    --latency-seconds, frames stamped by the publisher's clock (telemetry.timestamps), received
    by a Python zenoh client on this machine: p50 and p99 of receive time - stamp, over TCP and
    over TLS (a test CA made with openssl).
 
     .venv/bin/python scripts/bench-telemetry.py          # uses target/release/cosim
-    .venv/bin/python scripts/bench-telemetry.py --repeat 1 --stop-time 100 --latency-seconds 2
+    .venv/bin/python scripts/bench-telemetry.py --repeat 1 --stop-time 100 --stalled-stop-time 50 --latency-seconds 2
 """
 
 from __future__ import annotations
@@ -29,6 +36,7 @@ from __future__ import annotations
 import argparse
 import asyncio
 import json
+import re
 import socket
 import statistics
 import subprocess
@@ -156,6 +164,63 @@ def loop_run(cosim: str, variant: str, stop: float, out: Path, nice: int) -> flo
     return json.loads((out / "run.json").read_text())["outcome"]["wall_time_s"]
 
 
+class StalledClient(threading.Thread):
+    """A Foxglove WebSocket client that subscribes to every channel and then never reads."""
+
+    def __init__(self, port: int):
+        super().__init__(daemon=True)
+        self.port, self.done = port, threading.Event()
+
+    def run(self):
+        asyncio.run(self.main())
+
+    async def main(self):
+        for _ in range(300):
+            try:
+                # max_queue=1: the library stops reading after one frame, the TCP window closes.
+                ws = await websockets.connect(f"ws://127.0.0.1:{self.port}", max_queue=1,
+                                              subprotocols=["foxglove.websocket.v1"], max_size=None)
+                break
+            except OSError:
+                await asyncio.sleep(0.05)
+        else:
+            return
+        await ws.recv()  # serverInfo
+        channels = json.loads(await ws.recv())["channels"]
+        await ws.send(json.dumps({"op": "subscribe", "subscriptions": [
+            {"id": i, "channelId": c["id"]} for i, c in enumerate(channels)]}))
+        while not self.done.is_set():
+            await asyncio.sleep(0.05)
+        ws.transport.abort()
+
+
+def stalled_run(cosim: str, stalled: bool, stop: float, out: Path) -> tuple[float, int]:
+    """The loop's wall time of one WebSocket-serving run, and the messages it dropped."""
+    port = free_port()
+    args = [cosim, "run", str(ROOT / "scenarios" / "crane_pi.toml"), "--quiet", "--out", str(out),
+            "--stop-time", str(stop), "--no-telemetry", "--no-mcap",
+            "--foxglove", f"127.0.0.1:{port}", "--foxglove-rate", "0"]
+    client = None
+    if stalled:
+        args += ["--wait-for-subscriber", "30"]
+        client = StalledClient(port)
+    run = subprocess.Popen(args, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    if client:
+        client.start()
+    _, err = run.communicate(timeout=600)
+    if client:
+        client.done.set()
+        client.join(timeout=10)
+    if run.returncode != 0:
+        sys.exit(f"stalled client: cosim failed: {err}")
+    m = re.search(r"(\d+) client\(s\), (\d+) messages sent, (\d+) dropped", err)
+    if not m:
+        sys.exit(f"stalled client: no Foxglove report in {err!r}")
+    if stalled and (int(m.group(1)) != 1 or int(m.group(3)) == 0):
+        sys.exit(f"stalled client: the client did not stall the server's queue: {m.group(0)}")
+    return json.loads((out / "run.json").read_text())["outcome"]["wall_time_s"], int(m.group(3))
+
+
 def openssl(*args, cwd):
     subprocess.run(["openssl", *args], cwd=cwd, check=True, capture_output=True)
 
@@ -210,6 +275,8 @@ def main():
     p.add_argument("--cosim", default=str(ROOT / "target" / "release" / "cosim"))
     p.add_argument("--repeat", type=int, default=3)
     p.add_argument("--stop-time", type=float, default=600.0, help="simulated seconds of crane per run")
+    p.add_argument("--stalled-stop-time", type=float, default=200.0,
+                   help="simulated seconds of crane per run of the stalled-client figure")
     p.add_argument("--latency-seconds", type=float, default=5.0)
     p.add_argument("--client-nice", type=int, default=10, help="niceness of the loop benchmark's clients")
     p.add_argument("--serve-clients", metavar="ENDPOINT", help=argparse.SUPPRESS)
@@ -235,6 +302,20 @@ def main():
             med, best = statistics.median(times[v]), min(times[v])
             print(f"  {label:<34} {med / steps * 1e6:8.2f} µs/step ({best / steps * 1e6:.2f})   "
                   f"ratio {base / med:.3f}")
+        alone, stalled, dropped = [], [], []
+        for r in range(a.repeat):
+            alone.append(stalled_run(a.cosim, False, a.stalled_stop_time, tmp / f"alone{r}")[0])
+            wall, n = stalled_run(a.cosim, True, a.stalled_stop_time, tmp / f"stalled{r}")
+            stalled.append(wall)
+            dropped.append(n)
+        steps = round(a.stalled_stop_time / 0.01)
+        print(f"a stalled Foxglove client, crane_pi, {steps} steps, every row served, "
+              f"median of {a.repeat} (min … max):")
+        for label, walls in (("alone", alone), ("with a stalled client", stalled)):
+            print(f"  {label:<34} {statistics.median(walls) / steps * 1e6:8.2f} µs/step "
+                  f"({min(walls):.3f} … {max(walls):.3f} s)")
+        print(f"  ratio {statistics.median(alone) / statistics.median(stalled):.3f}   "
+              f"({statistics.median(dropped):.0f} messages dropped)")
         print(f"frame latency over Zenoh, neuroarm_pid at 1 kHz, {a.latency_seconds:g} s paced:")
         for transport in ["tcp", "tls"]:
             p50, p99, n = latency(a.cosim, transport, a.latency_seconds, tmp)
