@@ -1,7 +1,7 @@
 """`cosim run --foxglove`: a Python client speaking the Foxglove WebSocket protocol
 (foxglove.websocket.v1, over the `websockets` package) connects to a run, gets the advertised
 channels, subscribes, and receives messages whose decoded values equal the run's recording; a
-client that subscribes late still gets the scene's geometry; a client that stalls does not slow
+client that subscribes late still gets the scene's geometry; a client that stalls does not hold
 the loop, and what it missed is counted at the end."""
 import asyncio
 import csv
@@ -16,6 +16,8 @@ import websockets
 from conftest import FMU_DIR, ROOT, built, free_port
 
 SUBPROTOCOL = "foxglove.websocket.v1"
+#: Messages a client's data queue holds (orchestrator/live/src/foxglove/server.rs, DATA_QUEUE).
+DATA_QUEUE = 8192
 
 
 def start_run(cosim_bin, out, port, *extra):
@@ -124,25 +126,30 @@ def test_a_client_receives_the_recording_and_a_late_one_the_geometry(cosim_bin, 
     assert clients == 2 and dropped == 0 and sent > 0
 
 
-def wall_time(out):
-    return json.loads((out / "run.json").read_text())["outcome"]["wall_time_s"]
+def rows_not_served(stderr):
+    """Rows the live feeder could not keep up with (0 when the report does not mention any)."""
+    m = re.search(r"(\d+) rows not served \(the feeder lagged\)", stderr)
+    return int(m.group(1)) if m else 0
 
 
-def test_a_stalled_client_does_not_slow_the_loop(cosim_bin, tmp_path):
+#: Messages per row for a client subscribed to everything of crane_pi: /plant, /ref, /pi_x,
+#: /scene/transforms and /scene/qpos (the geometry goes once, on subscribing, the metrics once
+#: at the end).
+MESSAGES_PER_ROW = 5
+
+
+def test_a_stalled_client_does_not_hold_the_loop(cosim_bin, tmp_path):
+    """A client that never reads: the run still finishes, records every row, and every message
+    meant for the client is either queued or dropped and counted. A loop that waited for the
+    client would never finish (the client never reads), so the run's ending is the check; how
+    much the stalled client costs the loop's speed is a figure of scripts/bench-telemetry.py,
+    not a pass/fail here (on a shared machine a wall-time ratio fails by chance)."""
     built(FMU_DIR / "pi.fmu", "cargo fmu")
-    # Every row served (no live rate limit): the hardest case for the loop.
-    stop = ["--stop-time", "200", "--foxglove-rate", "0"]
-
-    def unpaced(out, port):
-        run = start_run(cosim_bin, out, port, *stop)
-        _, stderr = run.communicate(timeout=300)
-        assert run.returncode == 0, stderr
-        return wall_time(out)
-
-    alone = min(unpaced(tmp_path / f"alone{i}", free_port()) for i in range(2))
-
     port, out = free_port(), tmp_path / "stalled"
-    run = start_run(cosim_bin, out, port, *stop, "--wait-for-subscriber", "30")
+    # Every row served (no live rate limit): the hardest case for the loop.
+    stop_time, step = 200, 0.01
+    run = start_run(cosim_bin, out, port, "--stop-time", str(stop_time), "--foxglove-rate", "0",
+                    "--wait-for-subscriber", "30")
 
     async def stall():
         # max_queue=1: the client library stops reading after one frame, so the TCP window
@@ -158,12 +165,18 @@ def test_a_stalled_client_does_not_slow_the_loop(cosim_bin, tmp_path):
     asyncio.run(stall())
     _, stderr = run.communicate(timeout=300)
     assert run.returncode == 0, stderr
-    stalled = wall_time(out)
+    outcome = json.loads((out / "run.json").read_text())["outcome"]
+    names, rows = csv_rows(out)
+    steps = round(stop_time / step)
+    assert outcome["state"] == "finished" and outcome["rows"] == steps + 1, outcome
+    assert len(rows) == steps + 1 and rows[-1][0] == pytest.approx(stop_time, abs=1e-9)
     clients, sent, dropped = report(stderr)
+    lagged = rows_not_served(stderr)
+    print(f"crane_pi {stop_time} s unpaced with a stalled client: {sent} messages queued, "
+          f"{dropped} dropped, {lagged} rows not served")
     assert clients == 1 and dropped > 0, stderr
-    print(f"crane_pi 200 s unpaced: {alone:.3f} s alone, {stalled:.3f} s with a stalled client "
-          f"({dropped} messages dropped, {sent} queued)")
-    # The loop only offers rows to bounded queues: a stalled client costs the feeder's work on
-    # another thread, not the loop's time. 1.5× bounds the noise of a shared 2-core machine;
-    # a loop that waited for the client would stall for good (the client never reads).
-    assert stalled < 1.5 * alone, (stalled, alone)
+    # The queue filled before anything was dropped.
+    assert sent >= DATA_QUEUE, (sent, stderr)
+    # Every message of every row (and the metrics message) was queued or counted as dropped;
+    # rows the feeder skipped are counted by the report too.
+    assert sent + dropped + MESSAGES_PER_ROW * lagged == MESSAGES_PER_ROW * len(rows) + 1, stderr

@@ -146,10 +146,15 @@ impl RateLimit {
 
     /// Whether this row goes out.
     fn admit(&mut self) -> bool {
+        self.admit_at(std::time::Instant::now())
+    }
+
+    /// Whether a row offered at `now` goes out (the clock is a parameter so that the rule can
+    /// be tested without depending on how fast the test runs).
+    fn admit_at(&mut self, now: std::time::Instant) -> bool {
         if self.rate <= 0.0 {
             return true;
         }
-        let now = std::time::Instant::now();
         if let Some(last) = self.last {
             let cap = (self.rate / 10.0).max(1.0);
             self.tokens =
@@ -294,17 +299,27 @@ impl Observer for FoxgloveLive {
 mod tests {
     use super::RateLimit;
 
+    use std::time::{Duration, Instant};
+
     #[test]
     fn the_live_rate_admits_a_burst_then_thins() {
+        let start = Instant::now();
         let mut r = RateLimit::new(1000.0);
-        // Back to back, far faster than 1 kHz: a tenth of a second's worth, then (almost)
-        // nothing until time passes.
-        let admitted = (0..10_000).filter(|_| r.admit()).count();
-        assert!((100..150).contains(&admitted), "{admitted}");
-        assert_eq!(r.thinned as usize, 10_000 - admitted);
-        std::thread::sleep(std::time::Duration::from_millis(20));
-        assert!(r.admit(), "20 ms later, rows go out again");
+        // 10 000 rows offered at one instant, far faster than 1 kHz: the burst, a tenth of a
+        // second's worth, goes out and the rest is thinned.
+        let admitted = (0..10_000).filter(|_| r.admit_at(start)).count();
+        assert_eq!(admitted, 100);
+        assert_eq!(r.thinned, 10_000 - 100);
+        // 20 ms later the bucket holds 20 rows' worth: 20 go out, the 21st does not.
+        let later = start + Duration::from_millis(20);
+        let admitted = (0..100).filter(|_| r.admit_at(later)).count();
+        assert_eq!(admitted, 20);
+        // A pause longer than the burst refills only up to the burst.
+        let much_later = later + Duration::from_secs(10);
+        let admitted = (0..10_000).filter(|_| r.admit_at(much_later)).count();
+        assert_eq!(admitted, 100);
         let mut all = RateLimit::new(0.0);
-        assert!((0..10_000).all(|_| all.admit()), "0: every row");
+        assert!((0..10_000).all(|_| all.admit_at(start)), "0: every row");
+        assert!(all.admit(), "the wall clock's admit applies the same rule");
     }
 }
