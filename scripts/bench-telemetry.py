@@ -28,7 +28,7 @@
    over TLS (a test CA made with openssl).
 
     .venv/bin/python scripts/bench-telemetry.py          # uses target/release/cosim
-    .venv/bin/python scripts/bench-telemetry.py --repeat 1 --stop-time 100 --stalled-stop-time 50 --latency-seconds 2
+    .venv/bin/python scripts/bench-telemetry.py --repeat 1 --stop-time 100 --latency-seconds 2
 """
 
 from __future__ import annotations
@@ -217,7 +217,8 @@ def stalled_run(cosim: str, stalled: bool, stop: float, out: Path) -> tuple[floa
     if not m:
         sys.exit(f"stalled client: no Foxglove report in {err!r}")
     if stalled and (int(m.group(1)) != 1 or int(m.group(3)) == 0):
-        sys.exit(f"stalled client: the client did not stall the server's queue: {m.group(0)}")
+        sys.exit(f"stalled client: nothing was dropped ({m.group(0)}): the run was too short to fill "
+                 f"the client's queue and the socket's buffers; raise --stalled-stop-time")
     return json.loads((out / "run.json").read_text())["outcome"]["wall_time_s"], int(m.group(3))
 
 
