@@ -79,6 +79,25 @@ def open_zenoh(conf: zenoh.Config) -> zenoh.Session:
             time.sleep(0.1)
 
 
+async def subscribe_all(port: int, **kw):
+    """A Foxglove WebSocket client connected to the run on `port` and subscribed to every
+    channel it advertises (None if no server came up in 15 s)."""
+    for _ in range(300):
+        try:
+            ws = await websockets.connect(f"ws://127.0.0.1:{port}", subprotocols=["foxglove.websocket.v1"],
+                                          max_size=None, **kw)
+            break
+        except OSError:
+            await asyncio.sleep(0.05)
+    else:
+        return None
+    await ws.recv()  # serverInfo
+    channels = json.loads(await ws.recv())["channels"]
+    await ws.send(json.dumps({"op": "subscribe", "subscriptions": [
+        {"id": i, "channelId": c["id"]} for i, c in enumerate(channels)]}))
+    return ws
+
+
 class WsClient(threading.Thread):
     """A Foxglove WebSocket client subscribing to every channel and reading every message."""
 
@@ -90,19 +109,9 @@ class WsClient(threading.Thread):
         asyncio.run(self.main())
 
     async def main(self):
-        for _ in range(300):
-            try:
-                ws = await websockets.connect(f"ws://127.0.0.1:{self.port}",
-                                              subprotocols=["foxglove.websocket.v1"], max_size=None)
-                break
-            except OSError:
-                await asyncio.sleep(0.05)
-        else:
+        ws = await subscribe_all(self.port)
+        if ws is None:
             return
-        await ws.recv()  # serverInfo
-        channels = json.loads(await ws.recv())["channels"]
-        await ws.send(json.dumps({"op": "subscribe", "subscriptions": [
-            {"id": i, "channelId": c["id"]} for i, c in enumerate(channels)]}))
         try:
             async for frame in ws:
                 if isinstance(frame, bytes):
@@ -175,20 +184,10 @@ class StalledClient(threading.Thread):
         asyncio.run(self.main())
 
     async def main(self):
-        for _ in range(300):
-            try:
-                # max_queue=1: the library stops reading after one frame, the TCP window closes.
-                ws = await websockets.connect(f"ws://127.0.0.1:{self.port}", max_queue=1,
-                                              subprotocols=["foxglove.websocket.v1"], max_size=None)
-                break
-            except OSError:
-                await asyncio.sleep(0.05)
-        else:
+        # max_queue=1: the library stops reading after one frame, the TCP window closes.
+        ws = await subscribe_all(self.port, max_queue=1)
+        if ws is None:
             return
-        await ws.recv()  # serverInfo
-        channels = json.loads(await ws.recv())["channels"]
-        await ws.send(json.dumps({"op": "subscribe", "subscriptions": [
-            {"id": i, "channelId": c["id"]} for i, c in enumerate(channels)]}))
         while not self.done.is_set():
             await asyncio.sleep(0.05)
         ws.transport.abort()
