@@ -3,6 +3,7 @@
 //! never under `COSIM_REQUIRE_TOOLS=1`): no Rust test prints a skip of its own or is
 //! `#[ignore]`d, and no Python test calls `pytest.skip`, `importorskip` or a skip mark.
 
+#![allow(clippy::expect_used)]
 use std::path::{Path, PathBuf};
 
 use super::architecture::{relative, rust_files, workspace};
