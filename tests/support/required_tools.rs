@@ -25,9 +25,9 @@ pub fn required() -> bool {
 pub fn missing(tool: &str, fix: &str) {
     assert!(
         !required(),
-        "{tool} is missing and {REQUIRE}=1 requires it: {fix}"
+        "{tool}: not found, and {REQUIRE}=1 requires it: {fix}"
     );
-    eprintln!("skipped: {tool} is missing ({fix}; {REQUIRE}=1 makes this a failure)");
+    eprintln!("skipped: {tool}: not found ({fix}; {REQUIRE}=1 makes this a failure)");
 }
 
 /// xmllint with the SSP 1.0 schemas FMPy ships, both found, to validate SSP files.

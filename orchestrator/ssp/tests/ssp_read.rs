@@ -600,7 +600,7 @@ fn path_errors() {
 
 #[test]
 fn valid_fixture_is_schema_valid_ssp() {
-    let repo = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let repo = fs::canonicalize(Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")).unwrap();
     let Some(schemas) = required_tools::ssp_schemas(&repo) else {
         return;
     };
