@@ -5,6 +5,7 @@ use clap::{Parser, Subcommand};
 pub mod analyze;
 pub mod design;
 pub mod export_ssp;
+pub mod monte_carlo;
 pub mod package;
 pub mod reproduce;
 pub mod run;

@@ -11,8 +11,9 @@ use std::path::PathBuf;
 const EXAMPLES: &str = "Examples:\n  \
     cosim reproduce --design                        # writes docs/reproduction.md\n  \
     cosim reproduce --design --out results/repro.md\n  \
-    cosim reproduce --sim                           # docs/reproduction-sim.md, docs/figures/\n\n\
-Run from the repository root (--sim reads scenarios/ and the FMUs of `cargo fmu`).";
+    cosim reproduce --sim                           # docs/reproduction-sim.md, docs/figures/\n  \
+    cosim reproduce --monte-carlo                   # docs/monte-carlo.md, docs/monte-carlo/\n\n\
+Run from the repository root (--sim and --monte-carlo read scenarios/ and the FMUs of `cargo fmu`).";
 
 /// Recompute the papers' figures.
 #[derive(Debug, clap::Args)]
@@ -26,7 +27,13 @@ pub struct Args {
     /// linear model, claim by claim with a verdict; the figures regenerated.
     #[arg(long, conflicts_with = "design")]
     pub sim: bool,
-    /// Report file (default docs/reproduction.md, with --sim docs/reproduction-sim.md).
+    /// The Monte Carlo robustness studies of papers 001 and 002 (600 runs of `cosim sweep`),
+    /// their summaries and tables under the report's folder, and the report computed from the
+    /// tables.
+    #[arg(long, conflicts_with_all = ["design", "sim"])]
+    pub monte_carlo: bool,
+    /// Report file (default docs/reproduction.md, with --sim docs/reproduction-sim.md, with
+    /// --monte-carlo docs/monte-carlo.md and its folder docs/monte-carlo/).
     #[arg(long)]
     pub out: Option<PathBuf>,
     /// The figures' folder (--sim).
@@ -109,10 +116,14 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     if args.sim {
         return sim(&args);
     }
+    if args.monte_carlo {
+        return monte_carlo(&args);
+    }
     if !args.design {
         bail!(
-            "say what to reproduce: --design (the frequency-domain and tuning figures) or --sim \
-             (the time-domain experiments as co-simulations)"
+            "say what to reproduce: --design (the frequency-domain and tuning figures), --sim \
+             (the time-domain experiments as co-simulations) or --monte-carlo (the robustness \
+             studies)"
         );
     }
     let out = args
@@ -134,6 +145,35 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     Ok(())
 }
 
+/// The repository root, which `--sim` and `--monte-carlo` run from.
+fn repository_root(flag: &str) -> anyhow::Result<PathBuf> {
+    let repo = std::env::current_dir().context("the current folder")?;
+    if !repo.join("scenarios").is_dir() {
+        bail!(
+            "no scenarios/ in {}: run `cosim reproduce {flag}` from the repository root",
+            repo.display()
+        );
+    }
+    Ok(repo)
+}
+
+fn monte_carlo(args: &Args) -> anyhow::Result<()> {
+    let repo = repository_root("--monte-carlo")?;
+    let out = args
+        .out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from("docs/monte-carlo.md"));
+    let jobs = std::thread::available_parallelism().map_or(1, |n| n.get());
+    cosim_study::allocator::prepare_for_many_runs();
+    crate::monte_carlo::regenerate(&repo, &out, jobs)?;
+    println!(
+        "wrote {} and the studies' files in {}",
+        out.display(),
+        crate::monte_carlo::folder_of(&out).display()
+    );
+    Ok(())
+}
+
 fn sim(args: &Args) -> anyhow::Result<()> {
     let out = args
         .out
@@ -142,13 +182,7 @@ fn sim(args: &Args) -> anyhow::Result<()> {
     if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
     }
-    let repo = std::env::current_dir().context("the current folder")?;
-    if !repo.join("scenarios").is_dir() {
-        bail!(
-            "no scenarios/ in {}: run `cosim reproduce --sim` from the repository root",
-            repo.display()
-        );
-    }
+    let repo = repository_root("--sim")?;
     let claims = cosim_papers::reproduce::reproduce(&repo, &out, &args.figures)?;
     let holds = claims
         .iter()

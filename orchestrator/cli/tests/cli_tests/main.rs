@@ -3,6 +3,7 @@
 
 mod cli;
 mod memory;
+mod monte_carlo;
 mod recording;
 mod reproduce;
 mod ssp_export;
