@@ -5,12 +5,15 @@
 //!
 //! The peak is the child's `ru_maxrss` from `wait4`. The long run's length is
 //! `COSIM_RSS_STOP_TIME` (default 200 s); the measurement the README quotes is
-//! `COSIM_RSS_STOP_TIME=2000 cargo test -p orchestrator --test memory -- --nocapture`.
+//! `COSIM_RSS_STOP_TIME=2000 cargo nextest run --cargo-profile release -p cosim -E
+//! 'test(peak_memory_does_not_grow_with_the_run)' --no-capture`.
 //!
 //! The same holds for `cosim sweep` over the number of runs: the plan streams from its design
 //! and its file, results stream to disk, one folder per run, and the merge spills the metric
 //! values to a file, holding one column at a time for the percentiles. The large sweep's size is
-//! `COSIM_RSS_SWEEP_RUNS` (default 10 000, against 1 000).
+//! `COSIM_RSS_SWEEP_RUNS` (default 10 000, against 1 000); the README's figures are printed by
+//! `cargo nextest run --cargo-profile release -p cosim -E
+//! 'test(peak_memory_of_a_sweep_does_not_grow_with_its_runs)' --no-capture`.
 #![allow(clippy::unwrap_used)]
 
 use std::path::{Path, PathBuf};
