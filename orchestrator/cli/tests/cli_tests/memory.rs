@@ -181,7 +181,8 @@ fn peak_memory_of_a_sweep_does_not_grow_with_its_runs() {
         thp.trim()
     );
     // Nothing is held per run but, for the percentiles, one column of 8-byte values: measured
-    // with the release build, 18.1 MB at 1 000 runs and 18.5 MB at 10 000. Holding the plan and
+    // with the release build, 18.1 MB at 1 000 runs and 18.5 MB at 10 000 (2026-12-15), 17.7 and
+    // 17.5 MB (2026-12-22, THP `madvise`). Holding the plan and
     // the merge's values in memory, as the sweep did before, grew by 0.7 kB per run (24.8 MB at
     // 10 000), so 9 000 more runs would add some 6 MB: three times what this bound allows (which
     // leaves room for the 0.5 MB this test measures in a debug build, 26.3 vs 26.8 MB, and the
