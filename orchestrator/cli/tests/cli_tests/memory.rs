@@ -5,12 +5,15 @@
 //!
 //! The peak is the child's `ru_maxrss` from `wait4`. The long run's length is
 //! `COSIM_RSS_STOP_TIME` (default 200 s); the measurement the README quotes is
-//! `COSIM_RSS_STOP_TIME=2000 cargo test -p orchestrator --test memory -- --nocapture`.
+//! `COSIM_RSS_STOP_TIME=2000 cargo nextest run --cargo-profile release -p cosim -E
+//! 'test(peak_memory_does_not_grow_with_the_run)' --no-capture`.
 //!
 //! The same holds for `cosim sweep` over the number of runs: the plan streams from its design
 //! and its file, results stream to disk, one folder per run, and the merge spills the metric
 //! values to a file, holding one column at a time for the percentiles. The large sweep's size is
-//! `COSIM_RSS_SWEEP_RUNS` (default 10 000, against 1 000).
+//! `COSIM_RSS_SWEEP_RUNS` (default 10 000, against 1 000); the README's figures are printed by
+//! `cargo nextest run --cargo-profile release -p cosim -E
+//! 'test(peak_memory_of_a_sweep_does_not_grow_with_its_runs)' --no-capture`.
 #![allow(clippy::unwrap_used)]
 
 use std::path::{Path, PathBuf};
@@ -178,7 +181,8 @@ fn peak_memory_of_a_sweep_does_not_grow_with_its_runs() {
         thp.trim()
     );
     // Nothing is held per run but, for the percentiles, one column of 8-byte values: measured
-    // with the release build, 18.1 MB at 1 000 runs and 18.5 MB at 10 000. Holding the plan and
+    // with the release build, 18.1 MB at 1 000 runs and 18.5 MB at 10 000 (2026-12-15), 17.7 and
+    // 17.5 MB (2026-12-22, THP `madvise`). Holding the plan and
     // the merge's values in memory, as the sweep did before, grew by 0.7 kB per run (24.8 MB at
     // 10 000), so 9 000 more runs would add some 6 MB: three times what this bound allows (which
     // leaves room for the 0.5 MB this test measures in a debug build, 26.3 vs 26.8 MB, and the
