@@ -152,7 +152,7 @@ fn sim(args: &Args) -> anyhow::Result<()> {
     let claims = cosim_papers::reproduce::reproduce(&repo, &out, &args.figures)?;
     let holds = claims
         .iter()
-        .filter(|c| c.verdict == cosim_papers::reproduce::Verdict::Holds)
+        .filter(|c| c.verdict.outcome() == cosim_papers::reproduce::Outcome::Holds)
         .count();
     println!(
         "wrote {} ({} claims, {holds} hold) and the figures in {}",

@@ -86,7 +86,7 @@ fn committed_simulation_report_and_figures_are_current() {
     }
     let holds = claims
         .iter()
-        .filter(|c| c.verdict == cosim_papers::reproduce::Verdict::Holds)
+        .filter(|c| c.verdict.outcome() == cosim_papers::reproduce::Outcome::Holds)
         .count();
     assert!(
         holds > 0 && holds < claims.len(),

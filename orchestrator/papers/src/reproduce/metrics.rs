@@ -1,6 +1,8 @@
 //! What the verdicts are judged on: a disturbance (or reference) response's peak deviation,
 //! recovery time, IAE and whether it settles, with the thresholds the report states.
 
+use super::Check;
+
 /// A response from the disturbance on.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct DisturbanceMetrics {
@@ -14,7 +16,7 @@ pub struct DisturbanceMetrics {
     /// |y − target| at the end.
     pub final_error: f64,
     /// Within the band over the last `Settle::hold` seconds.
-    pub settled: bool,
+    pub settled: Check,
 }
 
 /// How a response is judged: its band is 2 % of its peak deviation, at least `floor`; it has
@@ -32,10 +34,13 @@ pub const CRANE: Settle = Settle {
     hold: 1.0,
 };
 
+/// The settling band's share of the peak deviation.
+pub const BAND_SHARE: f64 = 0.02;
+
 impl Settle {
     /// The band around a response whose peak deviation is `peak`.
     pub fn band(self, peak: f64) -> f64 {
-        (0.02 * peak).max(self.floor)
+        (BAND_SHARE * peak).max(self.floor)
     }
 }
 
@@ -74,11 +79,14 @@ pub fn disturbance_metrics_with(
         Some(k) if k + 1 < t.len() => Some(t[k + 1] - t_d),
         Some(_) => None,
     };
-    let settled = finite
-        && t.iter()
+    // A non-finite deviation makes the band infinite or NaN: it cannot pass (`at_most` fails
+    // on NaN, and the peak of a diverged run is infinite).
+    let settled = Check::below(peak, f64::INFINITY).and(Check::all(
+        t.iter()
             .zip(&e)
             .filter(|(ti, _)| **ti >= end - rule.hold)
-            .all(|(_, v)| *v <= band);
+            .map(|(_, v)| Check::at_most(*v, band)),
+    ));
     let iae = t
         .windows(2)
         .zip(e.windows(2))
@@ -91,6 +99,27 @@ pub fn disturbance_metrics_with(
         final_error: e.last().copied().unwrap_or(0.0),
         settled,
     }
+}
+
+/// The dominant frequency of `y` from `from` on [Hz], by counting the crossings of its mean
+/// (NaN with fewer than three samples).
+pub fn crossing_frequency(t: &[f64], y: &[f64], from: f64) -> f64 {
+    let pts: Vec<(f64, f64)> = t
+        .iter()
+        .zip(y)
+        .filter(|(ti, _)| **ti >= from)
+        .map(|(a, b)| (*a, *b))
+        .collect();
+    if pts.len() < 3 {
+        return f64::NAN;
+    }
+    let mean = pts.iter().map(|p| p.1).sum::<f64>() / pts.len() as f64;
+    let crossings = pts
+        .windows(2)
+        .filter(|w| (w[0].1 - mean) * (w[1].1 - mean) < 0.0)
+        .count();
+    let span = pts[pts.len() - 1].0 - pts[0].0;
+    crossings as f64 / (2.0 * span)
 }
 
 #[cfg(test)]
@@ -112,7 +141,7 @@ mod tests {
             })
             .collect();
         let m = disturbance_metrics(&t, &y, 0.0, 3.0);
-        assert!(m.settled && m.peak > 0.5 && m.peak < 1.0, "{m:?}");
+        assert!(m.settled.holds() && m.peak > 0.5 && m.peak < 1.0, "{m:?}");
         let r = m.recovery.unwrap();
         assert!(r > 2.0 && r < 4.5, "{r}");
         let grow: Vec<f64> = t
@@ -120,6 +149,19 @@ mod tests {
             .map(|&ti| (ti - 3.0).max(0.0) * (9.0 * ti).sin())
             .collect();
         let g = disturbance_metrics(&t, &grow, 0.0, 3.0);
-        assert!(!g.settled && g.recovery.is_none(), "{g:?}");
+        assert!(!g.settled.holds() && g.recovery.is_none(), "{g:?}");
+    }
+
+    #[test]
+    fn the_crossing_frequency_of_a_sine_is_its_frequency() {
+        // 7.3 Hz over 10 s at 1 kHz: 146 crossings over 10 s, ±1 at the ends (0.05 Hz).
+        let t: Vec<f64> = (0..10_001).map(|k| f64::from(k) * 1e-3).collect();
+        let y: Vec<f64> = t
+            .iter()
+            .map(|&ti| 2.0 + (2.0 * std::f64::consts::PI * 7.3 * ti + 0.3).sin())
+            .collect();
+        let f = crossing_frequency(&t, &y, 0.0);
+        assert!((f - 7.3).abs() < 0.06, "{f}");
+        assert!(crossing_frequency(&t[..2], &y[..2], 0.0).is_nan());
     }
 }

@@ -8,11 +8,17 @@
 //! that fails on both is the paper's, and one that fails only on our plant is ours to explain.
 
 mod metrics;
+mod modes;
 mod p000;
 mod p001;
 mod p002;
 mod p003;
 mod run;
+#[cfg(test)]
+mod scan;
+mod verdict;
+
+pub use verdict::{Check, Outcome, Verdict};
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -45,25 +51,6 @@ impl ReproduceError {
         move |source| Self::Linear {
             what: what.clone(),
             source,
-        }
-    }
-}
-
-/// A claim's verdict.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Verdict {
-    Holds,
-    DoesNotHold,
-    /// Our set-up cannot test it (the text says why).
-    NotComparable,
-}
-
-impl Verdict {
-    fn text(self) -> &'static str {
-        match self {
-            Self::Holds => "holds",
-            Self::DoesNotHold => "**does not hold**",
-            Self::NotComparable => "not comparable",
         }
     }
 }
@@ -139,7 +126,7 @@ fn render(
     figures: &Path,
 ) -> String {
     let mut md = String::new();
-    let count = |v: Verdict| claims.iter().filter(|c| c.verdict == v).count();
+    let count = |v: Outcome| claims.iter().filter(|c| c.verdict.outcome() == v).count();
     let _ = writeln!(
         md,
         "# Reproduction of the papers' experiments in the co-simulation\n"
@@ -179,9 +166,9 @@ fn render(
         md,
         "Summary: of {} claims, {} hold, {} do not hold and {} cannot be compared.\n",
         claims.len(),
-        count(Verdict::Holds),
-        count(Verdict::DoesNotHold),
-        count(Verdict::NotComparable),
+        count(Outcome::Holds),
+        count(Outcome::DoesNotHold),
+        count(Outcome::NotComparable),
     );
     let mut papers: Vec<&str> = claims.iter().map(|c| c.paper).collect();
     papers.dedup();
@@ -246,17 +233,9 @@ fn relative(path: &Path, from: &Path) -> PathBuf {
         .map_or_else(|_| path.to_path_buf(), Path::to_path_buf)
 }
 
-pub(super) fn verdict(holds: Option<bool>) -> Verdict {
-    match holds {
-        Some(true) => Verdict::Holds,
-        Some(false) => Verdict::DoesNotHold,
-        None => Verdict::NotComparable,
-    }
-}
-
 /// The cause column: on what the verdict was judged, and whether the linear model agrees.
-pub(super) fn agreement(linear: Option<bool>, cosim: Option<bool>, basis: &str) -> String {
-    let side = |v: Option<bool>| match v {
+pub(super) fn agreement(linear: Option<Check>, cosim: Option<Check>, basis: &str) -> String {
+    let side = |v: Option<Check>| match v.map(Check::holds) {
         Some(true) => "holds",
         Some(false) => "does not hold",
         None => "cannot be judged",
@@ -266,7 +245,8 @@ pub(super) fn agreement(linear: Option<bool>, cosim: Option<bool>, basis: &str) 
         side(linear),
         side(cosim)
     );
-    if linear == Some(false) && cosim == Some(false) {
+    let fails = |v: Option<Check>| v.is_some_and(|c| !c.holds());
+    if fails(linear) && fails(cosim) {
         s += " Both our models contradict the statement.";
     }
     s

@@ -14,7 +14,7 @@ use control_math::metrics::step_info;
 use control_math::response::{Response, Signals, Structure, simulate};
 
 use super::run::{Trace, run_scenario, set};
-use super::{Claim, ReproduceError, Verdict, agreement, verdict};
+use super::{Check, Claim, ReproduceError, Verdict, agreement};
 use cosim_outputs::plot::{Curve, plot_panels};
 
 const SCENARIO: &str = "neuroarm_folag.toml";
@@ -36,6 +36,11 @@ const LIMIT: f64 = 24.0;
 const H: f64 = 0.001;
 /// The iso-damping experiment's process-gain factors.
 const GAINS: [f64; 3] = [0.5, 1.0, 2.0];
+/// The overshoot the paper prints for the compensator alone (sec. 4, before Fig. 8: "constant,
+/// but large overshoot of 30%") [%].
+const PRINTED_OVERSHOOT: f64 = 30.0;
+/// The gain crossover the design specifies (sec. 3.1, "gain crossover frequency ω_gc = 10 rad/s") [rad/s].
+const PRINTED_WGC: f64 = 10.0;
 /// "≈ 30 %" holds within ±5 percentage points; "no overshoot" below 0.5 %; "the same
 /// overshoot" when the overshoots over `GAINS` spread by at most 5 percentage points.
 const ABOUT: f64 = 5.0;
@@ -185,6 +190,15 @@ fn saturation(runs: &[&Trace]) -> String {
     }
 }
 
+/// The gains of [`GAINS`] as "×0.5, ×1, ×2", joined by `sep`.
+fn gains_text(sep: &str) -> String {
+    GAINS
+        .iter()
+        .map(|g| format!("×{g}"))
+        .collect::<Vec<_>>()
+        .join(sep)
+}
+
 /// Values joined by " / " (one per joint or per gain).
 fn slashed(v: impl IntoIterator<Item = String>) -> String {
     v.into_iter().collect::<Vec<_>>().join(" / ")
@@ -276,9 +290,10 @@ fn figs_8_9(figures: &Path, setups: [(&str, &Trace, &Response); 2]) -> Result<()
         }
         fig8.push((
             format!(
-                "Paper 000 Fig. 8, joint {}: q{} [rad] against time [s] (0.25 rad step)",
+                "Paper 000 Fig. 8, joint {}: q{} [rad] against time [s] ({} rad step)",
                 j + 1,
-                j + 1
+                j + 1,
+                STEP / GEAR
             ),
             q,
         ));
@@ -307,24 +322,15 @@ fn without_prefilter(
 ) -> Claim {
     let os_free = overshoots(free, STEP);
     let os_lin_free = overshoot(&lin_free.t, &lin_free.y, STEP);
-    let about = |v: f64| (v - 30.0).abs() <= ABOUT;
-    let co = os_free.iter().all(|&v| about(v));
+    let about = |v: f64| Check::within(v, PRINTED_OVERSHOOT, ABOUT);
+    let co = Check::all(os_free.iter().map(|&v| about(v)));
     let mut cause = agreement(
         Some(about(os_lin_free)),
         Some(co),
-        &format!("every joint's overshoot within 30 ± {ABOUT} %"),
+        &format!("every joint's overshoot within {PRINTED_OVERSHOOT} ± {ABOUT} %"),
     );
     cause += &saturation(&[free]);
-    cause += &format!(
-        " The difference to the linear model is the link inertia: each motor also turns its link, \
-         which (at q = 0, MuJoCo's mass matrix) lengthens its time constant from {:.2} ms to {} \
-         ms (joints 1 / 2 / 3); the linear model on those time constants gives {}. The paper's \
-         \"the high gear ratio makes the links negligible\" holds for K, not for T \
-         (models/README.md).",
-        1e3 * T,
-        slashed(loaded.iter().map(|t| format!("{:.2}", 1e3 * t))),
-        percents(os_loaded)
-    );
+    cause += &link_inertia(&os_free, os_lin_free, loaded, os_loaded);
     Claim {
         paper: "000",
         figure: "Figs. 8–9, without prefilter".into(),
@@ -333,16 +339,58 @@ fn without_prefilter(
                 .into(),
         linear: format!("{os_lin_free:.1} % (every joint: the paper's one motor model)"),
         cosim: format!("joints 1 / 2 / 3: {}", percents(&os_free)),
-        verdict: verdict(Some(co)),
+        verdict: Verdict::judge(Some(co)),
         cause,
     }
+}
+
+/// The link inertia's share of the difference to the linear model: each motor also turns its
+/// link, which lengthens its time constant; the joints on which the linear model on the loaded
+/// time constant comes closer to the co-simulation than the motor-only model are the ones the
+/// inertia explains.
+fn link_inertia(os_free: &[f64], os_lin_free: f64, loaded: &[f64; 3], os_loaded: &[f64]) -> String {
+    let closer: Vec<usize> = (0..3)
+        .filter(|&j| {
+            Check::below(
+                (os_loaded[j] - os_free[j]).abs(),
+                (os_lin_free - os_free[j]).abs(),
+            )
+            .holds()
+        })
+        .collect();
+    let joints = |v: &[usize]| slashed(v.iter().map(|j| (j + 1).to_string()));
+    let rest: Vec<usize> = (0..3).filter(|j| !closer.contains(j)).collect();
+    let verdict = match (closer.is_empty(), rest.is_empty()) {
+        (true, _) => "on no joint is it closer to the co-simulation than the motor-only model: \
+                      the link inertia does not explain the difference"
+            .to_owned(),
+        (false, true) => "closer to the co-simulation than the motor-only model on every joint: \
+                          the difference is the link inertia"
+            .to_owned(),
+        (false, false) => format!(
+            "closer to the co-simulation than the motor-only model on joint(s) {} (the link \
+             inertia explains them), not on joint(s) {}",
+            joints(&closer),
+            joints(&rest)
+        ),
+    };
+    format!(
+        " Each motor also turns its link, which (at q = 0, MuJoCo's mass matrix) lengthens its \
+         time constant from {:.2} ms to {} ms (joints 1 / 2 / 3); the linear model on those time \
+         constants gives {}, {verdict}. The paper neglects the links for its high gear ratio \
+         (sec. 2: \"This assumption is justified if actuators with high gear ratios are \
+         used\"); the gear scales the links' inertia by 1/N², not away.",
+        1e3 * T,
+        slashed(loaded.iter().map(|t| format!("{:.2}", 1e3 * t))),
+        percents(os_loaded)
+    )
 }
 
 /// Figs. 8–9 with the prefilter F(s): no overshoot on any joint (below [`NONE`]).
 fn with_prefilter(pf: &Trace, lin_pf: &Response) -> Claim {
     let os_pf = overshoots(pf, STEP);
     let os_lin_pf = overshoot(&lin_pf.t, &lin_pf.y, STEP);
-    let co = os_pf.iter().all(|&v| v < NONE);
+    let co = Check::all(os_pf.iter().map(|&v| Check::below(v, NONE)));
     Claim {
         paper: "000",
         figure: "Figs. 8–9, with prefilter F(s) = 1/(0.5 s + 1)".into(),
@@ -351,9 +399,9 @@ fn with_prefilter(pf: &Trace, lin_pf: &Response) -> Claim {
                 .into(),
         linear: format!("{os_lin_pf:.2} %"),
         cosim: format!("joints 1 / 2 / 3: {}", percents(&os_pf)),
-        verdict: verdict(Some(co)),
+        verdict: Verdict::judge(Some(co)),
         cause: agreement(
-            Some(os_lin_pf < NONE),
+            Some(Check::below(os_lin_pf, NONE)),
             Some(co),
             &format!("every joint's overshoot below {NONE} %"),
         ),
@@ -373,8 +421,10 @@ fn iso_damping_runs(repo: &Path, figures: &Path) -> Result<IsoRuns, ReproduceErr
         .map(|j| {
             (
                 format!(
-                    "Paper 000, iso-damping: joint {j} without prefilter, process gain ×0.5, ×1, ×2, \
-                     0.125 rad step: q{j} [rad] against time [s]"
+                    "Paper 000, iso-damping: joint {j} without prefilter, process gain {}, \
+                     {} rad step: q{j} [rad] against time [s]",
+                    gains_text(", "),
+                    ISO_STEP / GEAR
                 ),
                 Vec::new(),
             )
@@ -409,42 +459,70 @@ fn iso_damping_runs(repo: &Path, figures: &Path) -> Result<IsoRuns, ReproduceErr
 fn iso_damping(repo: &Path, figures: &Path) -> Result<Claim, ReproduceError> {
     let (lin_os, co_os, runs) = iso_damping_runs(repo, figures)?;
     let co_spread = joint_spreads(&co_os);
-    let co = co_spread.iter().all(|&s| s <= SAME);
-    let lin_ok = spread(&lin_os) <= SAME;
+    let co = Check::all(co_spread.iter().map(|&s| Check::at_most(s, SAME)));
+    let lin_ok = Check::at_most(spread(&lin_os), SAME);
     let mut cause = agreement(
         Some(lin_ok),
         Some(co),
         &format!(
-            "the overshoots at gain ×0.5, ×1, ×2 spread by at most {SAME} percentage points on every joint"
+            "the overshoots at gain {} spread by at most {SAME} percentage points on every joint",
+            gains_text(", ")
         ),
     );
-    if !lin_ok {
-        cause += " The phase of eq. 16 is flat only near ωgc = 10 rad/s; a gain ×0.5 or ×2 moves \
-                   the crossover by about that factor, out of the flat region of the 4th-order \
-                   approximation, so the phase margin and the overshoot change.";
+    if !lin_ok.holds() {
+        cause += &iso_damping_margins()?;
     }
     cause += &saturation(&runs.iter().collect::<Vec<_>>());
-    if !co {
-        cause += &iso_damping_gravity(repo)?;
+    if !co.holds() {
+        cause += &iso_damping_gravity(repo, &co_spread)?;
     }
     Ok(Claim {
         paper: "000",
         figure: "Iso-damping (sec. 4), without prefilter".into(),
         statement: "The flat phase around ωgc keeps the overshoot the same for wide variations of the process gain".into(),
-        linear: format!("gain ×0.5 / ×1 / ×2: {}", percents(&lin_os)),
+        linear: format!("gain {}: {}", gains_text(" / "), percents(&lin_os)),
         cosim: format!(
-            "joint 1, gain ×0.5 / ×1 / ×2: {} (spread per joint {})",
+            "joint 1, gain {}: {} (spread per joint {})",
+            gains_text(" / "),
             percents(&co_os.iter().map(|os| os[0]).collect::<Vec<_>>()),
             slashed(co_spread.iter().map(|s| format!("{s:.1}")))
         ),
-        verdict: if co { Verdict::Holds } else { Verdict::DoesNotHold },
+        verdict: Verdict::judge(Some(co)),
         cause,
     })
 }
 
+/// Why the linear model's overshoot spreads: the loop's gain crossover and phase margin at each
+/// gain of [`GAINS`] (the phase of eq. 16 is flat around the designed crossover only).
+fn iso_damping_margins() -> Result<String, ReproduceError> {
+    let err = || ReproduceError::linear("paper 000 iso-damping margins");
+    let c = Tf::Zpk(eq16(2.0).map_err(err())?);
+    let each = GAINS
+        .iter()
+        .map(|&g| {
+            let l = c.clone().series(integrator_lag(K * g, T));
+            let m = control_math::margins::margins(&l, control_math::margins::Band::default())
+                .map_err(err())?;
+            Ok(format!(
+                "×{g}: crossover {}, phase margin {:.1}°",
+                m.gain_crossover
+                    .map_or_else(|| "none".into(), |w| format!("{w:.2} rad/s")),
+                m.phase_margin_deg
+            ))
+        })
+        .collect::<Result<Vec<_>, ReproduceError>>()?;
+    Ok(format!(
+        " The linear loop's margins (the design's crossover is ω_gc = {PRINTED_WGC} rad/s): {}; \
+         the phase of eq. 16 is flat around ω_gc only, so where the gain moves the crossover the \
+         phase margin, and the overshoot with it, changes.",
+        slashed(each)
+    ))
+}
+
 /// Why the arm's overshoot spreads more than the threshold, found by rerunning the iso-damping
-/// runs without gravity (the paper's decoupled linear motors have none).
-fn iso_damping_gravity(repo: &Path) -> Result<String, ReproduceError> {
+/// runs without gravity (the paper's decoupled linear motors have none): the joints beyond the
+/// threshold with gravity that come within it without are the ones gravity explains.
+fn iso_damping_gravity(repo: &Path, with_gravity: &[f64]) -> Result<String, ReproduceError> {
     let flat: Vec<Vec<f64>> = GAINS
         .iter()
         .map(|&g| {
@@ -460,17 +538,36 @@ fn iso_damping_gravity(repo: &Path) -> Result<String, ReproduceError> {
         })
         .collect::<Result<_, _>>()?;
     let spreads = joint_spreads(&flat);
-    Ok(format!(
-        " Cause, found by rerunning without gravity (the paper's decoupled linear motors have \
-         none): the spreads become {} points (joints 1 / 2 / 3){}. Gravity loads the shoulder \
-         and the elbow, and the compensator has no integrator (its DC gain is finite), so \
-         the load leaves an offset that grows as the process gain falls, which moves the \
-         overshoot of joints 2 and 3.",
-        slashed(spreads.iter().map(|s| format!("{s:.1}"))),
-        if spreads.iter().all(|&s| s <= SAME) {
-            ", within the threshold: the flat-phase property holds on the arm itself"
-        } else {
-            ", still beyond the threshold"
-        }
-    ))
+    let beyond = |v: &[f64], j: usize| !Check::at_most(v[j], SAME).holds();
+    let failing: Vec<usize> = (0..3).filter(|&j| beyond(with_gravity, j)).collect();
+    let (explained, left): (Vec<usize>, Vec<usize>) =
+        failing.iter().partition(|&&j| !beyond(&spreads, j));
+    let joints = |v: &[usize]| slashed(v.iter().map(|j| (j + 1).to_string()));
+    let mut out = format!(
+        " Rerun without gravity (the paper's decoupled linear motors have none), the spreads \
+         are {} points (joints 1 / 2 / 3).",
+        slashed(spreads.iter().map(|s| format!("{s:.1}")))
+    );
+    if !explained.is_empty() {
+        out += &format!(
+            " Gravity is the cause on joint(s) {}: they come within the threshold without it. \
+             The compensator has no integrator (its DC gain is finite), so a gravity load \
+             leaves an offset that grows as the process gain falls, which moves the overshoot.",
+            joints(&explained)
+        );
+    }
+    if !left.is_empty() {
+        out += &format!(
+            " Joint(s) {} stay beyond the threshold without gravity: gravity does not explain \
+             them, and the cause is not found.",
+            joints(&left)
+        );
+    }
+    if explained.is_empty() && left.is_empty() {
+        out += " No joint is beyond the threshold.";
+    }
+    if Check::all(spreads.iter().map(|&s| Check::at_most(s, SAME))).holds() {
+        out += " Without gravity the flat-phase property holds on the arm itself.";
+    }
+    Ok(out)
 }

@@ -14,9 +14,9 @@ use control_math::metrics::step_info;
 use control_math::response::{Response, Signals, Structure, simulate};
 use nalgebra::{DMatrix, DVector};
 
-use super::metrics::{DisturbanceMetrics, Settle, disturbance_metrics_with};
+use super::metrics::{BAND_SHARE, DisturbanceMetrics, Settle, disturbance_metrics_with};
 use super::run::{Trace, run_scenario, set};
-use super::{Claim, ReproduceError, agreement, verdict};
+use super::{Check, Claim, ReproduceError, Verdict, agreement};
 use cosim_outputs::plot::{Curve, plot_panels};
 
 /// The link bodies paper 001 makes heavier (the wrist is welded to link 3: part of it).
@@ -135,7 +135,7 @@ struct StepMetrics {
     settling: f64,
     /// Within 2 % of the step before the load (the settling time precedes it) and over the run's
     /// last second.
-    settled: bool,
+    settled: Check,
 }
 
 fn step_metrics(t: &[f64], y: &[f64], j: usize, d: &Design) -> StepMetrics {
@@ -151,11 +151,12 @@ fn step_metrics(t: &[f64], y: &[f64], j: usize, d: &Design) -> StepMetrics {
     StepMetrics {
         overshoot: info.map_or(f64::NAN, |i| i.overshoot),
         settling,
-        settled: settling < d.load_time
-            && t.iter()
+        settled: Check::below(settling, d.load_time).and(Check::all(
+            t.iter()
                 .zip(y)
                 .filter(|(ti, _)| **ti >= end - 1.0)
-                .all(|(_, v)| v.is_finite() && (v - QD[j]).abs() <= BAND * step.abs()),
+                .map(|(_, v)| Check::within(*v, QD[j], BAND * step.abs())),
+        )),
     }
 }
 
@@ -236,7 +237,7 @@ fn per_mass(runs: &Runs, f: impl Fn(&[StepMetrics; 3]) -> String) -> String {
 
 fn overshoots(s: &[StepMetrics; 3]) -> String {
     list(s.iter().map(|m| {
-        if m.settled {
+        if m.settled.holds() {
             format!("{:.1} %", m.overshoot)
         } else {
             "does not settle".into()
@@ -280,20 +281,19 @@ pub fn claims(repo: &Path, figures: &Path) -> Result<Vec<Claim>, ReproduceError>
             r,
             &format!("001_fig{}.svg", d.figure),
             &format!(
-                "Fig. {} (links +0/10/20/30 %, unit load on joint 1 from {} s)",
-                d.figure, d.load_time
+                "Fig. {} (links {}, unit load on joint 1 from {} s)",
+                d.figure,
+                mass_percent(&MASSES),
+                d.load_time
             ),
         )?;
     }
     let flat = without_gravity(repo, figures, &slow)?;
-    let gravity = GravityCause {
-        flat: &flat,
-        mismatch: gravity_mismatch(repo, 1.1)?,
-    };
+    let gravity = GravityCause::new(&flat, &slow, gravity_mismatch(repo, GRAVITY_CASE)?)?;
     let mut out = vec![
         fig5_nominal(&slow),
         fig5_masses(&slow, &gravity),
-        fig5_joint1(&slow, &flat),
+        fig5_joint1(repo, &slow, &flat)?,
     ];
     for (d, r) in DESIGNS.iter().zip([&slow, &fast]) {
         out.push(unit_load(d, r, &gravity));
@@ -336,54 +336,106 @@ fn without_gravity(repo: &Path, figures: &Path, slow: &Runs) -> Result<Runs, Rep
         &DESIGNS[0],
         &flat,
         "001_fig5_without_gravity.svg",
-        "Fig. 5 without gravity (plant and computed torque)",
+        &format!(
+            "Fig. {} without gravity (plant and computed torque)",
+            DESIGNS[0].figure
+        ),
     )?;
     Ok(flat)
 }
 
 /// What the λ = 0.5 claims that fail on our arm name as their cause: the runs without gravity and
-/// the gravity the computed torque leaves uncompensated with links 10 % heavier.
+/// the gravity the computed torque leaves uncompensated with links [`GRAVITY_CASE`] times
+/// heavier, against the linear loop's response to the unit load.
 struct GravityCause<'a> {
     flat: &'a Runs,
+    /// |joint acceleration| the uncompensated gravity causes at qd, links ×[`GRAVITY_CASE`].
     mismatch: [f64; 3],
+    /// The λ = 0.5 design's integral gain.
+    ki: f64,
+    /// The linear loop's peak deviation after the unit load, nominal links [rad].
+    unit_peak: f64,
 }
 
+/// The heavier links whose uncompensated gravity the λ = 0.5 cause quotes (the smallest
+/// variation of the figure).
+const GRAVITY_CASE: f64 = MASSES[1];
+
+/// The load the scenarios put on joint 1 [rad/s² on the nominal arm], the linear model's
+/// `disturbance`.
+const UNIT_LOAD: f64 = 1.0;
+
 impl GravityCause<'_> {
+    fn new<'a>(
+        flat: &'a Runs,
+        slow: &Runs,
+        mismatch: [f64; 3],
+    ) -> Result<GravityCause<'a>, ReproduceError> {
+        let d = &DESIGNS[0];
+        let p = lambda_tuning(d.lambda).map_err(ReproduceError::linear("paper 001 λ-tuning"))?;
+        let (_, r, _) = &slow.linear[0];
+        let unit_peak = disturbance_metrics_with(&r.t, &r.y, 1.0, d.load_time, LOAD_RULE).peak;
+        Ok(GravityCause {
+            flat,
+            mismatch,
+            ki: p.ki,
+            unit_peak,
+        })
+    }
+
     /// The cause's text, `what` naming what the runs without gravity show.
     fn text(&self, what: &str) -> String {
+        let lambda = DESIGNS[0].lambda;
+        let settle = all_joints(self.flat, &|s| s.settled);
+        let ratio = self.mismatch.iter().copied().fold(0.0, f64::max) / UNIT_LOAD;
+        let finding = if settle.holds() {
+            "every run settles without gravity: gravity is the cause"
+        } else {
+            "runs still fail to settle without gravity: gravity is not the only cause"
+        };
         format!(
-            " Cause, found by rerunning without gravity (plant and computed torque's model): \
-             {what}: {}. The arm's link data are our assumption (no public NeuroArm data, \
-             models/README.md) and light: with links only 10 % heavier than the computed torque \
-             believes, the gravity it leaves uncompensated accelerates the joints at qd by {} \
-             rad/s² (joints 1 / 2 / 3), {:.0} times the paper's unit load, and the λ = 0.5 PID \
-             (k_i = 2) cannot hold it: its response to a unit load already peaks at 0.23 rad. \
-             The paper's arm, with its own (heavier, geared) links, is not ours; the figure \
-             cannot be checked on the real data.",
+            " Rerun without gravity (plant and computed torque's model), {what}: {}; {finding}. \
+             The arm's link data are our assumption (no public NeuroArm data, models/README.md): \
+             with links {:.0} % heavier than the computed torque believes, the gravity it leaves \
+             uncompensated accelerates the joints at qd by {} rad/s² (joints 1 / 2 / 3), {ratio:.0} \
+             times the unit load, and the λ = {lambda} PID (k_i = {:.3}) answers the unit load \
+             with a peak of {:.2} rad on the linear model, so a load {ratio:.0} times larger \
+             moves it by about {:.2} rad. The paper's arm, with its own links, is not ours; the \
+             figure cannot be checked on the real data.",
             per_mass(self.flat, overshoots),
+            100.0 * (GRAVITY_CASE - 1.0),
             list(self.mismatch.iter().map(|a| format!("{a:.1}"))),
-            self.mismatch.iter().copied().fold(0.0, f64::max)
+            self.ki,
+            self.unit_peak,
+            ratio * self.unit_peak
         )
     }
 }
 
 /// Whether `f` holds for every joint of every co-simulation of `r`.
-fn all_joints(r: &Runs, f: &dyn Fn(&StepMetrics) -> bool) -> bool {
-    r.cosim.iter().all(|(_, _, s)| s.iter().all(f))
+fn all_joints(r: &Runs, f: &dyn Fn(&StepMetrics) -> Check) -> Check {
+    Check::all(r.cosim.iter().flat_map(|(_, _, s)| s.iter().map(f)))
 }
 
 /// Fig. 5, nominal links: the reference step without overshoot on every joint (below [`NONE`]).
 fn fig5_nominal(slow: &Runs) -> Claim {
     let nominal = &slow.cosim[0].2;
-    let co = nominal.iter().all(|s| s.settled && s.overshoot < NONE);
-    let lin = slow.linear[0].2.overshoot < NONE;
+    let co = Check::all(
+        nominal
+            .iter()
+            .map(|s| s.settled.and(Check::below(s.overshoot, NONE))),
+    );
+    let lin = Check::below(slow.linear[0].2.overshoot, NONE);
     Claim {
         paper: "001",
-        figure: "Fig. 5 (λ = 0.5), nominal".into(),
+        figure: format!(
+            "Fig. {} (λ = {}), nominal",
+            DESIGNS[0].figure, DESIGNS[0].lambda
+        ),
         statement: "Step responses are without overshoot for the nominal case".into(),
         linear: format!("{:.2} %", slow.linear[0].2.overshoot),
         cosim: format!("joints 1 / 2 / 3: {}", overshoots(nominal)),
-        verdict: verdict(Some(co)),
+        verdict: Verdict::judge(Some(co)),
         cause: agreement(
             Some(lin),
             Some(co),
@@ -396,22 +448,31 @@ fn fig5_nominal(slow: &Runs) -> Claim {
 /// where it does not on our arm, the runs without gravity say why.
 fn fig5_masses(slow: &Runs, gravity: &GravityCause) -> Claim {
     let co = all_joints(slow, &|s| s.settled);
-    let lin = slow.linear.iter().all(|(_, _, s)| s.settled);
+    let lin = Check::all(slow.linear.iter().map(|(_, _, s)| s.settled));
     let mut cause = agreement(
         Some(lin),
         Some(co),
-        "every run (links ×1.1, ×1.2, ×1.3) settles within 2 % of its step before the load and over the last second",
+        &format!(
+            "every run (links {}) settles within {} % of its step before the load and over the last second",
+            heavier(", "),
+            100.0 * BAND
+        ),
     );
-    if !co {
+    if !co.holds() {
         cause += &gravity.text("joints 1 / 2 / 3 overshoot");
     }
     Claim {
         paper: "001",
-        figure: "Fig. 5 (λ = 0.5), links +10/20/30 %".into(),
+        figure: format!(
+            "Fig. {} (λ = {}), links {}",
+            DESIGNS[0].figure,
+            DESIGNS[0].lambda,
+            mass_percent(&MASSES[1..])
+        ),
         statement: "Joints 2 and 3 deteriorate as the masses deviate (overshoot grows, settling slightly longer), but stability is preserved".into(),
         linear: per_mass_linear(slow),
         cosim: per_mass(slow, overshoots),
-        verdict: verdict(Some(co)),
+        verdict: Verdict::judge(Some(co)),
         cause,
     }
 }
@@ -438,57 +499,96 @@ fn q1_deviation(r: &Runs, d: &Design) -> Vec<f64> {
 /// Fig. 5, joint 1: its step response practically unchanged by the mass variations (within
 /// [`SAME`] of the nominal run before the load); where the linear model already moves it, the
 /// cause says why (the loop gain 1/m) and quotes the runs without gravity.
-fn fig5_joint1(slow: &Runs, flat: &Runs) -> Claim {
-    let load_time = DESIGNS[0].load_time;
-    let dev = q1_deviation(slow, &DESIGNS[0]);
+fn fig5_joint1(repo: &Path, slow: &Runs, flat: &Runs) -> Result<Claim, ReproduceError> {
+    let d = &DESIGNS[0];
+    let dev = q1_deviation(slow, d);
     let lin_dev: Vec<f64> = slow.linear[1..]
         .iter()
-        .map(|(_, r, _)| max_deviation(&r.t, &r.y, &slow.linear[0].1.y, load_time))
+        .map(|(_, r, _)| max_deviation(&r.t, &r.y, &slow.linear[0].1.y, d.load_time))
         .collect();
-    let co = dev.iter().all(|&d| d <= SAME);
-    let lin = lin_dev.iter().all(|&d| d <= SAME);
-    let basis =
-        format!("q1 within {SAME} rad (2 % of its step) of the nominal run before the load");
+    let co = Check::all(dev.iter().map(|&x| Check::at_most(x, SAME)));
+    let lin = Check::all(lin_dev.iter().map(|&x| Check::at_most(x, SAME)));
+    let step = QD[0] - Q0[0];
+    let basis = format!(
+        "q1 within {SAME} rad ({:.0} % of its step) of the nominal run before the load",
+        100.0 * SAME / step
+    );
     let mut cause = agreement(Some(lin), Some(co), &basis);
-    if !lin {
+    if !lin.holds() {
+        let inertia = MASSES[1..]
+            .iter()
+            .map(|&m| joint1_inertia_ratio(repo, m).map(|r| format!("×{r:.2}")))
+            .collect::<Result<Vec<_>, _>>()?;
         cause += &format!(
-            " Heavier links lower every joint's loop gain to 1/m (the computed torque \
-                 scales v by the nominal inertia): the λ = 0.5 loop on (1/m)/s² alone moves \
-                 joint 1 by the amounts in the linear column, so the statement needs joint \
-                 1's inertia to change much less than the links' masses. On our arm it \
-                 scales with them (its inertia about the vertical is links 2, 3 and the \
-                 wrist); without gravity q1 deviates by {} rad. The paper does not say which \
-                 inertias its variations change; a base inertia dominated by parts it did not \
-                 scale (turntable, motors) would keep joint 1 unchanged. Not settled further.",
-            list(
-                q1_deviation(flat, &DESIGNS[0])
-                    .iter()
-                    .map(|d| format!("{d:.3}"))
-            )
+            " Heavier links lower every joint's loop gain to 1/m (the computed torque scales v \
+             by the nominal inertia): the λ = {} loop on (1/m)/s² alone moves joint 1 by the \
+             amounts in the linear column, so the statement needs joint 1's inertia to change \
+             much less than the links' masses. On our arm joint 1's inertia at qd (MuJoCo's \
+             M₁₁) changes by {} with the links {}; without gravity q1 deviates by {} rad. The \
+             paper does not say which inertias its variations change; a base inertia dominated \
+             by parts it did not scale (turntable, motors) would keep joint 1 unchanged. Not \
+             settled further.",
+            d.lambda,
+            list(inertia),
+            heavier(" / "),
+            list(q1_deviation(flat, d).iter().map(|x| format!("{x:.3}")))
         );
     }
-    Claim {
+    Ok(Claim {
         paper: "001",
-        figure: "Fig. 5 (λ = 0.5), joint 1".into(),
+        figure: format!("Fig. {} (λ = {}), joint 1", d.figure, d.lambda),
         statement:
             "The step response of the first joint remains practically the same with mass variations"
                 .into(),
         linear: format!(
-            "largest deviation from nominal (links ×1.1 / ×1.2 / ×1.3): {} rad",
-            list(lin_dev.iter().map(|d| format!("{d:.3}")))
+            "largest deviation from nominal (links {}): {} rad",
+            heavier(" / "),
+            list(lin_dev.iter().map(|x| format!("{x:.3}")))
         ),
         cosim: format!(
             "largest deviation of q1 from nominal: {} rad",
-            list(dev.iter().map(|d| format!("{d:.3}")))
+            list(dev.iter().map(|x| format!("{x:.3}")))
         ),
-        verdict: verdict(Some(co)),
+        verdict: Verdict::judge(Some(co)),
         cause,
-    }
+    })
+}
+
+/// The heavier link masses of the figures, as "×1.1, ×1.2, ×1.3" joined by `sep`.
+fn heavier(sep: &str) -> String {
+    MASSES[1..]
+        .iter()
+        .map(|m| format!("×{m}"))
+        .collect::<Vec<_>>()
+        .join(sep)
+}
+
+/// Joint 1's inertia (M₁₁ of MuJoCo's mass matrix) at qd with every link `m` times heavier,
+/// relative to the nominal arm's.
+fn joint1_inertia_ratio(repo: &Path, m: f64) -> Result<f64, ReproduceError> {
+    let m11 = |scale: f64| -> Result<f64, ReproduceError> {
+        let fail = |message: String| ReproduceError::Run {
+            what: "paper 001 joint 1's inertia at qd".into(),
+            message,
+        };
+        let mut b = mujoco_plant::Plant::builder(repo.join("models/neuroarm_torque.xml"));
+        for l in LINKS {
+            b = b.scale_body_mass(l, scale);
+        }
+        let mut plant = b.build().map_err(|e| fail(e.to_string()))?;
+        for (j, q) in QD.iter().enumerate() {
+            plant
+                .set_joint_position(&format!("q{}", j + 1), *q)
+                .map_err(|e| fail(e.to_string()))?;
+        }
+        Ok(plant.mass_matrix()[0])
+    };
+    Ok(m11(m)? / m11(1.0)?)
 }
 
 /// A load response in the report: its peak and recovery, or that it does not settle.
 fn describe_load(m: &DisturbanceMetrics) -> String {
-    if m.settled {
+    if m.settled.holds() {
         format!(
             "peak {:.4} rad, recovery {}",
             m.peak,
@@ -502,21 +602,25 @@ fn describe_load(m: &DisturbanceMetrics) -> String {
 /// A design's statement about the unit load, the rule that judges a run and the rule's text:
 /// for λ = 0.5 compensated (q1 settles again), for λ = 0.1 barely seen (peak at most
 /// [`BARELY`]).
-type LoadRule = (&'static str, fn(&DisturbanceMetrics) -> bool, String);
+type LoadRule = (&'static str, fn(&DisturbanceMetrics) -> Check, String);
 
 fn load_rule(d: &Design) -> LoadRule {
     if d.lambda == 0.5 {
         (
             "A unit load disturbance on joint 1 from t = 10 s is successfully compensated",
             |m| m.settled,
-            "q1 returns within 2 % of the load's peak deviation and stays there over the last second, in every run".into(),
+            format!(
+                "q1 returns within {:.0} % of the load's peak deviation and stays there over the last second, in every run",
+                100.0 * BAND_SHARE
+            ),
         )
     } else {
         (
             "The unit load on joint 1 at t = 2 s is compensated so efficiently that it can barely be seen",
-            |m| m.settled && m.peak <= BARELY,
+            |m| m.settled.and(Check::at_most(m.peak, BARELY)),
             format!(
-                "q1 settles after the load and its peak deviation is at most {BARELY} rad (1 % of the step), in every run"
+                "q1 settles after the load and its peak deviation is at most {BARELY} rad ({:.0} % of the step), in every run",
+                100.0 * BARELY / (QD[0] - Q0[0])
             ),
         )
     }
@@ -535,13 +639,13 @@ fn unit_load(d: &Design, r: &Runs, gravity: &GravityCause) -> Claim {
     let lm: Vec<_> = r
         .linear
         .iter()
-        .map(|(_, rr, _)| disturbance_metrics_with(&rr.t, &rr.y, 1.0, d.load_time, LOAD_RULE))
+        .map(|(_, rr, _)| disturbance_metrics_with(&rr.t, &rr.y, QD[0], d.load_time, LOAD_RULE))
         .collect();
     let (statement, judge, basis) = load_rule(d);
-    let co = m.iter().all(judge);
-    let lin = lm.iter().all(judge);
+    let co = Check::all(m.iter().map(judge));
+    let lin = Check::all(lm.iter().map(judge));
     let mut cause = agreement(Some(lin), Some(co), &basis);
-    if !co && d.lambda == 0.5 {
+    if !co.holds() && d.lambda == DESIGNS[0].lambda {
         cause += &gravity.text("before the load, joints 1 / 2 / 3 overshoot");
     }
     let masses = |ms: &mut dyn Iterator<Item = f64>, x: &[DisturbanceMetrics]| {
@@ -556,7 +660,7 @@ fn unit_load(d: &Design, r: &Runs, gravity: &GravityCause) -> Claim {
         statement: statement.into(),
         linear: masses(&mut r.linear.iter().map(|(mm, _, _)| *mm), &lm),
         cosim: masses(&mut r.cosim.iter().map(|(mm, _, _)| *mm), &m),
-        verdict: verdict(Some(co)),
+        verdict: Verdict::judge(Some(co)),
         cause,
     }
 }
@@ -565,26 +669,34 @@ fn unit_load(d: &Design, r: &Runs, gravity: &GravityCause) -> Claim {
 fn fig6_settling(slow: &Runs, fast: &Runs) -> Claim {
     let settle = |r: &Runs| r.cosim[0].2.map(|s| s.settling);
     let (s5, s6) = (settle(slow), settle(fast));
-    let co = s5.iter().zip(&s6).all(|(a, b)| b < a);
-    let lin = fast.linear[0].2.settling < slow.linear[0].2.settling;
+    let co = Check::all(s5.iter().zip(&s6).map(|(a, b)| Check::below(*b, *a)));
+    let lin = Check::below(fast.linear[0].2.settling, slow.linear[0].2.settling);
+    let (d5, d6) = (&DESIGNS[0], &DESIGNS[1]);
+    let band = 100.0 * BAND;
     Claim {
         paper: "001",
-        figure: "Fig. 6 (λ = 0.1) against Fig. 5".into(),
+        figure: format!(
+            "Fig. {} (λ = {}) against Fig. {}",
+            d6.figure, d6.lambda, d5.figure
+        ),
         statement: "For λ = 0.1 the settling time of each joint is shorter".into(),
         linear: format!(
-            "settling (2 %) {:.3} s against {:.3} s",
+            "settling ({band} %) {:.3} s against {:.3} s",
             fast.linear[0].2.settling, slow.linear[0].2.settling
         ),
         cosim: format!(
-            "settling (2 %) joints 1 / 2 / 3: {} s against {} s",
+            "settling ({band} %) joints 1 / 2 / 3: {} s against {} s",
             list(s6.iter().map(|s| format!("{s:.3}"))),
             list(s5.iter().map(|s| format!("{s:.3}")))
         ),
-        verdict: verdict(Some(co)),
+        verdict: Verdict::judge(Some(co)),
         cause: agreement(
             Some(lin),
             Some(co),
-            "every joint's 2 % settling time, nominal links, shorter with λ = 0.1",
+            &format!(
+                "every joint's {band} % settling time, nominal links, shorter with λ = {}",
+                d6.lambda
+            ),
         ),
     }
 }
@@ -592,74 +704,122 @@ fn fig6_settling(slow: &Runs, fast: &Runs) -> Claim {
 /// Fig. 6, links +10/20/30 %: the overshoot negligible (at most [`NEGLIGIBLE`]) under the mass
 /// variations; where it is not on our arm, [`fig6_cause`] reruns to find why.
 fn fig6_masses(repo: &Path, fast: &Runs) -> Result<Claim, ReproduceError> {
-    let co = all_joints(fast, &|s| s.settled && s.overshoot <= NEGLIGIBLE);
-    let lin = fast
-        .linear
-        .iter()
-        .all(|(_, _, s)| s.overshoot <= NEGLIGIBLE);
+    let co = all_joints(fast, &|s| {
+        s.settled.and(Check::at_most(s.overshoot, NEGLIGIBLE))
+    });
+    let lin = Check::all(
+        fast.linear
+            .iter()
+            .map(|(_, _, s)| Check::at_most(s.overshoot, NEGLIGIBLE)),
+    );
     let mut cause = agreement(
         Some(lin),
         Some(co),
-        &format!("every joint's overshoot at most {NEGLIGIBLE} %, links ×1 to ×1.3"),
+        &format!(
+            "every joint's overshoot at most {NEGLIGIBLE} %, links ×{} to ×{}",
+            MASSES[0],
+            MASSES[MASSES.len() - 1]
+        ),
     );
-    if !co {
+    if !co.holds() {
         cause += &fig6_cause(repo)?;
     }
+    let d = &DESIGNS[1];
     Ok(Claim {
         paper: "001",
-        figure: "Fig. 6 (λ = 0.1), links +10/20/30 %".into(),
+        figure: format!(
+            "Fig. {} (λ = {}), links {}",
+            d.figure,
+            d.lambda,
+            mass_percent(&MASSES[1..])
+        ),
         statement:
             "Mass variations do not affect the overshoot, which can practically be neglected".into(),
         linear: per_mass_linear(fast),
         cosim: per_mass(fast, overshoots),
-        verdict: verdict(Some(co)),
+        verdict: Verdict::judge(Some(co)),
         cause,
     })
 }
 
 /// Why Fig. 6's overshoot grows on our arm, found by rerunning λ = 0.1: without gravity, the
-/// gravity mismatch with links 30 % heavier, and joint 3 alone (joints 1 and 2 held at 0)
+/// gravity mismatch with the heaviest links, and joint 3 alone (joints 1 and 2 held at 0)
 /// without gravity, what the uncompensated Coriolis and centrifugal torques leave.
 fn fig6_cause(repo: &Path) -> Result<String, ReproduceError> {
+    let d = &DESIGNS[1];
+    let heaviest = MASSES[MASSES.len() - 1];
     let flat: Vec<[StepMetrics; 3]> = MASSES
         .iter()
-        .map(|&m| cosim_run(repo, &DESIGNS[1], m, false).map(|(_, _, s)| s))
+        .map(|&m| cosim_run(repo, d, m, false).map(|(_, _, s)| s))
         .collect::<Result<_, ReproduceError>>()?;
-    let mismatch = gravity_mismatch(repo, 1.3)?;
-    // Joint 3 alone (joints 1 and 2 held at 0), without gravity, links ×1.3.
+    let mismatch = gravity_mismatch(repo, heaviest)?;
+    // Joint 3 alone (joints 1 and 2 held at their start), without gravity, heaviest links.
     let alone = cosim_with(
         repo,
-        &DESIGNS[1],
-        1.3,
+        d,
+        heaviest,
         false,
         vec![
-            set("reference.q1.signal.final", 0.0),
-            set("reference.q2.signal.final", 0.0),
+            set("reference.q1.signal.final", Q0[0]),
+            set("reference.q2.signal.final", Q0[1]),
         ],
     )?;
-    let alone = step_metrics(&alone.t, &alone.columns[2], 2, &DESIGNS[1]);
-    Ok(format!(
-        " Cause, found by rerunning: without gravity (plant and computed torque's model) the \
-         overshoots become {}; the gravity the computed torque leaves uncompensated with \
-         links 30 % heavier accelerates the joints at qd by {} rad/s² (joints 1 / 2 / 3). \
-         What remains without gravity is the share (1 − 1/m) of the Coriolis and centrifugal \
-         torques the computed torque leaves uncompensated: with joints 1 and 2 held still, \
-         joint 3's overshoot (links ×1.3, no gravity) is {:.1} %. Joint 3's step is only \
-         0.215 rad (from π/4), so a small deviation is a large share of it.",
+    let alone = step_metrics(&alone.t, &alone.columns[2], 2, d);
+    let negligible = |s: &StepMetrics| s.settled.and(Check::at_most(s.overshoot, NEGLIGIBLE));
+    let flat_ok = Check::all(flat.iter().flat_map(|s| s.iter().map(negligible)));
+    let joint3_flat = &flat[flat.len() - 1][2];
+    let mut out = format!(
+        " Rerun without gravity (plant and computed torque's model), the overshoots are {}{}; \
+         the gravity the computed torque leaves uncompensated with links {:.0} % heavier \
+         accelerates the joints at qd by {} rad/s² (joints 1 / 2 / 3).",
         list(
             MASSES
                 .iter()
                 .zip(&flat)
                 .map(|(m, s)| format!("×{m}: {}", overshoots(s)))
         ),
+        if flat_ok.holds() {
+            ", all negligible: gravity is the cause"
+        } else {
+            ", not all negligible: gravity is not the only cause"
+        },
+        100.0 * (heaviest - 1.0),
         list(mismatch.iter().map(|a| format!("{a:.1}"))),
-        alone.overshoot
-    ))
+    );
+    let coupling = negligible(&alone).and(!negligible(joint3_flat));
+    out += &format!(
+        " With joints 1 and 2 held still (links ×{heaviest}, no gravity), joint 3 overshoots \
+         by {:.1} % against {:.1} % when all three move{}",
+        alone.overshoot,
+        joint3_flat.overshoot,
+        if coupling.holds() {
+            ": what remains without gravity is the coupling, the share (1 − 1/m) of the \
+             Coriolis and centrifugal torques the computed torque leaves uncompensated."
+        } else {
+            ": the coupling of the other joints does not explain what remains."
+        }
+    );
+    out += &format!(
+        " Joint 3's step is only {:.3} rad (from {:.3} rad), so a small deviation is a large \
+         share of it.",
+        QD[2] - Q0[2],
+        Q0[2]
+    );
+    Ok(out)
+}
+
+/// Mass factors as "+10/20/30 %".
+fn mass_percent(masses: &[f64]) -> String {
+    let each: Vec<String> = masses
+        .iter()
+        .map(|m| format!("{:.0}", 100.0 * (m - 1.0)))
+        .collect();
+    format!("+{} %", each.join("/"))
 }
 
 fn per_mass_linear(r: &Runs) -> String {
     list(r.linear.iter().map(|(m, _, s)| {
-        if s.settled {
+        if s.settled.holds() {
             format!(
                 "×{m}: overshoot {:.1} %, settling {:.2} s",
                 s.overshoot, s.settling

@@ -12,9 +12,11 @@ use control_math::catalog::{Controller, integrator_lag};
 use control_math::nyquist::nyquist_stability;
 use control_math::response::{Signals, Structure, simulate};
 
-use super::metrics::{DisturbanceMetrics, band, disturbance_metrics};
-use super::run::{run_scenario, set};
-use super::{Claim, ReproduceError, agreement, verdict};
+use super::metrics::{
+    BAND_SHARE, DisturbanceMetrics, band, crossing_frequency, disturbance_metrics,
+};
+use super::run::{Trace, run_scenario, set};
+use super::{Check, Claim, ReproduceError, Verdict, agreement};
 use cosim_outputs::plot::{Curve, plot_overlay};
 
 /// The communication step of the crane scenarios, and of the linear simulation.
@@ -138,7 +140,8 @@ const DEAD_ZONE: f64 = 0.05;
 
 /// What one controller did in one variant.
 struct Result2 {
-    linear_stable: bool,
+    /// The exact linear loop has no closed-loop pole in the right half plane.
+    linear_stable: Check,
     linear: Option<Series>,
     cosim: Option<Series>,
 }
@@ -157,9 +160,12 @@ impl Result2 {
     }
 
     /// Settled (and, on the linear model, stable: its curve is of the rational approximation).
-    fn settles(&self, e: &Experiment, side: Side) -> bool {
-        (side == Side::Cosim || self.linear_stable)
-            && self.metrics(e, side).is_some_and(|m| m.settled)
+    fn settles(&self, e: &Experiment, side: Side) -> Check {
+        let settled = Check::any(self.metrics(e, side).map(|m| m.settled));
+        match side {
+            Side::Cosim => settled,
+            Side::Linear => self.linear_stable.and(settled),
+        }
     }
 }
 
@@ -167,15 +173,18 @@ const AXES: [&str; 2] = ["x", "y"];
 
 /// The linear loop: the paper's plant K/(s(Ts+1)) with the variant's errors, and whether the
 /// exact loop is stable (argument principle); its response when it is.
-fn linear(law: &Law, v: Variant, e: &Experiment) -> Result<(bool, Option<Series>), ReproduceError> {
+fn linear(
+    law: &Law,
+    v: Variant,
+    e: &Experiment,
+) -> Result<(Check, Option<Series>), ReproduceError> {
     let lin = ReproduceError::linear(format!("paper 002 {} {}", law.name, v.label()));
     let g = plant_tf(v, e)?;
     let c = law.controller.tf().map_err(&lin)?;
-    let stable = nyquist_stability(&c.clone().series(g.clone()))
-        .map_err(&lin)?
-        .stable();
-    if !stable {
-        return Ok((false, None));
+    let nyquist = nyquist_stability(&c.clone().series(g.clone())).map_err(&lin)?;
+    let stable = Check::count_is(nyquist.closed_loop_rhp_poles, 0);
+    if !stable.holds() {
+        return Ok((stable, None));
     }
     // The FOPI as the paper implements it (Oustaloup N = 4 on [0.1, 100] rad/s).
     let options = ApproxOptions {
@@ -196,10 +205,10 @@ fn linear(law: &Law, v: Variant, e: &Experiment) -> Result<(bool, Option<Series>
             let mut y = vec![0.0];
             t.extend(r.t.iter().map(|ti| ti + t0));
             y.extend(r.y);
-            Ok((true, Some((t, y))))
+            Ok((stable, Some((t, y))))
         }
         // The exact loop is stable but its rational approximation is not: no curve.
-        Err(control_math::Error::Unstable(_)) => Ok((true, None)),
+        Err(control_math::Error::Unstable(_)) => Ok((stable, None)),
         Err(source) => Err(lin(source)),
     }
 }
@@ -228,13 +237,14 @@ fn phase_margin(
     Ok((m.phase_margin_deg, m.gain_crossover))
 }
 
-/// Half the peak-to-peak of `y` over the last 2 s: what is left of the payload's swing [m].
+/// Half the peak-to-peak of `y` over the last [`SWING_WINDOW`]: what is left of the payload's
+/// swing [m].
 fn residual_swing(t: &[f64], y: &[f64]) -> f64 {
     let end = t.last().copied().unwrap_or(0.0);
     let (lo, hi) = t
         .iter()
         .zip(y)
-        .filter(|(ti, _)| **ti >= end - 2.0)
+        .filter(|(ti, _)| **ti >= end - SWING_WINDOW)
         .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), (_, v)| {
             (a.min(*v), b.max(*v))
         });
@@ -260,6 +270,16 @@ fn cosim(
     v: Variant,
     e: &Experiment,
 ) -> Result<Option<Series>, ReproduceError> {
+    Ok(cosim_trace(repo, law, v, e)?.map(|tr| tr.curve(0)))
+}
+
+/// [`cosim`] with the axis position and the payload's swing angle on it (β for x, α for y).
+fn cosim_trace(
+    repo: &Path,
+    law: &Law,
+    v: Variant,
+    e: &Experiment,
+) -> Result<Option<Trace>, ReproduceError> {
     let what = format!(
         "paper 002 {} {} ({} axis)",
         law.name,
@@ -316,8 +336,15 @@ fn cosim(
         let steps = (v.delay / H).round() as i64;
         o.push(set(&format!("plant.input_delay.u{axis}"), steps));
     }
-    let trace = run_scenario(repo, law.scenario, &o, &[&format!("plant.{axis}")], &what)?;
-    Ok(Some(trace.curve(0)))
+    let swing = ["plant.beta", "plant.alpha"][e.axis];
+    let trace = run_scenario(
+        repo,
+        law.scenario,
+        &o,
+        &[&format!("plant.{axis}"), swing],
+        &what,
+    )?;
+    Ok(Some(trace))
 }
 
 /// Both laws in one variant of an experiment.
@@ -339,11 +366,13 @@ fn mm(x: f64) -> String {
     format!("{:.1} mm", 1e3 * x)
 }
 
-fn describe(m: Option<DisturbanceMetrics>, stable: bool) -> String {
+/// A response in the report; `stable` is the exact linear loop's stability (none for a
+/// co-simulation, whose stability shows in its response).
+fn describe(m: Option<DisturbanceMetrics>, stable: Option<Check>) -> String {
     match m {
-        _ if !stable => "unstable".into(),
+        _ if stable.is_some_and(|s| !s.holds()) => "unstable".into(),
         None => "no response".into(),
-        Some(m) if !m.settled => format!("does not settle (peak {})", mm(m.peak)),
+        Some(m) if !m.settled.holds() => format!("does not settle (peak {})", mm(m.peak)),
         Some(m) => format!(
             "peak {}, recovery {}, IAE {:.4} m·s",
             mm(m.peak),
@@ -364,11 +393,11 @@ fn table(variants: &[(Variant, [Result2; 2])], e: &Experiment, linear: bool) -> 
                 .zip(r)
                 .map(|(n, r)| {
                     let d = if linear {
-                        describe(r.metrics(e, Side::Linear), r.linear_stable)
+                        describe(r.metrics(e, Side::Linear), Some(r.linear_stable))
                     } else if r.cosim.is_none() {
                         "not run (T below the moved mass's own m/b: a negative armature)".into()
                     } else {
-                        describe(r.metrics(e, Side::Cosim), true)
+                        describe(r.metrics(e, Side::Cosim), None)
                     };
                     format!("{n} {d}")
                 })
@@ -438,9 +467,10 @@ struct DisturbanceFigure {
     id: &'static str,
     title: &'static str,
     statement: &'static str,
-    basis: &'static str,
+    /// What the judge checks, said of the figure's variants.
+    basis: fn(&[Variant]) -> String,
     variants: Vec<Variant>,
-    judge: fn(&Runs, &Experiment, Side) -> bool,
+    judge: fn(&Runs, &Experiment, Side) -> Check,
 }
 
 fn vary(f: impl Fn(f64) -> Variant, values: &[f64]) -> Vec<Variant> {
@@ -448,40 +478,55 @@ fn vary(f: impl Fn(f64) -> Variant, values: &[f64]) -> Vec<Variant> {
 }
 
 /// Fig. 3: the PI's peak and recovery both smaller.
-fn pi_faster(r: &Runs, e: &Experiment, side: Side) -> bool {
+fn pi_faster(r: &Runs, e: &Experiment, side: Side) -> Check {
     let (p, f) = (r[0].1[0].metrics(e, side), r[0].1[1].metrics(e, side));
-    matches!((p, f), (Some(p), Some(f)) if p.peak < f.peak
-        && p.recovery.unwrap_or(f64::INFINITY) < f.recovery.unwrap_or(f64::INFINITY))
+    let recovery = |m: &DisturbanceMetrics| m.recovery.unwrap_or(f64::INFINITY);
+    Check::any(
+        p.zip(f).map(|(p, f)| {
+            Check::below(p.peak, f.peak).and(Check::below(recovery(&p), recovery(&f)))
+        }),
+    )
 }
 
 /// Fig. 5a: every run settles.
-fn all_settle(r: &Runs, e: &Experiment, side: Side) -> bool {
-    r.iter().all(|(_, r)| r.iter().all(|r| r.settles(e, side)))
+fn all_settle(r: &Runs, e: &Experiment, side: Side) -> Check {
+    Check::all(
+        r.iter()
+            .flat_map(|(_, r)| r.iter().map(|r| r.settles(e, side))),
+    )
 }
 
 /// Fig. 5b: PI settles at the first two delays, not the third; FOPI at all.
-fn pi_fails_beyond_0_1(r: &Runs, e: &Experiment, side: Side) -> bool {
-    r[0].1[0].settles(e, side)
-        && r[1].1[0].settles(e, side)
-        && !r[2].1[0].settles(e, side)
-        && r.iter().all(|(_, r)| r[1].settles(e, side))
+fn pi_fails_beyond_0_1(r: &Runs, e: &Experiment, side: Side) -> Check {
+    r[0].1[0]
+        .settles(e, side)
+        .and(r[1].1[0].settles(e, side))
+        .and(!r[2].1[0].settles(e, side))
+        .and(Check::all(r.iter().map(|(_, r)| r[1].settles(e, side))))
 }
 
 /// Fig. 5c: every run settles and the PI's IAE is the smaller in each.
-fn pi_better(r: &Runs, e: &Experiment, side: Side) -> bool {
-    all_settle(r, e, side)
-        && r.iter().all(|(_, r)| {
-            matches!((r[0].metrics(e, side), r[1].metrics(e, side)), (Some(p), Some(f)) if p.iae < f.iae)
-        })
+fn pi_better(r: &Runs, e: &Experiment, side: Side) -> Check {
+    all_settle(r, e, side).and(Check::all(r.iter().map(|(_, r)| {
+        Check::any(
+            r[0].metrics(e, side)
+                .zip(r[1].metrics(e, side))
+                .map(|(p, f)| Check::below(p.iae, f.iae)),
+        )
+    })))
 }
 
 /// Fig. 5d: the FOPI settles in each, and the PI does not or has the larger IAE.
-fn fopi_better(r: &Runs, e: &Experiment, side: Side) -> bool {
-    r.iter().all(|(_, r)| {
+fn fopi_better(r: &Runs, e: &Experiment, side: Side) -> Check {
+    Check::all(r.iter().map(|(_, r)| {
+        let smaller_iae = Check::any(
+            r[0].metrics(e, side)
+                .zip(r[1].metrics(e, side))
+                .map(|(p, f)| Check::below(f.iae, p.iae)),
+        );
         r[1].settles(e, side)
-            && (!r[0].settles(e, side)
-                || matches!((r[0].metrics(e, side), r[1].metrics(e, side)), (Some(p), Some(f)) if f.iae < p.iae))
-    })
+            .and((!r[0].settles(e, side)).or(smaller_iae))
+    }))
 }
 
 fn disturbance_figures() -> Vec<DisturbanceFigure> {
@@ -490,7 +535,7 @@ fn disturbance_figures() -> Vec<DisturbanceFigure> {
             id: "3",
             title: "Fig. 3 (disturbance 0.3 from 3 s)",
             statement: "Disturbance 0.3 from 3 s: the optimal PI eliminates it faster and with a smaller overshoot than the FOPI",
-            basis: "the PI's peak deviation and recovery time both smaller",
+            basis: |_| "the PI's peak deviation and recovery time both smaller".into(),
             variants: vec![NOMINAL],
             judge: pi_faster,
         },
@@ -498,7 +543,7 @@ fn disturbance_figures() -> Vec<DisturbanceFigure> {
             id: "5a",
             title: "Fig. 5a (gain ×2, ×4, ×8)",
             statement: "Gain ×2, ×4, ×8: both controllers keep the loop stable and eliminate the disturbance",
-            basis: "every run settles",
+            basis: |_| "every run settles".into(),
             variants: vary(|g| Variant { gain: g, ..NOMINAL }, &[2.0, 4.0, 8.0]),
             judge: all_settle,
         },
@@ -506,7 +551,12 @@ fn disturbance_figures() -> Vec<DisturbanceFigure> {
             id: "5b",
             title: "Fig. 5b (delay 0.05, 0.1, 0.2 s)",
             statement: "Delay 0.05, 0.1, 0.2 s: the optimal PI tolerates 0.1 s and is unstable beyond it; the FOPI stays stable at all three",
-            basis: "the PI settles at 0.05 and 0.1 s and not at 0.2 s; the FOPI settles at all three",
+            basis: |v| {
+                format!(
+                    "the PI settles at {} and {} s and not at {} s; the FOPI settles at all three",
+                    v[0].delay, v[1].delay, v[2].delay
+                )
+            },
             variants: vary(
                 |d| Variant {
                     delay: d,
@@ -520,7 +570,7 @@ fn disturbance_figures() -> Vec<DisturbanceFigure> {
             id: "5c",
             title: "Fig. 5c (time constant ×0.3, ×1.5, ×4)",
             statement: "Time constant ×0.3, ×1.5, ×4: both controllers are robust, the optimal PI performs better",
-            basis: "every run settles and the PI's IAE is the smaller in each",
+            basis: |_| "every run settles and the PI's IAE is the smaller in each".into(),
             variants: vary(
                 |c| Variant {
                     time_constant: c,
@@ -534,7 +584,9 @@ fn disturbance_figures() -> Vec<DisturbanceFigure> {
             id: "5d",
             title: "Fig. 5d (gain ×2 with delay 0.05, 0.1, 0.25 s)",
             statement: "Gain ×2 with delay 0.05, 0.1, 0.25 s: the FOPI performs better than the optimal PI (it is the more robust)",
-            basis: "in every run the FOPI settles, and the PI does not or has the larger IAE",
+            basis: |_| {
+                "in every run the FOPI settles, and the PI does not or has the larger IAE".into()
+            },
             variants: vary(
                 |d| Variant {
                     gain: 2.0,
@@ -565,11 +617,36 @@ fn slug(plant: PlantChoice) -> &'static str {
 struct Findings {
     /// Per axis: the FOPI's DC gain as implemented and the error d/C(0) it leaves [m].
     fopi_dc: [(f64, f64); 2],
-    /// The residual swing of the co-simulated PI run (half its peak-to-peak over the last 2 s
-    /// of Fig. 3's run, Table 1 plant) [m], and that run's settling band [m].
-    swing: (f64, f64),
+    /// Fig. 3's co-simulated PI run (Table 1 plant): the residual swing of x (half its
+    /// peak-to-peak over the last [`SWING_WINDOW`]) [m], that run's settling band [m], and the
+    /// payload's swing frequency (mean crossings of β after the disturbance) [Hz].
+    swing: (f64, f64, f64),
     /// The PI's delay margin on Table 1's plant and on the implied plant [s].
     pi_delay_margin: (f64, f64),
+}
+
+/// The window over which [`residual_swing`] measures what is left of the swing [s].
+const SWING_WINDOW: f64 = 2.0;
+
+/// The PI's delay margin the paper prints (sec. 4, Fig. 4: "delay margin is 0.138(s)") [s], and
+/// its printed precision.
+const PRINTED_PI_DELAY_MARGIN: (f64, f64) = (0.138, 0.0005);
+
+/// The rational approximation of the FOPI as the paper implements it, in words.
+fn oustaloup_text() -> String {
+    let o = ApproxOptions::papers();
+    format!(
+        "Oustaloup N = {} on [{}, {}] rad/s",
+        o.oustaloup_n, o.w_l, o.w_h
+    )
+}
+
+/// The FOPI's fractional order.
+fn fopi_order() -> f64 {
+    match laws(0)[1].controller {
+        Controller::Fopi { alpha, .. } => alpha,
+        _ => f64::NAN,
+    }
 }
 
 fn findings(repo: &Path) -> Result<Findings, ReproduceError> {
@@ -592,12 +669,16 @@ fn findings(repo: &Path) -> Result<Findings, ReproduceError> {
         dead_zone: 0.0,
     };
     let [pi, _] = laws(0);
-    let swing = match cosim(repo, &pi, NOMINAL, &e)? {
-        Some((t, y)) => {
-            let m = disturbance_metrics(&t, &y, 0.0, e.disturbance_time);
-            (residual_swing(&t, &y), band(m.peak))
+    let swing = match cosim_trace(repo, &pi, NOMINAL, &e)? {
+        Some(tr) => {
+            let m = disturbance_metrics(&tr.t, &tr.columns[0], 0.0, e.disturbance_time);
+            (
+                residual_swing(&tr.t, &tr.columns[0]),
+                band(m.peak),
+                crossing_frequency(&tr.t, &tr.columns[1], e.disturbance_time),
+            )
         }
-        None => (0.0, 0.0),
+        None => (f64::NAN, f64::NAN, f64::NAN),
     };
     let mut dm = [0.0; 2];
     for (slot, plant) in dm
@@ -624,15 +705,33 @@ fn findings(repo: &Path) -> Result<Findings, ReproduceError> {
 impl Findings {
     /// The causes of a claim's failure: which laws failed to settle where.
     fn causes(&self, runs: &Runs, e: &Experiment, delays: bool) -> Result<String, ReproduceError> {
-        let mut out = String::new();
-        // A law the linear model does not settle, other than the FOPI's offset (explained
-        // below): its exact loop's phase margin says why.
+        let mut out = self.linear_margins(runs, e)?;
+        let fopi_fails = |side| Check::any(runs.iter().map(|(_, r)| !r[1].settles(e, side)));
+        if fopi_fails(Side::Linear).or(fopi_fails(Side::Cosim)).holds() {
+            out += &self.fopi_offset(runs, e);
+        }
+        let pi_fails_cosim_only = Check::any(runs.iter().map(|(_, r)| {
+            r[0].settles(e, Side::Linear)
+                .and(!r[0].settles(e, Side::Cosim))
+        }));
+        if pi_fails_cosim_only.holds() {
+            out += &self.pi_swing();
+        }
+        if delays && e.plant == PlantChoice::Table1 {
+            out += &self.delay_margins(runs);
+        }
+        Ok(out)
+    }
+
+    /// A law the linear model does not settle, other than the FOPI's offset (explained by
+    /// [`Self::fopi_offset`]): its exact loop's phase margin says why.
+    fn linear_margins(&self, runs: &Runs, e: &Experiment) -> Result<String, ReproduceError> {
         let laws = laws(e.axis);
         let mut rings = Vec::new();
         for (v, r) in runs {
             for (i, law) in laws.iter().enumerate() {
-                let offset_only = i == 1 && r[1].linear_stable;
-                if !r[i].settles(e, Side::Linear) && !offset_only {
+                let offset_only = i == 1 && r[1].linear_stable.holds();
+                if !r[i].settles(e, Side::Linear).holds() && !offset_only {
                     let (pm, wgc) = phase_margin(law, *v, e)?;
                     rings.push(format!(
                         "{} {}: phase margin {pm:.1}°{}",
@@ -643,50 +742,96 @@ impl Findings {
                 }
             }
         }
-        if !rings.is_empty() {
-            out += &format!(
-                " Cause (linear model): the exact loops' margins: {}; a negative margin is an \
-                 unstable loop, a small one rings longer than the run's 17 s after the \
-                 disturbance.",
-                rings.join("; ")
-            );
+        if rings.is_empty() {
+            return Ok(String::new());
         }
-        let fopi_fails = |side| runs.iter().any(|(_, r)| !r[1].settles(e, side));
-        if fopi_fails(Side::Linear) || fopi_fails(Side::Cosim) {
-            let (dc, err) = self.fopi_dc[e.axis];
-            out += &format!(
-                " Cause (FOPI): as the paper implements it (Oustaloup N = 4 on [0.1, 100] rad/s) \
-                 the FOPI has no integral action below 0.1 rad/s: its DC gain is C(0) = {dc:.1}, \
-                 so a constant input disturbance of 0.3 leaves e = 0.3/C(0) = {} on the \
-                 integrating plant, and the FOPI runs level off there instead of returning to 0 \
-                 (the exact s^-0.7 would remove it, slowly).",
-                mm(err)
-            );
-        }
-        let pi_fails_cosim_only = runs
-            .iter()
-            .any(|(_, r)| r[0].settles(e, Side::Linear) && !r[0].settles(e, Side::Cosim));
-        if pi_fails_cosim_only {
-            out += &format!(
-                " Cause (PI on MuJoCo): the crane's payload swings (about 0.68 Hz) with no swing \
-                 damping (none is published), and the swing it couples into the cart keeps x \
-                 moving by ±{} after the disturbance, more than the 2 % band ({}) the linear \
-                 model settles into; the paper's model has no pendulum.",
-                mm(self.swing.0),
-                mm(self.swing.1)
-            );
-        }
-        if delays && e.plant == PlantChoice::Table1 {
-            out += &format!(
-                " Cause (delays, Table 1 plant): the PI's delay margin on Table 1's x plant is \
-                 {:.3} s, so 0.1 s already destabilises the linear loop; on the implied x plant \
-                 it is {:.3} s, the paper's 0.138 s (Fig. 4 was computed on that plant, see \
-                 docs/reproduction.md).",
-                self.pi_delay_margin.0, self.pi_delay_margin.1
-            );
-        }
-        Ok(out)
+        Ok(format!(
+            " Cause (linear model): the exact loops' margins: {}; a negative margin is an \
+             unstable loop, a small one rings longer than the run's {} s after the disturbance.",
+            rings.join("; "),
+            e.stop - e.disturbance_time
+        ))
     }
+
+    /// The FOPI's offset: its DC gain as implemented, the error it predicts, and where the runs
+    /// end against it.
+    fn fopi_offset(&self, runs: &Runs, e: &Experiment) -> String {
+        let (dc, err) = self.fopi_dc[e.axis];
+        let ends = |side| {
+            list_mm(
+                runs.iter()
+                    .filter_map(|(_, r)| r[1].metrics(e, side).map(|m| m.final_error)),
+            )
+        };
+        format!(
+            " Cause (FOPI): as the paper implements it ({}) the FOPI has no integral action \
+             below {} rad/s: its DC gain is C(0) = {dc:.1}, so a constant input disturbance of \
+             {DISTURBANCE} leaves e = {DISTURBANCE}/C(0) = {} on the integrating plant (the exact \
+             s^-{} would remove it, slowly); its runs end {} (linear model) and {} \
+             (co-simulation) off target.",
+            oustaloup_text(),
+            ApproxOptions::papers().w_l,
+            mm(err),
+            fopi_order(),
+            ends(Side::Linear),
+            ends(Side::Cosim)
+        )
+    }
+
+    /// The PI's failure on MuJoCo only: the payload's swing, measured.
+    fn pi_swing(&self) -> String {
+        let (swing, band, f) = self.swing;
+        let beyond = Check::above(swing, band);
+        format!(
+            " Cause (PI on MuJoCo): the crane's payload swings at {f:.2} Hz (measured on β after \
+             Fig. 3's disturbance) with no swing damping (none is published, none is modelled: \
+             models/README.md), and the swing it couples into the cart keeps x moving by ±{} \
+             over the run's last {SWING_WINDOW} s, {} the {:.0} % band ({}) the linear model \
+             settles into; the paper's model has no pendulum.",
+            mm(swing),
+            if beyond.holds() {
+                "more than"
+            } else {
+                "within"
+            },
+            100.0 * BAND_SHARE,
+            mm(band)
+        )
+    }
+
+    /// The PI's delay margins on both plants, against the figure's delays and the printed one.
+    fn delay_margins(&self, runs: &Runs) -> String {
+        let (table1, implied) = self.pi_delay_margin;
+        let destabilising: Vec<String> = runs
+            .iter()
+            .map(|(v, _)| v.delay)
+            .filter(|&d| Check::at_most(table1, d).holds())
+            .map(|d| format!("{d} s"))
+            .collect();
+        let (printed, precision) = PRINTED_PI_DELAY_MARGIN;
+        let matches = Check::within(implied, printed, precision);
+        format!(
+            " Cause (delays, Table 1 plant): the PI's delay margin on Table 1's x plant is \
+             {table1:.3} s, so {} destabilise{} the linear loop; on the implied x plant it is \
+             {implied:.3} s, against the paper's {printed} s (Fig. 4){}.",
+            if destabilising.is_empty() {
+                "none of the figure's delays".to_owned()
+            } else {
+                destabilising.join(", ")
+            },
+            if destabilising.len() == 1 { "s" } else { "" },
+            if matches.holds() {
+                ": Fig. 4 was computed on that plant (see docs/reproduction.md)"
+            } else {
+                ", which it does not match either"
+            }
+        )
+    }
+}
+
+/// Lengths in mm joined by " / ".
+fn list_mm(v: impl Iterator<Item = f64>) -> String {
+    v.map(mm).collect::<Vec<_>>().join(" / ")
 }
 
 /// Every claim of paper 002, its figures written into `figures`.
@@ -734,8 +879,8 @@ pub fn claims(repo: &Path, figures: &Path) -> Result<Vec<Claim>, ReproduceError>
                 statement: fig.statement.into(),
                 linear: table(&runs, &e, true),
                 cosim: table(&runs, &e, false),
-                verdict: verdict(co),
-                cause: agreement(Some(lin), co, fig.basis)
+                verdict: Verdict::judge(co),
+                cause: agreement(Some(lin), co, &(fig.basis)(&fig.variants))
                     + &found.causes(&runs, &e, fig.id == "5b" || fig.id == "5d")?,
             });
         }
@@ -777,7 +922,9 @@ fn fig9(
                 ["pi", "fopi"][law]
             ),
             &format!(
-                "Paper 002 Fig. 9{panel} (reference 0.27 m, disturbance 0.3 from 5 s), {}",
+                "Paper 002 Fig. 9{panel} (reference {} m, disturbance {DISTURBANCE} from {} s), {}",
+                e.reference,
+                e.disturbance_time,
                 plant.label()
             ),
             &runs,
@@ -787,42 +934,50 @@ fn fig9(
     }
     let [pi, fopi] = &runs[0].1;
     // "A steady-state error": the FOPI ends outside the settling band while the PI is in it.
-    let judge = |side: Side| match (pi.metrics(&e, side), fopi.metrics(&e, side)) {
-        (Some(p), Some(f)) => Some(p.final_error <= band(f.peak) && f.final_error > band(f.peak)),
-        _ => None,
+    let judge = |side: Side| {
+        pi.metrics(&e, side)
+            .zip(fopi.metrics(&e, side))
+            .map(|(p, f)| {
+                Check::at_most(p.final_error, band(f.peak))
+                    .and(Check::above(f.final_error, band(f.peak)))
+            })
     };
     let text = |side: Side| {
         let err = |r: &Result2| {
             r.metrics(&e, side)
                 .map_or_else(|| "–".into(), |m| mm(m.final_error))
         };
-        format!("error at 10 s: PI {}, FOPI {}", err(pi), err(fopi))
+        format!("error at {} s: PI {}, FOPI {}", e.stop, err(pi), err(fopi))
     };
     let (lin, co) = (judge(Side::Linear), judge(Side::Cosim));
     let mut cause = agreement(
         lin,
         co,
-        "at 10 s the PI is within the settling band and the FOPI outside it",
+        &format!(
+            "at {} s the PI is within the settling band and the FOPI outside it",
+            e.stop
+        ),
     );
     let (dc, err) = found.fopi_dc[axis];
     cause += &format!(
         " The FOPI's error: the paper blames the real drive's dead zone (a small voltage does not \
          start the motor); our models have none (linear drives, viscous friction only), yet the \
-         FOPI ends off target too: as implemented (Oustaloup N = 4 on [0.1, 100] rad/s) its DC \
-         gain is C(0) = {dc:.1}, which leaves 0.3/C(0) = {} against the disturbance, with or \
-         without a dead zone.",
+         FOPI ends off target too: as implemented ({}) its DC gain is C(0) = {dc:.1}, which \
+         leaves {DISTURBANCE}/C(0) = {} against the disturbance, with or without a dead zone.",
+        oustaloup_text(),
         mm(err)
     );
-    if co != Some(true)
-        && pi
-            .metrics(&e, Side::Cosim)
-            .is_some_and(|m| m.final_error > band(m.peak))
-    {
+    let pi_off = Check::any(
+        pi.metrics(&e, Side::Cosim)
+            .map(|m| Check::above(m.final_error, band(m.peak))),
+    );
+    if !co.is_some_and(Check::holds) && pi_off.holds() {
         let swing = pi.cosim.as_ref().map_or(0.0, |(t, y)| residual_swing(t, y));
         cause += &format!(
-            " The PI's error on MuJoCo is the payload's swing: the 0.27 m move sets the undamped \
-             pendulum swinging and the cart still oscillates by ±{} over the last 2 s (±{} after \
-             Fig. 3's disturbance alone); the linear model has no pendulum.",
+            " The PI's error on MuJoCo is the payload's swing: the {} m move sets the undamped \
+             pendulum swinging and the cart still oscillates by ±{} over the last {SWING_WINDOW} \
+             s (±{} after Fig. 3's disturbance alone); the linear model has no pendulum.",
+            e.reference,
             mm(swing),
             mm(found.swing.0)
         );
@@ -862,16 +1017,46 @@ fn fig9(
         ),
         &figures.join(format!("002_fig9{panel}_{}_dead_zone.svg", slug(plant))),
     )?;
+    let (pi_err, pi_dz_err, fopi_dz_err) = (
+        final_error(&pi.cosim),
+        final_error(&pi_dz),
+        final_error(&fopi_dz),
+    );
+    let fopi_band = fopi
+        .metrics(&e, Side::Cosim)
+        .map_or(f64::NAN, |m| band(m.peak));
     cause += &format!(
-        " The dead zone tried (found by rerunning with Coulomb friction of {:.0} % of the drive's \
-         full-scale force, {:.2} N): errors at 10 s PI {}, FOPI {}. Friction damps the cart and \
-         with it the swing, so the PI's error falls from {} towards the paper's clean rejection; \
-         the FOPI keeps its DC-gain offset either way.",
+        " The dead zone tried (rerun with Coulomb friction of {:.0} % of the drive's full-scale \
+         force, {:.2} N): errors at {} s PI {}, FOPI {}. {} {}",
         100.0 * DEAD_ZONE,
         DEAD_ZONE * DRIVE_GAIN[axis],
-        mm(final_error(&pi_dz)),
-        mm(final_error(&fopi_dz)),
-        mm(final_error(&pi.cosim)),
+        e.stop,
+        mm(pi_dz_err),
+        mm(fopi_dz_err),
+        if Check::below(pi_dz_err, pi_err).holds() {
+            format!(
+                "Friction damps the cart and with it the swing: the PI's error falls from {} \
+                 towards the paper's clean rejection.",
+                mm(pi_err)
+            )
+        } else {
+            format!(
+                "The PI's error does not fall (from {}): friction does not remove the swing.",
+                mm(pi_err)
+            )
+        },
+        if Check::above(fopi_dz_err, fopi_band).holds() {
+            format!(
+                "The FOPI stays outside its band ({}) either way: its offset is the DC gain's, \
+                 not the dead zone's.",
+                mm(fopi_band)
+            )
+        } else {
+            format!(
+                "With the dead zone the FOPI is within its band ({}).",
+                mm(fopi_band)
+            )
+        }
     );
     Ok(Claim {
         paper: "002",
@@ -879,7 +1064,7 @@ fn fig9(
         statement: "Reference 0.27 m, 30 % disturbance from 5 s, on the real crane: the optimal PI rejects the disturbance, the FOPI is left with a steady-state error (the paper: the motor's voltage is then too small to start it)".into(),
         linear: text(Side::Linear),
         cosim: text(Side::Cosim),
-        verdict: verdict(co),
+        verdict: Verdict::judge(co),
         cause,
     })
 }

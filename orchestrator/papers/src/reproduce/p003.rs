@@ -14,9 +14,13 @@ use control_math::approx::ApproxOptions;
 use control_math::catalog::Controller;
 use control_math::response::{Signals, Structure, simulate};
 
-use super::metrics::{DisturbanceMetrics, Settle, disturbance_metrics_with};
+use super::metrics::{
+    BAND_SHARE, DisturbanceMetrics, Settle, crossing_frequency as frequency,
+    disturbance_metrics_with,
+};
+use super::modes::{Mode, modes};
 use super::run::{Trace, run_scenario, set};
-use super::{Claim, ReproduceError, agreement, verdict};
+use super::{Check, Claim, ReproduceError, Verdict, agreement};
 use cosim_outputs::plot::{Curve, plot_panels};
 use cosim_scenario::overrides::Override;
 
@@ -24,6 +28,10 @@ use cosim_scenario::overrides::Override;
 const HIT: f64 = 0.5;
 const PULSE: (f64, f64) = (10.0, 0.005);
 const H: f64 = 0.001;
+/// Coil 1's range: it can only attract (`models/beam.xml`'s ctrlrange) [V].
+const COIL: (f64, f64) = (0.0, 10.0);
+/// The finer communication step the PD's instability is rerun at [s].
+const FINE_STEP: f64 = 1e-4;
 /// The paper's settling claims: FO-PD within 0.2 s; the free beam beyond 6 s.
 const FAST: f64 = 0.2;
 const FREE_BEYOND: f64 = 6.0;
@@ -190,7 +198,11 @@ fn cosim(
             "paper 003 {} ({}{})",
             law.map_or("free beam", Law::name),
             sensor.label(),
-            if tip_mass { ", 2 g tip mass" } else { "" }
+            if tip_mass {
+                format!(", {} g tip mass", 1e3 * TIP_MASS.1)
+            } else {
+                String::new()
+            }
         ),
     )
 }
@@ -243,29 +255,9 @@ fn linear(
     Ok((t, y))
 }
 
-/// The dominant frequency of `y` after the hit [Hz], by counting crossings of its mean.
-fn frequency(t: &[f64], y: &[f64], from: f64) -> f64 {
-    let pts: Vec<(f64, f64)> = t
-        .iter()
-        .zip(y)
-        .filter(|(ti, _)| **ti >= from)
-        .map(|(a, b)| (*a, *b))
-        .collect();
-    if pts.len() < 3 {
-        return f64::NAN;
-    }
-    let mean = pts.iter().map(|p| p.1).sum::<f64>() / pts.len() as f64;
-    let crossings = pts
-        .windows(2)
-        .filter(|w| (w[0].1 - mean) * (w[1].1 - mean) < 0.0)
-        .count();
-    let span = pts[pts.len() - 1].0 - pts[0].0;
-    crossings as f64 / (2.0 * span)
-}
-
 fn describe(h: &Hit) -> String {
     match h.m.recovery {
-        Some(r) if h.m.settled => format!(
+        Some(r) if h.m.settled.holds() => format!(
             "settles in {:.3} s, {:.1} oscillations (peak {:.2e} V)",
             r, h.oscillations, h.m.peak
         ),
@@ -329,6 +321,10 @@ struct Runs {
     lin_free: Linear,
     cosim: Vec<Vec<[Trace; 2]>>,
     lin: Vec<[Linear; 2]>,
+    /// The nominal MuJoCo beam's bending modes, lowest first ([`modes`]).
+    modes: Vec<Mode>,
+    /// The bias the controllers work around (the scenarios' `u_bias`) [V].
+    bias: f64,
 }
 
 impl Runs {
@@ -355,7 +351,7 @@ pub fn claims(repo: &Path, figures: &Path) -> Result<Vec<Claim>, ReproduceError>
     fig8(figures, &runs)?;
     Ok(vec![
         free_response(&runs),
-        fopd_settles(&runs),
+        fopd_settles(&runs)?,
         pd_against_fopd(repo, &runs)?,
         tip_mass(&runs),
     ])
@@ -392,7 +388,47 @@ fn experiments(repo: &Path) -> Result<Runs, ReproduceError> {
         lin_free,
         cosim: cosim_runs,
         lin,
+        modes: beam_modes(repo)?,
+        bias: u_bias(repo, Law::Fopd)?,
     })
+}
+
+/// The bending modes of `models/beam.xml` at rest, from MuJoCo's linearisation ([`modes`]).
+fn beam_modes(repo: &Path) -> Result<Vec<Mode>, ReproduceError> {
+    let fail = |e: mujoco_plant::PlantError| ReproduceError::Run {
+        what: "paper 003 the beam's modes".into(),
+        message: e.to_string(),
+    };
+    let mut plant = mujoco_plant::Plant::builder(repo.join("models/beam.xml"))
+        .build()
+        .map_err(fail)?;
+    modes(&mut plant).map_err(fail)
+}
+
+/// The bias `law`'s scenario sets (`parameters.u_bias` of its controller) [V].
+fn u_bias(repo: &Path, law: Law) -> Result<f64, ReproduceError> {
+    let path = repo.join("scenarios").join(law.scenario());
+    let fail = |message: String| ReproduceError::Run {
+        what: format!("paper 003 the bias of {}", path.display()),
+        message,
+    };
+    let text = std::fs::read_to_string(&path).map_err(|e| fail(e.to_string()))?;
+    let doc: toml::Value = text
+        .parse()
+        .map_err(|e: toml::de::Error| fail(e.to_string()))?;
+    doc.get("controller")
+        .and_then(toml::Value::as_array)
+        .and_then(|cs| {
+            cs.iter()
+                .find(|c| c.get("name").and_then(toml::Value::as_str) == Some(law.component()))
+        })
+        .and_then(|c| c.get("parameters")?.get("u_bias")?.as_float())
+        .ok_or_else(|| {
+            fail(format!(
+                "no controller '{}' with parameters.u_bias (a float)",
+                law.component()
+            ))
+        })
 }
 
 /// Figs. 6 (FO-PD) and 7 (PD): the free response, the active suppression on both sensors (the
@@ -456,7 +492,8 @@ fn fig8(figures: &Path, runs: &Runs) -> Result<(), ReproduceError> {
         .map(|(l, law)| {
             let mut curves = Vec::new();
             for (s, sensor) in SENSORS.iter().enumerate() {
-                for (m, label) in ["nominal", "2 g tip mass"].iter().enumerate() {
+                let tip = format!("{} g tip mass", 1e3 * TIP_MASS.1);
+                for (m, label) in ["nominal", tip.as_str()].iter().enumerate() {
                     let tr = &runs.cosim[l][s][m];
                     let h = hit(tr);
                     curves.push(crop(
@@ -489,7 +526,7 @@ fn free_response(runs: &Runs) -> Claim {
         hit(&runs.free),
         hit_metrics(&runs.lin_free.0, &runs.lin_free.1),
     );
-    let beyond = |h: &Hit| h.m.recovery.is_none_or(|r| r > FREE_BEYOND);
+    let beyond = |h: &Hit| Check::above(h.m.recovery.unwrap_or(f64::INFINITY), FREE_BEYOND);
     Claim {
         paper: "003",
         figure: "Figs. 6–7 (left), free response".into(),
@@ -497,57 +534,155 @@ fn free_response(runs: &Runs) -> Claim {
             .into(),
         linear: recovery_text(&hl),
         cosim: format!("{} (mode 1 at {:.2} Hz)", recovery_text(&hf), runs.f0),
-        verdict: verdict(Some(beyond(&hf))),
+        verdict: Verdict::judge(Some(beyond(&hf))),
         cause: agreement(
             Some(beyond(&hl)),
             Some(beyond(&hf)),
-            "the deviation from the rest returns within 2 % of its peak after more than 6 s",
+            &format!(
+                "the deviation from the rest returns within {:.0} % of its peak after more than {FREE_BEYOND} s",
+                100.0 * BAND_SHARE
+            ),
         ),
     }
 }
 
 /// Settled within [`FAST`] of the hit.
-fn settles_fast(h: &Hit) -> bool {
-    h.m.settled && h.m.recovery.is_some_and(|r| r < FAST)
+fn settles_fast(h: &Hit) -> Check {
+    h.m.settled
+        .and(Check::below(h.m.recovery.unwrap_or(f64::INFINITY), FAST))
+}
+
+/// A settling time for comparisons: infinite when the response does not settle.
+fn settling(h: &Hit) -> f64 {
+    match h.m.recovery {
+        Some(r) if h.m.settled.holds() => r,
+        _ => f64::INFINITY,
+    }
+}
+
+/// The FO-PD loop's gain crossover on the paper's G(s) with the loop gain scaled by `gain` (the
+/// sensor's share of the tip's motion) [rad/s].
+fn fopd_crossover(gain: f64) -> Result<Option<f64>, ReproduceError> {
+    let err = ReproduceError::linear("paper 003 the FO-PD's crossover");
+    let l = Law::Fopd
+        .controller()
+        .tf()
+        .map_err(&err)?
+        .series(plant().map_err(&err)?)
+        .series(Tf::gain(gain));
+    Ok(
+        control_math::margins::margins(&l, control_math::margins::Band::default())
+            .map_err(&err)?
+            .gain_crossover,
+    )
+}
+
+fn rad_s(w: Option<f64>) -> String {
+    w.map_or_else(|| "none".into(), |w| format!("{w:.0} rad/s"))
 }
 
 /// Fig. 6: the FO-PD settles within 0.2 s on the paper's sensor; the cause adds the collocated
 /// sensor's result, the coil's saturation in the first 0.2 s and the offset of the rest.
-fn fopd_settles(runs: &Runs) -> Claim {
+fn fopd_settles(runs: &Runs) -> Result<Claim, ReproduceError> {
     let fo = &runs.cosim[1][0][0];
     let fo_tip = hit(fo);
     let fo_col = runs.hit(1, 1, 0);
+    let lin = runs.lin_hit(1, 0);
     let mut cause = agreement(
-        Some(settles_fast(&runs.lin_hit(1, 0))),
+        Some(settles_fast(&lin)),
         Some(settles_fast(&fo_tip)),
-        "with the paper's sensor, the deviation from the rest is back within 2 % of its peak within 0.2 s of the hit and stays there",
+        &format!(
+            "with the paper's sensor, the deviation from the rest is back within {:.0} % of its peak within {FAST} s of the hit and stays there",
+            100.0 * BAND_SHARE
+        ),
     );
+    let ratio = static_ratio(fo);
+    let slower = Check::above(settling(&fo_col), settling(&fo_tip));
     cause += &format!(
-        " With the collocated sensor it {}: the sensor at coil 1 sees a quarter of the tip's motion \
-         (the static ratio hall1/hall under the bias is {:.2}), so the designed loop gain drops by \
-         that factor and the crossover with it; our earlier scenario read that sensor, which is \
-         why it settled in about 0.5 s (fixed: beam_fopd.toml now reads the tip sensor).",
+        " With the collocated sensor it {}: the sensor at coil 1 sees {ratio:.2} of the tip's \
+         motion (the static ratio hall1/hall under the bias), so the designed loop gain drops by \
+         that factor, and on the linear model the crossover with it, from {} to {}; {}.",
         describe(&fo_col),
-        static_ratio(fo)
+        rad_s(fopd_crossover(1.0)?),
+        rad_s(fopd_crossover(ratio)?),
+        if slower.holds() {
+            "it settles later than on the tip sensor"
+        } else {
+            "yet it does not settle later than on the tip sensor"
+        }
     );
+    let rings = Check::above(fo_tip.oscillations, lin.oscillations);
+    let (low, high) = (saturated(fo, COIL.0), saturated(fo, COIL.1));
     cause += &format!(
-        " The co-simulation rings where the linear model decays smoothly: coil 1 can only \
-         attract, and in the first 0.2 s after the hit it sits at 0 V (it would have to push) \
-         for {:.0} ms and at 10 V for {:.0} ms; the linear model's actuator pushes and pulls \
-         without limit.",
-        1e3 * saturated(fo, 0.0),
-        1e3 * saturated(fo, 10.0)
+        " The co-simulation {} ({:.1} oscillations against the linear model's {:.1}). Coil 1 can \
+         only attract: in the first {FAST} s after the hit it sits at its {} V limit (it would \
+         have to push) for {:.0} ms and at its {} V limit for {:.0} ms{}.",
+        if rings.holds() {
+            "rings more than the linear model"
+        } else {
+            "rings no more than the linear model"
+        },
+        fo_tip.oscillations,
+        lin.oscillations,
+        COIL.0,
+        1e3 * low,
+        COIL.1,
+        1e3 * high,
+        if Check::above(low + high, 0.0).holds() {
+            "; the linear model's actuator pushes and pulls without limit"
+        } else {
+            ": it does not saturate"
+        }
     );
-    cause += &offset_text(fo, fo_tip.rest);
-    Claim {
+    cause += &offset_text(fo, fo_tip.rest, runs.bias);
+    Ok(Claim {
         paper: "003",
         figure: "Fig. 6, FO-PD".into(),
         statement: "With the FO-PD the closed loop settles in less than 200 ms".into(),
-        linear: describe(&runs.lin_hit(1, 0)),
+        linear: describe(&lin),
         cosim: format!("{}: {}", Sensor::Tip.label(), describe(&fo_tip)),
-        verdict: verdict(Some(settles_fast(&fo_tip))),
+        verdict: Verdict::judge(Some(settles_fast(&fo_tip))),
         cause,
-    }
+    })
+}
+
+/// The paper's linear loops compared: each design's crossover and phase margin on G(s), and the
+/// PD's filter pole against its crossover.
+fn linear_designs(lin_fo: &Hit, lin_pd: &Hit) -> Result<String, ReproduceError> {
+    let err = ReproduceError::linear("paper 003 the designs' margins");
+    let margins = |law: Law| -> Result<control_math::margins::Margins, ReproduceError> {
+        let l = law
+            .controller()
+            .tf()
+            .map_err(&err)?
+            .series(plant().map_err(&err)?);
+        control_math::margins::margins(&l, control_math::margins::Band::default()).map_err(&err)
+    };
+    let (pd, fo) = (margins(Law::Pd)?, margins(Law::Fopd)?);
+    let pole = match Law::Pd.controller() {
+        Controller::Pd { tn, .. } => 1.0 / tn,
+        _ => f64::NAN,
+    };
+    let faster = Check::below(settling(lin_pd), settling(lin_fo));
+    Ok(format!(
+        " On G(s) of eq. 15 the PD of eq. 16 {} the FO-PD (PD: crossover {}, phase margin \
+         {:.1}°, filter pole at {pole:.0} rad/s; FO-PD: crossover {}, phase margin {:.1}°){}",
+        if faster.holds() {
+            "settles faster than"
+        } else {
+            "does not settle faster than"
+        },
+        rad_s(pd.gain_crossover),
+        pd.phase_margin_deg,
+        rad_s(fo.gain_crossover),
+        fo.phase_margin_deg,
+        if faster.holds() {
+            ": the paper's own linear model contradicts the claim, whose comparison is of its \
+             experiments only."
+        } else {
+            "."
+        }
+    ))
 }
 
 /// Fig. 7 against Fig. 6: the PD settles later and with more oscillations than the FO-PD; the
@@ -556,28 +691,28 @@ fn fopd_settles(runs: &Runs) -> Claim {
 fn pd_against_fopd(repo: &Path, runs: &Runs) -> Result<Claim, ReproduceError> {
     let better = |fo: &Hit, pd: &Hit| {
         fo.m.settled
-            && pd.m.settled
-            && fo.m.recovery < pd.m.recovery
-            && fo.oscillations < pd.oscillations
+            .and(pd.m.settled)
+            .and(Check::below(settling(fo), settling(pd)))
+            .and(Check::below(fo.oscillations, pd.oscillations))
     };
     let (fo_tip, fo_col) = (runs.hit(1, 0, 0), runs.hit(1, 1, 0));
     let (pd_tip, pd_col) = (runs.hit(0, 0, 0), runs.hit(0, 1, 0));
     let (lin_fo, lin_pd) = (runs.lin_hit(1, 0), runs.lin_hit(0, 0));
     let lin_ok = better(&lin_fo, &lin_pd);
+    let co = better(&fo_tip, &pd_tip);
     let mut cause = agreement(
         Some(lin_ok),
-        Some(better(&fo_tip, &pd_tip)),
+        Some(co),
         "both settle, and the PD takes longer with more oscillations (half the sign changes of the deviation beyond the band)",
     );
-    if !lin_ok {
-        cause += " The paper's own linear model contradicts it: on G(s) of eq. 15 the PD of eq. 16 \
-                   settles faster than the FO-PD (the designs share ω_cg and the phase margin; the \
-                   PD's filter pole at 1149 rad/s is far above the crossover, so its loop is the \
-                   better damped). The paper's comparison is of its experiments only.";
+    if !lin_ok.holds() {
+        cause += &linear_designs(&lin_fo, &lin_pd)?;
     }
-    cause += &pd_instability(repo, &runs.cosim[0][0][0])?;
+    if !pd_tip.m.settled.holds() {
+        cause += &pd_instability(repo, runs)?;
+    }
     cause += &format!(
-        " With the collocated sensor both settle: FO-PD {}, PD {}.",
+        " With the collocated sensor: FO-PD {}, PD {}.",
         describe(&fo_col),
         describe(&pd_col)
     );
@@ -587,7 +722,7 @@ fn pd_against_fopd(repo: &Path, runs: &Runs) -> Result<Claim, ReproduceError> {
         statement: "The PD gives a greater settling time than the FO-PD and more oscillations until the vibration is cancelled".into(),
         linear: format!("PD {}; FO-PD {}", describe(&lin_pd), describe(&lin_fo)),
         cosim: format!("{}: PD {}; FO-PD {}", Sensor::Tip.label(), describe(&pd_tip), describe(&fo_tip)),
-        verdict: verdict(Some(better(&fo_tip, &pd_tip))),
+        verdict: Verdict::judge(Some(co)),
         cause,
     })
 }
@@ -595,21 +730,19 @@ fn pd_against_fopd(repo: &Path, runs: &Runs) -> Result<Claim, ReproduceError> {
 /// The change of settling time the tip mass makes, when both runs settle.
 fn settling_change(a: &Hit, b: &Hit) -> Option<f64> {
     match (a.m.recovery, b.m.recovery) {
-        (Some(x), Some(y)) if a.m.settled && b.m.settled => Some((y - x).abs()),
+        (Some(x), Some(y)) if a.m.settled.and(b.m.settled).holds() => Some((y - x).abs()),
         _ => None,
     }
 }
 
 /// Fig. 8's robustness, on (without, with the tip mass) of each law: the FO-PD still settles
 /// within [`FAST`] and its settling time changes no more than the PD's (a PD that stops settling
-/// counts as the larger change).
-fn robust(fo: (&Hit, &Hit), pd: (&Hit, &Hit)) -> bool {
+/// counts as the larger change, an FO-PD that does as a failure).
+fn robust(fo: (&Hit, &Hit), pd: (&Hit, &Hit)) -> Check {
+    let change = |h: (&Hit, &Hit)| settling_change(h.0, h.1).unwrap_or(f64::INFINITY);
     settles_fast(fo.1)
-        && match (settling_change(fo.0, fo.1), settling_change(pd.0, pd.1)) {
-            (Some(f), Some(p)) => f <= p,
-            (Some(_), None) => true,
-            _ => false,
-        }
+        .and(Check::below(change(fo), f64::INFINITY))
+        .and(Check::at_most(change(fo), change(pd)))
 }
 
 /// Fig. 8: with the 2 g tip mass the FO-PD is the more robust ([`robust`]); the cause gives the
@@ -622,15 +755,18 @@ fn tip_mass(runs: &Runs) -> Claim {
     let (lin_fo, lin_pd) = (lin(1), lin(0));
     let lin_robust = robust((&lin_fo.0, &lin_fo.1), (&lin_pd.0, &lin_pd.1));
     let co = robust((&fo_t.0, &fo_t.1), (&pd_t.0, &pd_t.1));
+    let grams = 1e3 * TIP_MASS.1;
     let mut cause = agreement(
         Some(lin_robust),
         Some(co),
-        "with the 2 g mass the FO-PD still settles within 0.2 s, and its settling time changes no more than the PD's (a PD that stops settling counts as the larger change)",
+        &format!(
+            "with the {grams} g mass the FO-PD still settles within {FAST} s, and its settling time changes no more than the PD's (a PD that stops settling counts as the larger change)"
+        ),
     );
     cause += &format!(
-        " The 2 g mass (at {} + {:?} m, as models/README.md) lowers mode 1 from {:.2} to {:.2} Hz \
-         in the co-simulation; the linear model takes the same ratio on ω_n, its static gain kept. \
-         With the collocated sensor: FO-PD {} → {}; PD {} → {} ({}).",
+        " The {grams} g mass (at {} + {:?} m, as models/README.md) moves mode 1 from {:.2} to \
+         {:.2} Hz in the co-simulation; the linear model takes the same ratio on ω_n, its static \
+         gain kept. With the collocated sensor: FO-PD {} → {}; PD {} → {} ({}).",
         TIP_MASS.0,
         TIP_MASS.2,
         runs.f0,
@@ -639,7 +775,7 @@ fn tip_mass(runs: &Runs) -> Claim {
         describe(&fo_c.1),
         describe(&pd_c.0),
         describe(&pd_c.1),
-        if robust((&fo_c.0, &fo_c.1), (&pd_c.0, &pd_c.1)) {
+        if robust((&fo_c.0, &fo_c.1), (&pd_c.0, &pd_c.1)).holds() {
             "the claim holds there"
         } else {
             "the claim does not hold there"
@@ -647,7 +783,7 @@ fn tip_mass(runs: &Runs) -> Claim {
     );
     Claim {
         paper: "003",
-        figure: "Fig. 8, 2 g tip mass".into(),
+        figure: format!("Fig. 8, {grams} g tip mass"),
         statement: "With a 2 g mass near the free end the fractional order controller again has an outstanding performance (it is the more robust)".into(),
         linear: format!(
             "FO-PD {} → {}; PD {} → {}",
@@ -664,110 +800,261 @@ fn tip_mass(runs: &Runs) -> Claim {
             describe(&pd_t.0),
             describe(&pd_t.1)
         ),
-        verdict: verdict(Some(co)),
+        verdict: Verdict::judge(Some(co)),
         cause,
     }
 }
 
-/// How long coil 1 sits at `level` (its 0 V or 10 V limit) in the 0.2 s after the hit [s].
+/// Whether coil 1's command `u` is at `level` (one of its limits).
+fn at_limit(u: f64, level: f64) -> bool {
+    Check::within(u, level, 1e-9).holds()
+}
+
+/// How long coil 1 sits at `level` (one of [`COIL`]'s limits) in the [`FAST`] after the hit [s].
 fn saturated(tr: &Trace, level: f64) -> f64 {
     let n =
         tr.t.iter()
             .zip(&tr.columns[1])
-            .filter(|(t, u)| **t >= HIT && **t < HIT + FAST && (**u - level).abs() < 1e-9)
+            .filter(|(t, u)| **t >= HIT && **t < HIT + FAST && at_limit(**u, level))
             .count();
     n as f64 * H
 }
 
 fn recovery_text(h: &Hit) -> String {
     match h.m.recovery {
-        Some(r) => format!("back within 2 % of the peak after {r:.2} s"),
-        None => "not back within 2 % by the end".into(),
+        Some(r) => format!(
+            "back within {:.0} % of the peak after {r:.2} s",
+            100.0 * BAND_SHARE
+        ),
+        None => format!("not back within {:.0} % by the end", 100.0 * BAND_SHARE),
     }
+}
+
+/// The index of the last sample before the hit.
+fn before_hit(tr: &Trace) -> usize {
+    tr.t.iter()
+        .position(|&t| t >= HIT)
+        .unwrap_or(0)
+        .saturating_sub(1)
 }
 
 /// hall1/hall at the rest before the hit, where only the static bias force acts: how much of
 /// the tip sensor's reading the collocated sensor sees for the same (first-mode) deflection.
 fn static_ratio(tr: &Trace) -> f64 {
-    let k =
-        tr.t.iter()
-            .position(|&t| t >= HIT)
-            .unwrap_or(0)
-            .saturating_sub(1);
+    let k = before_hit(tr);
     tr.columns[2][k] / tr.columns[0][k]
 }
 
-fn offset_text(tr: &Trace, rest: f64) -> String {
-    let k =
-        tr.t.iter()
-            .position(|&t| t >= HIT)
-            .unwrap_or(0)
-            .saturating_sub(1);
+fn offset_text(tr: &Trace, rest: f64, bias: f64) -> String {
+    let k = before_hit(tr);
+    let coil = tr.columns[1][k];
+    let end = tr.columns[0].last().copied().unwrap_or(f64::NAN);
     format!(
-        " Off target: the beam rests at {rest:.2e} V before the hit and ends at {:.2e} V, because \
-         the 5 V bias (the coil can only attract) pulls it, and neither PD has integral action to \
-         remove a static force (coil 1 rests at {:.2} V, not 5); the deviations above are from \
-         that rest, which the paper's plots show as 0.",
-        tr.columns[0].last().copied().unwrap_or(f64::NAN),
-        tr.columns[1][k]
+        " Off target: the beam rests at {rest:.2e} V before the hit and ends at {end:.2e} V, \
+         with coil 1 at {coil:.2} V against the {bias} V bias the controllers work around (the \
+         coil can only attract){}; the deviations above are from that rest, which the paper's \
+         plots show as 0.",
+        if Check::within(coil, bias, 1e-9).holds() {
+            String::new()
+        } else {
+            format!(
+                ": the {:.2} V the loop adds holds the beam against the bias's pull, and neither \
+                 PD has integral action to remove the static error that takes",
+                coil - bias
+            )
+        }
     )
 }
 
-/// The PD on the tip sensor: reruns that tell a linear instability from a saturation cycle and
-/// from the sampling.
-fn pd_instability(repo: &Path, pd_tip: &Trace) -> Result<String, ReproduceError> {
-    let h = hit_metrics(&pd_tip.t, &pd_tip.columns[0]);
-    if h.m.settled {
-        return Ok(String::new());
+/// An oscillation's growth over a window: its frequency, its exponential growth rate and how
+/// much it grew.
+#[derive(Debug, Clone, Copy)]
+struct Growth {
+    /// From the start of the record to the first sample at a coil limit [s].
+    window: (f64, f64),
+    hz: f64,
+    /// σ of the least-squares fit of ln(amplitude) = ln A + σ t [1/s].
+    rate: f64,
+    /// The amplitude's last cycle over its first.
+    factor: f64,
+}
+
+/// How coil 1's oscillation grows from the start of `tr` until the coil first reaches one of
+/// its limits: the loop is linear over that window. The oscillation is the command minus its
+/// moving mean over one period of `hz_guess`; its amplitude is the largest |value| per period.
+fn growth(tr: &Trace, hz_guess: f64) -> Growth {
+    let u = &tr.columns[1];
+    let h = tr.t.get(1).copied().unwrap_or(H) - tr.t.first().copied().unwrap_or(0.0);
+    let first = u
+        .iter()
+        .position(|&v| at_limit(v, COIL.0) || at_limit(v, COIL.1))
+        .unwrap_or(u.len());
+    let period = ((1.0 / (hz_guess * h)).round() as usize).max(2);
+    let end = first.min(u.len());
+    let mean = |k: usize| {
+        let (a, b) = (k.saturating_sub(period / 2), (k + period / 2 + 1).min(end));
+        u[a..b].iter().sum::<f64>() / (b - a) as f64
+    };
+    let osc: Vec<f64> = (0..end).map(|k| u[k] - mean(k)).collect();
+    let amp: Vec<(f64, f64)> = osc
+        .chunks(period)
+        .enumerate()
+        .filter(|(_, c)| c.len() == period)
+        .map(|(i, c)| {
+            let mid = tr.t[i * period + period / 2];
+            (mid, c.iter().fold(0.0, |m: f64, v| m.max(v.abs())))
+        })
+        .filter(|(_, a)| *a > 0.0)
+        .collect();
+    let window = (
+        tr.t.first().copied().unwrap_or(0.0),
+        tr.t.get(end.saturating_sub(1)).copied().unwrap_or(0.0),
+    );
+    let hz = frequency(&tr.t[..end], &osc, window.0);
+    let rate = log_slope(&amp);
+    let factor = match (amp.first(), amp.last()) {
+        (Some(a), Some(b)) if amp.len() >= 2 => b.1 / a.1,
+        _ => f64::NAN,
+    };
+    Growth {
+        window,
+        hz,
+        rate,
+        factor,
     }
+}
+
+/// The slope σ of the least-squares line through (t, ln a) [1/s] (NaN with fewer than 3).
+fn log_slope(points: &[(f64, f64)]) -> f64 {
+    if points.len() < 3 {
+        return f64::NAN;
+    }
+    let n = points.len() as f64;
+    let (st, sl) = points
+        .iter()
+        .fold((0.0, 0.0), |(a, b), (t, v)| (a + t, b + v.ln()));
+    let (mt, ml) = (st / n, sl / n);
+    let (num, den) = points.iter().fold((0.0, 0.0), |(a, b), (t, v)| {
+        (a + (t - mt) * (v.ln() - ml), b + (t - mt) * (t - mt))
+    });
+    num / den
+}
+
+/// The mode nearest to `hz`, with its number (1 the lowest).
+fn nearest_mode(modes: &[Mode], hz: f64) -> Option<(usize, Mode)> {
+    modes
+        .iter()
+        .copied()
+        .enumerate()
+        .min_by(|a, b| (a.1.hz - hz).abs().total_cmp(&(b.1.hz - hz).abs()))
+        .map(|(i, m)| (i + 1, m))
+}
+
+/// An oscillation grows exponentially while the loop is linear: it grows by at least a factor
+/// 10 (a decade, far beyond the cycle-to-cycle scatter of a sampled peak) with a positive fitted
+/// rate before the coil first reaches a limit.
+const GROWTH: f64 = 10.0;
+
+fn grows(g: &Growth) -> Check {
+    Check::above(g.rate, 0.0).and(Check::at_most(GROWTH, g.factor))
+}
+
+/// The PD on the tip sensor: what the unsettled run does, measured: the frequency it
+/// oscillates at against the beam's modes, whether the oscillation grows exponentially while the
+/// coil is within its limits (a linear instability, not a saturation cycle), and whether it
+/// does the same at a finer communication step (not the sampling).
+fn pd_instability(repo: &Path, runs: &Runs) -> Result<String, ReproduceError> {
+    let pd_tip = &runs.cosim[0][0][0];
     let cycle = frequency(&pd_tip.t, &pd_tip.columns[0], HIT + 0.5);
     let before = {
         let pre: Vec<f64> = pd_tip
             .t
             .iter()
             .zip(&pd_tip.columns[1])
-            .filter(|(t, _)| **t > 0.3 && **t < HIT)
+            .filter(|(t, _)| **t > HIT - 0.2 && **t < HIT)
             .map(|(_, u)| *u)
             .collect();
-        pre.iter().fold(f64::INFINITY, |a: f64, b| a.min(*b))
-            ..=pre.iter().fold(f64::NEG_INFINITY, |a: f64, b| a.max(*b))
+        (
+            pre.iter().fold(f64::INFINITY, |a: f64, b| a.min(*b)),
+            pre.iter().fold(f64::NEG_INFINITY, |a: f64, b| a.max(*b)),
+        )
     };
-    let small = cosim(
-        repo,
-        Some(Law::Pd),
-        Sensor::Tip,
-        false,
-        vec![set("disturbance.0.signal.amplitude", PULSE.0 / 100.0)],
-    )?;
     let fine = cosim(
         repo,
         Some(Law::Pd),
         Sensor::Tip,
         false,
-        vec![set("run.step", 1e-4)],
+        vec![set("run.step", FINE_STEP)],
     )?;
-    let settles = |tr: &Trace| hit_metrics(&tr.t, &tr.columns[0]).m.settled;
-    Ok(format!(
-        " Cause (PD on the tip sensor, found by reruns): the loop oscillates at {cycle:.0} Hz, \
-         our beam's second bending mode (110.6 Hz in make_beam.py's modal analysis), with coil 1 \
-         swinging over {:.2}–{:.2} V already before the hit; with a hit 100 times smaller it {}, \
-         and at a 0.1 ms communication step it {}: a linear instability of mode 2, not the \
-         saturation or the sampling. The paper's 2nd-order G(s) has no mode 2, so neither its \
-         design nor our linear model sees it. Which property of the real beam keeps its PD stable \
-         (more damping of mode 2 than our stiffness-proportional ζ2 = 0.044, the coil's \
-         inductance filtering the drive, or mode 2's shape at the sensors) is not found: the \
-         paper gives no data on mode 2 or the coil.",
-        before.start(),
-        before.end(),
-        if settles(&small) {
+    let fine_settles = hit(&fine).m.settled;
+    let (g, g_fine) = (growth(pd_tip, cycle), growth(&fine, cycle));
+    let nearest = nearest_mode(&runs.modes, g.hz);
+    let mode_text = |m: &Option<(usize, Mode)>| {
+        m.map_or_else(
+            || "no mode".into(),
+            |(n, m)| format!("mode {n} ({:.1} Hz, ζ = {:.3})", m.hz, m.zeta),
+        )
+    };
+    let mut out = format!(
+        " Rerun and measured (PD on the tip sensor): the loop oscillates at {cycle:.0} Hz after \
+         the hit, with coil 1 swinging over {:.2}–{:.2} V already before it. From the start of \
+         the run until coil 1 first reaches a limit ({:.3}–{:.3} s) the oscillation is at \
+         {:.0} Hz, nearest to our beam's {} (MuJoCo's modes at rest: {}), and grows ×{:.0} at \
+         σ = {:.0} 1/s; at a {} ms communication step it grows ×{:.0} at σ = {:.0} 1/s at \
+         {:.0} Hz and {} after the hit.",
+        before.0,
+        before.1,
+        g.window.0,
+        g.window.1,
+        g.hz,
+        mode_text(&nearest),
+        runs.modes
+            .iter()
+            .take(3)
+            .map(|m| format!("{:.1} Hz", m.hz))
+            .collect::<Vec<_>>()
+            .join(", "),
+        g.factor,
+        g.rate,
+        1e3 * FINE_STEP,
+        g_fine.factor,
+        g_fine.rate,
+        g_fine.hz,
+        if fine_settles.holds() {
             "settles"
         } else {
-            "still does not settle"
-        },
-        if settles(&fine) {
-            "settles"
-        } else {
-            "still does not settle"
+            "does not settle"
         }
-    ))
+    );
+    let mode2 = nearest.is_some_and(|(n, _)| n == 2);
+    let linear = grows(&g);
+    let not_sampling = grows(&g_fine).and(!fine_settles);
+    let order = plant()
+        .and_then(|g| g.to_polys())
+        .map_or(0, |(_, den)| den.len().saturating_sub(1));
+    if linear.and(not_sampling).holds() && mode2 {
+        out += &format!(
+            " So it is a linear instability of mode 2, not the saturation (it grows while the \
+             coil is within its limits) or the sampling (it grows at the finer step too). The \
+             paper's G(s) (eq. 15) is of order {order}, one mode: neither its design nor our \
+             linear model sees mode 2. Which property of the real beam keeps its PD stable (more \
+             damping of mode 2 than our stiffness-proportional ζ = {:.3}, the coil's inductance \
+             filtering the drive, or mode 2's shape at the sensors) is not found: the paper \
+             gives no data on mode 2 or the coil.",
+            nearest.map_or(f64::NAN, |(_, m)| m.zeta)
+        );
+    } else {
+        let mut not = Vec::new();
+        if !mode2 {
+            not.push("the oscillation is not nearest to mode 2");
+        }
+        if !linear.holds() {
+            not.push("it does not grow exponentially while the coil is within its limits");
+        }
+        if !not_sampling.holds() {
+            not.push("at the finer step it does not grow, or it settles");
+        }
+        out += &format!(" The cause is not established: {}.", not.join("; "));
+    }
+    Ok(out)
 }
