@@ -413,9 +413,8 @@ fn u_bias(repo: &Path, law: Law) -> Result<f64, ReproduceError> {
         message,
     };
     let text = std::fs::read_to_string(&path).map_err(|e| fail(e.to_string()))?;
-    let doc: toml::Value = text
-        .parse()
-        .map_err(|e: toml::de::Error| fail(e.to_string()))?;
+    let doc: toml::Table =
+        toml::from_str(&text).map_err(|e: toml::de::Error| fail(e.to_string()))?;
     doc.get("controller")
         .and_then(toml::Value::as_array)
         .and_then(|cs| {

@@ -196,9 +196,8 @@ fn values(text: &str) -> Vec<String> {
                 let trimmed = before.trim_end();
                 // "Figs. 6–7", "joints 1 / 2 / 3", "joints 2 and 3": a reference's further
                 // numbers.
-                let listed = trimmed.ends_with('–')
-                    || trimmed.ends_with('/')
-                    || trimmed.ends_with(" and");
+                let listed =
+                    trimmed.ends_with('–') || trimmed.ends_with('/') || trimmed.ends_with(" and");
                 let reference = REFERENCES.iter().any(|w| trimmed.ends_with(w));
                 if !(glued || reference || (listed && !out_is_value(trimmed))) {
                     out.push(chars[start..=i].iter().collect());
