@@ -1,27 +1,31 @@
 //! Recomputation of the papers' frequency-domain and tuning figures: each printed number next to
-//! ours, whether they agree, and — where they do not — what recomputation established as the
-//! reason. `cosim reproduce --design` renders these rows as `docs/reproduction.md`.
+//! ours, whether they agree by the one rule of [`judge`], and — where they do not — what
+//! recomputation established as the reason. `cosim reproduce --design` renders these rows as
+//! `docs/reproduction.md`.
 
+pub mod judge;
 pub mod p000;
 pub mod p001;
 pub mod p002;
 pub mod p003;
 
-use control_math::error::Result;
+pub use judge::{Exception, Outcome, Printed, Status, Verdict};
 use serde::Serialize;
 
-/// Agreement of one printed figure with the recomputed one.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
-pub enum Status {
-    /// Agrees to the printed precision.
-    Match,
-    /// Disagrees; the note gives the reason found by recomputation.
-    Mismatch,
-    /// Cited, not recomputable from the paper (e.g. plant identification from measurements).
-    Cited,
-    /// Not printed in the paper; our value for reference.
-    NotPrinted,
+/// Why a paper's rows could not be computed. A failed computation is an error, never a row
+/// that says *mismatch*.
+#[derive(Debug, thiserror::Error)]
+pub enum DesignError {
+    /// A control-math computation failed.
+    #[error(transparent)]
+    Math(#[from] control_math::error::Error),
+    /// A printed literal in a paper's module does not parse.
+    #[error(transparent)]
+    Literal(#[from] judge::LiteralError),
 }
+
+/// Result of the design rows.
+pub type Result<T> = std::result::Result<T, DesignError>;
 
 /// One figure.
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -34,34 +38,70 @@ pub struct Row {
     pub printed: String,
     /// Recomputed value.
     pub ours: String,
-    /// Agreement.
+    /// Agreement, from the comparison of `printed` with `ours` (or cited / not printed).
     pub status: Status,
-    /// How it was recomputed and, for mismatches, why they differ.
+    /// How it was recomputed and, for mismatches, why they differ; ends with what the
+    /// comparison found (the bound that excluded ours, a condition's residual).
     pub note: String,
 }
 
-pub(crate) fn row(
-    paper: &'static str,
-    item: &str,
-    printed: &str,
-    ours: String,
-    status: Status,
-    note: &str,
-) -> Row {
-    Row {
-        paper,
-        item: item.into(),
-        printed: printed.into(),
-        ours,
-        status,
-        note: note.into(),
+impl Row {
+    /// A printed value compared with ours: the status is the verdict's.
+    pub(crate) fn judged(
+        paper: &'static str,
+        item: &str,
+        printed: &str,
+        ours: String,
+        verdict: &Verdict,
+        note: &str,
+    ) -> Row {
+        let mut note = note.to_owned();
+        for r in verdict.remarks() {
+            if !note.is_empty() {
+                note.push(' ');
+            }
+            note.push_str(r);
+        }
+        Row {
+            paper,
+            item: item.into(),
+            printed: printed.into(),
+            ours,
+            status: Status::from(verdict),
+            note,
+        }
     }
-}
 
-/// True if `ours` rounds to `printed` at the printed number of decimals (`decimals`), with a
-/// half-unit tolerance.
-pub(crate) fn rounds_to(ours: f64, printed: f64, decimals: i32) -> bool {
-    (ours - printed).abs() <= 0.5 * 10f64.powi(-decimals) * (1.0 + 1e-9)
+    /// A value the paper cites from its own measurements: nothing recomputed.
+    pub(crate) fn cited(paper: &'static str, item: &str, printed: &str, note: &str) -> Row {
+        Row {
+            paper,
+            item: item.into(),
+            printed: printed.into(),
+            ours: "cited".into(),
+            status: Status::cited(),
+            note: note.into(),
+        }
+    }
+
+    /// A value the paper does not print: ours, for reference. `context` says what the paper
+    /// prints nearby, or "—".
+    pub(crate) fn not_printed(
+        paper: &'static str,
+        item: &str,
+        context: &str,
+        ours: String,
+        note: &str,
+    ) -> Row {
+        Row {
+            paper,
+            item: item.into(),
+            printed: context.into(),
+            ours,
+            status: Status::not_printed(),
+            note: note.into(),
+        }
+    }
 }
 
 /// Up to 10 significant digits, without float noise (`99.99999999999999` prints as `100`).
@@ -71,8 +111,12 @@ pub(crate) fn num(x: f64) -> String {
     format!("{v}")
 }
 
-pub(crate) fn st(ok: bool) -> Status {
-    if ok { Status::Match } else { Status::Mismatch }
+/// The printed literals of a row, parsed.
+pub(crate) fn printed(lits: &[&'static str]) -> Result<Vec<Printed>> {
+    Ok(lits
+        .iter()
+        .map(|&l| Printed::new(l))
+        .collect::<std::result::Result<_, _>>()?)
 }
 
 /// All rows, paper by paper.

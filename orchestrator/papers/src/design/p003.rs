@@ -1,20 +1,172 @@
 //! Paper 003: FO-PD and PD for the smart beam (eqs. 8–16).
 
-use super::{Row, Status, row, st};
+use super::judge::literals;
+use super::{Printed, Result, Row, Verdict, printed};
 use control_math::catalog::Controller;
-use control_math::design::fopd::{fopd_design, fopd_solve};
-use control_math::design::pd::{pd_design, pd_solve};
-use control_math::error::Result;
-use control_math::margins::{Band, margins};
-use control_math::numeric::all_roots;
+use control_math::design::fopd::{Fopd, fopd_design, fopd_solve};
+use control_math::design::pd::{Pd, pd_design, pd_solve};
+use control_math::margins::{Band, Margins, margins};
+use control_math::poly;
 use control_math::tf::{Tf, phase_derivatives};
 
+/// Eq. 16's FO-PD as printed: k_p, k_d, μ.
+pub const FOPD_PRINTED: [&str; 3] = ["465.9", "1.65", "0.728"];
+/// Eq. 16's PD as printed: k_p, T_d, T_N (`8.7029 · 10^{-4}`).
+pub const PD_PRINTED: [&str; 3] = ["9727.8", "0.0177", "8.7029e-4"];
+/// Sec. 3.2: ω_cg = 250 rad/s, φ_m = 65.
+pub const SPEC_PRINTED: [&str; 2] = ["250", "65"];
+
 /// The beam of eq. 15.
-pub fn plant() -> Result<Tf> {
+pub fn plant() -> control_math::error::Result<Tf> {
     Tf::rational(&[1.245], &[1.0, 1.14, 9025.0])
 }
 
-fn spec_check(name: &str, c: &Controller, g: &Tf) -> Result<Vec<Row>> {
+/// The plant data at ω_cg that the tuning equations take.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Reading {
+    /// ω_cg (rad/s).
+    pub w: f64,
+    /// The phase lead θ = −π + φ_m − ∠G(jω_cg) the controller has to add (rad).
+    pub theta: f64,
+    /// x = −d∠G/dω at ω_cg.
+    pub x: f64,
+    /// |G(jω_cg)|.
+    pub mag: f64,
+}
+
+impl Reading {
+    /// The exact data of the eq. 15 plant.
+    pub fn exact(g: &Tf, w: f64, pm_deg: f64) -> Reading {
+        let d = phase_derivatives(g, w);
+        Reading {
+            w,
+            theta: -std::f64::consts::PI + pm_deg.to_radians() - d[0],
+            x: -d[1],
+            mag: g.freq(w).norm(),
+        }
+    }
+
+    /// The data the printed controllers were computed with, as recomputation established: the
+    /// phase at ω_cg taken as −180° (θ = φ_m) and |G(jω_cg)| read as −92.7 dB.
+    pub fn as_read(g: &Tf, w: f64, pm_deg: f64) -> Reading {
+        Reading {
+            theta: pm_deg.to_radians(),
+            mag: 10f64.powf(-92.7 / 20.0),
+            ..Reading::exact(g, w, pm_deg)
+        }
+    }
+}
+
+/// The phase condition of the PD: eq. 12 as printed (`+z`) or as recomputation gives it (`−z`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum PhaseEq {
+    /// `T_d(ω − zT_Nω²) − T_Nω + z = 0`.
+    Printed12,
+    /// `T_d(ω − zT_Nω²) − T_Nω − z = 0`.
+    Corrected12,
+}
+
+/// The flat-phase condition of the PD: eq. 13, or eq. 14 as printed (without the factor
+/// `(1 + T_d²ω²)(1 + T_N²ω²)` on x).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum FlatEq {
+    /// `T_d/(1 + T_d²ω²) − T_N/(1 + T_N²ω²) = x`.
+    Eq13,
+    /// `T_d²T_Nω² − T_d(1 + T_N²ω²) + T_N + x = 0`.
+    Printed14,
+}
+
+/// Every real solution of a phase and a flat-phase condition, with k_p from the magnitude
+/// condition. In `u = ωT_N`, `v = ωT_d` the phase condition gives `v = (u ∓ z)/(1 − zu)`, and
+/// the flat-phase condition, cleared of denominators, a quartic in `u` whose real roots are all
+/// the solutions (complex roots are none).
+pub fn pd_equations(phase: PhaseEq, flat: FlatEq, r: &Reading) -> Result<Vec<Pd>> {
+    let z = r.theta.tan();
+    let xi = r.x * r.w;
+    let sign = match phase {
+        PhaseEq::Printed12 => 1.0,
+        PhaseEq::Corrected12 => -1.0,
+    };
+    let (u, n, d, one_u2) = ([1.0, 0.0], [1.0, -sign * z], [-z, 1.0], [1.0, 0.0, 1.0]);
+    let (nn, nd, dd) = (poly::mul(&n, &n), poly::mul(&n, &d), poly::mul(&d, &d));
+    let p = match flat {
+        FlatEq::Printed14 => poly::add(
+            &poly::add(
+                &poly::mul(&nn, &u),
+                &poly::scale(&poly::mul(&nd, &one_u2), -1.0),
+            ),
+            &poly::mul(&[1.0, xi], &dd),
+        ),
+        FlatEq::Eq13 => {
+            let sum = poly::add(&dd, &nn);
+            poly::add(
+                &poly::add(
+                    &poly::mul(&nd, &one_u2),
+                    &poly::scale(&poly::mul(&u, &sum), -1.0),
+                ),
+                &poly::scale(&poly::mul(&sum, &one_u2), -xi),
+            )
+        }
+    };
+    let w = r.w;
+    Ok(poly::roots(&p)?
+        .into_iter()
+        .filter(|q| q.im.abs() <= 1e-9 * q.re.abs().max(1.0))
+        .map(|q| q.re)
+        .filter(|&u| (1.0 - z * u).abs() > 1e-12)
+        .map(|u| {
+            let v = (u - sign * z) / (1.0 - z * u);
+            Pd {
+                kp: ((u * u + 1.0) / (v * v + 1.0)).sqrt() / r.mag,
+                td: v / w,
+                tn: u / w,
+            }
+        })
+        .collect())
+}
+
+fn pd_verdict(p: &[Printed], sols: &[Pd]) -> Verdict {
+    Verdict::any(
+        sols.iter()
+            .map(|s| Verdict::judge_each([(&p[0], s.kp), (&p[1], s.td), (&p[2], s.tn)])),
+    )
+}
+
+fn fopd_verdict(p: &[Printed], sols: &[Fopd]) -> Verdict {
+    Verdict::any(
+        sols.iter()
+            .map(|s| Verdict::judge_each([(&p[0], s.kp), (&p[1], s.kd), (&p[2], s.mu)])),
+    )
+}
+
+fn list_pd(sols: &[Pd], digits: usize) -> String {
+    if sols.is_empty() {
+        return "no real solution".into();
+    }
+    sols.iter()
+        .map(|x| {
+            format!(
+                "k_p {:.2}, T_d {:.d$}, T_N {:.e$e}",
+                x.kp,
+                x.td,
+                x.tn,
+                d = digits + 1,
+                e = digits
+            )
+        })
+        .collect::<Vec<_>>()
+        .join("; ")
+}
+
+fn list_fopd(sols: &[Fopd]) -> String {
+    sols.iter()
+        .map(|x| format!("k_p {:.2}, k_d {:.4}, μ {:.5}", x.kp, x.kd, x.mu))
+        .collect::<Vec<_>>()
+        .join("; ")
+}
+
+/// The spec checks of one controller, and its margins for the causes below.
+fn spec_check(name: &str, c: &Controller, g: &Tf) -> Result<(Vec<Row>, Margins)> {
     let l = c.tf()?.series(g.clone());
     let m = margins(
         &l,
@@ -24,159 +176,219 @@ fn spec_check(name: &str, c: &Controller, g: &Tf) -> Result<Vec<Row>> {
             per_decade: 400,
         },
     )?;
+    let p = printed(&SPEC_PRINTED)?;
+    let w = p[0].value();
     let wgc = m.gain_crossover.unwrap_or(f64::NAN);
-    let slope = phase_derivatives(&l, 250.0)[1];
-    let slope_g = phase_derivatives(g, 250.0)[1];
-    Ok(vec![
-        row(
+    let slope = phase_derivatives(&l, w)[1];
+    let slope_g = phase_derivatives(g, w)[1];
+    let rows = vec![
+        Row::judged(
             "003",
-            &format!("eq. 16 {name}: gain crossover"),
-            "250 rad/s",
-            format!("{wgc:.2} rad/s"),
-            st((wgc - 250.0).abs() < 2.5),
+            &format!("eq. 16 {name}: gain crossover (rad/s)"),
+            p[0].literal(),
+            format!("{wgc:.2}"),
+            &Verdict::judge(&p[0], wgc),
             "Root of |L(jω)| = 1.",
         ),
-        row(
+        Row::judged(
             "003",
-            &format!("eq. 16 {name}: phase margin"),
-            "65°",
-            format!("{:.2}°", m.phase_margin_deg),
-            st((m.phase_margin_deg - 65.0).abs() < 0.5),
+            &format!("eq. 16 {name}: phase margin (°)"),
+            p[1].literal(),
+            format!("{:.2}", m.phase_margin_deg),
+            &Verdict::judge(&p[1], m.phase_margin_deg),
             "At the refined crossover.",
         ),
-        row(
+        Row::judged(
             "003",
             &format!("eq. 16 {name}: dφ/dω at 250 rad/s"),
             "0",
-            format!(
-                "{slope:.3e} rad·s ({:.1} % of the plant's {slope_g:.3e})",
-                100.0 * slope / slope_g.abs()
-            ),
-            st(slope.abs() < 0.05 * slope_g.abs()),
-            "Flat-phase condition (eq. 2), judged against the slope it has to cancel.",
+            format!("{slope:.3e} rad·s (plant: {slope_g:.3e})"),
+            &Verdict::cancels(slope, slope_g),
+            "Flat-phase condition (eq. 2), against the plant's phase slope that the controller has to \
+             cancel.",
         ),
-    ])
+    ];
+    Ok((rows, m))
 }
 
 /// Rows of paper 003.
 pub fn rows() -> Result<Vec<Row>> {
     let g = plant()?;
-    let mut r = Vec::new();
+    let (pf, pp, spec) = (
+        printed(&FOPD_PRINTED)?,
+        printed(&PD_PRINTED)?,
+        printed(&SPEC_PRINTED)?,
+    );
+    let (w, pm) = (spec[0].value(), spec[1].value());
     let fopd_p = Controller::Fopd {
-        kp: 465.9,
-        kd: 1.65,
-        mu: 0.728,
+        kp: pf[0].value(),
+        kd: pf[1].value(),
+        mu: pf[2].value(),
     };
     let pd_p = Controller::Pd {
-        kp: 9727.8,
-        td: 0.0177,
-        tn: 8.7029e-4,
+        kp: pp[0].value(),
+        td: pp[1].value(),
+        tn: pp[2].value(),
     };
-    r.extend(spec_check("FO-PD 465.9(1 + 1.65 s^0.728)", &fopd_p, &g)?);
-    r.extend(spec_check(
-        "PD 9727.8(0.0177 s + 1)/(8.7029e-4 s + 1)",
-        &pd_p,
+    let mut r = Vec::new();
+    let (rows_f, m_f) = spec_check("FO-PD 465.9(1 + 1.65 s^0.728)", &fopd_p, &g)?;
+    let (rows_p, m_p) = spec_check("PD 9727.8(0.0177 s + 1)/(8.7029e-4 s + 1)", &pd_p, &g)?;
+    r.extend(rows_f);
+    r.extend(rows_p);
+
+    let exact = Reading::exact(&g, w, pm);
+    let read = Reading::as_read(&g, w, pm);
+    let f = fopd_design(&g, w, pm)?;
+    let p = pd_design(&g, w, pm)?;
+    let f2 = fopd_solve(w, read.theta, read.x, read.mag, pm)?;
+    let p2 = pd_solve(w, read.theta, read.x, read.mag, pm)?;
+    let (vf, vp) = (fopd_verdict(&pf, &f), pd_verdict(&pp, &p));
+    let (vf2, vp2) = (fopd_verdict(&pf, &f2), pd_verdict(&pp, &p2));
+    let explained = vf2.holds() && vp2.holds();
+    let next = if explained {
+        " The cause of the difference is in the next rows."
+    } else {
+        ""
+    };
+    r.push(Row::judged(
+        "003",
+        "eq. 16 FO-PD from eqs. 8–9 (ω_cg 250, PM 65°)",
+        &literals(&pf),
+        list_fopd(&f),
+        &vf,
+        &format!(
+            "Eqs. 8–9 solved exactly with the plant's exact phase and gain at 250 rad/s (μ bracketed on \
+             (2θ/π, 2], Brent).{next}"
+        ),
+    ));
+    r.push(Row::judged(
+        "003",
+        "eq. 16 PD from the corrected eqs. 12–13",
+        &literals(&pp),
+        list_pd(&p, 4),
+        &vp,
+        &format!(
+            "Phase condition with −z (printed eq. 12 has +z), flat-phase eq. 13 (the printed eq. 14 drops \
+             the factor (1+T_d²ω²)(1+T_N²ω²) on x); exact plant data.{next}"
+        ),
+    ));
+    let why = cause(
         &g,
-    )?);
-    let f = fopd_design(&g, 250.0, 65.0)?;
-    let list = f
-        .iter()
-        .map(|x| format!("k_p {:.1}, k_d {:.4}, μ {:.4}", x.kp, x.kd, x.mu))
-        .collect::<Vec<_>>()
-        .join("; ");
-    let ok = f.iter().any(|x| {
-        (x.mu - 0.728).abs() < 0.0005 && (x.kd - 1.65).abs() < 0.005 && (x.kp - 465.9).abs() < 0.05
-    });
-    r.push(row("003", "eq. 16 FO-PD from eqs. 8–9 (ω_cg 250, PM 65°)", "465.9, 1.65, 0.728", list, st(ok),
-        "Eqs. 8–9 solved exactly with the plant's exact phase and gain at 250 rad/s (μ bracketed on (2θ/π, 2], \
-         Brent); the cause of the difference is in the next rows."));
-    let p = pd_design(&g, 250.0, 65.0)?;
-    let list = p
-        .iter()
-        .map(|x| format!("k_p {:.1}, T_d {:.5}, T_N {:.4e}", x.kp, x.td, x.tn))
-        .collect::<Vec<_>>()
-        .join("; ");
-    let ok = p.iter().any(|x| {
-        (x.td - 0.0177).abs() < 5e-5
-            && (x.tn - 8.7029e-4).abs() < 5e-9
-            && (x.kp - 9727.8).abs() < 0.05
-    });
-    r.push(row("003", "eq. 16 PD from the corrected eqs. 12–13", "9727.8, 0.0177, 8.7029e-4", list, st(ok),
-        "Phase condition with −z (printed eq. 12 has +z), flat-phase eq. 13 (the printed eq. 14 drops the factor \
-         (1+T_d²ω²)(1+T_N²ω²) on x); exact plant data, cause of the difference in the next rows."));
-    // What the printed numbers were computed with: plant phase taken as −180° (θ = φ_m) and
-    // |G(j250)| read as −92.7 dB.
-    let d0 = phase_derivatives(&g, 250.0);
-    let mag_read = 10f64.powf(-92.7 / 20.0);
-    let th = 65f64.to_radians();
-    let f2 = fopd_solve(250.0, th, -d0[1], mag_read, 65.0)?;
-    let p2 = pd_solve(250.0, th, -d0[1], mag_read, 65.0)?;
-    let okf = f2.iter().any(|x| {
-        (x.kp - 465.9).abs() < 0.05 && (x.kd - 1.65).abs() < 0.005 && (x.mu - 0.728).abs() < 0.0005
-    });
-    let okp = p2.iter().any(|x| {
-        (x.kp - 9727.8).abs() < 0.05
-            && (x.td - 0.0177).abs() < 5e-5
-            && (x.tn - 8.7029e-4).abs() < 5e-9
-    });
-    let fl = f2
-        .iter()
-        .map(|x| format!("k_p {:.2}, k_d {:.4}, μ {:.5}", x.kp, x.kd, x.mu))
-        .collect::<Vec<_>>()
-        .join("; ");
-    let pl = p2
-        .iter()
-        .map(|x| format!("k_p {:.2}, T_d {:.6}, T_N {:.5e}", x.kp, x.td, x.tn))
-        .collect::<Vec<_>>()
-        .join("; ");
-    let why = "Reason for the two mismatches above, established by recomputation: the printed controllers solve the \
-               same equations with the plant's phase at 250 rad/s taken as exactly −180° (it is −179.695°, so θ = 65° \
-               instead of 64.695°) and |G(j250)| = −92.7 dB (the exact −92.660 dB rounded to 0.1 dB; both k_p are \
-               0.46 % high by the same factor). With these two readings every printed digit is reproduced; the \
-               consequence is the 0.3° PM excess and the crossover above 250 rad/s in the spec checks.";
-    r.push(row(
+        &exact,
+        &read,
+        [&f, &f2],
+        [&p, &p2],
+        [&m_f, &m_p],
+        explained,
+        w,
+    );
+    r.push(Row::judged(
         "003",
         "eq. 16 FO-PD with θ = 65°, |G(j250)| = −92.7 dB",
-        "465.9, 1.65, 0.728",
-        fl,
-        st(okf),
-        why,
+        &literals(&pf),
+        list_fopd(&f2),
+        &vf2,
+        &why,
     ));
-    r.push(row(
+    r.push(Row::judged(
         "003",
         "eq. 16 PD with θ = 65°, |G(j250)| = −92.7 dB",
-        "9727.8, 0.0177, 8.7029e-4",
-        pl,
-        st(okp),
-        why,
+        &literals(&pp),
+        list_pd(&p2, 5),
+        &vp2,
+        &why,
     ));
-    // The printed equations 12 (+z) and 14, taken literally.
-    let d = phase_derivatives(&g, 250.0);
-    let w = 250.0;
-    let theta = -std::f64::consts::PI + 65f64.to_radians() - d[0];
-    let z = theta.tan();
-    let x = -d[1];
-    let td_printed = |tn: f64| (-z + tn * w) / (w - z * tn * w * w);
-    let e14 = |u: f64| {
-        let tn = (1.0 / (z * w)) * u.exp();
-        let td = td_printed(tn);
-        td * td * tn * w * w - td * (1.0 + tn * tn * w * w) + tn + x
+    r.extend(printed_equation_rows(&pp, &read)?);
+    Ok(r)
+}
+
+/// The reason for the mismatches of the exact-data designs, from the numbers that make it.
+#[allow(clippy::too_many_arguments)]
+fn cause(
+    g: &Tf,
+    exact: &Reading,
+    read: &Reading,
+    f: [&[Fopd]; 2],
+    p: [&[Pd]; 2],
+    m: [&Margins; 2],
+    explained: bool,
+    w: f64,
+) -> String {
+    let phase = phase_derivatives(g, w)[0].to_degrees();
+    let db = 20.0 * exact.mag.log10();
+    let first = |a: Option<f64>, b: Option<f64>| match (a, b) {
+        (Some(a), Some(b)) => 100.0 * (a / b - 1.0),
+        _ => f64::NAN,
     };
-    let us: Vec<f64> = (0..=4000)
-        .map(|i| (1e-12f64).ln() * (1.0 - i as f64 / 4000.0) - 1e-12)
-        .collect();
-    let lit: Vec<String> = all_roots(&e14, &us)
-        .into_iter()
-        .map(|u| (1.0 / (z * w)) * u.exp())
-        .filter(|&tn| tn > 0.0 && td_printed(tn) > tn)
-        .map(|tn| format!("T_d {:.4e}, T_N {:.4e}", td_printed(tn), tn))
-        .collect();
-    let lit = if lit.is_empty() {
-        "no solution with 0 < T_N < T_d".to_string()
+    let kf = first(f[1].first().map(|x| x.kp), f[0].first().map(|x| x.kp));
+    let kp = first(p[1].first().map(|x| x.kp), p[0].first().map(|x| x.kp));
+    let readings = format!(
+        "the plant's phase at {w} rad/s taken as exactly −180° (it is {phase:.3}°, so θ = {:.3}° instead of \
+         {:.3}°) and |G(j{w})| = −92.7 dB (the exact {db:.3} dB rounded to 0.1 dB; the k_p are {kf:.2} % \
+         (FO-PD) and {kp:.2} % (PD) above those of the exact data)",
+        read.theta.to_degrees(),
+        exact.theta.to_degrees(),
+    );
+    let pm = read.theta.to_degrees();
+    if explained {
+        format!(
+            "Reason for the two mismatches above, established by recomputation: the printed controllers \
+             solve the same equations with {readings}. With these two readings every printed digit is \
+             reproduced; the consequence is the PM excess of {:.2}° (FO-PD) and {:.2}° (PD) and the \
+             crossovers at {:.2} and {:.2} rad/s in the spec checks.",
+            m[0].phase_margin_deg - pm,
+            m[1].phase_margin_deg - pm,
+            m[0].gain_crossover.unwrap_or(f64::NAN),
+            m[1].gain_crossover.unwrap_or(f64::NAN),
+        )
     } else {
-        lit.join("; ")
-    };
-    r.push(row("003", "eqs. 12 and 14 as printed", "(should give eq. 16's PD)", lit, Status::Mismatch,
-        "Taken literally the printed equations do not yield the printed PD; the corrected ones do (rows above)."));
+        format!(
+            "The same equations solved with {readings} do not reproduce every printed digit: the cause of \
+             the mismatches above is not established."
+        )
+    }
+}
+
+/// The printed eqs. 12 and 14, and each with the other corrected, solved with the plant data
+/// that reproduce the printed PD through the corrected pair: which printed equation is wrong.
+fn printed_equation_rows(pp: &[Printed], read: &Reading) -> Result<Vec<Row>> {
+    let cases = [
+        (
+            "eqs. 12 and 14 as printed",
+            PhaseEq::Printed12,
+            FlatEq::Printed14,
+        ),
+        (
+            "eq. 12 as printed (+z) with eq. 13",
+            PhaseEq::Printed12,
+            FlatEq::Eq13,
+        ),
+        (
+            "eq. 12 corrected (−z) with eq. 14 as printed",
+            PhaseEq::Corrected12,
+            FlatEq::Printed14,
+        ),
+    ];
+    let mut r = Vec::new();
+    for (item, phase, flat) in cases {
+        let sols = pd_equations(phase, flat, read)?;
+        let v = pd_verdict(pp, &sols);
+        let outcome = if v.holds() {
+            "yield eq. 16's PD"
+        } else {
+            "do not yield eq. 16's PD"
+        };
+        r.push(Row::judged(
+            "003",
+            &format!("{item}, θ = 65°, |G(j250)| = −92.7 dB"),
+            &format!("{} (eq. 16)", literals(pp)),
+            list_pd(&sols, 4),
+            &v,
+            &format!(
+                "All real solutions of the two equations (a quartic in ωT_N), with the plant readings that \
+                 reproduce eq. 16 through the corrected eqs. 12–13: taken this way the equations {outcome}."
+            ),
+        ));
+    }
     Ok(r)
 }

@@ -1,5 +1,6 @@
-//! The integration tests of this crate, in one test binary (one link instead of 2): one
+//! The integration tests of this crate, in one test binary (one link instead of 3): one
 //! module per concern.
 
 mod papers;
 mod stability;
+mod verdicts;
