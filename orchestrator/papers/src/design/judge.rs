@@ -167,7 +167,7 @@ impl Verdict {
                     "{} ± {} excludes {}; read to its leading digits ({} ± {}) it would match.",
                     printed.literal,
                     short(printed.half_unit),
-                    short(ours),
+                    beside(ours, printed.half_unit),
                     printed.literal,
                     short(h)
                 ),
@@ -175,7 +175,7 @@ impl Verdict {
                     "{} ± {} excludes {}.",
                     printed.literal,
                     short(printed.half_unit),
-                    short(ours)
+                    beside(ours, printed.half_unit)
                 ),
             });
         }
@@ -234,6 +234,7 @@ impl Verdict {
         let remarks = match (holds, vs.len()) {
             (true, _) => Vec::new(),
             (false, 0) => vec!["No computed solution to compare with the printed values.".into()],
+            (false, 1) => vec!["The computed solution does not match every printed value.".into()],
             (false, n) => vec![format!(
                 "None of the {n} computed solutions matches every printed value."
             )],
@@ -250,6 +251,16 @@ impl Verdict {
     pub fn remarks(&self) -> &[String] {
         &self.remarks
     }
+}
+
+/// Ours beside a printed literal: one decimal more than the literal's precision, so that the
+/// digit that excludes it shows.
+fn beside(ours: f64, half_unit: f64) -> String {
+    if !ours.is_finite() {
+        return short(ours);
+    }
+    let decimals = (-half_unit.log10()).ceil().max(0.0);
+    format!("{ours:.*}", decimals as usize)
 }
 
 /// A number in the remarks: 4 significant digits, without float noise.

@@ -303,29 +303,22 @@ pub fn rows() -> Result<Vec<Row>> {
 }
 
 /// The reason for the mismatches of the exact-data designs, from the numbers that make it.
-#[allow(clippy::too_many_arguments)]
 fn cause(
     g: &Tf,
     exact: &Reading,
     read: &Reading,
-    f: [&[Fopd]; 2],
-    p: [&[Pd]; 2],
     m: [&Margins; 2],
     explained: bool,
     w: f64,
 ) -> String {
     let phase = phase_derivatives(g, w)[0].to_degrees();
     let db = 20.0 * exact.mag.log10();
-    let first = |a: Option<f64>, b: Option<f64>| match (a, b) {
-        (Some(a), Some(b)) => 100.0 * (a / b - 1.0),
-        _ => f64::NAN,
-    };
-    let kf = first(f[1].first().map(|x| x.kp), f[0].first().map(|x| x.kp));
-    let kp = first(p[1].first().map(|x| x.kp), p[0].first().map(|x| x.kp));
+    // k_p ∝ 1/|G(jω_cg)| in both designs: the magnitude reading alone scales them by this.
+    let raised = 100.0 * (exact.mag / read.mag - 1.0);
     let readings = format!(
         "the plant's phase at {w} rad/s taken as exactly −180° (it is {phase:.3}°, so θ = {:.3}° instead of \
-         {:.3}°) and |G(j{w})| = −92.7 dB (the exact {db:.3} dB rounded to 0.1 dB; the k_p are {kf:.2} % \
-         (FO-PD) and {kp:.2} % (PD) above those of the exact data)",
+         {:.3}°) and |G(j{w})| = −92.7 dB (the exact {db:.3} dB rounded to 0.1 dB, which alone raises both \
+         k_p by {raised:.2} %, as k_p ∝ 1/|G|)",
         read.theta.to_degrees(),
         exact.theta.to_degrees(),
     );
