@@ -876,6 +876,29 @@ struct Growth {
     rate: f64,
     /// The amplitude's last cycle over its first.
     factor: f64,
+    /// Whole periods in the window (the fit needs at least 3).
+    periods: usize,
+}
+
+impl Growth {
+    /// Whether the window holds enough periods for the fit.
+    fn measurable(&self) -> bool {
+        self.rate.is_finite() && self.factor.is_finite()
+    }
+
+    /// "grows ×F at σ = R 1/s", or why the window cannot tell.
+    fn text(&self) -> String {
+        if self.measurable() {
+            format!("grows ×{:.0} at σ = {:.0} 1/s", self.factor, self.rate)
+        } else {
+            format!(
+                "cannot be measured: the window holds {} whole period{} (the fit needs \
+                 {FIT_PERIODS})",
+                self.periods,
+                if self.periods == 1 { "" } else { "s" }
+            )
+        }
+    }
 }
 
 /// How coil 1's oscillation grows from the start of `tr` until the coil first reaches one of
@@ -920,12 +943,17 @@ fn growth(tr: &Trace, hz_guess: f64) -> Growth {
         hz,
         rate,
         factor,
+        periods: amp.len(),
     }
 }
 
-/// The slope σ of the least-squares line through (t, ln a) [1/s] (NaN with fewer than 3).
+/// Periods a growth fit needs at least.
+const FIT_PERIODS: usize = 3;
+
+/// The slope σ of the least-squares line through (t, ln a) [1/s] (NaN with fewer than
+/// [`FIT_PERIODS`] points).
 fn log_slope(points: &[(f64, f64)]) -> f64 {
-    if points.len() < 3 {
+    if points.len() < FIT_PERIODS {
         return f64::NAN;
     }
     let n = points.len() as f64;
@@ -987,25 +1015,26 @@ fn pd_instability(repo: &Path, runs: &Runs) -> Result<String, ReproduceError> {
     )?;
     let fine_settles = hit(&fine).m.settled;
     let (g, g_fine) = (growth(pd_tip, cycle), growth(&fine, cycle));
-    let nearest = nearest_mode(&runs.modes, g.hz);
+    let nearest = nearest_mode(&runs.modes, cycle);
     let mode_text = |m: &Option<(usize, Mode)>| {
         m.map_or_else(
             || "no mode".into(),
             |(n, m)| format!("mode {n} ({:.1} Hz, ζ = {:.3})", m.hz, m.zeta),
         )
     };
+    let window_text = |g: &Growth| {
+        if g.measurable() {
+            format!("it oscillates at {:.0} Hz and {}", g.hz, g.text())
+        } else {
+            format!("its growth {}", g.text())
+        }
+    };
     let mut out = format!(
         " Rerun and measured (PD on the tip sensor): the loop oscillates at {cycle:.0} Hz after \
-         the hit, with coil 1 swinging over {:.2}–{:.2} V already before it. From the start of \
-         the run until coil 1 first reaches a limit ({:.3}–{:.3} s) the oscillation is at \
-         {:.0} Hz, nearest to our beam's {} (MuJoCo's modes at rest: {}), and grows ×{:.0} at \
-         σ = {:.0} 1/s; at a {} ms communication step it grows ×{:.0} at σ = {:.0} 1/s at \
-         {:.0} Hz and {} after the hit.",
-        before.0,
-        before.1,
-        g.window.0,
-        g.window.1,
-        g.hz,
+         the hit, nearest to our beam's {} (MuJoCo's modes at rest: {}), with coil 1 swinging \
+         over {:.2}–{:.2} V already before it. From the start of the run until coil 1 first \
+         reaches a limit ({:.3}–{:.3} s) {}; at a {} ms communication step {}, and it {} after \
+         the hit.",
         mode_text(&nearest),
         runs.modes
             .iter()
@@ -1013,12 +1042,13 @@ fn pd_instability(repo: &Path, runs: &Runs) -> Result<String, ReproduceError> {
             .map(|m| format!("{:.1} Hz", m.hz))
             .collect::<Vec<_>>()
             .join(", "),
-        g.factor,
-        g.rate,
+        before.0,
+        before.1,
+        g.window.0,
+        g.window.1,
+        window_text(&g),
         1e3 * FINE_STEP,
-        g_fine.factor,
-        g_fine.rate,
-        g_fine.hz,
+        window_text(&g_fine),
         if fine_settles.holds() {
             "settles"
         } else {
@@ -1047,10 +1077,15 @@ fn pd_instability(repo: &Path, runs: &Runs) -> Result<String, ReproduceError> {
         if !mode2 {
             not.push("the oscillation is not nearest to mode 2");
         }
-        if !linear.holds() {
+        if !g.measurable() {
+            not.push(
+                "whether it grows while the coil is within its limits cannot be measured \
+                 (coil 1 reaches a limit within the first periods)",
+            );
+        } else if !linear.holds() {
             not.push("it does not grow exponentially while the coil is within its limits");
         }
-        if !not_sampling.holds() {
+        if g_fine.measurable() && !not_sampling.holds() {
             not.push("at the finer step it does not grow, or it settles");
         }
         out += &format!(" The cause is not established: {}.", not.join("; "));
