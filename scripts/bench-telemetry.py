@@ -286,7 +286,7 @@ def main():
         serve_clients(a.serve_clients, a.ws_port)
         return
     if not Path(a.cosim).exists():
-        sys.exit(f"{a.cosim} is missing: build it with `cargo build --release -p orchestrator`")
+        sys.exit(f"{a.cosim} is missing: build it with `cargo build --release -p cosim --bin cosim`")
     variants = {"off": "off", "zenoh": "Zenoh", "mcap": "Zenoh + MCAP", "ws": "Zenoh + MCAP + WebSocket client"}
     times: dict[str, list[float]] = {v: [] for v in variants}
     with tempfile.TemporaryDirectory() as d:

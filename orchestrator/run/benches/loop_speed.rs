@@ -8,7 +8,7 @@
 //! the metrics' passes or the SVG after the loop). Reports steps/s and the ratio to the
 //! baseline; the architecture's target is ≥ 0.8 for the engine.
 //!
-//! Run: `cargo bench -p orchestrator --bench loop_speed` (needs `cargo fmu` first).
+//! Run: `cargo bench -p cosim-run --bench loop_speed` (needs `cargo fmu` first).
 
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
