@@ -137,7 +137,7 @@ def main() -> int:
         if not (FMU_DIR / f"{f}.fmu").is_file():
             sys.exit(f"bench-ssp: target/fmu/{f}.fmu is missing: run `cargo fmu`")
     if not args.cosim.is_file():
-        sys.exit(f"bench-ssp: {args.cosim} is missing: run `cargo build --release -p orchestrator`")
+        sys.exit(f"bench-ssp: {args.cosim} is missing: run `cargo build --release -p cosim --bin cosim`")
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)
         crane = tmp / "crane_pi.ssp"
