@@ -272,16 +272,7 @@ pub fn rows() -> Result<Vec<Row>> {
              the factor (1+T_d²ω²)(1+T_N²ω²) on x); exact plant data.{next}"
         ),
     ));
-    let why = cause(
-        &g,
-        &exact,
-        &read,
-        [&f, &f2],
-        [&p, &p2],
-        [&m_f, &m_p],
-        explained,
-        w,
-    );
+    let why = cause(&g, &exact, &read, [&m_f, &m_p], explained, w);
     r.push(Row::judged(
         "003",
         "eq. 16 FO-PD with θ = 65°, |G(j250)| = −92.7 dB",
