@@ -185,7 +185,7 @@ impl Table {
             .context("no outcome column")?;
         let keys: Vec<String> = head[1..outcome].iter().map(|s| (*s).to_owned()).collect();
         let figure_columns = &head[outcome + 1..];
-        if figure_columns.len() % FIGURES.len() != 0 {
+        if !figure_columns.len().is_multiple_of(FIGURES.len()) {
             bail!("{} figure columns", figure_columns.len());
         }
         let suffix = format!(" {}", FIGURES[0]);
