@@ -29,40 +29,65 @@ setup_log=$(mktemp)
 setup_pid=$!
 cargo fmu
 stage "FMUs built (target/fmu)"
-# Builds every test binary, and target/$out_dir/cosim and the examples, which the Python tests
-# drive.
+# Builds every test binary, target/$out_dir/cosim and the examples, which the Python tests
+# drive, and the benchmarks (built, so they cannot rot, and linted under CI's clippy wrapper;
+# they are not run here): one cargo build, so the bench binaries fill the cores while the last
+# test binaries link.
 nextest=0
 cargo nextest --version >/dev/null 2>&1 && nextest=1
 if (( nextest )); then
-  cargo nextest run --workspace --cargo-profile "$profile" --no-run
+  cargo nextest run --workspace --cargo-profile "$profile" --no-run --all-targets
 else
-  cargo test --workspace --profile "$profile" --no-run --quiet
+  cargo test --workspace --profile "$profile" --no-run --quiet --all-targets
 fi
-stage "tests built"
+stage "tests and benchmarks built"
 status=0
 wait "$setup_pid" || status=$?
 cat "$setup_log" >&2
 rm -f "$setup_log"
 (( status == 0 )) || { echo "test: the set-up failed (above)" >&2; exit "$status"; }
 stage "set-up done (Debian packages, Python venv)"
-# The closing line counts the tests.
-if (( nextest )); then
-  cargo nextest run --workspace --cargo-profile "$profile" --no-fail-fast \
-    --status-level fail --final-status-level slow
-else
-  echo "test: cargo-nextest is not installed; running cargo test" >&2
-  log=$(mktemp)
-  cargo test --workspace --profile "$profile" --quiet 2>&1 | tee "$log"
-  awk '/^test result:/ { for (i = 1; i <= NF; i++) if ($(i+1) ~ /^(passed|failed|ignored);?$/) n[$(i+1)] += $i }
-       END { printf "Summary: %d tests run: %d passed, %d failed, %d ignored\n",
-             n["passed;"] + n["failed;"], n["passed;"], n["failed;"], n["ignored;"] }' "$log"
-  rm -f "$log"
-fi
-stage "Rust tests passed"
+# The Rust tests; the closing line counts them.
+rust_tests() {
+  if (( nextest )); then
+    cargo nextest run --workspace --cargo-profile "$profile" --no-fail-fast \
+      --status-level fail --final-status-level slow
+  else
+    echo "test: cargo-nextest is not installed; running cargo test"
+    local log
+    log=$(mktemp)
+    local status=0
+    cargo test --workspace --profile "$profile" --quiet 2>&1 | tee "$log" || status=$?
+    awk '/^test result:/ { for (i = 1; i <= NF; i++) if ($(i+1) ~ /^(passed|failed|ignored);?$/) n[$(i+1)] += $i }
+         END { printf "Summary: %d tests run: %d passed, %d failed, %d ignored\n",
+               n["passed;"] + n["failed;"], n["passed;"], n["failed;"], n["ignored;"] }' "$log"
+    rm -f "$log"
+    return "$status"
+  fi
+}
+# The Rust tests and the Python cross-checks run side by side: both spend much of their time
+# waiting (on child processes, sockets, FMPy's and libcosim's single-threaded runs), so neither
+# keeps both cores busy alone. Each writes its own log, printed whole when both are done.
+rust_log=$(mktemp)
+python_log=$(mktemp)
+rust_tests >"$rust_log" 2>&1 &
+rust_pid=$!
+# Two workers (pytest-xdist); tests/python/conftest.py gives each worker its own ports.
+COSIM_BIN="$target/$out_dir/cosim" .venv/bin/python -m pytest -q -n 2 tests/python >"$python_log" 2>&1 &
+python_pid=$!
+rust_status=0
+python_status=0
+wait "$rust_pid" || rust_status=$?
+wait "$python_pid" || python_status=$?
+echo "test: --- Rust tests ---" >&2
+cat "$rust_log" >&2
+echo "test: --- Python cross-checks (FMPy, libcosimpy, fmutool, xmllint, python-control, MuJoCo, eclipse-zenoh) ---" >&2
+cat "$python_log" >&2
+rm -f "$rust_log" "$python_log"
+(( rust_status == 0 )) || { echo "test: Rust tests failed (above)" >&2; exit "$rust_status"; }
+(( python_status == 0 )) || { echo "test: Python cross-checks failed (above)" >&2; exit "$python_status"; }
+stage "Rust tests and Python cross-checks passed"
 cargo test --workspace --profile "$profile" --doc --quiet
 stage "doctests passed"
 COSIM_MEMCHECK_NO_BUILD=1 bash scripts/memcheck.sh
 stage "C API clean under valgrind memcheck (fuzz, state machine, behaviour, limits, sources)"
-# Two workers (pytest-xdist); tests/python/conftest.py gives each worker its own ports.
-COSIM_BIN="$target/$out_dir/cosim" .venv/bin/python -m pytest -q -n 2 tests/python
-stage "Python cross-checks passed (FMPy, libcosimpy, fmutool, xmllint, python-control, MuJoCo, eclipse-zenoh)"
