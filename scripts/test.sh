@@ -35,11 +35,12 @@ stage "FMUs built (target/fmu)"
 # test binaries link.
 nextest=0
 cargo nextest --version >/dev/null 2>&1 && nextest=1
-if (( nextest )); then
-  cargo nextest run --workspace --cargo-profile "$profile" --no-run --all-targets
-else
-  cargo test --workspace --profile "$profile" --no-run --quiet --all-targets
-fi
+# `cargo test --no-run`, not `cargo nextest run --no-run`: nextest lists the tests of every
+# binary it builds, and listing runs a bench binary (harness = false) whole. The second build
+# adds the examples, as programs (`--examples` would build them as tests): with it, every unit
+# the test runs below ask cargo for is built, so they start at once.
+cargo test --workspace --profile "$profile" --no-run --quiet --lib --bins --tests --benches
+cargo test --workspace --profile "$profile" --no-run --quiet
 stage "tests and benchmarks built"
 status=0
 wait "$setup_pid" || status=$?

@@ -20,6 +20,7 @@ use std::process::Command;
 /// The layers, lowest first: a workspace crate may depend (normal, build or dev) only on crates
 /// earlier in this table. Crates that do not exist (yet) are allowed.
 const LAYERS: &[&str] = &[
+    "workspace-hack",
     "fmi2-abi",
     "fmi2-export",
     "control-math",
@@ -71,7 +72,6 @@ fn host_triple() -> String {
 }
 
 fn metadata(no_deps: bool) -> serde_json::Value {
-    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
     let mut args: Vec<String> = ["metadata", "--format-version", "1", "--offline"]
         .map(String::from)
         .into();
@@ -83,23 +83,29 @@ fn metadata(no_deps: bool) -> serde_json::Value {
         args.push("--filter-platform".into());
         args.push(host_triple());
     }
+    serde_json::from_slice(&cargo_stdout(&args)).expect("metadata is JSON")
+}
+
+/// What `cargo <args>`, run in the tests' package, prints; it must succeed.
+pub(crate) fn cargo_stdout(args: &[impl AsRef<std::ffi::OsStr> + std::fmt::Debug]) -> Vec<u8> {
+    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
     let out = Command::new(cargo)
         .args(args)
         .current_dir(env!("CARGO_MANIFEST_DIR"))
         .output()
-        .expect("cargo metadata runs");
+        .expect("cargo runs");
     assert!(
         out.status.success(),
-        "{}",
+        "cargo {args:?}: {}",
         String::from_utf8_lossy(&out.stderr)
     );
-    serde_json::from_slice(&out.stdout).expect("metadata is JSON")
+    out.stdout
 }
 
 /// One workspace member, as far as these rules look at it.
 #[derive(Debug)]
 pub(crate) struct Member {
-    name: String,
+    pub(crate) name: String,
     /// The folder of its Cargo.toml.
     pub(crate) dir: PathBuf,
     /// (dependency name, kind: "normal", "build" or "dev").
@@ -109,6 +115,13 @@ pub(crate) struct Member {
 }
 
 impl Member {
+    /// Whether it names `name` among its normal (not build or dev) dependencies.
+    pub(crate) fn has_normal_dependency(&self, name: &str) -> bool {
+        self.deps
+            .iter()
+            .any(|(n, kind)| n == name && kind == "normal")
+    }
+
     fn is_library(&self) -> bool {
         ["lib", "rlib", "cdylib", "dylib", "staticlib", "proc-macro"]
             .iter()

@@ -9,3 +9,4 @@ mod scenario_digests;
 mod session;
 mod systems;
 mod test_rules;
+mod unified_features;
