@@ -8,8 +8,11 @@ bash scripts/setup-mujoco.sh
 echo "demo: building the controller and plant FMUs (target/fmu/*.fmu) and cosim;" >&2
 echo "demo: the first build compiles the workspace in release mode (a few minutes on 2 cores)," >&2
 echo "demo: later runs take seconds. Cargo shows its progress below." >&2
-cargo build --release -p fmu-build -p controller-fmu -p plant-fmu -p cosim
+# `cosim` without its `zenoh` feature: zenoh's ~150 crates are most of a fresh build's time, and
+# the demo does not publish telemetry (it says so when it runs). `cargo build --release -p cosim`
+# builds the whole command, with `cosim watch` and the run's telemetry.
+cargo build --release -p fmu-build -p controller-fmu -p plant-fmu -p cosim --no-default-features
 cargo fmu
-cargo build --release --quiet -p cosim --bin cosim
+cargo build --release --quiet -p cosim --bin cosim --no-default-features
 ./target/release/cosim run scenarios/crane_pi.toml --out results/crane_pi "$@"
 echo "demo: done. Open results/crane_pi/plot.svg for the plot; signals.csv and run.json hold the data."

@@ -42,6 +42,12 @@ cargo nextest --version >/dev/null 2>&1 && nextest=1
 cargo test --workspace --profile "$profile" --no-run --quiet --lib --bins --tests --benches
 cargo test --workspace --profile "$profile" --no-run --quiet
 stage "tests and benchmarks built"
+# `cosim` without Zenoh, as scripts/demo.sh builds it, into target/lean/ (its own artifact
+# folder, so target/$out_dir/cosim stays the whole command), on the dependencies built above:
+# tests/python/test_lean_cosim.py checks it.
+CARGO_BUILD_BUILD_DIR=$target CARGO_TARGET_DIR=$target/lean \
+  cargo build --profile "$profile" --quiet -p cosim --bin cosim --no-default-features
+stage "cosim without Zenoh built (target/lean)"
 status=0
 wait "$setup_pid" || status=$?
 cat "$setup_log" >&2

@@ -1,11 +1,17 @@
 //! `cosim watch`: subscribe to a running (or starting) `cosim run` over Zenoh and print its
 //! signals as they arrive.
 
+#[cfg(feature = "zenoh")]
 use std::sync::mpsc;
+#[cfg(feature = "zenoh")]
 use std::time::{Duration, Instant};
 
-use anyhow::{Result, anyhow};
+use anyhow::Result;
+#[cfg(feature = "zenoh")]
+use anyhow::anyhow;
+#[cfg(feature = "zenoh")]
 use cosim_live::watch::{Message, Watcher};
+#[cfg(feature = "zenoh")]
 use cosim_scenario::TelemetrySection;
 
 /// Arguments of `cosim watch`.
@@ -37,6 +43,19 @@ pub struct Args {
     pub timeout: f64,
 }
 
+/// Built without Zenoh (the `zenoh` feature off, as scripts/demo.sh builds `cosim`), there is
+/// nothing to subscribe with: says how to build it in.
+#[cfg(not(feature = "zenoh"))]
+pub fn run(args: Args) -> Result<()> {
+    anyhow::bail!(
+        "cosim watch {}: this cosim was built without Zenoh (scripts/demo.sh builds it so, to \
+         build faster); build it with Zenoh with `cargo build --release -p cosim` and run \
+         target/release/cosim watch again",
+        args.run
+    )
+}
+
+#[cfg(feature = "zenoh")]
 pub fn run(args: Args) -> Result<()> {
     let cfg = TelemetrySection {
         listen: args.listen.clone(),
@@ -117,6 +136,7 @@ pub fn run(args: Args) -> Result<()> {
 }
 
 /// Prints the header line for the chosen signals and returns it with their frame positions.
+#[cfg(feature = "zenoh")]
 fn print_header(meta: &serde_json::Value, args: &Args) -> Result<(Vec<String>, Vec<usize>)> {
     let all: Vec<(String, String)> = meta["signals"]
         .as_array()

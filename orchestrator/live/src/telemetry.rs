@@ -33,8 +33,7 @@ use cosim_core::observer::RecordingError;
 use cosim_outputs::rows::{BlockSink, FlushPolicy, RowThread};
 use cosim_scenario::TelemetrySection;
 
-/// Encoding schema of the frame payload; bump when the layout changes.
-pub const FRAME_SCHEMA: &str = "cosim-frame-v1";
+pub use crate::FRAME_SCHEMA;
 
 /// Why telemetry could not start or close; each message starts with `telemetry:`.
 #[derive(Debug, thiserror::Error)]

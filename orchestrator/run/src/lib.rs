@@ -18,7 +18,10 @@ use cosim_core::observer::{Observer, Outcome, Pacer, RecordingError};
 use cosim_core::system::model::{Algorithm, ComponentKind, System};
 use cosim_core::{FmuCache, Session};
 use cosim_live::foxglove::FoxgloveLive;
+#[cfg(feature = "zenoh")]
 use cosim_live::telemetry::{Telemetry, TelemetryError};
+#[cfg(not(feature = "zenoh"))]
+mod no_zenoh;
 use cosim_outputs::channels::RunChannels;
 use cosim_outputs::csv::CsvWriter;
 use cosim_outputs::mcap::McapRecorder;
@@ -26,6 +29,8 @@ use cosim_outputs::metrics::MetricSpec;
 use cosim_outputs::metrics::{MetricsRecorder, StepMetrics, metric_specs, step_metrics};
 use cosim_outputs::plot::{Curve, Panel, PlotRecorder};
 use cosim_scenario::{Scenario, TelemetrySection};
+#[cfg(not(feature = "zenoh"))]
+use no_zenoh::{Telemetry, close_telemetry, start_telemetry};
 
 /// Why a run could not start, or its results could not be written. A run that started and
 /// then failed is not one of these: its error is [`RunReport::outcome`], next to what it
@@ -50,6 +55,7 @@ pub enum RunError {
     },
     #[error(transparent)]
     Engine(#[from] EngineError),
+    #[cfg(feature = "zenoh")]
     #[error(transparent)]
     Telemetry(#[from] TelemetryError),
     #[error(transparent)]
@@ -311,6 +317,7 @@ fn note_unconnected(job: &Job, engine: &Engine) {
 /// Starts publishing over Zenoh when the job asks for it, and waits for a subscriber until
 /// `deadline`: a watcher started with the run sees it from its first step. None by then is a
 /// warning, not an error (nor is a stop request, which ends the wait).
+#[cfg(feature = "zenoh")]
 fn start_telemetry(
     job: &Job,
     opts: &RunOptions,
@@ -482,19 +489,8 @@ fn finish_run(
             profile: profile.as_ref(),
         },
     )?;
-    if let Some(mut t) = rec.telemetry {
-        t.flush();
-        let dropped = t.dropped();
-        if dropped > 0 {
-            eprintln!(
-                "cosim: warning: telemetry: {dropped} of {rows} frames were not published (the \
-                 publishing thread lagged); signals.csv has every row"
-            );
-        }
-        t.status(&serde_json::json!({
-            "state": state, "metrics": metrics, "rows": rows, "dropped_frames": dropped
-        }));
-        t.close()?;
+    if let Some(t) = rec.telemetry {
+        close_telemetry(t, state, &metrics, rows)?;
     }
     let foxglove = rec
         .live
@@ -514,6 +510,30 @@ fn finish_run(
         foxglove,
         plot_data: rec.plotter,
     })
+}
+
+/// Flushes the telemetry, warns of the frames it could not publish, puts the run's last status
+/// and closes the session.
+#[cfg(feature = "zenoh")]
+fn close_telemetry(
+    mut t: Telemetry,
+    state: &str,
+    metrics: &[StepMetrics],
+    rows: u64,
+) -> Result<(), RunError> {
+    t.flush();
+    let dropped = t.dropped();
+    if dropped > 0 {
+        eprintln!(
+            "cosim: warning: telemetry: {dropped} of {rows} frames were not published (the \
+             publishing thread lagged); signals.csv has every row"
+        );
+    }
+    t.status(&serde_json::json!({
+        "state": state, "metrics": metrics, "rows": rows, "dropped_frames": dropped
+    }));
+    t.close()?;
+    Ok(())
 }
 
 /// What `run.json`'s keys hold, in the form they were always written in: serde_json's `Value`
@@ -555,7 +575,7 @@ impl<'a> RunMeta<'a> {
             components: engine.components(),
             description: &job.description,
             frame: Frame {
-                encoding: cosim_live::telemetry::FRAME_SCHEMA,
+                encoding: cosim_live::FRAME_SCHEMA,
                 layout: "u64 LE step index, then f64 LE per signal in `signals` order",
             },
             name: &job.name,
@@ -736,7 +756,7 @@ mod tests {
             "stepping_order": meta.stepping_order,
             "signals": meta.signals,
             "frame": {
-                "encoding": cosim_live::telemetry::FRAME_SCHEMA,
+                "encoding": cosim_live::FRAME_SCHEMA,
                 "layout": "u64 LE step index, then f64 LE per signal in `signals` order",
             },
         });
@@ -803,7 +823,7 @@ mod tests {
             components: &components,
             description: "a \"quoted\" description",
             frame: Frame {
-                encoding: cosim_live::telemetry::FRAME_SCHEMA,
+                encoding: cosim_live::FRAME_SCHEMA,
                 layout: "u64 LE step index, then f64 LE per signal in `signals` order",
             },
             name: "crane_pi",

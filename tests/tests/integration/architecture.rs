@@ -758,12 +758,18 @@ fn the_core_stays_light() {
         .find(|(id, name)| **name == "cosim-core" && nodes.contains_key(**id))
         .map(|(id, _)| *id)
         .expect("cosim-core is in the workspace");
-    // Breadth first, keeping how each crate was reached, for the report.
+    // Breadth first, keeping how each crate was reached, for the report. Not through
+    // workspace-hack: it only pins features, and pulls in tokio and the like only for a build
+    // whose crates enable its `orchestrator` feature (`cosim`), never for the core's own.
+    let hack = name_of
+        .iter()
+        .find(|(_, name)| **name == "workspace-hack")
+        .map(|(id, _)| *id);
     let mut via: HashMap<&str, &str> = HashMap::new();
     let mut queue = std::collections::VecDeque::from([core]);
     while let Some(id) = queue.pop_front() {
         for dep in nodes.get(id).into_iter().flatten() {
-            if *dep != core && !via.contains_key(dep) {
+            if *dep != core && Some(*dep) != hack && !via.contains_key(dep) {
                 via.insert(dep, id);
                 queue.push_back(dep);
             }
@@ -790,7 +796,7 @@ fn the_core_stays_light() {
         }
     }
     for m in &ws {
-        if NETWORK_CRATES.contains(&m.name.as_str()) {
+        if NETWORK_CRATES.contains(&m.name.as_str()) || m.name == "workspace-hack" {
             continue;
         }
         for (dep, kind) in &m.deps {

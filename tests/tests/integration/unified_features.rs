@@ -36,7 +36,7 @@ const SELECTIONS: &[(&str, &[&str])] = &[
         &["-p", "controller-fmu", "-p", "plant-fmu"],
     ),
     (
-        "scripts/demo.sh (its first build)",
+        "scripts/demo.sh (its first build: `cosim` without Zenoh)",
         &[
             "-p",
             "fmu-build",
@@ -46,10 +46,15 @@ const SELECTIONS: &[(&str, &[&str])] = &[
             "plant-fmu",
             "-p",
             "cosim",
+            "--no-default-features",
         ],
     ),
     (
-        "`cargo cosim`, scripts/demo.sh's second build",
+        "scripts/demo.sh's last build",
+        &["-p", "cosim", "--no-default-features"],
+    ),
+    (
+        "`cargo cosim`, `cargo build --release -p cosim`",
         &["-p", "cosim"],
     ),
 ];
