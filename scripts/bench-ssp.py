@@ -12,6 +12,10 @@ loading the FMUs. The sum of the FMUs' own fmi2DoStep times comes from a separat
 does the observers' share of cosim's time (rec). The runs are interleaved (every repeat runs
 every system in each way) and each figure is the median (best) of --repeat runs.
 
+Recording's cost on the widest system: the chain of 100 is also run as a whole process (timed
+from start to exit, so that a writer thread joined at the end counts) with the default outputs
+(signals.csv, plot, run.mcap) and with --no-mcap (CSV only); their ratio is what run.mcap costs.
+
     .venv/bin/python scripts/bench-ssp.py            # uses target/release/cosim
     .venv/bin/python scripts/bench-ssp.py --cosim target/debug/cosim --repeat 1
 """
@@ -87,6 +91,16 @@ def cosim_run(cosim: Path, ssp: Path, out: Path, profile: bool = False) -> dict:
     return json.loads((out / "run.json").read_text())
 
 
+def cosim_process_s(cosim: Path, ssp: Path, out: Path, *extra: str) -> float:
+    """Seconds of a whole `cosim run` process, start to exit."""
+    if out.exists():
+        shutil.rmtree(out)
+    started = time.perf_counter()
+    subprocess.run([str(cosim), "run", str(ssp), "--algorithm", "jacobi", "--no-telemetry",
+                    "-q", "--out", str(out), *extra], check=True, stdout=subprocess.DEVNULL)
+    return time.perf_counter() - started
+
+
 def cosim_us(cosim: Path, ssp: Path, out: Path) -> tuple[float, int]:
     """µs per step of the run loop (stepping and recording), not profiled."""
     run = cosim_run(cosim, ssp, out)
@@ -147,6 +161,8 @@ def main() -> int:
         systems += [(f"pi chain x{n}", pi_chain(n, tmp)) for n in (1, 10, 100)]
         rows = {label: {"c": [], "d": [], "r": [], "l": [], "q": []} for label, _ in systems}
         steps = {}
+        widest = systems[-1][1]
+        process = {"default": [], "--no-mcap": []}
         # Interleaved: every repeat runs every system once in each way, so that a load that
         # comes and goes (CI on the same machine) spreads over all of them.
         for _ in range(args.repeat):
@@ -160,6 +176,8 @@ def main() -> int:
                 r["r"].append(rec)
                 if not args.no_libcosim:
                     r["l"].append(libcosim_us(ssp)[0])
+            process["default"].append(cosim_process_s(args.cosim, widest, tmp / "out"))
+            process["--no-mcap"].append(cosim_process_s(args.cosim, widest, tmp / "out", "--no-mcap"))
         cosim_name = (args.cosim.relative_to(ROOT) if args.cosim.is_relative_to(ROOT)
                       else args.cosim)
         print(f"cosim: {cosim_name}; median (best) of {args.repeat} interleaved runs; "
@@ -191,6 +209,9 @@ def main() -> int:
         print("cosim/DoStep: in the --profile runs (loop / DoStep sum of the same run)")
         print("ns/FMU, ns/conn: the master's overhead, (cosim - DoStep) per FMU and per "
               "connection (the same overhead counted twice, not split)")
+        default, csv_only = (statistics.median(process[k]) for k in ("default", "--no-mcap"))
+        print(f"pi chain x100, whole process (median of {args.repeat}): default outputs "
+              f"{default:.2f} s, --no-mcap {csv_only:.2f} s, ratio {default / csv_only:.2f}")
     return 0
 
 

@@ -1,9 +1,11 @@
 """`cosim run --foxglove`: a Python client speaking the Foxglove WebSocket protocol
 (foxglove.websocket.v1, over the `websockets` package) connects to a run, gets the advertised
-channels, subscribes, and receives messages whose decoded values equal the run's recording; a
+channels, subscribes, and receives protobuf messages (decoded by the `protobuf` package from the
+advertised schemas) whose values equal the run's recording; a
 client that subscribes late still gets the scene's geometry; a client that stalls does not hold
 the loop, and what it missed is counted at the end."""
 import asyncio
+import base64
 import csv
 import json
 import re
@@ -12,6 +14,7 @@ import subprocess
 
 import pytest
 import websockets
+from google.protobuf import descriptor_pb2, descriptor_pool, message_factory
 
 from conftest import FMU_DIR, ROOT, built, free_port
 
@@ -46,10 +49,35 @@ async def handshake(ws):
     return {c["topic"]: c for c in advertise["channels"]}
 
 
-def decode(frame):
+def message_class(channel):
+    """The class of a protobuf channel's messages, from its advertised schema (a base64
+    FileDescriptorSet), its files added dependencies first."""
+    files = list(descriptor_pb2.FileDescriptorSet.FromString(base64.b64decode(channel["schema"])).file)
+    pool, added = descriptor_pool.DescriptorPool(), set()
+    while files:
+        ready = [f for f in files if set(f.dependency) <= added]
+        assert ready, "a schema file depends on one that is not in the set"
+        for f in ready:
+            pool.Add(f)
+            added.add(f.name)
+            files.remove(f)
+    return message_factory.GetMessageClass(pool.FindMessageTypeByName(channel["schemaName"]))
+
+
+def decoders(channels):
+    """topic -> bytes -> message: protobuf by its schema, JSON as JSON."""
+    return {t: (message_class(c).FromString if c["encoding"] == "protobuf" else json.loads)
+            for t, c in channels.items()}
+
+
+def decode(frame, decoder):
     assert frame[0] == 0x01, "messageData"
     sub, ns = struct.unpack_from("<IQ", frame, 1)
-    return sub, ns, json.loads(frame[13:])
+    return sub, ns, decoder(frame[13:])
+
+
+def frame_subscription(frame):
+    return struct.unpack_from("<I", frame, 1)[0]
 
 
 def csv_rows(out):
@@ -74,20 +102,23 @@ def test_a_client_receives_the_recording_and_a_late_one_the_geometry(cosim_bin, 
     async def client():
         ws = await connect(port)
         channels = await handshake(ws)
-        assert {"/plant", "/ref", "/pi_x", "/scene/transforms", "/scene/geometry", "/scene/qpos",
-                "/metrics"} <= set(channels)
-        plant = channels["/plant"]
-        assert plant["encoding"] == "json" and plant["schemaEncoding"] == "jsonschema"
-        assert json.loads(plant["schema"])["properties"]["x"]["unit"] == "m"
+        assert set(channels) == {"/signals", "/scene/transforms", "/scene/geometry", "/scene/qpos",
+                                 "/metrics"}
+        signals = channels["/signals"]
+        assert signals["encoding"] == "protobuf" and signals["schemaEncoding"] == "protobuf"
+        assert signals["schemaName"] == "cosim.Signals"
+        assert signals["metadata"]["unit.plant.x"] == "m"
         assert channels["/scene/transforms"]["schemaName"] == "foxglove.FrameTransforms"
+        decode_as = decoders(channels)
         subs = {i: c for i, c in enumerate(channels.values())}
         await ws.send(json.dumps({"op": "subscribe",
                                   "subscriptions": [{"id": i, "channelId": c["id"]} for i, c in subs.items()]}))
         got = {}
         async for frame in ws:
             if isinstance(frame, bytes):
-                sub, ns, body = decode(frame)
-                got.setdefault(subs[sub]["topic"], []).append((ns, body))
+                topic = subs[frame_subscription(frame)]["topic"]
+                _, ns, body = decode(frame, decode_as[topic])
+                got.setdefault(topic, []).append((ns, body))
         return got
 
     async def late_client():
@@ -98,7 +129,7 @@ def test_a_client_receives_the_recording_and_a_late_one_the_geometry(cosim_bin, 
             {"id": 9, "channelId": channels["/scene/geometry"]["id"]}]}))
         frame = await asyncio.wait_for(ws.recv(), 5)
         await ws.close()
-        return decode(frame)
+        return decode(frame, decoders(channels)["/scene/geometry"])
 
     async def both():
         return await asyncio.gather(client(), late_client())
@@ -109,19 +140,19 @@ def test_a_client_receives_the_recording_and_a_late_one_the_geometry(cosim_bin, 
 
     names, rows = csv_rows(out)
     # Every row reached the client, each value equal to signals.csv's.
-    plant = got["/plant"]
-    assert len(plant) == len(rows)
-    for (ns_, body), row in zip(plant, rows):
-        assert ns_ == round(row[0] * 1e9) and body["time"] == row[0]
-        for name, value in zip(names, row):
-            if name.startswith("plant."):
-                assert body[name.split(".", 1)[1]] == value, (row[0], name)
+    signals = got["/signals"]
+    assert len(signals) == len(rows)
+    for (ns_, body), row in zip(signals, rows):
+        assert ns_ == round(row[0] * 1e9) and body.time == row[0]
+        for name, value in zip(names[1:], row[1:]):
+            component, field = name.split(".", 1)
+            assert getattr(getattr(body, component), field) == value, (row[0], name)
     assert len(got["/scene/transforms"]) == len(rows)
     assert [b["outcome"] for _, b in got["/metrics"]] == ["finished"]
     # The geometry: once for the first client, and on subscribing for the late one.
     assert len(got["/scene/geometry"]) == 1
     assert sub == 9 and ns == 0 and geometry == got["/scene/geometry"][0][1]
-    assert any(e["frame_id"] == "payload" for e in geometry["entities"])
+    assert any(e.frame_id == "payload" for e in geometry.entities)
     clients, sent, dropped = report(stderr)
     assert clients == 2 and dropped == 0 and sent > 0
 
@@ -132,10 +163,10 @@ def rows_not_served(stderr):
     return int(m.group(1)) if m else 0
 
 
-#: Messages per row for a client subscribed to everything of crane_pi: /plant, /ref, /pi_x,
+#: Messages per row for a client subscribed to everything of crane_pi: /signals,
 #: /scene/transforms and /scene/qpos (the geometry goes once, on subscribing, the metrics once
 #: at the end).
-MESSAGES_PER_ROW = 5
+MESSAGES_PER_ROW = 3
 
 
 def test_a_stalled_client_does_not_hold_the_loop(cosim_bin, tmp_path):

@@ -1,17 +1,22 @@
-"""run.mcap, read with the `mcap` package (the reference Python reader): every channel's messages
-validate against their JSON Schema, carry the units, and equal signals.csv row by row; the run's
+"""run.mcap, read with the `mcap` package (the reference Python reader) and its protobuf decoder
+(`mcap-protobuf-support`, which builds the message classes from the schemas the file carries):
+every channel decodes, the signals carry their units and equal signals.csv row by row; the run's
 metadata and metrics are there; the 3D scene's body poses are MuJoCo's, recomputed by the Python
-`mujoco` package from the recorded joint positions; a 20 s NeuroArm run at 1 kHz stays well under
-50 MB."""
+`mujoco` package from the recorded joint positions; a 20 s NeuroArm run at 1 kHz stays under
+10 MB."""
 import csv
 import json
+import math
 import subprocess
 
 import jsonschema
 import mujoco
 import numpy as np
 import pytest
+from google.protobuf import descriptor_pb2
+from mcap.decoder import DecoderFactory as McapDecoderFactory
 from mcap.reader import make_reader
+from mcap_protobuf.decoder import DecoderFactory
 
 from conftest import FMU_DIR, ROOT, built
 
@@ -28,13 +33,39 @@ def run(cosim_bin, scenario, out, *extra):
     return names, units, [[float(v) for v in r] for r in rows[1:]]
 
 
+class JsonDecoder(McapDecoderFactory):
+    """The JSON channel (/metrics), for `iter_decoded_messages`."""
+
+    def decoder_for(self, message_encoding, schema):
+        return json.loads if message_encoding == "json" else None
+
+
 def read_mcap(path):
+    """The summary, the metadata records and every message with its decoded body."""
     with open(path, "rb") as f:
-        reader = make_reader(f)
+        reader = make_reader(f, decoder_factories=[DecoderFactory(), JsonDecoder()])
         summary = reader.get_summary()
         metadata = {m.name: m.metadata for m in reader.iter_metadata()}
-        messages = [(channel, schema, msg) for schema, channel, msg in reader.iter_messages()]
+        messages = [(channel, schema, msg, decoded)
+                    for schema, channel, msg, decoded in reader.iter_decoded_messages()]
     return summary, metadata, messages
+
+
+def signal_fields(channel):
+    """(signal name, component field, variable field) of every signal of /signals, from the
+    channel metadata's units (`unit.<component>.<field>`) and renamings (`signal.…`)."""
+    out = []
+    for key in channel.metadata:
+        if key.startswith("unit.") and key != "unit.time":
+            path = key[len("unit."):]
+            name = channel.metadata.get(f"signal.{path}", path)
+            component, field = path.split(".", 1)
+            out.append((name, component, field))
+    return out
+
+
+def equal(a, b):
+    return a == b or (math.isnan(a) and math.isnan(b))
 
 
 @pytest.mark.parametrize("scenario,stop", [("crane_pi.toml", None), ("neuroarm_pid.toml", "2.0")])
@@ -50,40 +81,49 @@ def test_mcap_channels_decode_and_equal_the_csv(cosim_bin, tmp_path, scenario, s
     assert json.loads(metadata["run"]["signals"]) == run_json["signals"]
     assert json.loads(metadata["metrics"]["metrics"]) == run_json["metrics"]
 
-    # One channel per component, JSON messages against a JSON Schema.
-    components = sorted({n.split(".", 1)[0] for n in names if "." in n})
+    # One protobuf channel of every signal, the scene's three, the metrics' JSON.
     topics = sorted(c.topic for c in summary.channels.values())
     scene = ["/scene/transforms", "/scene/geometry", "/scene/qpos"]
-    assert topics == sorted([f"/{c}" for c in components] + ["/metrics"] + scene)
-    validators = {}
-    per_row = {}
-    for channel, schema, msg in messages:
-        assert schema.encoding == "jsonschema" and channel.message_encoding == "json"
-        validator = validators.setdefault(schema.id, jsonschema.Draft202012Validator(json.loads(schema.data)))
-        body = json.loads(msg.data)
-        validator.validate(body)
+    assert topics == sorted(["/signals", "/metrics"] + scene)
+    signals = []
+    for channel, schema, msg, decoded in messages:
         if channel.topic == "/metrics":
+            assert schema.encoding == "jsonschema" and channel.message_encoding == "json"
+            body = decoded
+            jsonschema.Draft202012Validator(json.loads(schema.data)).validate(body)
             assert body["metrics"] == run_json["metrics"] and body["outcome"] == "finished"
             continue
-        if channel.topic.startswith("/scene/"):
-            continue
-        component = channel.topic[1:]
-        # Units: in the schema and in the channel metadata, the CSV header's.
-        props = json.loads(schema.data)["properties"]
-        for field in body:
-            if field != "time":
-                assert props[field]["unit"] == units[f"{component}.{field}"]
-                assert channel.metadata[f"unit.{field}"] == units[f"{component}.{field}"]
-        # Simulation time: log and publish time are the communication point's, in ns.
-        assert msg.log_time == msg.publish_time == round(body["time"] * 1e9)
-        per_row.setdefault(body["time"], {}).update({f"{component}.{k}": v for k, v in body.items() if k != "time"})
-    assert len(per_row) == len(rows)
-    for row in rows:
-        decoded = per_row[row[0]]
+        assert schema.encoding == "protobuf" and channel.message_encoding == "protobuf"
+        if channel.topic == "/signals":
+            # Simulation time: log and publish time are the communication point's, in ns.
+            assert msg.log_time == msg.publish_time == round(decoded.time * 1e9)
+            signals.append((channel, schema, decoded))
+    channel, schema, _ = signals[0]
+    fields = signal_fields(channel)
+    assert sorted(n for n, _, _ in fields) == sorted(names[1:])
+
+    # Units: in the channel metadata and in the schema (each field's comment, `[unit] …`).
+    for name, component, field in fields:
+        assert channel.metadata[f"unit.{component}.{field}"] == units[name]
+    fds = descriptor_pb2.FileDescriptorSet.FromString(schema.data)
+    [file] = fds.file
+    [message] = file.message_type
+    assert f"{file.package}.{message.name}" == schema.name == "cosim.Signals"
+    comments = {tuple(loc.path): loc.leading_comments for loc in file.source_code_info.location}
+    for k, sub in enumerate(message.nested_type):
+        for j, f in enumerate(sub.field):
+            name = channel.metadata.get(f"signal.{sub.name}.{f.name}", f"{sub.name}.{f.name}")
+            assert comments[(4, 0, 3, k, 2, j)].startswith(f" [{units[name]}]"), name
+
+    # Every row, every value, as the CSV has it.
+    assert len(signals) == len(rows)
+    for row, (_, _, decoded) in zip(rows, signals):
+        assert decoded.time == row[0]
+        by_name = {n: getattr(getattr(decoded, c), f) for n, c, f in fields}
         for name, value in zip(names[1:], row[1:]):
-            assert decoded[name] == value, (row[0], name)
+            assert equal(by_name[name], value), (row[0], name)
     # Log times never go back.
-    times = [m.log_time for _, _, m in messages]
+    times = [m.log_time for _, _, m, _ in messages]
     assert times == sorted(times)
 
 
@@ -98,56 +138,51 @@ def test_the_scene_is_mujocos_kinematics_of_the_recorded_joint_positions(cosim_b
     run(cosim_bin, scenario, out, *(["--stop-time", stop] if stop else []))
     _, _, messages = read_mcap(out / "run.mcap")
     by_topic = {}
-    for channel, schema, msg in messages:
-        by_topic.setdefault(channel.topic, []).append((schema, msg))
+    for channel, schema, msg, decoded in messages:
+        by_topic.setdefault(channel.topic, []).append((schema, msg, decoded))
 
     m = mujoco.MjModel.from_xml_path(str(ROOT / "models" / model))
     d = mujoco.MjData(m)
     bodies = [m.body(i).name for i in range(m.nbody)]
 
     # The geometry: once, at time 0, Foxglove's SceneUpdate, every entity on a body's frame.
-    [(schema, geometry)] = by_topic["/scene/geometry"]
+    [(schema, geometry, update)] = by_topic["/scene/geometry"]
     assert schema.name == "foxglove.SceneUpdate" and geometry.log_time == 0
-    update = json.loads(geometry.data)
-    jsonschema.Draft202012Validator(json.loads(schema.data)).validate(update)
     visible = [g for g in range(m.ngeom) if m.geom_group[g] <= 2]
-    assert len(update["entities"]) == len(visible)
-    assert {e["frame_id"] for e in update["entities"]} <= set(bodies)
-    assert all(e["frame_locked"] for e in update["entities"])
+    assert len(update.entities) == len(visible)
+    assert {e.frame_id for e in update.entities} <= set(bodies)
+    assert all(e.frame_locked for e in update.entities)
+    assert all(len(e.cubes) + len(e.spheres) + len(e.cylinders) > 0 for e in update.entities)
 
     # Per point: the joint positions and the poses; the poses are mj_kinematics of the qpos.
-    qpos = {msg.log_time: json.loads(msg.data)["qpos"] for _, msg in by_topic["/scene/qpos"]}
+    qpos = {msg.log_time: list(q.qpos) for _, msg, q in by_topic["/scene/qpos"]}
     transforms = by_topic["/scene/transforms"]
     assert transforms[0][0].name == "foxglove.FrameTransforms"
-    validator = jsonschema.Draft202012Validator(json.loads(transforms[0][0].data))
     assert len(transforms) == len(qpos) > 10
     moved = 0.0
-    for k, (_, msg) in enumerate(transforms):
-        body = json.loads(msg.data)
-        if k % 10 == 0:
-            validator.validate(body)
+    for _, msg, body in transforms:
         d.qpos[:] = qpos[msg.log_time]
         mujoco.mj_kinematics(m, d)
-        frames = {tf["child_frame_id"]: tf for tf in body["transforms"]}
+        frames = {tf.child_frame_id: tf for tf in body.transforms}
         assert sorted(frames) == sorted(bodies[1:])
         for b, name in enumerate(bodies[1:], start=1):
             tf = frames[name]
-            assert tf["parent_frame_id"] == "world"
-            assert tf["timestamp"]["sec"] * 10**9 + tf["timestamp"]["nsec"] == msg.log_time
-            t, r = tf["translation"], tf["rotation"]
-            np.testing.assert_allclose([t["x"], t["y"], t["z"]], d.xpos[b], rtol=0, atol=1e-9)
-            np.testing.assert_allclose([r["w"], r["x"], r["y"], r["z"]], d.xquat[b], rtol=0, atol=1e-9)
+            assert tf.parent_frame_id == "world"
+            assert tf.timestamp.sec * 10**9 + tf.timestamp.nsec == msg.log_time
+            t, r = tf.translation, tf.rotation
+            np.testing.assert_allclose([t.x, t.y, t.z], d.xpos[b], rtol=0, atol=1e-9)
+            np.testing.assert_allclose([r.w, r.x, r.y, r.z], d.xquat[b], rtol=0, atol=1e-9)
         moved = max(moved, float(np.abs(d.qpos - m.qpos0).max()))
     assert moved > 1e-3, "the plant moved, so the poses were not all the initial ones"
     if model == "crane3d.xml":
         assert "payload" in bodies
 
 
-def test_a_20_s_neuroarm_run_is_well_under_50_mb(cosim_bin, tmp_path):
+def test_a_20_s_neuroarm_run_is_under_10_mb(cosim_bin, tmp_path):
     out = tmp_path / "run"
     run(cosim_bin, "neuroarm_pid.toml", out)
     size = (out / "run.mcap").stat().st_size
-    assert size < 50e6, size
+    assert size < 10e6, size
     print(f"run.mcap of neuroarm_pid (20 s at 1 kHz): {size / 1e6:.1f} MB")
 
 

@@ -1,19 +1,25 @@
 //! `run.mcap`: the run's signals as MCAP, the log format that Foxglove, PlotJuggler and Rerun
-//! open. Written by the maintained `mcap` crate, while the run goes (an observer), beside
+//! open. Written by the Foxglove SDK's MCAP writer, while the run goes (an observer), beside
 //! `signals.csv`.
 //!
-//! Layout: the channels of [`crate::channels`] (one per component, the native plant's 3D
-//! scene, the metrics at the end), and the run's metadata (scenario, signals with units,
-//! components, algorithm) as the MCAP metadata record `run`, written at the start; the metrics
-//! also as the metadata record `metrics`.
+//! Layout: the channels of [`crate::channels`] (the signals, the native plant's 3D scene, the
+//! metrics at the end), and the run's metadata (scenario, signals with units, components,
+//! algorithm) as the MCAP metadata record `run`, written at the start; the metrics also as the
+//! metadata record `metrics`.
 //!
 //! Message times are simulation times: `log_time` and `publish_time` are the communication
 //! point's time in nanoseconds, which only increases.
+//!
+//! The loop only copies rows; a writer thread ([`crate::rows`], lossless) encodes them and logs
+//! them on the SDK's channels, whose MCAP sink writes them to the file on that same thread.
 
 use std::collections::BTreeMap;
 use std::fs::File;
 use std::io::BufWriter;
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+use foxglove::{ChannelBuilder, Context, McapWriterHandle, PartialMetadata, RawChannel};
 
 use crate::channels::{Assembled, RowAssembler, RunChannels};
 use crate::metrics::StepMetrics;
@@ -21,27 +27,31 @@ use crate::rows::{BlockSink, FlushPolicy, RowThread};
 use cosim_core::engine::Signal;
 use cosim_core::observer::{Observer, Outcome, Pose, RecordingError};
 
-/// The writer thread's side: the MCAP writer and the channels a row becomes.
+/// The file open: the SDK's context (of this recording alone) and its MCAP sink.
+struct Opened {
+    context: Arc<Context>,
+    handle: McapWriterHandle<BufWriter<File>>,
+}
+
+/// The writer thread's side: the channels a row becomes, on the SDK's channels.
 struct McapSink {
     path: PathBuf,
-    writer: mcap::Writer<BufWriter<File>>,
+    file: Opened,
     channels: RunChannels,
-    /// MCAP channel id per [`RunChannels::specs`] entry.
-    ids: Vec<u16>,
-    sequence: u32,
+    /// The SDK channel per [`RunChannels::specs`] entry.
+    raw: Vec<Arc<RawChannel>>,
     last_time_ns: u64,
     buffer: Vec<u8>,
 }
 
-/// The MCAP observer (see the module documentation). The loop copies rows; a writer thread
-/// ([`crate::rows`]) formats the JSON messages and writes the file.
+/// The MCAP observer (see the module documentation).
 pub struct McapRecorder {
     path: PathBuf,
     metadata: BTreeMap<String, String>,
     /// Record the native plant's 3D scene.
     draw: bool,
     /// The file open, its channels not yet made (they wait for the first row).
-    opened: Option<mcap::Writer<BufWriter<File>>>,
+    opened: Option<Opened>,
     rows_in: RowAssembler,
     rows: Option<RowThread<McapSink>>,
     /// The sink back from the thread once the run ended, for [`McapRecorder::close`].
@@ -56,7 +66,7 @@ impl std::fmt::Debug for McapRecorder {
     }
 }
 
-fn mcap_error(path: &Path, what: &str, e: mcap::McapError) -> RecordingError {
+fn mcap_error(path: &Path, what: &str, e: foxglove::FoxgloveError) -> RecordingError {
     RecordingError::Writer(format!("{what} '{}': {e}", path.display()))
 }
 
@@ -106,34 +116,31 @@ impl McapRecorder {
         if let Some(mut r) = self.rows.take() {
             self.done = r.finish()?;
         }
-        let Some(mut sink) = self.done.take() else {
+        let Some(sink) = self.done.take() else {
             return Ok(());
         };
-        let path = sink.path.clone();
-        let bytes = RunChannels::metrics_message(metrics, outcome);
-        let w = &mut sink.writer;
-        w.write_to_known_channel(
-            &mcap::records::MessageHeader {
-                channel_id: sink.ids[sink.channels.metrics_channel()],
-                sequence: sink.sequence,
-                log_time: sink.last_time_ns,
-                publish_time: sink.last_time_ns,
-            },
-            &bytes,
-        )
-        .map_err(|e| mcap_error(&path, "writing the metrics to", e))?;
-        w.write_metadata(&mcap::records::Metadata {
-            name: "metrics".into(),
-            metadata: BTreeMap::from([
-                ("outcome".to_string(), outcome.to_string()),
-                (
-                    "metrics".to_string(),
-                    serde_json::to_string(metrics).unwrap_or_default(),
-                ),
-            ]),
-        })
-        .map_err(|e| mcap_error(&path, "writing the metrics to", e))?;
-        w.finish().map_err(|e| mcap_error(&path, "finishing", e))?;
+        let path = sink.path;
+        sink.raw[sink.channels.metrics_channel()].log_with_meta(
+            &RunChannels::metrics_message(metrics, outcome),
+            PartialMetadata::with_log_time(sink.last_time_ns),
+        );
+        let handle = sink.file.handle;
+        handle
+            .write_metadata(
+                "metrics",
+                BTreeMap::from([
+                    ("outcome".to_string(), outcome.to_string()),
+                    (
+                        "metrics".to_string(),
+                        serde_json::to_string(metrics).unwrap_or_default(),
+                    ),
+                ]),
+            )
+            .map_err(|e| mcap_error(&path, "writing the metrics to", e))?;
+        handle
+            .close()
+            .map_err(|e| mcap_error(&path, "finishing", e))?;
+        drop(sink.file.context);
         Ok(())
     }
 
@@ -141,21 +148,19 @@ impl McapRecorder {
         let path = self.path.clone();
         let file = File::create(&path)
             .map_err(|e| RecordingError::io(format!("cannot create '{}'", path.display()), e))?;
-        let mut writer = mcap::WriteOptions::new()
-            // zstd chunks: the JSON messages shrink some tenfold (a 20 s NeuroArm run with its
-            // scene: 44 MB uncompressed); every MCAP reader decompresses zstd.
-            .compression(Some(mcap::Compression::Zstd))
-            .profile("")
-            .library(concat!("cosim ", env!("CARGO_PKG_VERSION")))
+        let context = Context::new();
+        let options = foxglove::McapWriteOptions::new()
+            // zstd chunks: every MCAP reader decompresses zstd.
+            .compression(Some(foxglove::McapCompression::Zstd))
+            .profile("");
+        let handle = foxglove::McapWriter::with_options(options)
+            .context(&context)
             .create(BufWriter::with_capacity(1 << 16, file))
             .map_err(|e| mcap_error(&path, "cannot start", e))?;
-        writer
-            .write_metadata(&mcap::records::Metadata {
-                name: "run".into(),
-                metadata: std::mem::take(&mut self.metadata),
-            })
+        handle
+            .write_metadata("run", std::mem::take(&mut self.metadata))
             .map_err(|e| mcap_error(&path, "writing", e))?;
-        self.opened = Some(writer);
+        self.opened = Some(Opened { context, handle });
         self.rows_in.start(signals);
         Ok(())
     }
@@ -164,46 +169,36 @@ impl McapRecorder {
 /// The channels, the geometry message and the writer thread: at the first row.
 fn begin(
     path: &Path,
-    opened: &mut Option<mcap::Writer<BufWriter<File>>>,
+    opened: &mut Option<Opened>,
     rows: &mut Option<RowThread<McapSink>>,
     channels: RunChannels,
 ) -> Result<(), RecordingError> {
-    let Some(mut writer) = opened.take() else {
+    let Some(file) = opened.take() else {
         return Ok(());
     };
     let path = path.to_path_buf();
-    let err = |e| mcap_error(&path, "writing", e);
-    let mut ids = Vec::new();
-    for spec in channels.specs() {
-        let schema_id = writer
-            .add_schema(&spec.schema_name, "jsonschema", spec.schema.as_bytes())
-            .map_err(err)?;
-        ids.push(
-            writer
-                .add_channel(schema_id, &spec.topic, "json", &spec.metadata)
-                .map_err(err)?,
-        );
-    }
+    let raw = channels
+        .specs()
+        .iter()
+        .map(|spec| {
+            ChannelBuilder::new(spec.topic.clone())
+                .context(&file.context)
+                .message_encoding(spec.message_encoding.clone())
+                .schema(spec.sdk_schema())
+                .metadata(spec.metadata.clone())
+                .build_raw()
+                .map_err(|e| mcap_error(&path, "writing", e))
+        })
+        .collect::<Result<Vec<_>, _>>()?;
     if let Some((c, message)) = channels.geometry() {
-        writer
-            .write_to_known_channel(
-                &mcap::records::MessageHeader {
-                    channel_id: ids[c],
-                    sequence: 0,
-                    log_time: 0,
-                    publish_time: 0,
-                },
-                message,
-            )
-            .map_err(err)?;
+        raw[c].log_with_meta(message, PartialMetadata::with_log_time(0u64));
     }
     let columns = channels.columns();
     let sink = McapSink {
         path: path.clone(),
-        writer,
+        file,
         channels,
-        ids,
-        sequence: 0,
+        raw,
         last_time_ns: 0,
         buffer: Vec::new(),
     };
@@ -218,38 +213,26 @@ fn begin(
 }
 
 impl McapSink {
-    fn row(&mut self, row: &[f64]) -> Result<(), RecordingError> {
+    fn row(&mut self, row: &[f64]) {
         let ns = self.channels.time_ns(row);
         self.last_time_ns = ns;
-        let (writer, ids, path, sequence) =
-            (&mut self.writer, &self.ids, &self.path, self.sequence);
-        self.channels.encode(
+        let raw = &self.raw;
+        let _ = self.channels.encode(
             row,
             &mut self.buffer,
             |_| true,
             |c, bytes| {
-                writer
-                    .write_to_known_channel(
-                        &mcap::records::MessageHeader {
-                            channel_id: ids[c],
-                            sequence,
-                            log_time: ns,
-                            publish_time: ns,
-                        },
-                        bytes,
-                    )
-                    .map_err(|e| mcap_error(path, "writing", e))
+                raw[c].log_with_meta(bytes, PartialMetadata::with_log_time(ns));
+                Ok::<(), std::convert::Infallible>(())
             },
-        )?;
-        self.sequence = self.sequence.wrapping_add(1);
-        Ok(())
+        );
     }
 }
 
 impl BlockSink for McapSink {
     fn write(&mut self, rows: &[f64], columns: usize) -> Result<(), RecordingError> {
         for row in rows.chunks_exact(columns) {
-            self.row(row)?;
+            self.row(row);
         }
         Ok(())
     }
@@ -259,7 +242,7 @@ impl BlockSink for McapSink {
 /// borrowed).
 struct Output<'a> {
     path: &'a Path,
-    opened: &'a mut Option<mcap::Writer<BufWriter<File>>>,
+    opened: &'a mut Option<Opened>,
     rows: &'a mut Option<RowThread<McapSink>>,
 }
 

@@ -10,8 +10,10 @@
 //! loop, and the end-of-run report says what it missed. A client that subscribes to
 //! `/scene/geometry` late still gets the geometry, when it subscribes.
 //!
-//! The protocol is `foxglove.websocket.v1` ([`protocol`]), implemented over `tokio-tungstenite`
-//! rather than through the `foxglove` SDK's server, whose per-client queues drop silently.
+//! The protocol is `foxglove.websocket.v1` in the `foxglove` SDK's message types ([`protocol`]);
+//! the transport is this crate's, over `tokio-tungstenite`, rather than the SDK's server, whose
+//! per-client queues drop the oldest messages without counting them (its `send_lossy` keeps
+//! the count to itself), so that a slow client's losses are reported.
 
 pub mod protocol;
 pub mod server;
@@ -43,6 +45,8 @@ pub enum FoxgloveError {
     },
     #[error("cannot start the Foxglove server's thread: {0}")]
     Runtime(#[source] std::io::Error),
+    #[error(transparent)]
+    Advertise(#[from] protocol::AdvertiseError),
 }
 
 /// What the live server did, for the end-of-run report.
@@ -191,7 +195,7 @@ impl FoxgloveLive {
         rate: f64,
     ) -> Result<Self, FoxgloveError> {
         let server = Arc::new(Server::bind(address, name)?);
-        server.advertise(channels.specs(), channels.geometry());
+        server.advertise(channels.specs(), channels.geometry())?;
         let channels = Arc::new(channels);
         let sink = LiveSink {
             server: Arc::clone(&server),

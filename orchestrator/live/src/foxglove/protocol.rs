@@ -1,119 +1,103 @@
-//! The server's side of the Foxglove WebSocket protocol (`foxglove.websocket.v1`), the part a
-//! live data source needs: `serverInfo` and `advertise` (JSON text), `subscribe` and
-//! `unsubscribe` from the client, and binary `messageData` frames.
-//!
-//! A binary `messageData` frame is the opcode `0x01`, the subscription id (u32, little
-//! endian), the log time in nanoseconds (u64, little endian) and the message bytes.
+//! The server's side of the Foxglove WebSocket protocol (`foxglove.websocket.v1`), in the SDK's
+//! own message types (`foxglove::ws_protocol`): `serverInfo`, `advertise` (a protobuf schema
+//! goes base64-encoded, as the protocol wants), `status`, the binary `messageData` frame, and
+//! the client's `subscribe` / `unsubscribe`. Only the transport is this crate's ([`super::server`]),
+//! for its counted drops.
+
+use foxglove::ws_protocol::client::ClientMessage;
+use foxglove::ws_protocol::server::status::Level;
+use foxglove::ws_protocol::server::{Advertise, Channel, MessageData, ServerInfo, Status};
+use foxglove::ws_protocol::{BinaryMessage as _, JsonMessage as _};
 
 use cosim_outputs::channels::ChannelSpec;
 
 /// The WebSocket subprotocol clients ask for.
 pub const SUBPROTOCOL: &str = "foxglove.websocket.v1";
 
-/// The `messageData` opcode.
-const MESSAGE_DATA: u8 = 0x01;
-
 /// The protocol's channel id of the `c`-th channel (ids start at 1).
-pub fn channel_id(c: usize) -> u32 {
-    u32::try_from(c + 1).unwrap_or(u32::MAX)
+pub fn channel_id(c: usize) -> u64 {
+    c as u64 + 1
 }
 
 /// The first message to every client.
 pub fn server_info(name: &str, session: &str) -> String {
-    serde_json::json!({
-        "op": "serverInfo",
-        "name": name,
-        "capabilities": [],
-        "supportedEncodings": [],
-        "metadata": {},
-        "sessionId": session,
-    })
-    .to_string()
+    ServerInfo::new(name).with_session_id(session).to_string()
 }
 
-/// The channels, as `advertise` lists them (JSON Schema text as the schema, JSON messages).
-pub fn advertise(specs: &[ChannelSpec]) -> String {
-    let channels: Vec<serde_json::Value> = specs
+/// A channel spec the SDK cannot advertise (a schema its encoding cannot carry).
+#[derive(Debug, thiserror::Error)]
+#[error("cannot advertise channel '{topic}': {source}")]
+pub struct AdvertiseError {
+    topic: String,
+    #[source]
+    source: foxglove::ws_protocol::schema::EncodeError,
+}
+
+/// The channels, as `advertise` lists them.
+pub fn advertise(specs: &[ChannelSpec]) -> Result<String, AdvertiseError> {
+    let channels = specs
         .iter()
         .enumerate()
         .map(|(c, s)| {
-            serde_json::json!({
-                "id": channel_id(c),
-                "topic": s.topic,
-                "encoding": "json",
-                "schemaName": s.schema_name,
-                "schema": s.schema,
-                "schemaEncoding": "jsonschema",
-            })
+            Channel::builder(channel_id(c), s.topic.as_str(), s.message_encoding.as_str())
+                .with_schema(foxglove::ws_protocol::schema::Schema::new(
+                    s.schema_name.as_str(),
+                    s.schema_encoding.as_str(),
+                    s.schema.as_slice(),
+                ))
+                .with_metadata(s.metadata.clone())
+                .build()
+                .map_err(|source| AdvertiseError {
+                    topic: s.topic.clone(),
+                    source,
+                })
         })
-        .collect();
-    serde_json::json!({ "op": "advertise", "channels": channels }).to_string()
+        .collect::<Result<Vec<_>, _>>()?;
+    Ok(Advertise::new(channels).to_string())
 }
 
-/// A status message shown to the user (level 0 info, 1 warning, 2 error).
-pub fn status(level: u8, message: &str) -> String {
-    serde_json::json!({ "op": "status", "level": level, "message": message }).to_string()
+/// A status message shown to the user.
+pub fn warning(message: &str) -> String {
+    Status::new(Level::Warning, message).to_string()
+}
+
+/// An error status.
+pub fn error(message: &str) -> String {
+    Status::new(Level::Error, message).to_string()
 }
 
 /// What a client asked.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub enum ClientOp {
     /// (subscription id, channel id) pairs.
-    Subscribe(Vec<(u32, u32)>),
+    Subscribe(Vec<(u32, u64)>),
     /// Subscription ids.
     Unsubscribe(Vec<u32>),
-    /// An operation this server does not offer (parameters, services, …), by name.
-    Unsupported(String),
+    /// An operation this server does not offer (parameters, services, …).
+    Unsupported,
 }
 
-/// A client's text message that is not one: not JSON, or no `op`. Sent back to the client
-/// as an error status, in these words.
-#[derive(Debug, thiserror::Error)]
-#[error("not a client message: {0}")]
-pub struct ParseError(#[from] serde_json::Error);
-
 /// Parses a client's text message.
-pub fn parse_client(text: &str) -> Result<ClientOp, ParseError> {
-    #[derive(serde::Deserialize)]
-    struct Sub {
-        id: u32,
-        #[serde(rename = "channelId")]
-        channel_id: u32,
-    }
-    #[derive(serde::Deserialize)]
-    struct Message {
-        op: String,
-        #[serde(default)]
-        subscriptions: Vec<Sub>,
-        #[serde(default, rename = "subscriptionIds")]
-        subscription_ids: Vec<u32>,
-    }
-    let m: Message = serde_json::from_str(text)?;
-    Ok(match m.op.as_str() {
-        "subscribe" => ClientOp::Subscribe(
-            m.subscriptions
+pub fn parse_client(text: &str) -> Result<ClientOp, foxglove::ws_protocol::ParseError> {
+    Ok(match ClientMessage::parse_json(text)? {
+        ClientMessage::Subscribe(s) => ClientOp::Subscribe(
+            s.subscriptions
                 .into_iter()
                 .map(|s| (s.id, s.channel_id))
                 .collect(),
         ),
-        "unsubscribe" => ClientOp::Unsubscribe(m.subscription_ids),
-        _ => ClientOp::Unsupported(m.op),
+        ClientMessage::Unsubscribe(u) => ClientOp::Unsubscribe(u.subscription_ids),
+        _ => ClientOp::Unsupported,
     })
 }
 
 /// A binary `messageData` frame.
 pub fn message_data(subscription: u32, log_time_ns: u64, payload: &[u8]) -> Vec<u8> {
-    let mut frame = Vec::with_capacity(13 + payload.len());
-    frame.push(MESSAGE_DATA);
-    frame.extend_from_slice(&subscription.to_le_bytes());
-    frame.extend_from_slice(&log_time_ns.to_le_bytes());
-    frame.extend_from_slice(payload);
-    frame
+    MessageData::new(subscription, log_time_ns, payload).to_bytes()
 }
 
 #[cfg(test)]
 mod tests {
-    #![allow(clippy::unwrap_used)]
     use super::*;
 
     #[test]
@@ -128,7 +112,7 @@ mod tests {
         assert_eq!(parse_client(unsub).unwrap(), ClientOp::Unsubscribe(vec![3]));
         assert_eq!(
             parse_client(r#"{"op":"getParameters","parameterNames":[]}"#).unwrap(),
-            ClientOp::Unsupported("getParameters".into())
+            ClientOp::Unsupported
         );
         assert!(parse_client("[]").is_err());
     }

@@ -153,9 +153,13 @@ impl Server {
     }
 
     /// Announces the run's channels to the clients connected and to those to come.
-    pub fn advertise(&self, specs: &[ChannelSpec], geometry: Option<(usize, &[u8])>) {
+    pub fn advertise(
+        &self,
+        specs: &[ChannelSpec],
+        geometry: Option<(usize, &[u8])>,
+    ) -> Result<(), FoxgloveError> {
         let published = Published {
-            advertise: protocol::advertise(specs),
+            advertise: protocol::advertise(specs)?,
             geometry: geometry.map(|(c, m)| (c, m.to_vec())),
             channels: specs.len(),
         };
@@ -164,6 +168,7 @@ impl Server {
             let _ = c.control.send(Message::text(published.advertise.clone()));
         }
         state.published = Some(published);
+        Ok(())
     }
 
     /// Whether any client subscribes to anything (a cheap check before copying a row).
@@ -363,10 +368,9 @@ fn on_request(shared: &Shared, id: u64, control: &mpsc::UnboundedSender<Message>
                     .and_then(|ch| ch.checked_sub(1))
                     .filter(|&c| c < channels)
                 else {
-                    let _ = control.send(Message::text(protocol::status(
-                        1,
-                        &format!("no channel {channel}"),
-                    )));
+                    let _ = control.send(Message::text(protocol::warning(&format!(
+                        "no channel {channel}"
+                    ))));
                     continue;
                 };
                 client.subscriptions.retain(|&(s, _)| s != sub);
@@ -378,14 +382,15 @@ fn on_request(shared: &Shared, id: u64, control: &mpsc::UnboundedSender<Message>
             }
         }
         Ok(ClientOp::Unsubscribe(ids)) => client.subscriptions.retain(|(s, _)| !ids.contains(s)),
-        Ok(ClientOp::Unsupported(op)) => {
-            let _ = control.send(Message::text(protocol::status(
-                1,
-                &format!("cosim does not offer '{op}'"),
+        Ok(ClientOp::Unsupported) => {
+            let _ = control.send(Message::text(protocol::warning(
+                "cosim offers subscriptions only (no parameters, services or assets)",
             )));
         }
         Err(e) => {
-            let _ = control.send(Message::text(protocol::status(2, &e.to_string())));
+            let _ = control.send(Message::text(protocol::error(&format!(
+                "not a client message: {e}"
+            ))));
         }
     }
     shared.recount(&state);
