@@ -1,5 +1,6 @@
 """Shared fixtures: repository paths and the built artifacts the tests check."""
 import json
+import math
 import os
 import pathlib
 import socket
@@ -33,6 +34,16 @@ def pytest_runtest_makereport(item, call):
 def pytest_make_collect_report(collector):
     outcome = yield
     _fail_skipped(outcome.get_result())
+
+
+#: The scenarios whose runs the recording checks read back (test_mcap.py, test_rerun.py): the crane
+#: whole, NeuroArm for 2 s.
+RECORDED_RUNS = [("crane_pi.toml", None), ("neuroarm_pid.toml", "2.0")]
+
+
+def same_value(a: float, b: float) -> bool:
+    """Equal, or both NaN (a recording keeps a NaN as it is)."""
+    return a == b or (math.isnan(a) and math.isnan(b))
 
 
 def built(path: pathlib.Path, how: str) -> pathlib.Path:

@@ -108,12 +108,13 @@ def test_a_client_receives_the_recording_and_a_late_one_the_geometry(cosim_bin, 
         assert signals["encoding"] == "protobuf" and signals["schemaEncoding"] == "protobuf"
         assert signals["schemaName"] == "cosim.Signals"
         assert signals["metadata"]["unit.plant.x"] == "m"
+        assert signals["metadata"]["field.plant.x"] == "plant_x"
         assert channels["/scene/transforms"]["schemaName"] == "foxglove.FrameTransforms"
         decode_as = decoders(channels)
+        got = {"metadata": signals["metadata"]}
         subs = {i: c for i, c in enumerate(channels.values())}
         await ws.send(json.dumps({"op": "subscribe",
                                   "subscriptions": [{"id": i, "channelId": c["id"]} for i, c in subs.items()]}))
-        got = {}
         async for frame in ws:
             if isinstance(frame, bytes):
                 topic = subs[frame_subscription(frame)]["topic"]
@@ -141,17 +142,22 @@ def test_a_client_receives_the_recording_and_a_late_one_the_geometry(cosim_bin, 
     names, rows = csv_rows(out)
     # Every row reached the client, each value equal to signals.csv's.
     signals = got["/signals"]
+    metadata = got.pop("metadata")
+    fields = {k[len("field."):]: v for k, v in metadata.items() if k.startswith("field.")}
+    assert sorted(fields) == sorted(names[1:])
     assert len(signals) == len(rows)
     for (ns_, body), row in zip(signals, rows):
         assert ns_ == round(row[0] * 1e9) and body.time == row[0]
         for name, value in zip(names[1:], row[1:]):
-            component, field = name.split(".", 1)
-            assert getattr(getattr(body, component), field) == value, (row[0], name)
+            assert getattr(body, fields[name]) == value, (row[0], name)
     assert len(got["/scene/transforms"]) == len(rows)
     assert [b["outcome"] for _, b in got["/metrics"]] == ["finished"]
     # The geometry: once for the first client, and on subscribing for the late one.
     assert len(got["/scene/geometry"]) == 1
-    assert sub == 9 and ns == 0 and geometry == got["/scene/geometry"][0][1]
+    # (Decoded by classes of two clients' schema pools: compared by their bytes.)
+    assert sub == 9 and ns == 0
+    assert geometry.SerializeToString(deterministic=True) == \
+        got["/scene/geometry"][0][1].SerializeToString(deterministic=True)
     assert any(e.frame_id == "payload" for e in geometry.entities)
     clients, sent, dropped = report(stderr)
     assert clients == 2 and dropped == 0 and sent > 0

@@ -6,7 +6,6 @@ metadata and metrics are there; the 3D scene's body poses are MuJoCo's, recomput
 10 MB."""
 import csv
 import json
-import math
 import subprocess
 
 import jsonschema
@@ -18,7 +17,7 @@ from mcap.decoder import DecoderFactory as McapDecoderFactory
 from mcap.reader import make_reader
 from mcap_protobuf.decoder import DecoderFactory
 
-from conftest import FMU_DIR, ROOT, built
+from conftest import FMU_DIR, RECORDED_RUNS, ROOT, built, same_value
 
 
 def run(cosim_bin, scenario, out, *extra):
@@ -52,23 +51,11 @@ def read_mcap(path):
 
 
 def signal_fields(channel):
-    """(signal name, component field, variable field) of every signal of /signals, from the
-    channel metadata's units (`unit.<component>.<field>`) and renamings (`signal.…`)."""
-    out = []
-    for key in channel.metadata:
-        if key.startswith("unit.") and key != "unit.time":
-            path = key[len("unit."):]
-            name = channel.metadata.get(f"signal.{path}", path)
-            component, field = path.split(".", 1)
-            out.append((name, component, field))
-    return out
+    """signal name -> its field in /signals, from the channel metadata (`field.<signal>`)."""
+    return {k[len("field."):]: v for k, v in channel.metadata.items() if k.startswith("field.")}
 
 
-def equal(a, b):
-    return a == b or (math.isnan(a) and math.isnan(b))
-
-
-@pytest.mark.parametrize("scenario,stop", [("crane_pi.toml", None), ("neuroarm_pid.toml", "2.0")])
+@pytest.mark.parametrize("scenario,stop", RECORDED_RUNS)
 def test_mcap_channels_decode_and_equal_the_csv(cosim_bin, tmp_path, scenario, stop):
     built(FMU_DIR / "pi.fmu", "cargo fmu")
     out = tmp_path / "run"
@@ -100,28 +87,29 @@ def test_mcap_channels_decode_and_equal_the_csv(cosim_bin, tmp_path, scenario, s
             signals.append((channel, schema, decoded))
     channel, schema, _ = signals[0]
     fields = signal_fields(channel)
-    assert sorted(n for n, _, _ in fields) == sorted(names[1:])
+    assert sorted(fields) == sorted(names[1:])
 
-    # Units: in the channel metadata and in the schema (each field's comment, `[unit] …`).
-    for name, component, field in fields:
-        assert channel.metadata[f"unit.{component}.{field}"] == units[name]
+    # Units: in the channel metadata and in the schema (each field's comment, `[unit] name…`).
+    for name in fields:
+        assert channel.metadata[f"unit.{name}"] == units[name]
     fds = descriptor_pb2.FileDescriptorSet.FromString(schema.data)
     [file] = fds.file
     [message] = file.message_type
     assert f"{file.package}.{message.name}" == schema.name == "cosim.Signals"
     comments = {tuple(loc.path): loc.leading_comments for loc in file.source_code_info.location}
-    for k, sub in enumerate(message.nested_type):
-        for j, f in enumerate(sub.field):
-            name = channel.metadata.get(f"signal.{sub.name}.{f.name}", f"{sub.name}.{f.name}")
-            assert comments[(4, 0, 3, k, 2, j)].startswith(f" [{units[name]}]"), name
+    by_field = {v: k for k, v in fields.items()}
+    assert [f.name for f in message.field] == ["time"] + [fields[n] for n in names[1:]]
+    for j, f in enumerate(message.field[1:], start=1):
+        name = by_field[f.name]
+        assert comments[(4, 0, 2, j)].startswith(f" [{units[name]}] {name}"), name
 
     # Every row, every value, as the CSV has it.
     assert len(signals) == len(rows)
     for row, (_, _, decoded) in zip(rows, signals):
         assert decoded.time == row[0]
-        by_name = {n: getattr(getattr(decoded, c), f) for n, c, f in fields}
+        by_name = {n: getattr(decoded, f) for n, f in fields.items()}
         for name, value in zip(names[1:], row[1:]):
-            assert equal(by_name[name], value), (row[0], name)
+            assert same_value(by_name[name], value), (row[0], name)
     # Log times never go back.
     times = [m.log_time for _, _, m, _ in messages]
     assert times == sorted(times)
@@ -168,7 +156,7 @@ def test_the_scene_is_mujocos_kinematics_of_the_recorded_joint_positions(cosim_b
         for b, name in enumerate(bodies[1:], start=1):
             tf = frames[name]
             assert tf.parent_frame_id == "world"
-            assert tf.timestamp.sec * 10**9 + tf.timestamp.nsec == msg.log_time
+            assert tf.timestamp.ToNanoseconds() == msg.log_time
             t, r = tf.translation, tf.rotation
             np.testing.assert_allclose([t.x, t.y, t.z], d.xpos[b], rtol=0, atol=1e-9)
             np.testing.assert_allclose([r.w, r.x, r.y, r.z], d.xquat[b], rtol=0, atol=1e-9)

@@ -1,25 +1,38 @@
 //! The channels of a run, as `run.mcap` records them and the Foxglove WebSocket server serves
 //! them: one definition, so that a file and a live view hold the same messages.
 //!
-//! - one channel per component (`/plant`, `/pi_x`, `/ref`, …), schema `cosim.<component>`:
-//!   `{"time": t, "<variable>": value, …}` per communication point, a non-finite value as
-//!   `null`; the schema gives every field's unit (`"unit"`, and `"description": "… [unit]"`),
-//!   the channel metadata repeats them as `unit.<variable>`;
-//! - with a native MuJoCo plant, its 3D scene: `/scene/transforms` (`foxglove.FrameTransforms`:
-//!   every body's world pose, frame id = body name, parent `world`) per point,
-//!   `/scene/geometry` (`foxglove.SceneUpdate`: one entity per geom, locked to its body's frame)
-//!   once, and `/scene/qpos` (`cosim.qpos`: the joint positions the poses come from);
-//! - `/metrics` (`cosim.metrics`): the outcome and the metrics, once at the end.
+//! - `/signals` (`cosim.Signals`, protobuf): one message per communication point holding every
+//!   signal, a flat `double` per signal (`time` first, then `plant.x` as `plant_x`, …; see
+//!   [`crate::proto`]). Each field's comment in the schema gives its unit and description; the
+//!   channel metadata maps each signal to its unit (`unit.<signal>`) and its field
+//!   (`field.<signal>`). A non-finite value stays what it is (protobuf doubles carry NaN).
+//! - with a native MuJoCo plant, its 3D scene, in the Foxglove SDK's protobuf schemas:
+//!   `/scene/transforms` (`foxglove.FrameTransforms`: every body's world pose, frame id = body
+//!   name, parent `world`) per point, `/scene/geometry` (`foxglove.SceneUpdate`: one entity per
+//!   geom, locked to its body's frame) once, and `/scene/qpos` (`cosim.Qpos`: the joint
+//!   positions the poses come from);
+//! - `/metrics` (`cosim.metrics`, JSON with a JSON Schema): the outcome and the metrics, once at
+//!   the end.
 //!
-//! Every message is JSON with a JSON Schema (`jsonschema`), which Foxglove, PlotJuggler and the
-//! `mcap` readers decode without generated code; Foxglove draws the two `foxglove.*` schemas in
-//! its 3D panel by their name. A row handed to [`RunChannels::encode`] is the bus, then `qpos`,
-//! then the body poses ([`RunChannels::columns`] numbers).
+//! One message per point rather than one per component: on a chain of 100 FMUs that is one
+//! SDK call and one MCAP record header (31 bytes) per point instead of a hundred, and the
+//! records' headers were more bytes than the values. Foxglove plots `/signals.plant_x`,
+//! PlotJuggler `/signals/plant_x`, and Rerun's protobuf reader makes each field a scalar column
+//! of the `/signals` entity.
+//!
+//! A row handed to [`RunChannels::encode`] is the bus, then `qpos`, then the body poses
+//! ([`RunChannels::columns`] numbers).
 
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, BTreeSet};
 
+use foxglove::Encode as _;
+use foxglove::messages::{
+    Color, CubePrimitive, CylinderPrimitive, FrameTransform, FrameTransforms, Pose as FoxPose,
+    Quaternion, SceneEntity, SceneUpdate, SpherePrimitive, Timestamp, Vector3,
+};
 use mujoco_plant::{POSE_LEN, Scene, Shape};
 
+use crate::proto;
 use cosim_core::engine::Signal;
 use cosim_core::observer::Pose;
 
@@ -29,16 +42,41 @@ use cosim_core::observer::Pose;
 pub struct ChannelSpec {
     pub topic: String,
     pub schema_name: String,
-    /// JSON Schema text.
-    pub schema: String,
+    /// `protobuf` (a serialized `FileDescriptorSet`) or `jsonschema`.
+    pub schema_encoding: String,
+    pub schema: Vec<u8>,
+    /// `protobuf` or `json`.
+    pub message_encoding: String,
     pub metadata: BTreeMap<String, String>,
+}
+
+impl ChannelSpec {
+    fn protobuf(topic: &str, schema: foxglove::Schema) -> Self {
+        Self {
+            topic: topic.into(),
+            schema_name: schema.name,
+            schema_encoding: schema.encoding,
+            schema: schema.data.into_owned(),
+            message_encoding: "protobuf".into(),
+            metadata: BTreeMap::new(),
+        }
+    }
+
+    /// The schema as the SDK's channels take it.
+    pub fn sdk_schema(&self) -> foxglove::Schema {
+        foxglove::Schema::new(
+            self.schema_name.clone(),
+            self.schema_encoding.clone(),
+            self.schema.clone(),
+        )
+    }
 }
 
 /// What a channel's messages are made from.
 #[derive(Debug, Clone)]
 enum Content {
-    /// A component's fields: JSON key (quoted once, here) and bus column.
-    Component(Vec<(String, usize)>),
+    /// `cosim.Signals`: each field's key and bus column, `time` first.
+    Signals(Vec<(Vec<u8>, usize)>),
     Transforms,
     Geometry,
     Qpos,
@@ -54,7 +92,7 @@ pub struct RunChannels {
     /// The bus column of `time`.
     time: usize,
     signals: usize,
-    /// Body frame ids, JSON-quoted (`world` first).
+    /// Body frame ids (`world` first).
     bodies: Vec<String>,
     nq: usize,
     /// The `SceneUpdate` message (its time is 0: the geometry does not change).
@@ -65,78 +103,48 @@ impl RunChannels {
     /// The channels of a run with these signals and, if the system has a native plant that is
     /// drawn, its scene.
     pub fn new(signals: &[Signal], scene: Option<&Scene>, qpos_len: usize) -> Self {
-        let mut specs = Vec::new();
-        let mut contents = Vec::new();
-        // Components in the order their first signal appears.
-        let mut components: Vec<(String, Vec<(String, usize)>)> = Vec::new();
-        for (i, s) in signals.iter().enumerate() {
-            let Some((component, field)) = s.name.split_once('.') else {
-                continue;
-            };
-            match components.iter_mut().find(|(c, _)| c == component) {
-                Some((_, fields)) => fields.push((field.to_string(), i)),
-                None => components.push((component.to_string(), vec![(field.to_string(), i)])),
-            }
-        }
-        for (component, fields) in components {
-            specs.push(ChannelSpec {
-                topic: format!("/{component}"),
-                schema_name: format!("cosim.{component}"),
-                schema: component_schema(&component, &fields, signals),
-                metadata: fields
-                    .iter()
-                    .map(|(f, i)| (format!("unit.{f}"), signals[*i].unit.clone()))
-                    .collect(),
-            });
-            // Field names are MJCF and FMU variable names: quote them as JSON does, once.
-            contents.push(Content::Component(
-                fields.into_iter().map(|(f, i)| (quoted(&f), i)).collect(),
-            ));
-        }
+        let time = signals.iter().position(|s| s.name == "time").unwrap_or(0);
+        let (signals_spec, keys) = signals_channel(signals, time);
+        let mut specs = vec![signals_spec];
+        let mut contents = vec![Content::Signals(keys)];
         let (bodies, nq, geometry) = match scene {
             Some(scene) => {
-                for (topic, name, schema, content) in [
+                for (topic, schema, content) in [
                     (
                         "/scene/transforms",
-                        "foxglove.FrameTransforms",
-                        frame_transforms_schema(),
+                        FrameTransforms::get_schema(),
                         Content::Transforms,
                     ),
                     (
                         "/scene/geometry",
-                        "foxglove.SceneUpdate",
-                        scene_update_schema(),
+                        SceneUpdate::get_schema(),
                         Content::Geometry,
                     ),
-                    ("/scene/qpos", "cosim.qpos", qpos_schema(), Content::Qpos),
                 ] {
-                    specs.push(ChannelSpec {
-                        topic: topic.into(),
-                        schema_name: name.into(),
-                        schema: schema.to_string(),
-                        metadata: BTreeMap::new(),
-                    });
-                    contents.push(content);
+                    if let Some(schema) = schema {
+                        specs.push(ChannelSpec::protobuf(topic, schema));
+                        contents.push(content);
+                    }
                 }
-                (
-                    scene.bodies.iter().map(|b| quoted(b)).collect(),
-                    qpos_len,
-                    scene_update(scene),
-                )
+                specs.push(ChannelSpec::protobuf("/scene/qpos", qpos_schema()));
+                contents.push(Content::Qpos);
+                (scene.bodies.clone(), qpos_len, scene_update(scene))
             }
             None => (Vec::new(), 0, Vec::new()),
         };
         specs.push(ChannelSpec {
             topic: "/metrics".into(),
             schema_name: "cosim.metrics".into(),
-            schema: metrics_schema().to_string(),
+            schema_encoding: "jsonschema".into(),
+            schema: metrics_schema().to_string().into_bytes(),
+            message_encoding: "json".into(),
             metadata: BTreeMap::new(),
         });
         contents.push(Content::Metrics);
         Self {
             specs,
             contents,
-            time: signals.iter().position(|s| s.name == "time").unwrap_or(0),
+            time,
             signals: signals.len(),
             bodies,
             nq,
@@ -209,29 +217,15 @@ impl RunChannels {
             }
             buffer.clear();
             match content {
-                Content::Component(fields) => {
-                    buffer.extend_from_slice(b"{\"time\":");
-                    push_number(buffer, t);
-                    for (key, i) in fields {
-                        buffer.push(b',');
-                        buffer.extend_from_slice(key.as_bytes());
-                        buffer.push(b':');
-                        push_number(buffer, row[*i]);
+                Content::Signals(keys) => {
+                    for (key, i) in keys {
+                        proto::double(key, row[*i], buffer);
                     }
-                    buffer.push(b'}');
                 }
                 Content::Transforms => self.transforms(row, t, buffer),
                 Content::Qpos => {
-                    buffer.extend_from_slice(b"{\"time\":");
-                    push_number(buffer, t);
-                    buffer.extend_from_slice(b",\"qpos\":[");
-                    for (j, q) in row[self.signals..][..self.nq].iter().enumerate() {
-                        if j > 0 {
-                            buffer.push(b',');
-                        }
-                        push_number(buffer, *q);
-                    }
-                    buffer.extend_from_slice(b"]}");
+                    proto::double(proto::KEY_1, t, buffer);
+                    proto::packed_doubles(2, &row[self.signals..][..self.nq], buffer);
                 }
                 Content::Geometry | Content::Metrics => continue,
             }
@@ -244,67 +238,125 @@ impl RunChannels {
     fn transforms(&self, row: &[f64], t: f64, out: &mut Vec<u8>) {
         let poses = &row[self.signals + self.nq..];
         let stamp = timestamp(t);
-        out.extend_from_slice(b"{\"transforms\":[");
-        for (b, frame) in self.bodies.iter().enumerate().skip(1) {
-            let p = &poses[b * POSE_LEN..][..POSE_LEN];
-            if b > 1 {
-                out.push(b',');
-            }
-            out.extend_from_slice(b"{\"timestamp\":");
-            out.extend_from_slice(stamp.as_bytes());
-            out.extend_from_slice(b",\"parent_frame_id\":\"world\",\"child_frame_id\":");
-            out.extend_from_slice(frame.as_bytes());
-            out.extend_from_slice(b",\"translation\":");
-            push_vector(out, &["x", "y", "z"], &p[..3]);
-            // MuJoCo's quaternion is (w, x, y, z); Foxglove's fields are named.
-            out.extend_from_slice(b",\"rotation\":");
-            push_vector(out, &["x", "y", "z", "w"], &[p[4], p[5], p[6], p[3]]);
-            out.push(b'}');
-        }
-        out.extend_from_slice(b"]}");
+        let message = FrameTransforms {
+            transforms: self
+                .bodies
+                .iter()
+                .enumerate()
+                .skip(1)
+                .map(|(b, frame)| {
+                    let p = &poses[b * POSE_LEN..][..POSE_LEN];
+                    FrameTransform {
+                        timestamp: Some(stamp),
+                        parent_frame_id: "world".into(),
+                        child_frame_id: frame.clone(),
+                        translation: Some(vector([p[0], p[1], p[2]])),
+                        // MuJoCo's quaternion is (w, x, y, z); Foxglove's fields are named.
+                        rotation: Some(quaternion([p[3], p[4], p[5], p[6]])),
+                    }
+                })
+                .collect(),
+        };
+        encode_into(&message, out);
     }
+}
+
+/// Encodes an SDK message at the end of `out` (a `Vec` grows as needed, so prost's only error,
+/// a buffer too small, cannot happen).
+fn encode_into(message: &impl foxglove::Encode, out: &mut Vec<u8>) {
+    let _ = message.encode(out);
+}
+
+/// The `/signals` channel and, per field, its key and bus column.
+fn signals_channel(signals: &[Signal], time: usize) -> (ChannelSpec, Vec<(Vec<u8>, usize)>) {
+    let mut fields = vec![proto::Field {
+        name: "time".into(),
+        repeated: false,
+        comment: "[s] simulation time".into(),
+    }];
+    let mut keys = vec![(proto::double_key(1), time)];
+    let mut metadata = BTreeMap::new();
+    let mut taken = BTreeSet::from(["time".to_string()]);
+    for (i, s) in signals.iter().enumerate().filter(|(i, _)| *i != time) {
+        // Signal names are MJCF and FMU variable names: made identifiers, kept apart.
+        let mut name = proto::identifier(&s.name);
+        while taken.contains(&name) {
+            name.push('_');
+        }
+        taken.insert(name.clone());
+        let comment = if s.description.is_empty() {
+            format!("[{}] {}", s.unit, s.name)
+        } else {
+            format!("[{}] {}: {}", s.unit, s.name, s.description)
+        };
+        fields.push(proto::Field {
+            name: name.clone(),
+            repeated: false,
+            comment,
+        });
+        keys.push((proto::double_key(fields.len()), i));
+        metadata.insert(format!("unit.{}", s.name), s.unit.clone());
+        metadata.insert(format!("field.{}", s.name), name);
+    }
+    let spec = ChannelSpec {
+        topic: "/signals".into(),
+        schema_name: format!("{}.Signals", proto::PACKAGE),
+        schema_encoding: "protobuf".into(),
+        schema: proto::schema("Signals", &fields),
+        message_encoding: "protobuf".into(),
+        metadata,
+    };
+    (spec, keys)
+}
+
+fn qpos_schema() -> foxglove::Schema {
+    let fields = [
+        proto::Field {
+            name: "time".into(),
+            repeated: false,
+            comment: "[s] simulation time".into(),
+        },
+        proto::Field {
+            name: "qpos".into(),
+            repeated: true,
+            comment: "The native plant's joint positions (MuJoCo's qpos), from which the body \
+                      poses of /scene/transforms follow"
+                .into(),
+        },
+    ];
+    foxglove::Schema::new(
+        format!("{}.Qpos", proto::PACKAGE),
+        "protobuf",
+        proto::schema("Qpos", &fields),
+    )
 }
 
 fn seconds_to_ns(t: f64) -> u64 {
     (t * 1e9).round().max(0.0) as u64
 }
 
-/// `{"sec":…,"nsec":…}`.
-fn timestamp(t: f64) -> String {
+fn timestamp(t: f64) -> Timestamp {
     let ns = seconds_to_ns(t);
-    format!(
-        "{{\"sec\":{},\"nsec\":{}}}",
-        ns / 1_000_000_000,
-        ns % 1_000_000_000
-    )
+    let sec = u32::try_from(ns / 1_000_000_000).unwrap_or(u32::MAX);
+    // Below 10^9 nanoseconds: nothing to carry, the timestamp is valid.
+    Timestamp::new_checked(sec, (ns % 1_000_000_000) as u32).unwrap_or(Timestamp::MAX)
 }
 
-fn quoted(s: &str) -> String {
-    serde_json::to_string(s).unwrap_or_default()
-}
-
-fn push_vector(out: &mut Vec<u8>, names: &[&str], values: &[f64]) {
-    out.push(b'{');
-    for (j, (n, v)) in names.iter().zip(values).enumerate() {
-        if j > 0 {
-            out.push(b',');
-        }
-        out.push(b'"');
-        out.extend_from_slice(n.as_bytes());
-        out.extend_from_slice(b"\":");
-        push_number(out, *v);
+fn vector(v: [f64; 3]) -> Vector3 {
+    Vector3 {
+        x: v[0],
+        y: v[1],
+        z: v[2],
     }
-    out.push(b'}');
 }
 
-/// A number as JSON, as serde_json writes it (the shortest text that reads back to the same
-/// f64); `null` if not finite.
-pub fn push_number(out: &mut Vec<u8>, x: f64) {
-    if x.is_finite() {
-        // Writing into a Vec cannot fail.
-        let _ = serde_json::to_writer(&mut *out, &x);
-    } else {
-        out.extend_from_slice(b"null");
+/// From MuJoCo's (w, x, y, z).
+fn quaternion(q: [f64; 4]) -> Quaternion {
+    Quaternion {
+        x: q[1],
+        y: q[2],
+        z: q[3],
+        w: q[0],
     }
 }
 
@@ -312,13 +364,15 @@ pub fn push_number(out: &mut Vec<u8>, x: f64) {
 /// it, forever. A capsule is a cylinder and two spheres; a plane a thin box (20 m where it is
 /// infinite).
 fn scene_update(scene: &Scene) -> Vec<u8> {
-    use serde_json::{Value, json};
-    let vec3 = |v: [f64; 3]| json!({ "x": v[0], "y": v[1], "z": v[2] });
-    let colour = |c: [f32; 4]| json!({ "r": f64::from(c[0]), "g": f64::from(c[1]), "b": f64::from(c[2]), "a": f64::from(c[3]) });
-    // The geom's offset, and a point along its z axis (for capsule ends).
-    let pose = |pos: [f64; 3], q: [f64; 4]| json!({ "position": vec3(pos), "orientation": { "x": q[1], "y": q[2], "z": q[3], "w": q[0] } });
+    let pose = |pos: [f64; 3], q: [f64; 4]| {
+        Some(FoxPose {
+            position: Some(vector(pos)),
+            orientation: Some(quaternion(q)),
+        })
+    };
+    // A point at distance d along the z axis of a geom at `pos` turned by q = (w, x, y, z)
+    // (a capsule's ends).
     let along_z = |pos: [f64; 3], q: [f64; 4], d: f64| {
-        // z axis of the rotation q = (w, x, y, z).
         let (w, x, y, z) = (q[0], q[1], q[2], q[3]);
         let axis = [
             2.0 * (x * z + w * y),
@@ -331,129 +385,92 @@ fn scene_update(scene: &Scene) -> Vec<u8> {
             pos[2] + d * axis[2],
         ]
     };
-    let entities: Vec<Value> = scene
+    let entities = scene
         .geoms
         .iter()
         .map(|g| {
-            let (mut cubes, mut spheres, mut cylinders) = (Vec::new(), Vec::new(), Vec::new());
-            let c = colour(g.rgba);
+            let color = Some(Color {
+                r: f64::from(g.rgba[0]),
+                g: f64::from(g.rgba[1]),
+                b: f64::from(g.rgba[2]),
+                a: f64::from(g.rgba[3]),
+            });
+            let cube = |pos, size: [f64; 3]| CubePrimitive {
+                pose: pose(pos, g.quat),
+                size: Some(vector(size)),
+                color,
+            };
+            let sphere = |pos, size: [f64; 3]| SpherePrimitive {
+                pose: pose(pos, g.quat),
+                size: Some(vector(size)),
+                color,
+            };
+            let cylinder = |radius: f64, half_length: f64| CylinderPrimitive {
+                pose: pose(g.pos, g.quat),
+                size: Some(vector([2.0 * radius, 2.0 * radius, 2.0 * half_length])),
+                bottom_scale: 1.0,
+                top_scale: 1.0,
+                color,
+            };
+            let mut entity = SceneEntity {
+                frame_id: scene
+                    .bodies
+                    .get(g.body)
+                    .cloned()
+                    .unwrap_or_else(|| "world".into()),
+                id: format!("geom/{}", g.name),
+                // No lifetime: it stays.
+                frame_locked: true,
+                ..Default::default()
+            };
             match &g.shape {
-                Shape::Box { half } => cubes.push(json!({
-                    "pose": pose(g.pos, g.quat),
-                    "size": vec3(half.map(|h| 2.0 * h)),
-                    "color": c,
-                })),
+                Shape::Box { half } => entity.cubes.push(cube(g.pos, half.map(|h| 2.0 * h))),
                 Shape::Plane { half } => {
                     let side = |h: f64| if h > 0.0 { 2.0 * h } else { 20.0 };
-                    cubes.push(json!({
-                        "pose": pose(g.pos, g.quat),
-                        "size": vec3([side(half[0]), side(half[1]), 0.001]),
-                        "color": c,
-                    }));
+                    entity
+                        .cubes
+                        .push(cube(g.pos, [side(half[0]), side(half[1]), 0.001]));
                 }
-                Shape::Bounds { center, half } => cubes.push(json!({
-                    "pose": pose(
-                        [g.pos[0] + center[0], g.pos[1] + center[1], g.pos[2] + center[2]],
-                        g.quat,
-                    ),
-                    "size": vec3(half.map(|h| 2.0 * h)),
-                    "color": c,
-                })),
-                Shape::Sphere { radius } => spheres.push(json!({
-                    "pose": pose(g.pos, g.quat),
-                    "size": vec3([2.0 * radius; 3]),
-                    "color": c,
-                })),
-                Shape::Ellipsoid { radii } => spheres.push(json!({
-                    "pose": pose(g.pos, g.quat),
-                    "size": vec3(radii.map(|r| 2.0 * r)),
-                    "color": c,
-                })),
+                Shape::Bounds { center, half } => entity.cubes.push(cube(
+                    [
+                        g.pos[0] + center[0],
+                        g.pos[1] + center[1],
+                        g.pos[2] + center[2],
+                    ],
+                    half.map(|h| 2.0 * h),
+                )),
+                Shape::Sphere { radius } => entity.spheres.push(sphere(g.pos, [2.0 * radius; 3])),
+                Shape::Ellipsoid { radii } => {
+                    entity.spheres.push(sphere(g.pos, radii.map(|r| 2.0 * r)));
+                }
                 Shape::Cylinder {
                     radius,
                     half_length,
-                } => cylinders.push(json!({
-                    "pose": pose(g.pos, g.quat),
-                    "size": vec3([2.0 * radius, 2.0 * radius, 2.0 * half_length]),
-                    "bottom_scale": 1.0,
-                    "top_scale": 1.0,
-                    "color": c,
-                })),
+                } => entity.cylinders.push(cylinder(*radius, *half_length)),
                 Shape::Capsule {
                     radius,
                     half_length,
                 } => {
-                    cylinders.push(json!({
-                        "pose": pose(g.pos, g.quat),
-                        "size": vec3([2.0 * radius, 2.0 * radius, 2.0 * half_length]),
-                        "bottom_scale": 1.0,
-                        "top_scale": 1.0,
-                        "color": c,
-                    }));
+                    entity.cylinders.push(cylinder(*radius, *half_length));
                     for d in [-half_length, *half_length] {
-                        spheres.push(json!({
-                            "pose": pose(along_z(g.pos, g.quat, d), g.quat),
-                            "size": vec3([2.0 * radius; 3]),
-                            "color": c,
-                        }));
+                        entity
+                            .spheres
+                            .push(sphere(along_z(g.pos, g.quat, d), [2.0 * radius; 3]));
                     }
                 }
             }
-            json!({
-                "timestamp": { "sec": 0, "nsec": 0 },
-                "frame_id": scene.bodies.get(g.body).cloned().unwrap_or_else(|| "world".into()),
-                "id": format!("geom/{}", g.name),
-                "lifetime": { "sec": 0, "nsec": 0 },
-                "frame_locked": true,
-                "metadata": [],
-                "arrows": [],
-                "cubes": cubes,
-                "spheres": spheres,
-                "cylinders": cylinders,
-                "lines": [],
-                "triangles": [],
-                "texts": [],
-                "models": [],
-            })
+            entity
         })
         .collect();
-    serde_json::to_vec(&json!({ "deletions": [], "entities": entities })).unwrap_or_default()
-}
-
-/// The JSON Schema of one component's messages.
-fn component_schema(component: &str, fields: &[(String, usize)], signals: &[Signal]) -> String {
-    let mut properties = serde_json::Map::new();
-    properties.insert(
-        "time".into(),
-        serde_json::json!({ "type": "number", "unit": "s", "description": "simulation time [s]" }),
+    let mut out = Vec::new();
+    encode_into(
+        &SceneUpdate {
+            deletions: Vec::new(),
+            entities,
+        },
+        &mut out,
     );
-    for (field, i) in fields {
-        let s = &signals[*i];
-        let description = if s.description.is_empty() {
-            format!("{} [{}]", s.name, s.unit)
-        } else {
-            format!("{} [{}]", s.description, s.unit)
-        };
-        properties.insert(
-            field.clone(),
-            serde_json::json!({
-                "type": ["number", "null"],
-                "unit": s.unit,
-                "description": description,
-            }),
-        );
-    }
-    let mut required: Vec<String> = vec!["time".into()];
-    required.extend(fields.iter().map(|(f, _)| f.clone()));
-    serde_json::json!({
-        "title": format!("cosim.{component}"),
-        "description": format!("The signals of component '{component}' at one communication point"),
-        "type": "object",
-        "properties": properties,
-        "required": required,
-        "additionalProperties": false,
-    })
-    .to_string()
+    out
 }
 
 fn metrics_schema() -> serde_json::Value {
@@ -466,129 +483,6 @@ fn metrics_schema() -> serde_json::Value {
             "metrics": { "type": "array", "items": { "type": "object" } }
         },
         "required": ["outcome", "metrics"]
-    })
-}
-
-fn qpos_schema() -> serde_json::Value {
-    serde_json::json!({
-        "title": "cosim.qpos",
-        "description": "The native plant's joint positions (MuJoCo's qpos), from which the body poses of /scene/transforms follow",
-        "type": "object",
-        "properties": {
-            "time": { "type": "number", "unit": "s", "description": "simulation time [s]" },
-            "qpos": { "type": "array", "items": { "type": ["number", "null"] } }
-        },
-        "required": ["time", "qpos"],
-        "additionalProperties": false
-    })
-}
-
-fn time_schema() -> serde_json::Value {
-    serde_json::json!({
-        "type": "object",
-        "properties": {
-            "sec": { "type": "integer", "minimum": 0 },
-            "nsec": { "type": "integer", "minimum": 0, "maximum": 999_999_999 }
-        },
-        "required": ["sec", "nsec"]
-    })
-}
-
-fn xyz_schema(fields: &[&str]) -> serde_json::Value {
-    let properties: serde_json::Map<String, serde_json::Value> = fields
-        .iter()
-        .map(|f| ((*f).to_string(), serde_json::json!({ "type": "number" })))
-        .collect();
-    serde_json::json!({ "type": "object", "properties": properties, "required": fields })
-}
-
-/// Foxglove's `FrameTransforms` schema, as JSON Schema.
-fn frame_transforms_schema() -> serde_json::Value {
-    serde_json::json!({
-        "title": "foxglove.FrameTransforms",
-        "description": "An array of FrameTransform messages",
-        "type": "object",
-        "properties": {
-            "transforms": {
-                "type": "array",
-                "items": {
-                    "title": "foxglove.FrameTransform",
-                    "description": "A transform between two reference frames in 3D space",
-                    "type": "object",
-                    "properties": {
-                        "timestamp": time_schema(),
-                        "parent_frame_id": { "type": "string" },
-                        "child_frame_id": { "type": "string" },
-                        "translation": xyz_schema(&["x", "y", "z"]),
-                        "rotation": xyz_schema(&["x", "y", "z", "w"])
-                    },
-                    "required": ["timestamp", "parent_frame_id", "child_frame_id", "translation", "rotation"]
-                }
-            }
-        },
-        "required": ["transforms"]
-    })
-}
-
-/// Foxglove's `SceneUpdate` schema, as JSON Schema (the primitives cosim writes; the other
-/// arrays are present and empty).
-fn scene_update_schema() -> serde_json::Value {
-    let pose = serde_json::json!({
-        "type": "object",
-        "properties": {
-            "position": xyz_schema(&["x", "y", "z"]),
-            "orientation": xyz_schema(&["x", "y", "z", "w"])
-        },
-        "required": ["position", "orientation"]
-    });
-    let colour = xyz_schema(&["r", "g", "b", "a"]);
-    let primitive = |extra: serde_json::Value| {
-        let mut properties = serde_json::json!({
-            "pose": pose,
-            "size": xyz_schema(&["x", "y", "z"]),
-            "color": colour,
-        });
-        if let (Some(p), Some(e)) = (properties.as_object_mut(), extra.as_object()) {
-            p.extend(e.clone());
-        }
-        serde_json::json!({ "type": "object", "properties": properties, "required": ["pose", "size", "color"] })
-    };
-    let any_list = serde_json::json!({ "type": "array", "items": { "type": "object" } });
-    serde_json::json!({
-        "title": "foxglove.SceneUpdate",
-        "description": "An update to the entities displayed in a 3D scene",
-        "type": "object",
-        "properties": {
-            "deletions": any_list,
-            "entities": {
-                "type": "array",
-                "items": {
-                    "title": "foxglove.SceneEntity",
-                    "type": "object",
-                    "properties": {
-                        "timestamp": time_schema(),
-                        "frame_id": { "type": "string" },
-                        "id": { "type": "string" },
-                        "lifetime": time_schema(),
-                        "frame_locked": { "type": "boolean" },
-                        "metadata": any_list,
-                        "arrows": any_list,
-                        "cubes": { "type": "array", "items": primitive(serde_json::json!({})) },
-                        "spheres": { "type": "array", "items": primitive(serde_json::json!({})) },
-                        "cylinders": { "type": "array", "items": primitive(serde_json::json!({
-                            "bottom_scale": { "type": "number" },
-                            "top_scale": { "type": "number" }
-                        })) },
-                        "lines": any_list,
-                        "triangles": any_list,
-                        "texts": any_list,
-                        "models": any_list
-                    },
-                    "required": ["timestamp", "frame_id", "id", "lifetime", "frame_locked"]
-                }
-            }
-        },
-        "required": ["deletions", "entities"]
     })
 }
 

@@ -12,6 +12,8 @@
 //!
 //! The loop only copies rows; a writer thread ([`crate::rows`], lossless) encodes them and logs
 //! them on the SDK's channels, whose MCAP sink writes them to the file on that same thread.
+//! The SDK's channels do not report a sink's write errors, so [`McapRecorder::close`] reads the
+//! finished file's summary back and fails unless it counts every message logged.
 
 use std::collections::BTreeMap;
 use std::fs::File;
@@ -40,6 +42,8 @@ struct McapSink {
     channels: RunChannels,
     /// The SDK channel per [`RunChannels::specs`] entry.
     raw: Vec<Arc<RawChannel>>,
+    /// Messages logged, for the check at the end.
+    logged: u64,
     last_time_ns: u64,
     buffer: Vec<u8>,
 }
@@ -124,6 +128,7 @@ impl McapRecorder {
             &RunChannels::metrics_message(metrics, outcome),
             PartialMetadata::with_log_time(sink.last_time_ns),
         );
+        let logged = sink.logged + 1;
         let handle = sink.file.handle;
         handle
             .write_metadata(
@@ -139,9 +144,13 @@ impl McapRecorder {
             .map_err(|e| mcap_error(&path, "writing the metrics to", e))?;
         handle
             .close()
-            .map_err(|e| mcap_error(&path, "finishing", e))?;
+            .map_err(|e| mcap_error(&path, "finishing", e))?
+            .into_inner()
+            .map_err(|e| {
+                RecordingError::io(format!("cannot write '{}'", path.display()), e.into_error())
+            })?;
         drop(sink.file.context);
-        Ok(())
+        check_written(&path, logged)
     }
 
     fn open(&mut self, signals: &[Signal]) -> Result<(), RecordingError> {
@@ -152,7 +161,8 @@ impl McapRecorder {
         let options = foxglove::McapWriteOptions::new()
             // zstd chunks: every MCAP reader decompresses zstd.
             .compression(Some(foxglove::McapCompression::Zstd))
-            .profile("");
+            .profile("")
+            .library(concat!("cosim ", env!("CARGO_PKG_VERSION")));
         let handle = foxglove::McapWriter::with_options(options)
             .context(&context)
             .create(BufWriter::with_capacity(1 << 16, file))
@@ -190,8 +200,10 @@ fn begin(
                 .map_err(|e| mcap_error(&path, "writing", e))
         })
         .collect::<Result<Vec<_>, _>>()?;
+    let mut logged = 0;
     if let Some((c, message)) = channels.geometry() {
         raw[c].log_with_meta(message, PartialMetadata::with_log_time(0u64));
+        logged += 1;
     }
     let columns = channels.columns();
     let sink = McapSink {
@@ -199,6 +211,7 @@ fn begin(
         file,
         channels,
         raw,
+        logged,
         last_time_ns: 0,
         buffer: Vec::new(),
     };
@@ -216,16 +229,41 @@ impl McapSink {
     fn row(&mut self, row: &[f64]) {
         let ns = self.channels.time_ns(row);
         self.last_time_ns = ns;
-        let raw = &self.raw;
+        let (raw, logged) = (&self.raw, &mut self.logged);
         let _ = self.channels.encode(
             row,
             &mut self.buffer,
             |_| true,
             |c, bytes| {
                 raw[c].log_with_meta(bytes, PartialMetadata::with_log_time(ns));
+                *logged += 1;
                 Ok::<(), std::convert::Infallible>(())
             },
         );
+    }
+}
+
+/// Fails unless the file at `path` holds `logged` messages (by its summary's statistics).
+fn check_written(path: &Path, logged: u64) -> Result<(), RecordingError> {
+    let bytes = std::fs::read(path)
+        .map_err(|e| RecordingError::io(format!("cannot read back '{}'", path.display()), e))?;
+    let written = mcap::Summary::read(&bytes)
+        .map_err(|e| {
+            RecordingError::Writer(format!(
+                "'{}' is not a whole MCAP file: {e}",
+                path.display()
+            ))
+        })?
+        .and_then(|s| s.stats)
+        .map(|s| s.message_count);
+    if written == Some(logged) {
+        Ok(())
+    } else {
+        Err(RecordingError::Writer(format!(
+            "'{}' holds {} of the {logged} messages logged (is the disk full?)",
+            path.display(),
+            written.map_or_else(|| "no count".to_string(), |n| n.to_string()),
+        )))
     }
 }
 
