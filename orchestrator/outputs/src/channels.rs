@@ -14,9 +14,10 @@
 //! - `/metrics` (`cosim.metrics`, JSON with a JSON Schema): the outcome and the metrics, once at
 //!   the end.
 //!
-//! One message per point rather than one per component: on a chain of 100 FMUs that is one
-//! SDK call and one MCAP record header (31 bytes) per point instead of a hundred, and the
-//! records' headers were more bytes than the values. Foxglove plots `/signals.plant_x`,
+//! One message per point rather than one per component: on a chain of 100 FMUs of 3 signals
+//! that is one SDK call and one MCAP record header (31 bytes) per point instead of a hundred,
+//! each of which would have carried 36 bytes of values (time and 3 doubles, with their keys).
+//! Foxglove plots `/signals.plant_x`,
 //! PlotJuggler `/signals/plant_x`, and Rerun's protobuf reader makes each field a scalar column
 //! of the `/signals` entity.
 //!

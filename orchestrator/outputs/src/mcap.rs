@@ -243,17 +243,37 @@ impl McapSink {
     }
 }
 
-/// Fails unless the file at `path` holds `logged` messages (by its summary's statistics).
+/// Fails unless the file at `path` holds `logged` messages, by its summary's statistics. Only
+/// the footer and the summary section are read (mcap's sans-io summary reader, fed from the
+/// file), so the check's memory does not grow with the run.
 fn check_written(path: &Path, logged: u64) -> Result<(), RecordingError> {
-    let bytes = std::fs::read(path)
-        .map_err(|e| RecordingError::io(format!("cannot read back '{}'", path.display()), e))?;
-    let written = mcap::Summary::read(&bytes)
-        .map_err(|e| {
-            RecordingError::Writer(format!(
-                "'{}' is not a whole MCAP file: {e}",
-                path.display()
-            ))
-        })?
+    use mcap::sans_io::{SummaryReadEvent, SummaryReader, SummaryReaderOptions};
+    use std::io::{Read as _, Seek as _};
+    let read_back = |e| RecordingError::io(format!("cannot read back '{}'", path.display()), e);
+    let not_mcap = |e: mcap::McapError| {
+        RecordingError::Writer(format!(
+            "'{}' is not a whole MCAP file: {e}",
+            path.display()
+        ))
+    };
+    let mut file = File::open(path).map_err(read_back)?;
+    let size = file.metadata().map_err(read_back)?.len();
+    let mut reader =
+        SummaryReader::new_with_options(SummaryReaderOptions::default().with_file_size(size));
+    while let Some(event) = reader.next_event() {
+        match event.map_err(not_mcap)? {
+            SummaryReadEvent::ReadRequest(n) => {
+                let read = file.read(reader.insert(n)).map_err(read_back)?;
+                reader.notify_read(read);
+            }
+            SummaryReadEvent::SeekRequest(to) => {
+                let pos = file.seek(to).map_err(read_back)?;
+                reader.notify_seeked(pos);
+            }
+        }
+    }
+    let written = reader
+        .finish()
         .and_then(|s| s.stats)
         .map(|s| s.message_count);
     if written == Some(logged) {
