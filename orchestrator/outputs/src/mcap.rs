@@ -364,3 +364,69 @@ impl Observer for McapRecorder {
         Ok(())
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn signals() -> Vec<Signal> {
+        ["time", "plant.x"]
+            .iter()
+            .map(|n| Signal {
+                name: (*n).into(),
+                unit: "m".into(),
+                description: String::new(),
+            })
+            .collect()
+    }
+
+    /// Records `rows` rows of (time, x) and closes the file.
+    fn record(path: &Path, rows: u64) -> Result<(), RecordingError> {
+        let mut r = McapRecorder::new(path, &serde_json::json!({ "name": "t" }));
+        r.start(&signals())?;
+        for k in 0..rows {
+            r.step(k, &[k as f64 * 0.5, -(k as f64)])?;
+        }
+        r.finish(&Outcome::Finished)?;
+        r.close(&[], "finished")
+    }
+
+    #[test]
+    fn a_closed_recording_holds_every_row_and_the_metrics() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("run.mcap");
+        record(&path, 2500).unwrap();
+        // The reference: the mcap crate's own reading of the whole file.
+        let bytes = std::fs::read(&path).unwrap();
+        let summary = mcap::Summary::read(&bytes).unwrap().unwrap();
+        let stats = summary.stats.unwrap();
+        assert_eq!(stats.message_count, 2500 + 1);
+        let topics: Vec<_> = summary.channels.values().map(|c| c.topic.clone()).collect();
+        assert_eq!(topics.len(), 2, "{topics:?}");
+        let times: Vec<u64> = mcap::MessageStream::new(&bytes)
+            .unwrap()
+            .filter_map(|m| m.ok())
+            .filter(|m| m.channel.topic == "/signals")
+            .map(|m| m.log_time)
+            .collect();
+        assert_eq!(
+            times,
+            (0..2500).map(|k| k * 500_000_000).collect::<Vec<_>>()
+        );
+    }
+
+    #[test]
+    fn a_file_short_of_the_messages_logged_fails_the_check_naming_it() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("run.mcap");
+        record(&path, 10).unwrap();
+        assert!(check_written(&path, 11).is_ok());
+        let e = check_written(&path, 12).unwrap_err().to_string();
+        assert!(e.contains("run.mcap") && e.contains("11 of the 12"), "{e}");
+        // A file cut short is no MCAP file at all.
+        let bytes = std::fs::read(&path).unwrap();
+        std::fs::write(&path, &bytes[..bytes.len() / 2]).unwrap();
+        let e = check_written(&path, 11).unwrap_err().to_string();
+        assert!(e.contains("run.mcap"), "{e}");
+    }
+}
