@@ -1,19 +1,27 @@
 //! `run.mcap`: the run's signals as MCAP, the log format that Foxglove, PlotJuggler and Rerun
-//! open. Written by the maintained `mcap` crate, while the run goes (an observer), beside
+//! open. Written by the Foxglove SDK's MCAP writer, while the run goes (an observer), beside
 //! `signals.csv`.
 //!
-//! Layout: the channels of [`crate::channels`] (one per component, the native plant's 3D
-//! scene, the metrics at the end), and the run's metadata (scenario, signals with units,
-//! components, algorithm) as the MCAP metadata record `run`, written at the start; the metrics
-//! also as the metadata record `metrics`.
+//! Layout: the channels of [`crate::channels`] (the signals, the native plant's 3D scene, the
+//! metrics at the end), and the run's metadata (scenario, signals with units, components,
+//! algorithm) as the MCAP metadata record `run`, written at the start; the metrics also as the
+//! metadata record `metrics`.
 //!
 //! Message times are simulation times: `log_time` and `publish_time` are the communication
 //! point's time in nanoseconds, which only increases.
+//!
+//! The loop only copies rows; a writer thread ([`crate::rows`], lossless) encodes them and logs
+//! them on the SDK's channels, whose MCAP sink writes them to the file on that same thread.
+//! The SDK's channels do not report a sink's write errors, so [`McapRecorder::close`] reads the
+//! finished file's summary back and fails unless it counts every message logged.
 
 use std::collections::BTreeMap;
 use std::fs::File;
 use std::io::BufWriter;
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+use foxglove::{ChannelBuilder, Context, McapWriterHandle, PartialMetadata, RawChannel};
 
 use crate::channels::{Assembled, RowAssembler, RunChannels};
 use crate::metrics::StepMetrics;
@@ -21,27 +29,33 @@ use crate::rows::{BlockSink, FlushPolicy, RowThread};
 use cosim_core::engine::Signal;
 use cosim_core::observer::{Observer, Outcome, Pose, RecordingError};
 
-/// The writer thread's side: the MCAP writer and the channels a row becomes.
+/// The file open: the SDK's context (of this recording alone) and its MCAP sink.
+struct Opened {
+    context: Arc<Context>,
+    handle: McapWriterHandle<BufWriter<File>>,
+}
+
+/// The writer thread's side: the channels a row becomes, on the SDK's channels.
 struct McapSink {
     path: PathBuf,
-    writer: mcap::Writer<BufWriter<File>>,
+    file: Opened,
     channels: RunChannels,
-    /// MCAP channel id per [`RunChannels::specs`] entry.
-    ids: Vec<u16>,
-    sequence: u32,
+    /// The SDK channel per [`RunChannels::specs`] entry.
+    raw: Vec<Arc<RawChannel>>,
+    /// Messages logged, for the check at the end.
+    logged: u64,
     last_time_ns: u64,
     buffer: Vec<u8>,
 }
 
-/// The MCAP observer (see the module documentation). The loop copies rows; a writer thread
-/// ([`crate::rows`]) formats the JSON messages and writes the file.
+/// The MCAP observer (see the module documentation).
 pub struct McapRecorder {
     path: PathBuf,
     metadata: BTreeMap<String, String>,
     /// Record the native plant's 3D scene.
     draw: bool,
     /// The file open, its channels not yet made (they wait for the first row).
-    opened: Option<mcap::Writer<BufWriter<File>>>,
+    opened: Option<Opened>,
     rows_in: RowAssembler,
     rows: Option<RowThread<McapSink>>,
     /// The sink back from the thread once the run ended, for [`McapRecorder::close`].
@@ -56,7 +70,7 @@ impl std::fmt::Debug for McapRecorder {
     }
 }
 
-fn mcap_error(path: &Path, what: &str, e: mcap::McapError) -> RecordingError {
+fn mcap_error(path: &Path, what: &str, e: foxglove::FoxgloveError) -> RecordingError {
     RecordingError::Writer(format!("{what} '{}': {e}", path.display()))
 }
 
@@ -106,56 +120,57 @@ impl McapRecorder {
         if let Some(mut r) = self.rows.take() {
             self.done = r.finish()?;
         }
-        let Some(mut sink) = self.done.take() else {
+        let Some(sink) = self.done.take() else {
             return Ok(());
         };
-        let path = sink.path.clone();
-        let bytes = RunChannels::metrics_message(metrics, outcome);
-        let w = &mut sink.writer;
-        w.write_to_known_channel(
-            &mcap::records::MessageHeader {
-                channel_id: sink.ids[sink.channels.metrics_channel()],
-                sequence: sink.sequence,
-                log_time: sink.last_time_ns,
-                publish_time: sink.last_time_ns,
-            },
-            &bytes,
-        )
-        .map_err(|e| mcap_error(&path, "writing the metrics to", e))?;
-        w.write_metadata(&mcap::records::Metadata {
-            name: "metrics".into(),
-            metadata: BTreeMap::from([
-                ("outcome".to_string(), outcome.to_string()),
-                (
-                    "metrics".to_string(),
-                    serde_json::to_string(metrics).unwrap_or_default(),
-                ),
-            ]),
-        })
-        .map_err(|e| mcap_error(&path, "writing the metrics to", e))?;
-        w.finish().map_err(|e| mcap_error(&path, "finishing", e))?;
-        Ok(())
+        let path = sink.path;
+        sink.raw[sink.channels.metrics_channel()].log_with_meta(
+            &RunChannels::metrics_message(metrics, outcome),
+            PartialMetadata::with_log_time(sink.last_time_ns),
+        );
+        let logged = sink.logged + 1;
+        let handle = sink.file.handle;
+        handle
+            .write_metadata(
+                "metrics",
+                BTreeMap::from([
+                    ("outcome".to_string(), outcome.to_string()),
+                    (
+                        "metrics".to_string(),
+                        serde_json::to_string(metrics).unwrap_or_default(),
+                    ),
+                ]),
+            )
+            .map_err(|e| mcap_error(&path, "writing the metrics to", e))?;
+        handle
+            .close()
+            .map_err(|e| mcap_error(&path, "finishing", e))?
+            .into_inner()
+            .map_err(|e| {
+                RecordingError::io(format!("cannot write '{}'", path.display()), e.into_error())
+            })?;
+        drop(sink.file.context);
+        check_written(&path, logged)
     }
 
     fn open(&mut self, signals: &[Signal]) -> Result<(), RecordingError> {
         let path = self.path.clone();
         let file = File::create(&path)
             .map_err(|e| RecordingError::io(format!("cannot create '{}'", path.display()), e))?;
-        let mut writer = mcap::WriteOptions::new()
-            // zstd chunks: the JSON messages shrink some tenfold (a 20 s NeuroArm run with its
-            // scene: 44 MB uncompressed); every MCAP reader decompresses zstd.
-            .compression(Some(mcap::Compression::Zstd))
+        let context = Context::new();
+        let options = foxglove::McapWriteOptions::new()
+            // zstd chunks: every MCAP reader decompresses zstd.
+            .compression(Some(foxglove::McapCompression::Zstd))
             .profile("")
-            .library(concat!("cosim ", env!("CARGO_PKG_VERSION")))
+            .library(concat!("cosim ", env!("CARGO_PKG_VERSION")));
+        let handle = foxglove::McapWriter::with_options(options)
+            .context(&context)
             .create(BufWriter::with_capacity(1 << 16, file))
             .map_err(|e| mcap_error(&path, "cannot start", e))?;
-        writer
-            .write_metadata(&mcap::records::Metadata {
-                name: "run".into(),
-                metadata: std::mem::take(&mut self.metadata),
-            })
+        handle
+            .write_metadata("run", std::mem::take(&mut self.metadata))
             .map_err(|e| mcap_error(&path, "writing", e))?;
-        self.opened = Some(writer);
+        self.opened = Some(Opened { context, handle });
         self.rows_in.start(signals);
         Ok(())
     }
@@ -164,46 +179,39 @@ impl McapRecorder {
 /// The channels, the geometry message and the writer thread: at the first row.
 fn begin(
     path: &Path,
-    opened: &mut Option<mcap::Writer<BufWriter<File>>>,
+    opened: &mut Option<Opened>,
     rows: &mut Option<RowThread<McapSink>>,
     channels: RunChannels,
 ) -> Result<(), RecordingError> {
-    let Some(mut writer) = opened.take() else {
+    let Some(file) = opened.take() else {
         return Ok(());
     };
     let path = path.to_path_buf();
-    let err = |e| mcap_error(&path, "writing", e);
-    let mut ids = Vec::new();
-    for spec in channels.specs() {
-        let schema_id = writer
-            .add_schema(&spec.schema_name, "jsonschema", spec.schema.as_bytes())
-            .map_err(err)?;
-        ids.push(
-            writer
-                .add_channel(schema_id, &spec.topic, "json", &spec.metadata)
-                .map_err(err)?,
-        );
-    }
+    let raw = channels
+        .specs()
+        .iter()
+        .map(|spec| {
+            ChannelBuilder::new(spec.topic.clone())
+                .context(&file.context)
+                .message_encoding(spec.message_encoding.clone())
+                .schema(spec.sdk_schema())
+                .metadata(spec.metadata.clone())
+                .build_raw()
+                .map_err(|e| mcap_error(&path, "writing", e))
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    let mut logged = 0;
     if let Some((c, message)) = channels.geometry() {
-        writer
-            .write_to_known_channel(
-                &mcap::records::MessageHeader {
-                    channel_id: ids[c],
-                    sequence: 0,
-                    log_time: 0,
-                    publish_time: 0,
-                },
-                message,
-            )
-            .map_err(err)?;
+        raw[c].log_with_meta(message, PartialMetadata::with_log_time(0u64));
+        logged += 1;
     }
     let columns = channels.columns();
     let sink = McapSink {
         path: path.clone(),
-        writer,
+        file,
         channels,
-        ids,
-        sequence: 0,
+        raw,
+        logged,
         last_time_ns: 0,
         buffer: Vec::new(),
     };
@@ -218,38 +226,71 @@ fn begin(
 }
 
 impl McapSink {
-    fn row(&mut self, row: &[f64]) -> Result<(), RecordingError> {
+    fn row(&mut self, row: &[f64]) {
         let ns = self.channels.time_ns(row);
         self.last_time_ns = ns;
-        let (writer, ids, path, sequence) =
-            (&mut self.writer, &self.ids, &self.path, self.sequence);
-        self.channels.encode(
+        let (raw, logged) = (&self.raw, &mut self.logged);
+        let _ = self.channels.encode(
             row,
             &mut self.buffer,
             |_| true,
             |c, bytes| {
-                writer
-                    .write_to_known_channel(
-                        &mcap::records::MessageHeader {
-                            channel_id: ids[c],
-                            sequence,
-                            log_time: ns,
-                            publish_time: ns,
-                        },
-                        bytes,
-                    )
-                    .map_err(|e| mcap_error(path, "writing", e))
+                raw[c].log_with_meta(bytes, PartialMetadata::with_log_time(ns));
+                *logged += 1;
+                Ok::<(), std::convert::Infallible>(())
             },
-        )?;
-        self.sequence = self.sequence.wrapping_add(1);
+        );
+    }
+}
+
+/// Fails unless the file at `path` holds `logged` messages, by its summary's statistics. Only
+/// the footer and the summary section are read (mcap's sans-io summary reader, fed from the
+/// file), so the check's memory does not grow with the run.
+fn check_written(path: &Path, logged: u64) -> Result<(), RecordingError> {
+    use mcap::sans_io::{SummaryReadEvent, SummaryReader, SummaryReaderOptions};
+    use std::io::{Read as _, Seek as _};
+    let read_back = |e| RecordingError::io(format!("cannot read back '{}'", path.display()), e);
+    let not_mcap = |e: mcap::McapError| {
+        RecordingError::Writer(format!(
+            "'{}' is not a whole MCAP file: {e}",
+            path.display()
+        ))
+    };
+    let mut file = File::open(path).map_err(read_back)?;
+    let size = file.metadata().map_err(read_back)?.len();
+    let mut reader =
+        SummaryReader::new_with_options(SummaryReaderOptions::default().with_file_size(size));
+    while let Some(event) = reader.next_event() {
+        match event.map_err(not_mcap)? {
+            SummaryReadEvent::ReadRequest(n) => {
+                let read = file.read(reader.insert(n)).map_err(read_back)?;
+                reader.notify_read(read);
+            }
+            SummaryReadEvent::SeekRequest(to) => {
+                let pos = file.seek(to).map_err(read_back)?;
+                reader.notify_seeked(pos);
+            }
+        }
+    }
+    let written = reader
+        .finish()
+        .and_then(|s| s.stats)
+        .map(|s| s.message_count);
+    if written == Some(logged) {
         Ok(())
+    } else {
+        Err(RecordingError::Writer(format!(
+            "'{}' holds {} of the {logged} messages logged (is the disk full?)",
+            path.display(),
+            written.map_or_else(|| "no count".to_string(), |n| n.to_string()),
+        )))
     }
 }
 
 impl BlockSink for McapSink {
     fn write(&mut self, rows: &[f64], columns: usize) -> Result<(), RecordingError> {
         for row in rows.chunks_exact(columns) {
-            self.row(row)?;
+            self.row(row);
         }
         Ok(())
     }
@@ -259,7 +300,7 @@ impl BlockSink for McapSink {
 /// borrowed).
 struct Output<'a> {
     path: &'a Path,
-    opened: &'a mut Option<mcap::Writer<BufWriter<File>>>,
+    opened: &'a mut Option<Opened>,
     rows: &'a mut Option<RowThread<McapSink>>,
 }
 
@@ -321,5 +362,71 @@ impl Observer for McapRecorder {
             self.done = r.finish()?;
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn signals() -> Vec<Signal> {
+        ["time", "plant.x"]
+            .iter()
+            .map(|n| Signal {
+                name: (*n).into(),
+                unit: "m".into(),
+                description: String::new(),
+            })
+            .collect()
+    }
+
+    /// Records `rows` rows of (time, x) and closes the file.
+    fn record(path: &Path, rows: u64) -> Result<(), RecordingError> {
+        let mut r = McapRecorder::new(path, &serde_json::json!({ "name": "t" }));
+        r.start(&signals())?;
+        for k in 0..rows {
+            r.step(k, &[k as f64 * 0.5, -(k as f64)])?;
+        }
+        r.finish(&Outcome::Finished)?;
+        r.close(&[], "finished")
+    }
+
+    #[test]
+    fn a_closed_recording_holds_every_row_and_the_metrics() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("run.mcap");
+        record(&path, 2500).unwrap();
+        // The reference: the mcap crate's own reading of the whole file.
+        let bytes = std::fs::read(&path).unwrap();
+        let summary = mcap::Summary::read(&bytes).unwrap().unwrap();
+        let stats = summary.stats.unwrap();
+        assert_eq!(stats.message_count, 2500 + 1);
+        let topics: Vec<_> = summary.channels.values().map(|c| c.topic.clone()).collect();
+        assert_eq!(topics.len(), 2, "{topics:?}");
+        let times: Vec<u64> = mcap::MessageStream::new(&bytes)
+            .unwrap()
+            .filter_map(|m| m.ok())
+            .filter(|m| m.channel.topic == "/signals")
+            .map(|m| m.log_time)
+            .collect();
+        assert_eq!(
+            times,
+            (0..2500).map(|k| k * 500_000_000).collect::<Vec<_>>()
+        );
+    }
+
+    #[test]
+    fn a_file_short_of_the_messages_logged_fails_the_check_naming_it() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("run.mcap");
+        record(&path, 10).unwrap();
+        assert!(check_written(&path, 11).is_ok());
+        let e = check_written(&path, 12).unwrap_err().to_string();
+        assert!(e.contains("run.mcap") && e.contains("11 of the 12"), "{e}");
+        // A file cut short is no MCAP file at all.
+        let bytes = std::fs::read(&path).unwrap();
+        std::fs::write(&path, &bytes[..bytes.len() / 2]).unwrap();
+        let e = check_written(&path, 11).unwrap_err().to_string();
+        assert!(e.contains("run.mcap"), "{e}");
     }
 }
