@@ -159,3 +159,10 @@ class RunStatus:
         assert len(steps) == n_rows - end["dropped_frames"], (
             f"received {len(steps)} of {n_rows} frames, the run counted "
             f"{end['dropped_frames']} dropped")
+
+
+@pytest.fixture(scope="session")
+def misbehaving_fmu(tmp_path_factory) -> pathlib.Path:
+    """misbehave.fmu (misbehaving_fmus.py), built once per test session."""
+    import misbehaving_fmus
+    return misbehaving_fmus.build(tmp_path_factory.mktemp("misbehaving"))
