@@ -22,11 +22,16 @@ them together at the communication step, and writes to the results folder:
   plot.svg      measured signals with their references, and the plant inputs
 It prints overshoot, 10-90 % rise time, 2 % settling time and IAE for each [[metrics]] entry.
 
-Results stream to disk while the run goes (signals.csv is flushed at least every 1024 rows or
-0.5 s), so memory does not grow with the run. SIGINT (Ctrl-C) or SIGTERM stops the run at the
-next communication point; the CSV, the metrics of what ran and plot.svg are written, run.json
-says \"state\": \"interrupted\", and cosim exits with 130 (SIGINT) or 143 (SIGTERM). A second
-signal exits at once. If the process dies, signals.csv is valid up to the last flushed row.
+Before stepping, cosim says how many steps and about how many bytes the run will write, and
+refuses a run that would not fit in the free space of the results folder's disk (--no-size-check
+runs it anyway). Results stream to disk while the run goes (signals.csv gets its rows at least
+every 100 ms of wall time), so memory does not grow with the run. SIGINT (Ctrl-C) or SIGTERM
+stops the run at the next communication point; the CSV, the metrics of what ran and plot.svg are
+written, run.json says \"state\": \"interrupted\", and cosim exits with 130 (SIGINT) or 143
+(SIGTERM). If a component's call blocks the run (an FMU that hangs), cosim ends it 2 s after the
+signal with the rows recorded up to then and run.json saying so. A second signal exits at once.
+If the process dies (an FMU crashes), signals.csv is valid up to the rows flushed before it; a
+disk that fills (or a file-size limit) ends the run with signals.csv whole up to its last row.
 
 SCENARIO FORMAT (TOML; paths relative to the scenario file):
   name = \"crane_pi\"
@@ -160,6 +165,10 @@ pub struct Args {
     /// limit: no master steps faster than its components).
     #[arg(long)]
     pub profile: bool,
+    /// Run even when the estimated output does not fit in the free space of the results
+    /// folder's disk.
+    #[arg(long)]
+    pub no_size_check: bool,
     /// Pass the FMUs' debug log messages to stderr.
     #[arg(short, long)]
     pub verbose: bool,
@@ -252,6 +261,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
     let stop = StopFlag::new();
     stop.on_signals()
         .context("cannot install the SIGINT/SIGTERM handlers")?;
+    ignore_file_size_signal();
     let opts = RunOptions {
         debug_logging: args.verbose,
         realtime: args.realtime,
@@ -262,6 +272,8 @@ pub fn run(args: Args) -> Result<ExitCode> {
         profile: args.profile,
         foxglove: args.foxglove.clone(),
         foxglove_rate: args.foxglove_rate,
+        stop_grace: Some(STOP_GRACE),
+        size_check: !args.no_size_check,
         ..RunOptions::new(out_dir.clone())
     };
     let what = if opened.is_some() { "SSP" } else { "scenario" };
@@ -315,6 +327,19 @@ pub fn run(args: Args) -> Result<ExitCode> {
         }
         None => ExitCode::SUCCESS,
     })
+}
+
+/// How long a stop request waits for a blocked run loop before the run is ended without it.
+const STOP_GRACE: Duration = Duration::from_secs(2);
+
+/// A file-size limit (`ulimit -f`) kills the process by SIGXFSZ at the write that crosses it;
+/// ignored, the write fails with EFBIG instead, and the run ends as on a full disk: cleanly,
+/// with signals.csv whole up to its last row.
+fn ignore_file_size_signal() {
+    // SAFETY: setting a signal's disposition to SIG_IGN takes no pointers and runs no code.
+    unsafe {
+        libc::signal(libc::SIGXFSZ, libc::SIG_IGN);
+    }
 }
 
 /// The `--profile` totals (printed even with --quiet: they were asked for).

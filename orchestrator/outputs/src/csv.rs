@@ -2,17 +2,18 @@
 //! point, values in Rust's shortest round-trip form (`{}`: parsing gives back the exact f64).
 //!
 //! The run loop only copies each row; a writer thread formats the blocks and appends them to the
-//! file ([`crate::rows`] says when a block goes: every 1024 rows or 0.5 s). The writer appends
-//! each block with one `write` of whole lines as soon as it has formatted it. So if the process
-//! dies (an FMU crashes, SIGKILL), the file is a valid CSV up to the last block written: at most
-//! 1024 rows or about 0.5 s of the run are lost. (A kill that lands inside that `write` itself,
-//! some microseconds every half second, can leave the last line cut: a reader of a killed run's
-//! file should drop a last line without its newline.) The header is written before the first
-//! step. No `fsync`: the data is in the kernel's page cache, which survives the process, not a
-//! power cut.
+//! file ([`crate::rows`] says when: at least every 100 ms of wall time, whatever the loop does).
+//! The writer appends each block with one `write` of whole lines as soon as it has formatted it.
+//! So if the process dies (an FMU crashes, SIGKILL), the file is a valid CSV up to the last block
+//! written: at most about 100 ms of the run are lost. (A kill that lands inside that `write`
+//! itself, some microseconds every tenth of a second, can leave the last line cut: a reader of a
+//! killed run's file should drop a last line without its newline.) A write that fails (a full
+//! disk, a file-size limit) is cut back to the last whole line, so the file stays a valid CSV of
+//! the rows before it, and the error says so. The header is written before the first step. No
+//! `fsync`: the data is in the kernel's page cache, which survives the process, not a power cut.
 
 pub use crate::rows::FlushPolicy;
-use crate::rows::{BlockSink, RowThread};
+use crate::rows::{BlockSink, FlushSlot, RowThread};
 use cosim_core::engine::Signal;
 use cosim_core::observer::{Observer, Outcome, RecordingError};
 use std::fmt::Write as _;
@@ -46,6 +47,9 @@ struct CsvSink {
     file: File,
     path: PathBuf,
     text: String,
+    /// Bytes of whole lines in the file, and the time (first column) of its last row.
+    len: u64,
+    last_time: Option<f64>,
 }
 
 impl BlockSink for CsvSink {
@@ -54,9 +58,38 @@ impl BlockSink for CsvSink {
         for row in rows.chunks_exact(columns) {
             push_line(&mut self.text, row);
         }
-        self.file
-            .write_all(self.text.as_bytes())
-            .map_err(|e| RecordingError::io(format!("writing '{}'", self.path.display()), e))
+        match self.file.write_all(self.text.as_bytes()) {
+            Ok(()) => {
+                self.len += self.text.len() as u64;
+                self.last_time = rows.chunks_exact(columns).last().map(|r| r[0]);
+                Ok(())
+            }
+            Err(e) => Err(self.cut_back(e)),
+        }
+    }
+}
+
+impl CsvSink {
+    /// After a failed write: the file is cut back to its last whole line (a full disk takes
+    /// part of a `write`), and the error says what the file holds and what to do.
+    fn cut_back(&mut self, e: std::io::Error) -> RecordingError {
+        let cut = self.file.set_len(self.len);
+        let full = matches!(e.raw_os_error(), Some(libc::ENOSPC | libc::EFBIG));
+        let holds = match (cut, self.last_time) {
+            (Err(_), _) => "its last line may be cut".to_string(),
+            (Ok(()), Some(t)) => format!("it holds the rows up to t = {t} s, each whole"),
+            (Ok(()), None) => "it holds the header only".to_string(),
+        };
+        let fix = if full {
+            "; fix: free space on that disk (or raise the file-size limit, `ulimit -f`), or write \
+             the results elsewhere with --out"
+        } else {
+            ""
+        };
+        RecordingError::io(
+            format!("writing '{}' ({holds}{fix})", self.path.display()),
+            e,
+        )
     }
 }
 
@@ -67,6 +100,7 @@ pub struct CsvWriter {
     policy: FlushPolicy,
     rows: Option<RowThread<CsvSink>>,
     written: u64,
+    flusher: FlushSlot,
 }
 
 impl CsvWriter {
@@ -81,7 +115,14 @@ impl CsvWriter {
             policy,
             rows: None,
             written: 0,
+            flusher: FlushSlot::default(),
         }
+    }
+
+    /// Where the writer's [`crate::rows::Flusher`] appears once the run started: another thread
+    /// can then make every row pushed so far reach the file (a stop while the loop is blocked).
+    pub fn flush_slot(&self) -> FlushSlot {
+        self.flusher.clone()
     }
 
     pub fn path(&self) -> &Path {
@@ -105,14 +146,18 @@ impl Observer for CsvWriter {
             file,
             path: self.path.clone(),
             text: String::new(),
+            len: (header(signals).len() + 1) as u64,
+            last_time: None,
         };
-        self.rows = Some(RowThread::start(
+        let rows = RowThread::start(
             sink,
             signals.len(),
             self.policy,
             "cosim-csv",
             format!("'{}'", self.path.display()),
-        )?);
+        )?;
+        self.flusher.set(rows.flusher());
+        self.rows = Some(rows);
         Ok(())
     }
 
@@ -217,9 +262,10 @@ mod tests {
         assert_eq!(w.rows(), 100);
     }
 
-    /// The time rule: a block goes out after the interval even when it is far from full.
+    /// The time rule: the writer writes what was pushed after the interval, even when the
+    /// block is far from full and the loop pushes nothing more (it is blocked).
     #[test]
-    fn rows_reach_the_file_after_the_interval() {
+    fn rows_reach_the_file_after_the_interval_without_another_push() {
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("s.csv");
         let mut w = CsvWriter::with_policy(
@@ -232,13 +278,42 @@ mod tests {
         );
         w.start(&signals(1)).unwrap();
         w.step(0, &[1.5]).unwrap();
-        std::thread::sleep(Duration::from_millis(30));
         w.step(1, &[2.5]).unwrap();
         let deadline = Instant::now() + Duration::from_secs(10);
         while std::fs::read_to_string(&path).unwrap() != "s0 [1]\n1.5\n2.5\n" {
             assert!(Instant::now() < deadline, "rows not written");
             std::thread::sleep(Duration::from_millis(5));
         }
+        w.finish(&Outcome::Finished).unwrap();
+    }
+
+    /// Another thread makes every row pushed so far reach the file, at once (the interval is a
+    /// minute), and learns how many.
+    #[test]
+    fn a_flush_from_another_thread_writes_every_row_pushed() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("s.csv");
+        let mut w = CsvWriter::with_policy(
+            &path,
+            FlushPolicy {
+                rows: 1_000_000,
+                interval: Duration::from_secs(60),
+                ..FlushPolicy::FILE
+            },
+        );
+        let slot = w.flush_slot();
+        assert!(slot.get().is_none());
+        w.start(&signals(1)).unwrap();
+        for k in 0..5 {
+            w.step(k, &[k as f64]).unwrap();
+        }
+        let flusher = slot.get().unwrap().clone();
+        let (all, rows) = std::thread::spawn(move || flusher.flush(Duration::from_secs(30)))
+            .join()
+            .unwrap();
+        assert!(all);
+        assert_eq!(rows, 5);
+        assert_eq!(std::fs::read_to_string(&path).unwrap(), "s0 [1]\n0\n1\n2\n3\n4\n");
         w.finish(&Outcome::Finished).unwrap();
     }
 }

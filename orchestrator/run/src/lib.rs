@@ -27,6 +27,9 @@ use cosim_outputs::metrics::{MetricsRecorder, StepMetrics, metric_specs, step_me
 use cosim_outputs::plot::{Curve, Panel, PlotRecorder};
 use cosim_scenario::{Scenario, TelemetrySection};
 
+pub mod size;
+mod watchdog;
+
 /// Why a run could not start, or its results could not be written. A run that started and
 /// then failed is not one of these: its error is [`RunReport::outcome`], next to what it
 /// recorded.
@@ -42,6 +45,10 @@ pub enum RunError {
         #[source]
         source: std::io::Error,
     },
+    #[error(transparent)]
+    Size(#[from] size::SizeError),
+    #[error("cannot start the watchdog of the stop request")]
+    Watchdog(#[source] std::io::Error),
     #[error("cannot write '{}'", path.display())]
     Write {
         path: PathBuf,
@@ -125,6 +132,13 @@ pub struct RunOptions {
     /// Loaded FMUs to take from (and add to): clones share one cache, so the runs of a sweep
     /// unpack and load each FMU once.
     pub fmus: FmuCache,
+    /// When the loop has not stopped this long after a stop request (a component's call
+    /// blocks), write what was recorded, `run.json` with why, and end the process
+    /// (`watchdog`); `None`: wait for the loop, however long. For callers that own the process.
+    pub stop_grace: Option<Duration>,
+    /// Refuse a run whose estimated output ([`size::SizeEstimate`]) exceeds the free space of
+    /// the results folder's file system.
+    pub size_check: bool,
 }
 
 impl RunOptions {
@@ -142,6 +156,8 @@ impl RunOptions {
             foxglove: None,
             foxglove_rate: cosim_live::foxglove::DEFAULT_RATE,
             fmus: FmuCache::new(),
+            stop_grace: None,
+            size_check: true,
         }
     }
 }
@@ -244,6 +260,13 @@ pub fn execute_job(job: &Job, opts: &RunOptions) -> Result<RunReport, RunError> 
     if opts.notices {
         note_unconnected(job, &engine);
     }
+    let estimate = estimate_size(job, &engine);
+    if opts.notices {
+        eprintln!("cosim: {}: {estimate}", job.name);
+    }
+    if opts.size_check {
+        size::check(estimate, &opts.out_dir)?;
+    }
     // Owned: the engine steps (mutably) while the metadata is still to be written.
     let meta = canonical(&RunMeta::new(job, &engine));
     let run_json = opts.out_dir.join("run.json");
@@ -254,6 +277,7 @@ pub fn execute_job(job: &Job, opts: &RunOptions) -> Result<RunReport, RunError> 
     let telemetry = start_telemetry(job, opts, &engine, &meta, deadline)?;
     let live = start_foxglove(job, opts, &engine, deadline)?;
     let mut rec = Recorders::new(job, opts, &engine, &meta, telemetry, live)?;
+    let csv_flush = rec.csv.flush_slot();
 
     let mut observers: Vec<&mut dyn Observer> = vec![
         &mut rec.csv,
@@ -273,6 +297,23 @@ pub fn execute_job(job: &Job, opts: &RunOptions) -> Result<RunReport, RunError> 
     if let Some(p) = rec.pacer.as_mut() {
         observers.push(p);
     }
+    let watchdog = match opts.stop_grace {
+        Some(grace) => Some(
+            watchdog::Watchdog::start(
+                opts.stop.clone(),
+                grace,
+                watchdog::Blocked {
+                    run_json: run_json.clone(),
+                    meta: meta.clone(),
+                    csv: csv_flush,
+                    start: job.system.experiment.start,
+                    step: engine.step_size(),
+                },
+            )
+            .map_err(RunError::Watchdog)?,
+        ),
+        None => None,
+    };
     engine.set_profiling(opts.profile);
     let mut session = Session::new(engine);
     for o in observers {
@@ -281,8 +322,19 @@ pub fn execute_job(job: &Job, opts: &RunOptions) -> Result<RunReport, RunError> 
     let started = Instant::now();
     let outcome = session.run(&opts.stop);
     let wall = started.elapsed();
+    if let Some(w) = watchdog {
+        w.disarm();
+    }
     let engine = session.into_engine();
     finish_run(&meta, run_json, &engine, rec, outcome, wall)
+}
+
+/// What the run will write: its steps from the experiment (not the engine's count, which an
+/// absurd stop time saturates) and a row of the engine's signals.
+fn estimate_size(job: &Job, engine: &Engine) -> size::SizeEstimate {
+    let e = &job.system.experiment;
+    let steps = ((e.stop - e.start) / e.step).round().max(0.0);
+    size::SizeEstimate::new(steps, engine.signals().len(), job.mcap)
 }
 
 /// Says once, before the run, which inputs no connection feeds: they keep their start values
@@ -466,10 +518,16 @@ fn finish_run(
         Err(_) => "failed",
     };
     let mcap = match rec.mcap {
-        Some(mut m) => {
-            m.close(&metrics, state)?;
-            Some(m.path().to_path_buf())
-        }
+        Some(mut m) => match m.close(&metrics, state) {
+            Ok(()) => Some(m.path().to_path_buf()),
+            // The run failed already (a full disk fails both files): its own error is the one
+            // run.json and the caller report.
+            Err(e) if outcome.is_err() => {
+                eprintln!("cosim: warning: {e}");
+                None
+            }
+            Err(e) => return Err(e.into()),
+        },
         None => None,
     };
     let profile = engine.profile();
