@@ -7,6 +7,9 @@ default), run by `cosim run` as a one-FMU TOML system (misbehaving_fmus.py):
 - a hang ends on SIGTERM a few seconds later (the watchdog, 2 s after the signal), with every row
   before t = 1 s in signals.csv and run.json saying `interrupted` and why; a second signal ends
   the process at once;
+- a hang without a signal ends after --call-timeout, run.json saying `fmu-hung` and naming the
+  component, the call, the time and the option;
+- a full disk (ENOSPC: signals.csv is /dev/full) ends the run with the error and the fix;
 - a file-size limit (`ulimit -f`, what an unprivileged test can set; a small tmpfs needs mount
   rights) ends the run cleanly with signals.csv whole up to its last row (cosim ignores
   SIGXFSZ, so the write fails with EFBIG, handled as a full disk's ENOSPC is);
@@ -134,6 +137,10 @@ def test_a_second_signal_ends_a_blocked_run_at_once(misbehaving_fmu, cosim_bin, 
     try:
         wait_for_rows(out / "signals.csv", ROWS_BEFORE_THE_FAULT, p)
         p.send_signal(signal.SIGINT)
+        # Two signals sent at once may arrive as one: the second goes once cosim said that the
+        # first one arrived and the run is blocked.
+        notice = p.stderr.readline()
+        assert "SIGINT: the run has not stopped" in notice and "second signal" in notice, notice
         p.send_signal(signal.SIGINT)
         p.communicate(timeout=60)
     finally:
@@ -145,7 +152,48 @@ def test_a_second_signal_ends_a_blocked_run_at_once(misbehaving_fmu, cosim_bin, 
     assert len(csv_rows(out / "signals.csv")) == ROWS_BEFORE_THE_FAULT
 
 
+def test_a_hang_ends_after_the_call_timeout_naming_the_call(misbehaving_fmu, cosim_bin, tmp_path):
+    out = tmp_path / "out"
+    p = start(cosim_bin, scenario(tmp_path, misbehaving_fmu, "hang"), out, "--call-timeout", "1")
+    try:
+        _, err = p.communicate(timeout=120)
+    finally:
+        p.kill()
+    assert p.returncode == 1, err
+    assert len(csv_rows(out / "signals.csv")) == ROWS_BEFORE_THE_FAULT
+    outcome = run_json(out)["outcome"]
+    assert outcome["state"] == "fmu-hung"
+    assert outcome["rows"] == ROWS_BEFORE_THE_FAULT
+    assert "signal" not in outcome
+    for words in ["component 'bad' (fmu, ", "misbehave.fmu", "hangs: fmi2DoStep",
+                  "step from t = 1 s", "call timeout of 1 s", "--call-timeout",
+                  "100 rows up to t = 0.99 s"]:
+        assert words in outcome["error"], outcome["error"]
+    assert outcome["error"] in err
+
+
+def test_a_full_disk_ends_the_run_with_the_error_and_the_fix(misbehaving_fmu, cosim_bin, tmp_path):
+    out = tmp_path / "out"
+    out.mkdir()
+    # Every write to /dev/full fails with ENOSPC, as on a disk that is full.
+    (out / "signals.csv").symlink_to("/dev/full")
+    p = start(cosim_bin, scenario(tmp_path, misbehaving_fmu, "none"), out)
+    _, err = p.communicate(timeout=120)
+    assert p.returncode == 1, err
+    outcome = run_json(out)["outcome"]
+    assert outcome["state"] == "failed"
+    for words in ["signals.csv", "No space left on device", "free space on that disk", "--out"]:
+        assert words in outcome["error"], outcome["error"]
+        assert words in err, err
+
+
 LIMIT = 64 * 1024
+
+
+def rust_float(x: float) -> str:
+    """`x` as Rust's `{}` writes an f64 (shortest round trip, no `.0` on whole numbers)."""
+    r = repr(x)
+    return r[:-2] if r.endswith(".0") else r
 
 
 def limit_file_size():
@@ -168,7 +216,7 @@ def test_a_file_size_limit_ends_the_run_cleanly_with_whole_rows(misbehaving_fmu,
     outcome = run_json(out)["outcome"]
     assert outcome["state"] == "failed"
     message = outcome["error"]
-    assert "File too large" in message and f"rows up to t = {rows[-1][0]} s" in message, message
+    assert "File too large" in message and f"rows up to t = {rust_float(rows[-1][0])} s" in message, message
     assert "--out" in message and "signals.csv" in err
 
 

@@ -30,6 +30,8 @@ stops the run at the next communication point; the CSV, the metrics of what ran 
 written, run.json says \"state\": \"interrupted\", and cosim exits with 130 (SIGINT) or 143
 (SIGTERM). If a component's call blocks the run (an FMU that hangs), cosim ends it 2 s after the
 signal with the rows recorded up to then and run.json saying so. A second signal exits at once.
+A call that has not returned after --call-timeout (60 s) ends the run too: run.json says
+\"fmu-hung\" and names the component, the call and the time, and cosim exits with 1.
 If the process dies (an FMU crashes), signals.csv is valid up to the rows flushed before it; a
 disk that fills (or a file-size limit) ends the run with signals.csv whole up to its last row.
 
@@ -169,6 +171,11 @@ pub struct Args {
     /// folder's disk.
     #[arg(long)]
     pub no_size_check: bool,
+    /// End the run when one component's call (an FMU's fmi2DoStep, …) has not returned after
+    /// SECONDS: the FMU hangs. run.json then says "fmu-hung" and names the call, signals.csv
+    /// keeps every row recorded, and cosim exits with 1. 0: no limit.
+    #[arg(long, value_name = "SECONDS", default_value_t = 60.0)]
+    pub call_timeout: f64,
     /// Pass the FMUs' debug log messages to stderr.
     #[arg(short, long)]
     pub verbose: bool,
@@ -273,6 +280,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
         foxglove: args.foxglove.clone(),
         foxglove_rate: args.foxglove_rate,
         stop_grace: Some(STOP_GRACE),
+        call_timeout: call_timeout(args.call_timeout)?,
         size_check: !args.no_size_check,
         ..RunOptions::new(out_dir.clone())
     };
@@ -331,6 +339,20 @@ pub fn run(args: Args) -> Result<ExitCode> {
 
 /// How long a stop request waits for a blocked run loop before the run is ended without it.
 const STOP_GRACE: Duration = Duration::from_secs(2);
+
+/// `--call-timeout`: a positive number of seconds, or 0 for none.
+fn call_timeout(seconds: f64) -> Result<Option<Duration>> {
+    if seconds == 0.0 {
+        return Ok(None);
+    }
+    Duration::try_from_secs_f64(seconds)
+        .ok()
+        .filter(|d| !d.is_zero())
+        .map(Some)
+        .with_context(|| {
+            format!("--call-timeout {seconds}: give a positive number of seconds (0: no limit)")
+        })
+}
 
 /// A file-size limit (`ulimit -f`) kills the process by SIGXFSZ at the write that crosses it;
 /// ignored, the write fails with EFBIG instead, and the run ends as on a full disk: cleanly,

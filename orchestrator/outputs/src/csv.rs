@@ -74,22 +74,27 @@ impl CsvSink {
     /// part of a `write`), and the error says what the file holds and what to do.
     fn cut_back(&mut self, e: std::io::Error) -> RecordingError {
         let cut = self.file.set_len(self.len);
-        let full = matches!(e.raw_os_error(), Some(libc::ENOSPC | libc::EFBIG));
         let holds = match (cut, self.last_time) {
             (Err(_), _) => "its last line may be cut".to_string(),
             (Ok(()), Some(t)) => format!("it holds the rows up to t = {t} s, each whole"),
             (Ok(()), None) => "it holds the header only".to_string(),
         };
-        let fix = if full {
-            "; fix: free space on that disk (or raise the file-size limit, `ulimit -f`), or write \
-             the results elsewhere with --out"
-        } else {
-            ""
-        };
+        let fix = full_disk_fix(&e);
         RecordingError::io(
             format!("writing '{}' ({holds}{fix})", self.path.display()),
             e,
         )
+    }
+}
+
+/// The fix to name after a write that failed because the disk is full (ENOSPC) or the file
+/// reached the process's size limit (EFBIG); nothing for other errors.
+fn full_disk_fix(e: &std::io::Error) -> &'static str {
+    if matches!(e.raw_os_error(), Some(libc::ENOSPC | libc::EFBIG)) {
+        "; fix: free space on that disk (or raise the file-size limit, `ulimit -f`), or write \
+         the results elsewhere with --out"
+    } else {
+        ""
     }
 }
 
@@ -141,7 +146,10 @@ impl Observer for CsvWriter {
         let mut file =
             File::create(&self.path).map_err(|e| RecordingError::io(what("cannot create"), e))?;
         file.write_all((header(signals) + "\n").as_bytes())
-            .map_err(|e| RecordingError::io(what("writing"), e))?;
+            .map_err(|e| {
+                let fix = full_disk_fix(&e);
+                RecordingError::io(format!("{} (no row written{fix})", what("writing")), e)
+            })?;
         let sink = CsvSink {
             file,
             path: self.path.clone(),
@@ -313,7 +321,10 @@ mod tests {
             .unwrap();
         assert!(all);
         assert_eq!(rows, 5);
-        assert_eq!(std::fs::read_to_string(&path).unwrap(), "s0 [1]\n0\n1\n2\n3\n4\n");
+        assert_eq!(
+            std::fs::read_to_string(&path).unwrap(),
+            "s0 [1]\n0\n1\n2\n3\n4\n"
+        );
         w.finish(&Outcome::Finished).unwrap();
     }
 }

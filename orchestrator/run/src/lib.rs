@@ -47,7 +47,7 @@ pub enum RunError {
     },
     #[error(transparent)]
     Size(#[from] size::SizeError),
-    #[error("cannot start the watchdog of the stop request")]
+    #[error("cannot start the watchdog of the stop request and the call timeout")]
     Watchdog(#[source] std::io::Error),
     #[error("cannot write '{}'", path.display())]
     Write {
@@ -136,6 +136,10 @@ pub struct RunOptions {
     /// blocks), write what was recorded, `run.json` with why, and end the process
     /// (`watchdog`); `None`: wait for the loop, however long. For callers that own the process.
     pub stop_grace: Option<Duration>,
+    /// When one component's call has not returned after this long (an FMU that hangs), write
+    /// what was recorded, `run.json` with the state `fmu-hung` naming the call, and end the
+    /// process with 1 (`watchdog`); `None`: no limit. For callers that own the process.
+    pub call_timeout: Option<Duration>,
     /// Refuse a run whose estimated output ([`size::SizeEstimate`]) exceeds the free space of
     /// the results folder's file system.
     pub size_check: bool,
@@ -157,6 +161,7 @@ impl RunOptions {
             foxglove_rate: cosim_live::foxglove::DEFAULT_RATE,
             fmus: FmuCache::new(),
             stop_grace: None,
+            call_timeout: None,
             size_check: true,
         }
     }
@@ -297,23 +302,7 @@ pub fn execute_job(job: &Job, opts: &RunOptions) -> Result<RunReport, RunError> 
     if let Some(p) = rec.pacer.as_mut() {
         observers.push(p);
     }
-    let watchdog = match opts.stop_grace {
-        Some(grace) => Some(
-            watchdog::Watchdog::start(
-                opts.stop.clone(),
-                grace,
-                watchdog::Blocked {
-                    run_json: run_json.clone(),
-                    meta: meta.clone(),
-                    csv: csv_flush,
-                    start: job.system.experiment.start,
-                    step: engine.step_size(),
-                },
-            )
-            .map_err(RunError::Watchdog)?,
-        ),
-        None => None,
-    };
+    let watchdog = start_watchdog(job, opts, &engine, &run_json, &meta, csv_flush)?;
     engine.set_profiling(opts.profile);
     let mut session = Session::new(engine);
     for o in observers {
@@ -327,6 +316,43 @@ pub fn execute_job(job: &Job, opts: &RunOptions) -> Result<RunReport, RunError> 
     }
     let engine = session.into_engine();
     finish_run(&meta, run_json, &engine, rec, outcome, wall)
+}
+
+/// The watchdog of a blocked loop, when the options ask for one (`cosim run` does).
+fn start_watchdog(
+    job: &Job,
+    opts: &RunOptions,
+    engine: &Engine,
+    run_json: &Path,
+    meta: &serde_json::Value,
+    csv: cosim_outputs::rows::FlushSlot,
+) -> Result<Option<watchdog::Watchdog>, RunError> {
+    if opts.stop_grace.is_none() && opts.call_timeout.is_none() {
+        return Ok(None);
+    }
+    let calls = opts.call_timeout.map(|timeout| watchdog::CallWatch {
+        tracker: engine.calls(),
+        timeout,
+        units: engine
+            .stepping_order()
+            .iter()
+            .filter_map(|n| engine.components().iter().find(|c| &c.name == n).cloned())
+            .collect(),
+    });
+    let watch = watchdog::Watch {
+        stop: opts.stop_grace.map(|g| (opts.stop.clone(), g)),
+        calls,
+    };
+    let blocked = watchdog::Blocked {
+        run_json: run_json.to_path_buf(),
+        meta: meta.clone(),
+        csv,
+        start: job.system.experiment.start,
+        step: engine.step_size(),
+    };
+    watchdog::Watchdog::start(watch, blocked)
+        .map(Some)
+        .map_err(RunError::Watchdog)
 }
 
 /// What the run will write: its steps from the experiment (not the engine's count, which an

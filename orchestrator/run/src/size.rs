@@ -119,7 +119,7 @@ pub fn free_space(dir: &Path) -> std::io::Result<u64> {
         }
         stat
     };
-    Ok(u64::from(stat.f_bavail).saturating_mul(u64::from(stat.f_frsize)))
+    Ok(stat.f_bavail.saturating_mul(stat.f_frsize))
 }
 
 /// `1 000`, `1.0e302`: exact while it reads well, scientific beyond.
@@ -181,7 +181,10 @@ mod tests {
         assert!(free > 0);
         let huge = SizeEstimate::new(1e302, 12, true);
         let err = check(huge, dir.path()).unwrap_err().to_string();
-        assert!(err.contains("1.0e302 steps") && err.contains("--no-size-check"), "{err}");
+        assert!(
+            err.contains("1.0e302 steps") && err.contains("--no-size-check"),
+            "{err}"
+        );
         check(SizeEstimate::new(1000.0, 12, true), dir.path()).unwrap();
     }
 }

@@ -2,7 +2,8 @@
 //! SIGINT and SIGTERM stop it at the next communication point with the CSV, the metrics of what
 //! ran and `run.json` (state `interrupted`) written and exit status 130 or 143; after a SIGKILL
 //! the CSV is valid up to the last flushed row. The runs are paced (`--realtime 1`) with a stop
-//! time no run reaches (1e300 s), so only the signal ends them.
+//! time no run reaches (1e300 s, past the output-size check: `--no-size-check`), so only the
+//! signal ends them.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use std::path::{Path, PathBuf};
@@ -28,7 +29,7 @@ fn spawn_endless(scenario: &str, out: &Path) -> Child {
         .arg("run")
         .arg(repo().join("scenarios").join(scenario))
         .args(["--no-telemetry", "--quiet", "--realtime", "1"])
-        .args(["--stop-time", "1e300", "--out"])
+        .args(["--stop-time", "1e300", "--no-size-check", "--out"])
         .arg(out)
         .stdout(Stdio::null())
         .stderr(Stdio::piped())

@@ -97,8 +97,11 @@ impl Engine {
             Algorithm::Jacobi => init::like_libcosim(&mut units, &mut bus, exp.start)?,
         }
         let mut ordered = Vec::new();
+        let calls = super::CallTracker::default();
         for &c in &wiring.order {
-            if let Some(u) = units[c].take() {
+            if let Some(mut u) = units[c].take() {
+                u.id = ordered.len();
+                u.calls = calls.clone();
                 ordered.push(u);
             }
         }
@@ -122,6 +125,7 @@ impl Engine {
             scene_unit: None,
             pose: None,
             held: Vec::new(),
+            calls,
         })
     }
 }

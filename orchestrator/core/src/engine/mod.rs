@@ -44,6 +44,7 @@
 
 mod access;
 mod build;
+pub mod calls;
 mod clock;
 pub mod component;
 mod feed;
@@ -63,6 +64,7 @@ pub use crate::observer::{Ended, Observer, Outcome, Pose, Recording};
 pub use crate::system::model::Signal;
 use crate::system::model::{Algorithm, PortRef};
 use crate::system::wiring::WiringError;
+use calls::{Call, CallTracker};
 use clock::Clock;
 pub use component::{Component, ComponentError, ComponentState, Group};
 use feed::Feed;
@@ -142,6 +144,10 @@ pub(crate) struct Unit {
     values: Vec<f64>,
     pub(crate) after_row: bool,
     pub(crate) init_mode: bool,
+    /// Its index in stepping order and the engine's tracker, once ordered (a watchdog reads
+    /// which call it is in).
+    id: usize,
+    calls: CallTracker,
 }
 
 impl Unit {
@@ -166,6 +172,8 @@ impl Unit {
             values: vec![0.0; feedthrough.len().max(delayed.len())],
             feedthrough,
             delayed,
+            id: 0,
+            calls: CallTracker::default(),
         }
     }
 
@@ -188,14 +196,21 @@ impl Unit {
             *v = f.value(bus, t);
         }
         if self.after_row {
-            self.component.set_inputs(&self.inputs)?;
+            self.set_inputs()?;
         }
         Ok(())
     }
 
     #[inline]
     fn set_inputs(&mut self) -> Result<(), ComponentError> {
+        self.calls.enter(self.id, Call::SetInputs);
         self.component.set_inputs(&self.inputs)
+    }
+
+    #[inline]
+    fn do_step(&mut self, t: f64, h: f64) -> Result<(), ComponentError> {
+        self.calls.enter(self.id, Call::DoStep);
+        self.component.do_step(t, h)
     }
 
     fn has(&self, group: Group) -> bool {
@@ -216,6 +231,7 @@ impl Unit {
         if n == 0 {
             return Ok(());
         }
+        self.calls.enter(self.id, Call::GetOutputs);
         self.component.get_outputs(group, &mut self.values[..n])?;
         let slots = match group {
             Group::Feedthrough => &self.feedthrough,
@@ -285,6 +301,8 @@ pub struct Engine {
     unit_names: Vec<String>,
     /// Inputs held by [`Engine::hold_input`]: (unit, input) and the feed to give back.
     held: Vec<((usize, usize), Feed)>,
+    /// Which component call the loop is in ([`Engine::calls`]).
+    calls: CallTracker,
 }
 
 impl std::fmt::Debug for Engine {
@@ -350,6 +368,12 @@ impl Engine {
     /// The names of the stepping components, in stepping order.
     pub fn stepping_order(&self) -> &[String] {
         &self.unit_names
+    }
+
+    /// Which component call the loop is in, for a watchdog on another thread (a call that
+    /// does not return: an FMU that hangs).
+    pub fn calls(&self) -> CallTracker {
+        self.calls.clone()
     }
 
     /// Times every FMU's `fmi2DoStep` calls from now on (`true`; the totals restart at 0), or
@@ -457,6 +481,7 @@ impl Engine {
         outcome: &Outcome,
     ) -> std::result::Result<(), RecordingError> {
         self.phase = Phase::Ended;
+        self.calls.idle();
         let mut finished = Ok(());
         for o in observers.iter_mut() {
             let r = o.finish(outcome);
@@ -548,12 +573,14 @@ impl Engine {
                 }
             }
         }
+        self.calls.idle();
         self.record(observers, t)?;
         let jacobi = self.algorithm == Algorithm::Jacobi;
         let h = clock.span(k, 1);
         for u in &mut self.units {
             finish_step(u, &mut self.bus, (t, h), k, jacobi)?;
         }
+        self.calls.idle();
         self.k += 1;
         Ok(())
     }
@@ -573,10 +600,12 @@ impl Engine {
         self.phase = Phase::Ended;
         for u in &mut self.units {
             let name = &u.name;
+            u.calls.enter(u.id, Call::Terminate);
             u.component
                 .terminate()
                 .map_err(at(|| format!("component '{name}'")))?;
         }
+        self.calls.idle();
         Ok(match interrupted {
             Some(signal) => Ended::Interrupted { signal },
             None => Ended::Finished,
@@ -586,6 +615,7 @@ impl Engine {
     /// Sets the bus for communication point k: time, the sources, the plant's pose.
     fn begin_point(&mut self) -> f64 {
         let t = self.clock.at(self.k);
+        self.calls.at(t);
         self.bus[0] = t;
         for (slot, w) in &self.sources {
             self.bus[*slot] = w.value(t);
@@ -659,10 +689,10 @@ fn step_unit(
     let m = u.multiple.min(n - k);
     let h = clock.span(k, m);
     match profile {
-        None => u.component.do_step(t, h),
+        None => u.do_step(t, h),
         Some(p) => {
             let started = std::time::Instant::now();
-            let r = u.component.do_step(t, h);
+            let r = u.do_step(t, h);
             p.total += started.elapsed();
             p.calls += 1;
             r
@@ -683,9 +713,7 @@ fn finish_step(
     jacobi: bool,
 ) -> Result<()> {
     if u.after_row {
-        u.component
-            .do_step(t, h)
-            .map_err(at(|| plant::plant_context(t)))?;
+        u.do_step(t, h).map_err(at(|| plant::plant_context(t)))?;
         return u
             .publish(Group::Delayed, bus)
             .map_err(at(|| plant::plant_context(t)));
