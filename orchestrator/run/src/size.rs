@@ -1,7 +1,7 @@
 //! What a run will write, said before it steps, and refused when the disk cannot hold it:
 //! `cosim run scenarios/crane_pi.toml --stop-time 1e300` would otherwise write until the disk is
 //! full. The estimate is per value of a row: `signals.csv` writes each in Rust's shortest
-//! round-trip form, `run.mcap` as zstd-compressed JSON (the factors below are measured on the
+//! round-trip form, `run.mcap` as its messages (the factors below are measured on the
 //! repository's scenarios and say "about"); the free space is what statvfs gives an
 //! unprivileged writer on the results folder's file system.
 
@@ -9,13 +9,13 @@ use std::path::{Path, PathBuf};
 
 /// CSV bytes per value: a shortest round-trip f64 of a measured signal is 17 to 22 characters
 /// (`-0.012345678901234567`, `1.2345678901234567e-5`), a time or a constant fewer, and a comma.
-/// Measured: crane_pi's 10 s run, 14.2 bytes per value (its references and disturbances are
-/// round numbers); neuroarm_pid's 20 s run, 17.9.
+/// Measured: crane_pi's 10 s run, 11.4 bytes per value (its references and disturbances are
+/// round numbers); neuroarm_pid's 20 s run, 17.3.
 pub const CSV_BYTES_PER_VALUE: f64 = 18.0;
 
-/// `run.mcap` bytes per value, compressed: measured 3.4 (crane_pi, 10 s) and 4.6
-/// (neuroarm_pid, 20 s, with the scene's poses).
-pub const MCAP_BYTES_PER_VALUE: f64 = 5.0;
+/// `run.mcap` bytes per value of a row, with the messages around it (per-component channels,
+/// the scene's poses): measured 19.7 (crane_pi, 10 s) and 26.1 (neuroarm_pid, 20 s).
+pub const MCAP_BYTES_PER_VALUE: f64 = 26.0;
 
 /// What a run will write: its rows, and about how many bytes.
 #[derive(Debug, Clone, Copy, PartialEq)]
