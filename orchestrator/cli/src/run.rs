@@ -303,6 +303,13 @@ pub fn run(args: Args) -> Result<ExitCode> {
         // Asked for, so shown even with --quiet: what the live clients got and missed.
         eprintln!("cosim: {f}");
     }
+    if let Some(end) = report.terminated() {
+        // Said even with --quiet, as an interruption is: the run is shorter than asked.
+        eprintln!(
+            "cosim: the run was {end}; what ran is in {}",
+            opts.out_dir.display()
+        );
+    }
     Ok(match report.interrupted() {
         Some(signal) => {
             eprintln!(

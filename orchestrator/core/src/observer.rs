@@ -46,27 +46,50 @@ pub enum Outcome {
     /// A stop was requested (SIGINT, SIGTERM): it ended at a communication point before its
     /// stop time, and that point is the last one recorded.
     Interrupted { signal: i32 },
+    /// An FMU ended the simulation before the stop time (FMI's terminate): the run ended at the
+    /// start of the step it ended, and that point is the last one recorded.
+    Terminated(FmuEnd),
     /// An FMU, the plant or an observer failed; the points before the failure were recorded.
     Failed { error: String },
 }
 
 impl Outcome {
-    /// `finished`, `interrupted` or `failed`: the `state` of `run.json` and of the telemetry
-    /// status.
+    /// The outcome of a run's result: its end, or its error.
+    pub fn of<E: std::fmt::Display>(result: &Result<Ended, E>) -> Self {
+        match result {
+            Ok(end) => Self::from(end.clone()),
+            Err(e) => Self::Failed {
+                error: e.to_string(),
+            },
+        }
+    }
+
+    /// `finished`, `interrupted`, `terminated` or `failed`: the `state` of `run.json` and of
+    /// the telemetry status.
     pub fn state(&self) -> &'static str {
         match self {
             Self::Finished => "finished",
             Self::Interrupted { .. } => "interrupted",
+            Self::Terminated(_) => "terminated",
             Self::Failed { .. } => "failed",
+        }
+    }
+
+    /// A sentence for the user about an end that is neither the stop time nor an error.
+    pub fn note(&self) -> Option<String> {
+        match self {
+            Self::Terminated(end) => Some(end.to_string()),
+            _ => None,
         }
     }
 }
 
 /// A run that did not fail ended in one of these ways.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, PartialEq)]
 pub enum Ended {
     Finished,
     Interrupted { signal: i32 },
+    Terminated(FmuEnd),
 }
 
 impl From<Ended> for Outcome {
@@ -74,6 +97,42 @@ impl From<Ended> for Outcome {
         match end {
             Ended::Finished => Self::Finished,
             Ended::Interrupted { signal } => Self::Interrupted { signal },
+            Ended::Terminated(end) => Self::Terminated(end),
+        }
+    }
+}
+
+/// An FMU's end of the simulation (FMI 2.0: fmi2Discard, then fmi2Terminated; FMI 3.0:
+/// `terminateSimulation`), with where the run stopped.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct FmuEnd {
+    /// The component (the FMU instance) that ended it.
+    pub component: String,
+    /// The communication point the run ended at: the start of the step the FMU ended, which
+    /// is the last row recorded.
+    pub time: f64,
+    /// What the FMU logged about it.
+    pub reason: String,
+    /// How far into that step the FMU got (`fmi2LastSuccessfulTime`), when it says.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub last_successful_time: Option<f64>,
+}
+
+impl std::fmt::Display for FmuEnd {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "terminated by the FMU '{}' at t = {} s: {}",
+            self.component, self.time, self.reason
+        )?;
+        match self.last_successful_time {
+            Some(last) if last > self.time => write!(
+                f,
+                " (it got to t = {last} s within the step; the run records communication points \
+                 only, so its last row is at t = {} s)",
+                self.time
+            ),
+            _ => Ok(()),
         }
     }
 }

@@ -156,17 +156,21 @@ impl<'o> Session<'o> {
         Ok(())
     }
 
-    /// Up to `n` communication steps (fewer at the stop time); returns how many were made.
+    /// Up to `n` communication steps (fewer at the stop time, or where an FMU ended the
+    /// simulation); returns how many were made.
     /// Each records its row first, then moves to the next point.
     pub fn step(&mut self, n: u64) -> Result<u64> {
         self.start()?;
         let left = self.engine.steps() - self.engine.point();
         let n = n.min(left);
         self.with_observers(false, |e, o| {
-            for _ in 0..n {
+            let mut made = 0;
+            // An FMU that ends the simulation moves the stop time to where it did.
+            while made < n && e.point() < e.steps() {
                 e.step(o)?;
+                made += 1;
             }
-            Ok(n)
+            Ok(made)
         })
     }
 

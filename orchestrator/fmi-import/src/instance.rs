@@ -13,8 +13,10 @@ use super::logger::{LogSink, cosim_fmi2_logger};
 use super::model_description::ModelDescription;
 use super::state::SavedState;
 use super::status_name;
+use crate::step::{StepStatus, Termination};
 use fmi2_abi::{
-    FMI2_CO_SIMULATION, FMI2_FALSE, FMI2_FATAL, FMI2_OK, FMI2_TRUE, FMI2_WARNING, fmi2Boolean,
+    FMI2_CO_SIMULATION, FMI2_DISCARD, FMI2_FALSE, FMI2_FATAL, FMI2_LAST_SUCCESSFUL_TIME, FMI2_OK,
+    FMI2_TERMINATED, FMI2_TRUE, FMI2_WARNING, fmi2Boolean,
     fmi2CallbackFunctions, fmi2Component, fmi2FMUstate, fmi2Status, fmi2ValueReference,
 };
 
@@ -28,6 +30,9 @@ pub enum State {
     Instantiated,
     InitializationMode,
     StepComplete,
+    /// fmi2DoStep returned fmi2Discard (FMI 2.0 §4.2.3 "slaveStepFailed"): the status
+    /// inquiries, getters, fmi2Terminate and fmi2Reset remain.
+    StepFailed,
     Terminated,
     /// A call returned fmi2Error: only getters, Reset and FreeInstance remain meaningful.
     Error,
@@ -318,6 +323,7 @@ impl Instance {
             &[
                 State::InitializationMode,
                 State::StepComplete,
+                State::StepFailed,
                 State::Terminated,
                 State::Error,
             ],
@@ -344,25 +350,91 @@ impl Instance {
         self.get_values("fmi2GetBoolean", self.library.get_boolean, vrs, values)
     }
 
-    /// Advances from the current communication point by `h`.
-    pub fn do_step(&mut self, h: f64) -> Result<(), FmiError> {
+    /// Advances from the current communication point by `h`. An FMU that ends the simulation
+    /// as FMI 2.0 lets it (fmi2Discard, then `fmi2GetBooleanStatus(fmi2Terminated)` true) gives
+    /// [`StepStatus::Terminated`]; any other Discard is an error that says why the master cannot
+    /// go on.
+    pub fn do_step(&mut self, h: f64) -> Result<StepStatus, FmiError> {
         self.expect_state("fmi2DoStep", &[State::StepComplete])?;
         // SAFETY: component is live.
         let status = unsafe { (self.library.do_step)(self.component, self.time, h, FMI2_TRUE) };
+        if status == FMI2_DISCARD {
+            self.state = State::StepFailed;
+            return self.discarded(h);
+        }
         self.check("fmi2DoStep", status)?;
         self.time += h;
-        Ok(())
+        Ok(StepStatus::Completed)
     }
 
     /// Sets the communication point explicitly (to avoid drift of `time += h` over long runs,
     /// the engine passes `k·h`).
-    pub fn do_step_at(&mut self, current_point: f64, h: f64) -> Result<(), FmiError> {
+    pub fn do_step_at(&mut self, current_point: f64, h: f64) -> Result<StepStatus, FmiError> {
         self.time = current_point;
         self.do_step(h)
     }
 
+    /// After a Discarded step: the FMU's end of the simulation, or the error naming why it is
+    /// none (the FMU says it did not end it, or cannot say).
+    fn discarded(&mut self, h: f64) -> Result<StepStatus, FmiError> {
+        // What the FMU logged about the step, before the inquiries add their own messages.
+        let messages = self.sink.drain();
+        let why = match self.terminated() {
+            Ok(true) => {
+                return Ok(StepStatus::Terminated(Termination {
+                    reason: Termination::reason_of(&messages),
+                    last_successful_time: self.last_successful_time(),
+                }));
+            }
+            Ok(false) => "fmi2GetBooleanStatus(fmi2Terminated) is fmi2False: the FMU could not \
+                          complete the step and does not end the simulation"
+                .to_string(),
+            Err(why) => why,
+        };
+        let mut log = log_text(messages);
+        log.extend(log_text(self.sink.drain()));
+        Err(FmiError::Discarded {
+            instance: self.name.clone(),
+            time: self.time,
+            step: h,
+            why,
+            log: join_log(&log),
+        })
+    }
+
+    /// `fmi2GetBooleanStatus(fmi2Terminated)`; `Err` says why the FMU gave no answer.
+    fn terminated(&mut self) -> Result<bool, String> {
+        let Some(inquire) = self.library.get_boolean_status else {
+            return Err("the FMU does not export fmi2GetBooleanStatus, so it cannot say that it \
+                        ended the simulation (fmi2Terminated)"
+                .into());
+        };
+        let mut value: fmi2Boolean = FMI2_FALSE;
+        // SAFETY: component is live; `value` is written by the call.
+        let status = unsafe { inquire(self.component, FMI2_TERMINATED, &mut value) };
+        match status {
+            FMI2_OK | FMI2_WARNING => Ok(value != FMI2_FALSE),
+            other => Err(format!(
+                "fmi2GetBooleanStatus(fmi2Terminated) returned {}, so the FMU does not say that \
+                 it ended the simulation",
+                status_name(other)
+            )),
+        }
+    }
+
+    /// `fmi2GetRealStatus(fmi2LastSuccessfulTime)`, when the FMU answers it.
+    fn last_successful_time(&mut self) -> Option<f64> {
+        let inquire = self.library.get_real_status?;
+        let mut value = f64::NAN;
+        // SAFETY: component is live; `value` is written by the call.
+        let status = unsafe { inquire(self.component, FMI2_LAST_SUCCESSFUL_TIME, &mut value) };
+        // Its messages (an FMU that does not support the inquiry says so) are not the reason.
+        let _ = self.sink.drain();
+        (matches!(status, FMI2_OK | FMI2_WARNING) && value.is_finite()).then_some(value)
+    }
+
     pub fn terminate(&mut self) -> Result<(), FmiError> {
-        self.expect_state("fmi2Terminate", &[State::StepComplete])?;
+        self.expect_state("fmi2Terminate", &[State::StepComplete, State::StepFailed])?;
         // SAFETY: component is live.
         let status = unsafe { (self.library.terminate)(self.component) };
         self.check("fmi2Terminate", status)?;
@@ -378,6 +450,7 @@ impl Instance {
                 State::Instantiated,
                 State::InitializationMode,
                 State::StepComplete,
+                State::StepFailed,
                 State::Terminated,
                 State::Error,
             ],
@@ -503,7 +576,7 @@ impl Instance {
 
 impl Drop for Instance {
     fn drop(&mut self) {
-        if self.state == State::StepComplete {
+        if matches!(self.state, State::StepComplete | State::StepFailed) {
             let _ = self.terminate();
         }
         if let Some(f) = self.library.state {
@@ -518,14 +591,22 @@ impl Drop for Instance {
 }
 
 fn log_suffix(sink: &LogSink) -> String {
-    let messages = sink.drain();
-    if messages.is_empty() {
+    join_log(&log_text(sink.drain()))
+}
+
+/// `[category] message`, one per logged message.
+fn log_text(messages: Vec<crate::logger::LogMessage>) -> Vec<String> {
+    messages
+        .into_iter()
+        .map(|m| format!("[{}] {}", m.category, m.message))
+        .collect()
+}
+
+/// `: a; b` after an error message, or nothing when the FMU logged nothing.
+fn join_log(text: &[String]) -> String {
+    if text.is_empty() {
         String::new()
     } else {
-        let text: Vec<String> = messages
-            .into_iter()
-            .map(|m| format!("[{}] {}", m.category, m.message))
-            .collect();
         format!(": {}", text.join("; "))
     }
 }

@@ -11,6 +11,7 @@ pub mod library;
 pub mod logger;
 pub mod model_description;
 pub mod state;
+pub mod step;
 
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -21,6 +22,7 @@ pub use model_description::{
     Causality, ModelDescription, ModelDescriptionError, ScalarVariable, Variability,
 };
 pub use state::SavedState;
+pub use step::{StepStatus, Termination};
 
 /// The C name of a status an FMU returned, for messages; a value outside the enum is possible
 /// from a broken FMU and is named as such.
@@ -51,6 +53,21 @@ pub enum FmiError {
         function: &'static str,
         instance: String,
         status: &'static str,
+        log: String,
+    },
+    /// `fmi2DoStep` returned fmi2Discard and the FMU did not end the simulation: a fixed-step
+    /// master cannot retry a shorter step, so the run cannot go on.
+    #[error(
+        "fmi2DoStep on instance '{instance}' returned fmi2Discard for the step from t = {time} s \
+         by {step} s, and {why}; cosim steps at a fixed communication step and does not retry a \
+         shorter one, so the run stops here (a smaller step, `run.step`, may let the FMU \
+         complete it){log}"
+    )]
+    Discarded {
+        instance: String,
+        time: f64,
+        step: f64,
+        why: String,
         log: String,
     },
     #[error("{0}")]

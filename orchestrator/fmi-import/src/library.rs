@@ -4,8 +4,8 @@ use std::path::Path;
 
 use fmi2_abi::{
     fmi2DoStepTYPE, fmi2EnterInitializationModeTYPE, fmi2ExitInitializationModeTYPE,
-    fmi2FreeInstanceTYPE, fmi2GetBooleanTYPE, fmi2GetIntegerTYPE, fmi2GetRealTYPE,
-    fmi2GetVersionTYPE, fmi2InstantiateTYPE, fmi2ResetTYPE, fmi2SetBooleanTYPE,
+    fmi2FreeInstanceTYPE, fmi2GetBooleanStatusTYPE, fmi2GetBooleanTYPE, fmi2GetIntegerTYPE,
+    fmi2GetRealStatusTYPE, fmi2GetRealTYPE, fmi2GetVersionTYPE, fmi2InstantiateTYPE, fmi2ResetTYPE, fmi2SetBooleanTYPE,
     fmi2SetDebugLoggingTYPE, fmi2SetIntegerTYPE, fmi2SetRealTYPE, fmi2SetupExperimentTYPE,
     fmi2TerminateTYPE,
 };
@@ -29,6 +29,11 @@ pub struct Library {
     pub(crate) set_integer: fmi2SetIntegerTYPE,
     pub(crate) set_boolean: fmi2SetBooleanTYPE,
     pub(crate) do_step: fmi2DoStepTYPE,
+    /// `fmi2GetBooleanStatus` and `fmi2GetRealStatus`, asked after a step returned fmi2Discard
+    /// whether the FMU ended the simulation and when. Optional: a binary without them cannot
+    /// say so, and its Discard is then an error like any other.
+    pub(crate) get_boolean_status: Option<fmi2GetBooleanStatusTYPE>,
+    pub(crate) get_real_status: Option<fmi2GetRealStatusTYPE>,
     /// The FMU-state functions, when the binary exports all six (an FMU that declares
     /// `canGetAndSetFMUstate="false"` need not).
     pub(crate) state: Option<StateFunctions>,
@@ -78,6 +83,8 @@ impl Library {
                 set_integer: *library.get(b"fmi2SetInteger\0")?,
                 set_boolean: *library.get(b"fmi2SetBoolean\0")?,
                 do_step: *library.get(b"fmi2DoStep\0")?,
+                get_boolean_status: library.get(b"fmi2GetBooleanStatus\0").ok().map(|f| *f),
+                get_real_status: library.get(b"fmi2GetRealStatus\0").ok().map(|f| *f),
                 state: StateFunctions::resolve(&library),
                 version,
                 _library: library,

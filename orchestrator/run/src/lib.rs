@@ -12,7 +12,9 @@ use std::time::{Duration, Instant};
 
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
-use cosim_core::engine::{ComponentInfo, Ended, Engine, EngineError, Profile, Recording, Signal};
+use cosim_core::engine::{
+    ComponentInfo, Ended, Engine, EngineError, FmuEnd, Profile, Recording, Signal,
+};
 use cosim_core::interrupt::{StopFlag, signal_name};
 use cosim_core::observer::{Observer, Outcome, Pacer, RecordingError};
 use cosim_core::system::model::{Algorithm, ComponentKind, System};
@@ -180,6 +182,14 @@ impl RunReport {
     pub fn interrupted(&self) -> Option<i32> {
         match self.outcome {
             Ok(Ended::Interrupted { signal }) => Some(signal),
+            _ => None,
+        }
+    }
+
+    /// The FMU's end of the simulation, if one ended the run before its stop time.
+    pub fn terminated(&self) -> Option<&FmuEnd> {
+        match &self.outcome {
+            Ok(Ended::Terminated(end)) => Some(end),
             _ => None,
         }
     }
@@ -461,10 +471,7 @@ fn finish_run(
     }
     let rows = rec.csv.rows();
     let metrics = rec.metrics.metrics().to_vec();
-    let state = match &outcome {
-        Ok(end) => Outcome::from(*end).state(),
-        Err(_) => "failed",
-    };
+    let state = Outcome::of(&outcome).state();
     let mcap = match rec.mcap {
         Some(mut m) => {
             m.close(&metrics, state)?;
@@ -604,10 +611,17 @@ enum RunState {
         /// The run's error, `null` when it finished or was interrupted.
         error: Option<String>,
         rows: u64,
+        /// What the user should know of an end that is neither the stop time nor an error
+        /// (an FMU ended the simulation).
+        #[serde(skip_serializing_if = "Option::is_none")]
+        note: Option<String>,
         /// The signal's name (`SIGINT`, …) when one interrupted the run.
         #[serde(skip_serializing_if = "Option::is_none")]
         signal: Option<String>,
         state: &'static str,
+        /// The FMU that ended the simulation, when one did: its name, the time, its reason.
+        #[serde(skip_serializing_if = "Option::is_none")]
+        terminated_by: Option<FmuEnd>,
         wall_time_s: f64,
     },
 }
@@ -621,12 +635,17 @@ impl RunState {
     ) -> Self {
         Self::Ended {
             error: outcome.as_ref().err().map(ToString::to_string),
+            note: Outcome::of(outcome).note(),
             rows,
             signal: match outcome {
                 Ok(Ended::Interrupted { signal }) => Some(signal_name(*signal)),
                 _ => None,
             },
             state,
+            terminated_by: match outcome {
+                Ok(Ended::Terminated(end)) => Some(end.clone()),
+                _ => None,
+            },
             wall_time_s: wall.as_secs_f64(),
         }
     }
@@ -745,9 +764,11 @@ mod tests {
             Some((
                 RunState::Ended {
                     error,
+                    note,
                     rows,
                     signal,
                     state,
+                    terminated_by,
                     wall_time_s,
                 },
                 metrics,
@@ -762,6 +783,17 @@ mod tests {
                 });
                 if let Some(s) = signal {
                     v["outcome"]["signal"] = s.clone().into();
+                }
+                if let Some(n) = note {
+                    v["outcome"]["note"] = n.clone().into();
+                }
+                if let Some(t) = terminated_by {
+                    v["outcome"]["terminated_by"] = serde_json::json!({
+                        "component": t.component,
+                        "time": t.time,
+                        "reason": t.reason,
+                        "last_successful_time": t.last_successful_time,
+                    });
                 }
                 if let Some(p) = profile {
                     v["profile"] = serde_json::json!(p);
@@ -859,6 +891,15 @@ mod tests {
             (Ok(Ended::Finished), "finished"),
             (Ok(Ended::Interrupted { signal: 2 }), "interrupted"),
             (
+                Ok(Ended::Terminated(FmuEnd {
+                    component: "ramp".into(),
+                    time: 3.0,
+                    reason: "the end of the track".into(),
+                    last_successful_time: Some(3.0),
+                })),
+                "terminated",
+            ),
+            (
                 Err(EngineError::Invalid {
                     context: "t = 0.1 s".into(),
                     message: "unstable".into(),
@@ -867,6 +908,7 @@ mod tests {
             ),
         ];
         for (outcome, state) in &outcomes {
+            assert_eq!(Outcome::of(outcome).state(), *state);
             for profile in [None, Some(&profile)] {
                 let outcome = RunState::ended(outcome, state, 101, Duration::from_millis(1500));
                 let expected = pretty(&by_json_macro(&meta, Some((&outcome, &metrics, profile))));

@@ -380,6 +380,10 @@ fn execute_one(
                         result.outcome = RunOutcome::of(e);
                         result.reason = Some(e.to_string());
                     }
+                    // Finished, but earlier than planned: the metrics cover what ran.
+                    if let Some(end) = report.terminated() {
+                        result.reason = Some(end.to_string());
+                    }
                     result.metrics = report.metrics.iter().map(MetricRow::of).collect();
                     result.rows = report.rows;
                     result.wall_s = report.wall.as_secs_f64();

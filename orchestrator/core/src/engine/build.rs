@@ -122,6 +122,7 @@ impl Engine {
             scene_unit: None,
             pose: None,
             held: Vec::new(),
+            terminated: None,
         })
     }
 }

@@ -7,6 +7,7 @@
 //! ([`Group`]), those with direct feedthrough (published as soon as it has stepped) and the
 //! others (published when its step ends, after the row).
 
+pub use fmi_import::StepStatus;
 use fmi_import::{FmiError, SavedState};
 use mujoco_plant::{Plant, PlantError};
 
@@ -75,8 +76,9 @@ pub trait Component: Send {
         Ok(())
     }
 
-    /// Advances from communication point `t` by `h`.
-    fn do_step(&mut self, t: f64, h: f64) -> Result<(), ComponentError>;
+    /// Advances from communication point `t` by `h`, or says that it ended the simulation
+    /// ([`StepStatus::Terminated`]: the run ends at `t`).
+    fn do_step(&mut self, t: f64, h: f64) -> Result<StepStatus, ComponentError>;
 
     /// Ends the simulation (after the last row).
     fn terminate(&mut self) -> Result<(), ComponentError> {

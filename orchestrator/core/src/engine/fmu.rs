@@ -6,7 +6,7 @@ use std::sync::Arc;
 use fmi_import::model_description::VariableType;
 use fmi_import::{Causality, FmiError, Fmu, Instance, ModelDescription, Variability};
 
-use super::component::{Component, ComponentError, ComponentState, Group};
+use super::component::{Component, ComponentError, ComponentState, Group, StepStatus};
 use crate::system::model::ParameterValue;
 use crate::system::wiring::{Interface, PortInfo, PortKind, PortType, Role};
 
@@ -207,7 +207,7 @@ impl Component for FmuComponent {
         Ok(self.instance.exit_initialization_mode()?)
     }
 
-    fn do_step(&mut self, t: f64, h: f64) -> Result<(), ComponentError> {
+    fn do_step(&mut self, t: f64, h: f64) -> Result<StepStatus, ComponentError> {
         Ok(self.instance.do_step_at(t, h)?)
     }
 

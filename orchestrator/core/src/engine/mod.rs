@@ -41,6 +41,14 @@
 //! as it is made and the engine keeps nothing, so memory does not grow with the run. A stop
 //! request ([`StopFlag`]) is honoured at the next communication point, which is recorded as the
 //! last row, like the row at the stop time (with the outputs of the step before).
+//!
+//! An FMU that ends the simulation (FMI's terminate, [`StepStatus::Terminated`]) in the step
+//! from t_k ends the run at t_k: the components after it in that step do not step, t_k becomes
+//! the stop time, and its row is the last one, as a stop request's. The components that stepped
+//! before it show their outputs of that step in it, as in every row; the one that ended the
+//! run and those after it show those of the step before, as at the stop time (in Jacobi, where
+//! the row is recorded before anything of the step is published, the row is that of every
+//! step). The run's end is then [`Ended::Terminated`], with the FMU's reason.
 
 mod access;
 mod build;
@@ -59,12 +67,12 @@ use mujoco_plant::{Plant, PlantError};
 
 use crate::interrupt::StopFlag;
 use crate::observer::RecordingError;
-pub use crate::observer::{Ended, Observer, Outcome, Pose, Recording};
+pub use crate::observer::{Ended, FmuEnd, Observer, Outcome, Pose, Recording};
 pub use crate::system::model::Signal;
 use crate::system::model::{Algorithm, PortRef};
 use crate::system::wiring::WiringError;
 use clock::Clock;
-pub use component::{Component, ComponentError, ComponentState, Group};
+pub use component::{Component, ComponentError, ComponentState, Group, StepStatus};
 use feed::Feed;
 pub use fmu::{ParameterError, fmu_interface};
 pub use plant::plant_interface;
@@ -285,6 +293,8 @@ pub struct Engine {
     unit_names: Vec<String>,
     /// Inputs held by [`Engine::hold_input`]: (unit, input) and the feed to give back.
     held: Vec<((usize, usize), Feed)>,
+    /// Set when a component ended the simulation; the stop time is then that point.
+    terminated: Option<FmuEnd>,
 }
 
 impl std::fmt::Debug for Engine {
@@ -434,12 +444,7 @@ impl Engine {
         observers: &mut [&mut dyn Observer],
         result: Result<Ended>,
     ) -> Result<Ended> {
-        let outcome = match &result {
-            Ok(end) => Outcome::from(*end),
-            Err(e) => Outcome::Failed {
-                error: e.to_string(),
-            },
-        };
+        let outcome = Outcome::of(&result);
         let finished = self.notify(observers, &outcome);
         let end = result?;
         finished.map_err(|error| EngineError::Recording {
@@ -520,6 +525,7 @@ impl Engine {
         }
         let (k, n, clock) = (self.k, self.steps, self.clock);
         let t = self.begin_point();
+        let mut ended = None;
         match self.algorithm {
             Algorithm::GaussSeidel => {
                 for (i, u) in self.units.iter_mut().enumerate() {
@@ -527,7 +533,10 @@ impl Engine {
                         u.gather(&mut self.bus, t)
                             .map_err(at(|| format!("t = {t} s")))?;
                         let p = self.profile.as_mut().map(|p| &mut p.do_step[i]);
-                        step_unit(u, &clock, k, n, p)?;
+                        if let StepStatus::Terminated(end) = step_unit(u, &clock, k, n, p)? {
+                            ended = Some((u.name.clone(), end));
+                            break;
+                        }
                         u.publish(Group::Feedthrough, &mut self.bus)
                             .map_err(at(|| format!("t = {t} s")))?;
                     }
@@ -543,19 +552,49 @@ impl Engine {
                 for (i, u) in self.units.iter_mut().enumerate() {
                     if u.active(k) {
                         let p = self.profile.as_mut().map(|p| &mut p.do_step[i]);
-                        step_unit(u, &clock, k, n, p)?;
+                        if let StepStatus::Terminated(end) = step_unit(u, &clock, k, n, p)? {
+                            ended = Some((u.name.clone(), end));
+                            break;
+                        }
                     }
                 }
             }
+        }
+        if let Some((component, end)) = ended {
+            self.terminate_at(component, end, t);
+            return Ok(());
         }
         self.record(observers, t)?;
         let jacobi = self.algorithm == Algorithm::Jacobi;
         let h = clock.span(k, 1);
         for u in &mut self.units {
-            finish_step(u, &mut self.bus, (t, h), k, jacobi)?;
+            if let StepStatus::Terminated(end) = finish_step(u, &mut self.bus, (t, h), k, jacobi)? {
+                ended = Some((u.name.clone(), end));
+            }
         }
         self.k += 1;
+        if let Some((component, end)) = ended {
+            self.terminate_at(component, end, self.clock.at(self.k));
+        }
         Ok(())
+    }
+
+    /// A component ended the simulation: the current point becomes the stop time, so that
+    /// the run ends there as at its stop time (its row recorded last, the components
+    /// terminated), with the FMU's reason as its end.
+    fn terminate_at(&mut self, component: String, end: fmi_import::Termination, time: f64) {
+        self.steps = self.k;
+        self.terminated = Some(FmuEnd {
+            component,
+            time,
+            reason: end.reason,
+            last_successful_time: end.last_successful_time,
+        });
+    }
+
+    /// Whether a component ended the simulation (the run then stands at its new stop time).
+    pub fn terminated(&self) -> Option<&FmuEnd> {
+        self.terminated.as_ref()
     }
 
     /// Records the row of the current point as the last one (the stop time, or an earlier
@@ -577,9 +616,10 @@ impl Engine {
                 .terminate()
                 .map_err(at(|| format!("component '{name}'")))?;
         }
-        Ok(match interrupted {
-            Some(signal) => Ended::Interrupted { signal },
-            None => Ended::Finished,
+        Ok(match (interrupted, &self.terminated) {
+            (Some(signal), _) => Ended::Interrupted { signal },
+            (None, Some(end)) => Ended::Terminated(end.clone()),
+            (None, None) => Ended::Finished,
         })
     }
 
@@ -649,9 +689,9 @@ fn step_unit(
     k: u64,
     n: u64,
     profile: Option<&mut StepTime>,
-) -> Result<()> {
+) -> Result<StepStatus> {
     if u.after_row {
-        return Ok(());
+        return Ok(StepStatus::Completed);
     }
     let t = clock.at(k);
     let context = || format!("t = {t} s");
@@ -681,14 +721,17 @@ fn finish_step(
     (t, h): (f64, f64),
     k: u64,
     jacobi: bool,
-) -> Result<()> {
+) -> Result<StepStatus> {
     if u.after_row {
-        u.component
+        let status = u
+            .component
             .do_step(t, h)
             .map_err(at(|| plant::plant_context(t)))?;
-        return u
-            .publish(Group::Delayed, bus)
-            .map_err(at(|| plant::plant_context(t)));
+        if let StepStatus::Completed = status {
+            u.publish(Group::Delayed, bus)
+                .map_err(at(|| plant::plant_context(t)))?;
+        }
+        return Ok(status);
     }
     if u.ends(k) {
         let context = || format!("t = {t} s");
@@ -699,5 +742,5 @@ fn finish_step(
             u.publish(Group::Delayed, bus).map_err(at(context))?;
         }
     }
-    Ok(())
+    Ok(StepStatus::Completed)
 }

@@ -4,7 +4,7 @@
 
 use mujoco_plant::{Disturbance, Perturbation, Plant, PlantState};
 
-use super::component::{Component, ComponentError, ComponentState, Group};
+use super::component::{Component, ComponentError, ComponentState, Group, StepStatus};
 use super::plant_err;
 use crate::system::plant::{Load, PlantSection};
 use crate::system::wiring::{Interface, PortInfo, PortKind, PortType, Role};
@@ -98,8 +98,9 @@ impl Component for PlantComponent {
     }
 
     /// The plant's communication step is fixed when it is built; `t` and `h` are the engine's.
-    fn do_step(&mut self, _t: f64, _h: f64) -> Result<(), ComponentError> {
-        Ok(self.plant.step()?)
+    fn do_step(&mut self, _t: f64, _h: f64) -> Result<StepStatus, ComponentError> {
+        self.plant.step()?;
+        Ok(StepStatus::Completed)
     }
 
     fn get_variable(&mut self, name: &str) -> Result<f64, ComponentError> {

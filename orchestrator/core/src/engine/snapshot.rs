@@ -225,6 +225,12 @@ impl Engine {
         if self.phase == Phase::Ended {
             return Err(self.misuse("restore", "the run has ended"));
         }
+        if let Some(end) = &self.terminated {
+            return Err(self.misuse(
+                "restore",
+                &format!("the run was {end}, which cannot be undone: build a new session"),
+            ));
+        }
         let names: Vec<&str> = snapshot
             .components
             .iter()
