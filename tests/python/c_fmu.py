@@ -1,11 +1,13 @@
-"""FMI 2.0 Co-Simulation FMUs written in C for the tests (tests/python/c_fmus/), compiled here
-against the FMI 2.0 headers FMPy ships (`fmpy/c-code`, the standard's own), so no third-party
-source is committed: the model description comes from the test, the binary from the C file."""
+"""FMI 2.0 and FMI 3.0 Co-Simulation FMUs written in C for the tests (tests/python/c_fmus/),
+compiled here against the headers FMPy ships (`fmpy/c-code`, the standard's own), so no
+third-party source is committed: the model description comes from the test, the binary from the
+C file. The description's fmiVersion decides the binaries folder (linux64 or x86_64-linux)."""
 from __future__ import annotations
 
 import pathlib
 import shutil
 import subprocess
+import textwrap
 import zipfile
 
 import fmpy
@@ -26,5 +28,13 @@ def build(source: str, model_description: str, out: pathlib.Path) -> pathlib.Pat
                    check=True, capture_output=True, text=True)
     with zipfile.ZipFile(out, "w", zipfile.ZIP_DEFLATED) as zf:
         zf.writestr("modelDescription.xml", model_description)
-        zf.write(binary, f"binaries/linux64/{source}.so")
+        platform = "x86_64-linux" if 'fmiVersion="3.0"' in model_description else "linux64"
+        zf.write(binary, f"binaries/{platform}/{source}.so")
     return out
+
+
+def cosim_run(cosim_bin, folder: pathlib.Path, scenario: str) -> subprocess.CompletedProcess:
+    """`cosim run` of `scenario` (TOML, dedented) in `folder`, results in `folder/out`."""
+    (folder / "s.toml").write_text(textwrap.dedent(scenario))
+    return subprocess.run([str(cosim_bin), "run", "s.toml", "--no-telemetry", "--out", "out"],
+                          cwd=folder, capture_output=True, text=True, timeout=120)

@@ -10,7 +10,6 @@ from __future__ import annotations
 import csv
 import json
 import subprocess
-import textwrap
 
 import pytest
 
@@ -48,7 +47,7 @@ def fmu(tmp_path_factory):
 
 
 def run(cosim_bin, tmp_path, fmu, parameters: str = "{}") -> subprocess.CompletedProcess:
-    (tmp_path / "s.toml").write_text(textwrap.dedent(f'''
+    return c_fmu.cosim_run(cosim_bin, tmp_path, f'''
         name = "ends"
         [run]
         stop_time = {STOP}
@@ -64,9 +63,7 @@ def run(cosim_bin, tmp_path, fmu, parameters: str = "{}") -> subprocess.Complete
         [[connection]]
         from = "ref.u"
         to = "ends.u"
-    '''))
-    return subprocess.run([str(cosim_bin), "run", "s.toml", "--no-telemetry", "--out", "out"],
-                          cwd=tmp_path, capture_output=True, text=True, timeout=120)
+    ''')
 
 
 def rows(path):
@@ -107,7 +104,10 @@ def test_fmpy_ends_the_same_fmu_at_the_same_time_with_the_same_rows(cosim_bin, t
     ref = ref[:-1]
     assert len(ref) == len(got)
     for k, (a, b) in enumerate(zip(got, ref)):
-        assert (a["time"], a["ends.x"], a["ends.t"]) == (b["time"], b["x"], b["t"]), k
+        # The two masters round the communication step differently in the last bit (FMPy: the
+        # difference of two points; cosim: k·h), and x integrates the step it is given.
+        assert a["time"] == b["time"], k
+        assert (a["ends.x"], a["ends.t"]) == pytest.approx((b["x"], b["t"]), rel=1e-12), k
     # x' = u: the FMU integrated the input up to where it ended.
     assert got[-1]["ends.x"] == pytest.approx(U * T_END, rel=1e-12)
 

@@ -16,8 +16,8 @@ use super::status_name;
 use crate::step::{StepStatus, Termination};
 use fmi2_abi::{
     FMI2_CO_SIMULATION, FMI2_DISCARD, FMI2_FALSE, FMI2_FATAL, FMI2_LAST_SUCCESSFUL_TIME, FMI2_OK,
-    FMI2_TERMINATED, FMI2_TRUE, FMI2_WARNING, fmi2Boolean,
-    fmi2CallbackFunctions, fmi2Component, fmi2FMUstate, fmi2Status, fmi2ValueReference,
+    FMI2_TERMINATED, FMI2_TRUE, FMI2_WARNING, fmi2Boolean, fmi2CallbackFunctions, fmi2Component,
+    fmi2FMUstate, fmi2Status, fmi2ValueReference,
 };
 
 /// Gives every instance of the process its own number, so a state handle is never restored
@@ -41,7 +41,7 @@ pub enum State {
 }
 
 /// An instantiated FMU. Dropping it calls fmi2Terminate (when legal) and fmi2FreeInstance.
-pub struct Instance {
+pub struct Instance2 {
     library: Arc<Library>,
     component: fmi2Component,
     name: String,
@@ -58,9 +58,9 @@ pub struct Instance {
     sink: Box<LogSink>,
 }
 
-impl std::fmt::Debug for Instance {
+impl std::fmt::Debug for Instance2 {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("Instance")
+        f.debug_struct("Instance2")
             .field("name", &self.name)
             .field("state", &self.state)
             .finish_non_exhaustive()
@@ -69,7 +69,7 @@ impl std::fmt::Debug for Instance {
 
 // SAFETY: an FMI 2.0 component may be used from any thread as long as calls on one instance are
 // not concurrent (FMI 2.0 §2.1.5); `&mut self` on every call guarantees that.
-unsafe impl Send for Instance {}
+unsafe impl Send for Instance2 {}
 
 unsafe extern "C" fn allocate(n: usize, size: usize) -> *mut std::ffi::c_void {
     // SAFETY: calloc has no preconditions; FMI requires zeroed memory as calloc gives.
@@ -88,7 +88,7 @@ unsafe extern "C" {
     fn libc_free(ptr: *mut std::ffi::c_void);
 }
 
-impl Instance {
+impl Instance2 {
     pub(super) fn new(
         library: Arc<Library>,
         md: &ModelDescription,
@@ -159,40 +159,18 @@ impl Instance {
     }
 
     fn expect_state(&self, function: &'static str, allowed: &[State]) -> Result<(), FmiError> {
-        if allowed.contains(&self.state) {
-            Ok(())
-        } else {
-            Err(FmiError::Usage(format!(
-                "{function} on instance '{}' is not allowed in state {:?} (allowed: {allowed:?})",
-                self.name, self.state
-            )))
-        }
+        expect_state(&self.name, self.state, function, allowed)
     }
 
     /// Maps a returned status to the new state and a Result.
     fn check(&mut self, function: &'static str, status: fmi2Status) -> Result<(), FmiError> {
-        match status {
-            FMI2_OK => Ok(()),
-            FMI2_WARNING => {
-                for m in self.sink.drain() {
-                    eprintln!("cosim: warning: {} ({function}): {}", self.name, m.message);
-                }
-                Ok(())
-            }
-            _ => {
-                self.state = if status == FMI2_FATAL {
-                    State::Fatal
-                } else {
-                    State::Error
-                };
-                Err(FmiError::Call {
-                    function,
-                    instance: self.name.clone(),
-                    status: status_name(status),
-                    log: log_suffix(&self.sink),
-                })
-            }
-        }
+        let name = status_name(status);
+        checked(
+            &self.name,
+            &mut self.state,
+            &self.sink,
+            (function, status, name),
+        )
     }
 
     pub fn set_debug_logging(&mut self, on: bool) -> Result<(), FmiError> {
@@ -273,13 +251,7 @@ impl Instance {
         values: &[T],
     ) -> Result<(), FmiError> {
         self.expect_state(function, &Self::SETTABLE)?;
-        if vrs.len() != values.len() {
-            return Err(FmiError::Usage(format!(
-                "{function}: {} value references but {} values",
-                vrs.len(),
-                values.len()
-            )));
-        }
+        same_length(function, vrs.len(), values.len())?;
         // SAFETY: both slices have vrs.len() elements; the component is live.
         let status = unsafe { setter(self.component, vrs.as_ptr(), vrs.len(), values.as_ptr()) };
         self.check(function, status)
@@ -328,13 +300,7 @@ impl Instance {
                 State::Error,
             ],
         )?;
-        if vrs.len() != values.len() {
-            return Err(FmiError::Usage(format!(
-                "{function}: {} value references but {} values",
-                vrs.len(),
-                values.len()
-            )));
-        }
+        same_length(function, vrs.len(), values.len())?;
         // SAFETY: both slices have vrs.len() elements; the component is live.
         let status =
             unsafe { getter(self.component, vrs.as_ptr(), vrs.len(), values.as_mut_ptr()) };
@@ -380,41 +346,48 @@ impl Instance {
         // What the FMU logged about the step, before the inquiries add their own messages.
         let messages = self.sink.drain();
         let why = match self.terminated() {
-            Ok(true) => {
+            None => {
                 return Ok(StepStatus::Terminated(Termination {
                     reason: Termination::reason_of(&messages),
                     last_successful_time: self.last_successful_time(),
                 }));
             }
-            Ok(false) => "fmi2GetBooleanStatus(fmi2Terminated) is fmi2False: the FMU could not \
-                          complete the step and does not end the simulation"
-                .to_string(),
-            Err(why) => why,
+            Some(why) => why,
         };
         let mut log = log_text(messages);
         log.extend(log_text(self.sink.drain()));
-        Err(FmiError::Discarded {
+        Err(FmiError::Discarded(Box::new(crate::Discarded {
+            function: "fmi2DoStep",
+            status: "fmi2Discard",
             instance: self.name.clone(),
             time: self.time,
             step: h,
             why,
             log: join_log(&log),
-        })
+        })))
     }
 
-    /// `fmi2GetBooleanStatus(fmi2Terminated)`; `Err` says why the FMU gave no answer.
-    fn terminated(&mut self) -> Result<bool, String> {
+    /// Asks `fmi2GetBooleanStatus(fmi2Terminated)`: `None` when the FMU ended the simulation,
+    /// else why the Discard is not an end (the FMU says it is not, or cannot say).
+    fn terminated(&mut self) -> Option<String> {
         let Some(inquire) = self.library.get_boolean_status else {
-            return Err("the FMU does not export fmi2GetBooleanStatus, so it cannot say that it \
-                        ended the simulation (fmi2Terminated)"
-                .into());
+            return Some(
+                "the FMU does not export fmi2GetBooleanStatus, so it cannot say that it ended \
+                 the simulation (fmi2Terminated)"
+                    .into(),
+            );
         };
         let mut value: fmi2Boolean = FMI2_FALSE;
         // SAFETY: component is live; `value` is written by the call.
         let status = unsafe { inquire(self.component, FMI2_TERMINATED, &mut value) };
         match status {
-            FMI2_OK | FMI2_WARNING => Ok(value != FMI2_FALSE),
-            other => Err(format!(
+            FMI2_OK | FMI2_WARNING if value != FMI2_FALSE => None,
+            FMI2_OK | FMI2_WARNING => Some(
+                "fmi2GetBooleanStatus(fmi2Terminated) is fmi2False: the FMU could not complete \
+                 the step and does not end the simulation"
+                    .into(),
+            ),
+            other => Some(format!(
                 "fmi2GetBooleanStatus(fmi2Terminated) returned {}, so the FMU does not say that \
                  it ended the simulation",
                 status_name(other)
@@ -464,7 +437,7 @@ impl Instance {
 }
 
 /// FMU states (FMI 2.0 §2.1.8).
-impl Instance {
+impl Instance2 {
     /// States in which a state may be saved or restored.
     const STATEFUL: [State; 4] = [
         State::Instantiated,
@@ -574,7 +547,7 @@ impl Instance {
     }
 }
 
-impl Drop for Instance {
+impl Drop for Instance2 {
     fn drop(&mut self) {
         if matches!(self.state, State::StepComplete | State::StepFailed) {
             let _ = self.terminate();
@@ -590,12 +563,73 @@ impl Drop for Instance {
     }
 }
 
+/// Refuses a call in a state the standard does not allow it in (the same rule text for FMI 2
+/// and FMI 3, whose importer states are the same).
+pub(crate) fn expect_state(
+    instance: &str,
+    state: State,
+    function: &'static str,
+    allowed: &[State],
+) -> Result<(), FmiError> {
+    if allowed.contains(&state) {
+        Ok(())
+    } else {
+        Err(FmiError::Usage(format!(
+            "{function} on instance '{instance}' is not allowed in state {state:?} (allowed: \
+             {allowed:?})"
+        )))
+    }
+}
+
+/// Maps a returned status (FMI 2 and FMI 3 share the values OK = 0 … Fatal = 4) to the new
+/// state and a Result: a warning's messages go to stderr, an error carries the FMU's log.
+pub(crate) fn checked(
+    instance: &str,
+    state: &mut State,
+    sink: &LogSink,
+    (function, status, name): (&'static str, i32, &'static str),
+) -> Result<(), FmiError> {
+    match status {
+        FMI2_OK => Ok(()),
+        FMI2_WARNING => {
+            for m in sink.drain() {
+                eprintln!("cosim: warning: {instance} ({function}): {}", m.message);
+            }
+            Ok(())
+        }
+        _ => {
+            *state = if status == FMI2_FATAL {
+                State::Fatal
+            } else {
+                State::Error
+            };
+            Err(FmiError::Call {
+                function,
+                instance: instance.to_string(),
+                status: name,
+                log: log_suffix(sink),
+            })
+        }
+    }
+}
+
+/// As many values as value references, or the error naming the call.
+pub(crate) fn same_length(function: &str, vrs: usize, values: usize) -> Result<(), FmiError> {
+    if vrs == values {
+        Ok(())
+    } else {
+        Err(FmiError::Usage(format!(
+            "{function}: {vrs} value references but {values} values"
+        )))
+    }
+}
+
 fn log_suffix(sink: &LogSink) -> String {
     join_log(&log_text(sink.drain()))
 }
 
 /// `[category] message`, one per logged message.
-fn log_text(messages: Vec<crate::logger::LogMessage>) -> Vec<String> {
+pub(crate) fn log_text(messages: Vec<crate::logger::LogMessage>) -> Vec<String> {
     messages
         .into_iter()
         .map(|m| format!("[{}] {}", m.category, m.message))
@@ -603,7 +637,7 @@ fn log_text(messages: Vec<crate::logger::LogMessage>) -> Vec<String> {
 }
 
 /// `: a; b` after an error message, or nothing when the FMU logged nothing.
-fn join_log(text: &[String]) -> String {
+pub(crate) fn join_log(text: &[String]) -> String {
     if text.is_empty() {
         String::new()
     } else {

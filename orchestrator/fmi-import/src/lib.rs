@@ -1,11 +1,15 @@
-//! FMI 2.0 Co-Simulation importer: unpacks an `.fmu`, reads its modelDescription.xml, loads
-//! the binary with libloading and drives instances through the full FMI state machine.
+//! FMI 2.0 and FMI 3.0 Co-Simulation importer: unpacks an `.fmu`, reads its
+//! modelDescription.xml, loads the binary with libloading and drives instances through the
+//! full FMI state machine. `fmiVersion` decides the version; [`Instance`] hides which.
 //!
 //! Layering: the C ABI and the XML vocabulary come from `fmi2_abi` (shared with the exporter in
 //! `controller-fmu`), [`library`] resolves every symbol once, [`instance`] wraps one
 //! `fmi2Component` with checked calls and the state machine, [`logger`] turns the FMU's variadic
-//! log calls into Rust strings, [`model_description`] is the XML view.
+//! log calls into Rust strings, [`model_description`] is the XML view. [`fmi3`] holds the
+//! FMI 3.0 counterparts, [`dispatch`] the instance of either version.
 
+pub mod dispatch;
+pub mod fmi3;
 pub mod instance;
 pub mod library;
 pub mod logger;
@@ -16,7 +20,8 @@ pub mod step;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
-pub use instance::Instance;
+pub use dispatch::Instance;
+pub use instance::Instance2;
 pub use library::Library;
 pub use model_description::{
     Causality, ModelDescription, ModelDescriptionError, ScalarVariable, Variability,
@@ -55,19 +60,23 @@ pub enum FmiError {
         status: &'static str,
         log: String,
     },
-    /// `fmi2DoStep` returned fmi2Discard and the FMU did not end the simulation: a fixed-step
-    /// master cannot retry a shorter step, so the run cannot go on.
+    /// A step returned fmi2Discard (fmi3Discard) and the FMU did not end the simulation: a
+    /// fixed-step master cannot retry a shorter step, so the run cannot go on. Boxed: the
+    /// details are many and the error travels in every `Result` of the engine.
+    #[error("{0}")]
+    Discarded(Box<Discarded>),
+    /// `fmi3DoStep` returned early or asked for event handling, neither of which cosim allows
+    /// (`earlyReturnAllowed` and `eventModeUsed` are false).
     #[error(
-        "fmi2DoStep on instance '{instance}' returned fmi2Discard for the step from t = {time} s \
-         by {step} s, and {why}; cosim steps at a fixed communication step and does not retry a \
-         shorter one, so the run stops here (a smaller step, `run.step`, may let the FMU \
-         complete it){log}"
+        "fmi3DoStep on instance '{instance}' from t = {time} s {what}, which cosim did not allow \
+         (it instantiates FMI 3 FMUs with eventModeUsed = false and earlyReturnAllowed = false, \
+         so the FMU must complete each step and handle its events inside it): the run stops \
+         here{log}"
     )]
-    Discarded {
+    Unrequested {
         instance: String,
         time: f64,
-        step: f64,
-        why: String,
+        what: String,
         log: String,
     },
     #[error("{0}")]
@@ -79,20 +88,46 @@ pub enum FmiError {
     },
 }
 
+/// The loaded binary of either version (with, for FMI 3, each variable's C type).
+#[derive(Debug)]
+enum Binary {
+    Fmi2(Arc<Library>),
+    Fmi3(Arc<fmi3::Library3>, Arc<fmi3::description::Kinds>),
+}
+
+/// What [`FmiError::Discarded`] says.
+#[derive(Debug, thiserror::Error)]
+#[error(
+    "{function} on instance '{instance}' returned {status} for the step from t = {time} s by \
+     {step} s, and {why}; cosim steps at a fixed communication step and does not retry a \
+     shorter one, so the run stops here (a smaller step, `run.step`, may let the FMU complete \
+     it){log}"
+)]
+pub struct Discarded {
+    pub function: &'static str,
+    pub status: &'static str,
+    pub instance: String,
+    pub time: f64,
+    pub step: f64,
+    pub why: String,
+    pub log: String,
+}
+
 /// An unpacked FMU: its model description and its loaded binary. Instances keep an `Arc` to
 /// the library, so the shared object stays loaded while any instance lives.
 #[derive(Debug)]
 pub struct Fmu {
     path: PathBuf,
     model_description: ModelDescription,
-    library: Arc<Library>,
+    binary: Binary,
     resource_uri: String,
     // Dropped last: the unpacked files must outlive the library mapping.
     _unpacked: tempfile::TempDir,
 }
 
 impl Fmu {
-    /// Unpacks `path` into a temporary folder and loads `binaries/linux64/<modelIdentifier>.so`.
+    /// Unpacks `path` into a temporary folder and loads `binaries/<platform>/<modelIdentifier>.so`
+    /// (`linux64` for FMI 2, `x86_64-linux` for FMI 3).
     pub fn load(path: impl AsRef<Path>) -> Result<Self, FmiError> {
         let path = path.as_ref().to_path_buf();
         if !path.is_file() {
@@ -125,10 +160,16 @@ impl Fmu {
             path: path.clone(),
             message: "has no modelDescription.xml at its root".into(),
         })?;
-        let model_description = ModelDescription::parse(&xml).map_err(|e| FmiError::Invalid {
+        let invalid = |e: ModelDescriptionError| FmiError::Invalid {
             path: path.clone(),
             message: e.to_string(),
-        })?;
+        };
+        let (model_description, kinds) = if model_description::is_fmi3(&xml) {
+            let (md, kinds) = fmi3::description::parse(&xml).map_err(invalid)?;
+            (md, Some(kinds))
+        } else {
+            (ModelDescription::parse(&xml).map_err(invalid)?, None)
+        };
         // Tolerated deviations from FMI 2.0 (see `model_description`): one line each, once per
         // load, to stderr as cosim's other warnings.
         for w in &model_description.warnings {
@@ -137,28 +178,46 @@ impl Fmu {
         let binary = unpacked
             .path()
             .join("binaries")
-            .join(platform_folder())
+            .join(platform_folder(kinds.is_some()))
             .join(format!("{}.so", model_description.model_identifier));
         if !binary.is_file() {
             return Err(FmiError::Invalid {
                 path,
                 message: format!(
                     "has no binary for this platform (expected binaries/{}/{}.so)",
-                    platform_folder(),
+                    platform_folder(kinds.is_some()),
                     model_description.model_identifier
                 ),
             });
         }
-        let library = Library::load(&binary).map_err(|source| FmiError::Load {
+        let load_error = |source| FmiError::Load {
             path: path.clone(),
             binary: binary.clone(),
             source,
-        })?;
-        let resource_uri = file_uri(&unpacked.path().join("resources"));
+        };
+        let resources = unpacked.path().join("resources");
+        let (binary, resource_uri) = match kinds {
+            None => (
+                Binary::Fmi2(Arc::new(Library::load(&binary).map_err(load_error)?)),
+                file_uri(&resources),
+            ),
+            // FMI 3: a plain path with a trailing separator, none without resources/.
+            Some(kinds) => (
+                Binary::Fmi3(
+                    Arc::new(fmi3::Library3::load(&binary).map_err(load_error)?),
+                    Arc::new(kinds),
+                ),
+                if resources.is_dir() {
+                    format!("{}/", resources.display())
+                } else {
+                    String::new()
+                },
+            ),
+        };
         Ok(Self {
             path,
             model_description,
-            library: Arc::new(library),
+            binary,
             resource_uri,
             _unpacked: unpacked,
         })
@@ -178,21 +237,34 @@ impl Fmu {
         instance_name: &str,
         debug_logging: bool,
     ) -> Result<Instance, FmiError> {
-        Instance::new(
-            Arc::clone(&self.library),
-            &self.model_description,
-            instance_name,
-            &self.resource_uri,
-            debug_logging,
-        )
+        Ok(match &self.binary {
+            Binary::Fmi2(library) => Instance::Fmi2(Instance2::new(
+                Arc::clone(library),
+                &self.model_description,
+                instance_name,
+                &self.resource_uri,
+                debug_logging,
+            )?),
+            Binary::Fmi3(library, kinds) => Instance::Fmi3(fmi3::Instance3::new(
+                Arc::clone(library),
+                &self.model_description,
+                Arc::clone(kinds),
+                instance_name,
+                (!self.resource_uri.is_empty()).then_some(self.resource_uri.as_str()),
+                debug_logging,
+            )?),
+        })
     }
 }
 
-fn platform_folder() -> &'static str {
-    if cfg!(all(target_os = "linux", target_pointer_width = "64")) {
-        "linux64"
-    } else {
-        "unsupported"
+/// `binaries/<folder>`: FMI 2 names the platform `linux64`, FMI 3 `x86_64-linux`.
+fn platform_folder(fmi3: bool) -> &'static str {
+    let linux64 = cfg!(all(target_os = "linux", target_pointer_width = "64"));
+    match (fmi3, linux64) {
+        (false, true) => "linux64",
+        (true, true) if cfg!(target_arch = "x86_64") => "x86_64-linux",
+        (true, true) if cfg!(target_arch = "aarch64") => "aarch64-linux",
+        _ => "unsupported",
     }
 }
 

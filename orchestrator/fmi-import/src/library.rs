@@ -5,9 +5,9 @@ use std::path::Path;
 use fmi2_abi::{
     fmi2DoStepTYPE, fmi2EnterInitializationModeTYPE, fmi2ExitInitializationModeTYPE,
     fmi2FreeInstanceTYPE, fmi2GetBooleanStatusTYPE, fmi2GetBooleanTYPE, fmi2GetIntegerTYPE,
-    fmi2GetRealStatusTYPE, fmi2GetRealTYPE, fmi2GetVersionTYPE, fmi2InstantiateTYPE, fmi2ResetTYPE, fmi2SetBooleanTYPE,
-    fmi2SetDebugLoggingTYPE, fmi2SetIntegerTYPE, fmi2SetRealTYPE, fmi2SetupExperimentTYPE,
-    fmi2TerminateTYPE,
+    fmi2GetRealStatusTYPE, fmi2GetRealTYPE, fmi2GetVersionTYPE, fmi2InstantiateTYPE, fmi2ResetTYPE,
+    fmi2SetBooleanTYPE, fmi2SetDebugLoggingTYPE, fmi2SetIntegerTYPE, fmi2SetRealTYPE,
+    fmi2SetupExperimentTYPE, fmi2TerminateTYPE,
 };
 
 use crate::state::StateFunctions;

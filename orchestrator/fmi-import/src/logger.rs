@@ -2,7 +2,7 @@
 //! [`cosim_fmi2_log_sink`] stores the message on the instance's [`LogSink`], so that a failing
 //! call can be reported together with what the FMU said about it.
 
-use std::ffi::{CStr, c_char};
+use std::ffi::{CStr, c_char, c_int};
 use std::sync::Mutex;
 use std::sync::atomic::{AtomicBool, Ordering};
 
@@ -92,6 +92,36 @@ pub unsafe extern "C" fn cosim_fmi2_log_sink(
     instance_name: fmi2String,
     status: fmi2Status,
     category: fmi2String,
+    message: *const c_char,
+) {
+    // SAFETY: the caller's contract is this function's.
+    unsafe { record(env, instance_name, status, category, message) }
+}
+
+/// FMI 3.0's `fmi3LogMessageCallback`: not variadic, so no C shim; `category` may be NULL
+/// (an FMU without LogCategories), as may `message` from a careless FMU.
+///
+/// # Safety
+/// `env` is null or the `LogSink` this crate registered as instanceEnvironment.
+pub(crate) unsafe extern "C" fn cosim_fmi3_log(
+    env: *mut std::ffi::c_void,
+    status: c_int,
+    category: *const c_char,
+    message: *const c_char,
+) {
+    // SAFETY: the caller's contract is this function's.
+    unsafe { record(env, std::ptr::null(), status, category, message) }
+}
+
+/// Stores (and with echo prints) one message; never unwinds into the FMU.
+///
+/// # Safety
+/// `env` is null or a live `LogSink`; the strings are null or NUL-terminated.
+unsafe fn record(
+    env: *mut std::ffi::c_void,
+    instance_name: *const c_char,
+    status: c_int,
+    category: *const c_char,
     message: *const c_char,
 ) {
     let _ = std::panic::catch_unwind(|| {

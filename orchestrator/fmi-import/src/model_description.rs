@@ -31,7 +31,7 @@ pub enum ModelDescriptionError {
     NotXml(roxmltree::Error),
     #[error("modelDescription.xml: the root element is not <fmiModelDescription>")]
     NotModelDescription,
-    #[error("fmiVersion is \"{version}\"; only FMI 2.0 FMUs are supported")]
+    #[error("fmiVersion is \"{version}\"; only FMI 2.0 and 3.0 FMUs are supported")]
     NotFmi2 { version: String },
     #[error("is not a Co-Simulation FMU (no <CoSimulation> element); only FMI 2.0 CS is supported")]
     NotCoSimulation,
@@ -77,6 +77,14 @@ pub enum ModelDescriptionError {
     },
     #[error("<ModelStructure>: index \"{index}\" names no ScalarVariable")]
     BadIndex { index: String },
+    #[error("<ModelStructure>: <Output valueReference=\"{value_reference}\"> names no variable")]
+    BadOutputReference { value_reference: String },
+    #[error(
+        "variable '{variable}' is or uses a clock, and clocks need event mode, which cosim does \
+         not use yet (it instantiates FMI 3 FMUs with eventModeUsed = false): this FMU cannot \
+         run here; one without clocks, or its FMI 2 version, can"
+    )]
+    Clocked { variable: String },
     #[error("the FMU has no parameter '{name}' (its parameters: {})", .parameters.join(", "))]
     NoParameter {
         name: String,
@@ -174,8 +182,17 @@ pub struct ModelDescription {
     pub warnings: Vec<String>,
 }
 
+/// Whether the description is FMI 3 (`fmiVersion="3.x"`), read cheaply before the full parse.
+pub fn is_fmi3(xml: &str) -> bool {
+    roxmltree::Document::parse(xml).is_ok_and(|d| {
+        d.root_element()
+            .attribute("fmiVersion")
+            .is_some_and(|v| v.starts_with("3."))
+    })
+}
+
 impl ModelDescription {
-    /// Parses the XML; the error says which element or attribute is wrong.
+    /// Parses FMI 2.0 XML (FMI 3.0: `fmi3::description::parse`, into the same neutral form); the error says which element or attribute is wrong.
     pub fn parse(xml: &str) -> Result<Self> {
         let doc = roxmltree::Document::parse(xml).map_err(ModelDescriptionError::NotXml)?;
         let root = doc.root_element();
@@ -189,18 +206,9 @@ impl ModelDescription {
             });
         }
         let cs = child(&root, "CoSimulation").ok_or(ModelDescriptionError::NotCoSimulation)?;
-        let mut warnings = Vec::new();
-        let unknown: Vec<String> = root
-            .children()
-            .filter(|n| n.is_element() && !ROOT_CHILDREN.contains(&n.tag_name().name()))
-            .map(|n| format!("<{}>", n.tag_name().name()))
+        let mut warnings: Vec<String> = unknown_children(&root, ROOT_CHILDREN, "2.0")
+            .into_iter()
             .collect();
-        if !unknown.is_empty() {
-            warnings.push(format!(
-                "<fmiModelDescription> has elements FMI 2.0 does not define ({}); ignored",
-                unknown.join(", ")
-            ));
-        }
         let mut variables = Vec::new();
         // Attributes FMI 2.0 does not define on <ScalarVariable>: name -> the variables.
         let mut odd_attributes: Vec<(String, Vec<String>)> = Vec::new();
@@ -242,16 +250,7 @@ impl ModelDescription {
             ));
         }
         check_value_references(&variables)?;
-        let default_experiment = child(&root, "DefaultExperiment")
-            .map(|de| -> Result<DefaultExperiment> {
-                Ok(DefaultExperiment {
-                    start_time: optional_f64(&de, "startTime")?,
-                    stop_time: optional_f64(&de, "stopTime")?,
-                    step_size: optional_f64(&de, "stepSize")?,
-                })
-            })
-            .transpose()?
-            .unwrap_or_default();
+        let default_experiment = default_experiment(&root)?;
         let mut output_dependencies = Vec::new();
         let model_structure = child(&root, "ModelStructure");
         if model_structure.is_none() {
@@ -363,8 +362,42 @@ const SCALAR_VARIABLE_ATTRIBUTES: &[&str] = &[
     "canHandleMultipleSetPerTimeInstant",
 ];
 
+/// The warning for child elements of `<fmiModelDescription>` the standard (`version`) does not
+/// define, if there are any.
+pub(crate) fn unknown_children(
+    root: &roxmltree::Node<'_, '_>,
+    known: &[&str],
+    version: &str,
+) -> Option<String> {
+    let unknown: Vec<String> = root
+        .children()
+        .filter(|n| n.is_element() && !known.contains(&n.tag_name().name()))
+        .map(|n| format!("<{}>", n.tag_name().name()))
+        .collect();
+    (!unknown.is_empty()).then(|| {
+        format!(
+            "<fmiModelDescription> has elements FMI {version} does not define ({}); ignored",
+            unknown.join(", ")
+        )
+    })
+}
+
+/// `<DefaultExperiment>` (the same in FMI 2 and FMI 3), all fields absent without one.
+pub(crate) fn default_experiment(root: &roxmltree::Node<'_, '_>) -> Result<DefaultExperiment> {
+    child(root, "DefaultExperiment")
+        .map(|de| -> Result<DefaultExperiment> {
+            Ok(DefaultExperiment {
+                start_time: optional_f64(&de, "startTime")?,
+                stop_time: optional_f64(&de, "stopTime")?,
+                step_size: optional_f64(&de, "stepSize")?,
+            })
+        })
+        .transpose()
+        .map(Option::unwrap_or_default)
+}
+
 /// `'a', 'b'`: names for a message.
-fn quoted(names: &[String]) -> String {
+pub(crate) fn quoted(names: &[String]) -> String {
     let q: Vec<String> = names.iter().map(|n| format!("'{n}'")).collect();
     q.join(", ")
 }
@@ -402,11 +435,14 @@ fn check_value_references(variables: &[ScalarVariable]) -> Result<()> {
     Ok(())
 }
 
-fn child<'a, 'i>(node: &roxmltree::Node<'a, 'i>, name: &str) -> Option<roxmltree::Node<'a, 'i>> {
+pub(crate) fn child<'a, 'i>(
+    node: &roxmltree::Node<'a, 'i>,
+    name: &str,
+) -> Option<roxmltree::Node<'a, 'i>> {
     node.children().find(|n| n.has_tag_name(name))
 }
 
-fn required<'a>(node: &roxmltree::Node<'a, '_>, attr: &str) -> Result<&'a str> {
+pub(crate) fn required<'a>(node: &roxmltree::Node<'a, '_>, attr: &str) -> Result<&'a str> {
     node.attribute(attr)
         .ok_or_else(|| ModelDescriptionError::MissingAttribute {
             element: node.tag_name().name().into(),
@@ -414,7 +450,7 @@ fn required<'a>(node: &roxmltree::Node<'a, '_>, attr: &str) -> Result<&'a str> {
         })
 }
 
-fn optional_f64(node: &roxmltree::Node<'_, '_>, attr: &str) -> Result<Option<f64>> {
+pub(crate) fn optional_f64(node: &roxmltree::Node<'_, '_>, attr: &str) -> Result<Option<f64>> {
     node.attribute(attr)
         .map(|s| {
             s.trim()
@@ -429,7 +465,11 @@ fn optional_f64(node: &roxmltree::Node<'_, '_>, attr: &str) -> Result<Option<f64
 }
 
 /// [`optional_f64`] on a variable's type element: the error names the variable.
-fn variable_f64(node: &roxmltree::Node<'_, '_>, attr: &str, variable: &str) -> Result<Option<f64>> {
+pub(crate) fn variable_f64(
+    node: &roxmltree::Node<'_, '_>,
+    attr: &str,
+    variable: &str,
+) -> Result<Option<f64>> {
     optional_f64(node, attr).map_err(|e| ModelDescriptionError::InVariable {
         variable: variable.into(),
         problem: Box::new(e),
@@ -438,7 +478,7 @@ fn variable_f64(node: &roxmltree::Node<'_, '_>, attr: &str, variable: &str) -> R
 
 /// An enumerated attribute of `<ScalarVariable>`: the XSD default when absent, an error naming
 /// the variable for a value the standard does not define.
-fn vocabulary<T: XmlName + Default>(
+pub(crate) fn vocabulary<T: XmlName + Default>(
     sv: &roxmltree::Node<'_, '_>,
     attr: &str,
     name: &str,
@@ -453,20 +493,29 @@ fn vocabulary<T: XmlName + Default>(
     }
 }
 
-/// `<ScalarVariable>` number `index` (1-based, as `<ModelStructure>` counts).
-fn parse_variable(sv: &roxmltree::Node<'_, '_>, index: usize) -> Result<ScalarVariable> {
-    let name = sv
+/// A variable's `name` and `valueReference` (both required in FMI 2 and FMI 3); `index` is
+/// its 1-based position, for the message when it has no name.
+pub(crate) fn name_and_reference(
+    node: &roxmltree::Node<'_, '_>,
+    index: usize,
+) -> Result<(String, u32)> {
+    let name = node
         .attribute("name")
         .ok_or(ModelDescriptionError::NamelessVariable { index })?
         .to_string();
-    let vr_text = required(sv, "valueReference")?;
+    let text = required(node, "valueReference")?;
     let value_reference =
-        vr_text
-            .parse::<u32>()
+        text.parse::<u32>()
             .map_err(|_| ModelDescriptionError::BadValueReference {
                 variable: name.clone(),
-                value: vr_text.into(),
+                value: text.into(),
             })?;
+    Ok((name, value_reference))
+}
+
+/// `<ScalarVariable>` number `index` (1-based, as `<ModelStructure>` counts).
+fn parse_variable(sv: &roxmltree::Node<'_, '_>, index: usize) -> Result<ScalarVariable> {
+    let (name, value_reference) = name_and_reference(sv, index)?;
     let causality: Causality = vocabulary(sv, "causality", &name)?;
     let variability: Variability = vocabulary(sv, "variability", &name)?;
     let type_node = sv.children().find(|n| n.is_element()).ok_or_else(|| {
@@ -579,11 +628,11 @@ mod tests {
     }
 
     #[test]
-    fn rejects_fmi3_and_model_exchange_only() {
-        let e = ModelDescription::parse(&XML.replace("fmiVersion=\"2.0\"", "fmiVersion=\"3.0\""))
+    fn rejects_fmi1_and_model_exchange_only() {
+        let e = ModelDescription::parse(&XML.replace("fmiVersion=\"2.0\"", "fmiVersion=\"1.0\""))
             .unwrap_err()
             .to_string();
-        assert!(e.contains("only FMI 2.0"), "{e}");
+        assert!(e.contains("only FMI 2.0 and 3.0"), "{e}");
         let e = ModelDescription::parse(&XML.replace("CoSimulation", "ModelExchange"))
             .unwrap_err()
             .to_string();

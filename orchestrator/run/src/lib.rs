@@ -253,6 +253,7 @@ pub fn execute_job(job: &Job, opts: &RunOptions) -> Result<RunReport, RunError> 
     let mut engine = Engine::from_system_cached(&job.system, opts.debug_logging, &opts.fmus)?;
     if opts.notices {
         note_unconnected(job, &engine);
+        note_text_ports(&engine);
     }
     // Owned: the engine steps (mutably) while the metadata is still to be written.
     let meta = canonical(&RunMeta::new(job, &engine));
@@ -316,6 +317,20 @@ fn note_unconnected(job: &Job, engine: &Engine) {
         },
         names.join(", ")
     );
+}
+
+/// Says once, before the run, which FMU ports carry text (String): the bus carries numbers,
+/// so they are neither recorded nor connected, and the user should not look for their columns.
+fn note_text_ports(engine: &Engine) {
+    let text = engine.text_ports();
+    if !text.is_empty() {
+        let names: Vec<String> = text.iter().map(ToString::to_string).collect();
+        eprintln!(
+            "cosim: note: String ports are not recorded (they carry text; inputs keep their start \
+             values): {}",
+            names.join(", ")
+        );
+    }
 }
 
 /// Starts publishing over Zenoh when the job asks for it, and waits for a subscriber until

@@ -9,11 +9,13 @@ use fmi_import::{Fmu, Instance};
 use mujoco_plant::Plant;
 
 use super::feed::Feed;
-use super::fmu::{FmuComponent, fmu_interface, set_parameter_by_name};
+use super::fmu::{
+    FmuComponent, fmu_interface, fmu_text_ports, set_parameter_by_name, text_connection,
+};
 use super::plant::{PlantComponent, build_plant, plant_interface};
 use super::{ComponentInfo, Engine, EngineError, Phase, Result, Unit, fmi, init, plant_err};
 use crate::cache::FmuCache;
-use crate::system::model::{Algorithm, Component, ComponentKind, ParameterValue, System};
+use crate::system::model::{Algorithm, Component, ComponentKind, ParameterValue, PortRef, System};
 use crate::system::wiring::{self, InputWiring, Interface, Role, Wiring, source_interface};
 
 /// A component while it is being set up.
@@ -52,9 +54,12 @@ impl Engine {
             interfaces.push(iface);
             components.push(info);
         }
+        let text_ports = text_ports(system, &loaded)?;
         let wiring = wiring::resolve(system, &interfaces)?;
         let units = bind(system, loaded, &interfaces, &wiring)?;
-        Self::initialized(system, wiring, units, components)
+        let mut engine = Self::initialized(system, wiring, units, components)?;
+        engine.text_ports = text_ports;
+        Ok(engine)
     }
 
     /// The engine at its start: the bus at t = start (sources, native plants' outputs), the
@@ -123,6 +128,7 @@ impl Engine {
             pose: None,
             held: Vec::new(),
             terminated: None,
+            text_ports: Vec::new(),
         })
     }
 }
@@ -191,6 +197,25 @@ fn load(
             )
         }
     })
+}
+
+/// The FMUs' String ports, which the bus does not carry; a connection to one is refused here,
+/// before the wiring, which would only say that the component has no such port.
+fn text_ports(system: &System, loaded: &[Loaded]) -> Result<Vec<PortRef>> {
+    let mut all = Vec::new();
+    for (c, l) in system.components.iter().zip(loaded) {
+        if let Loaded::Fmu { fmu, .. } = l {
+            let text = fmu_text_ports(fmu.model_description());
+            if let Some(message) = text_connection(system, c.id.as_str(), &text) {
+                return Err(EngineError::Invalid {
+                    context: format!("component '{}' ('{}')", c.id, fmu.path().display()),
+                    message,
+                });
+            }
+            all.extend(text.into_iter().map(|v| PortRef::new(c.id.as_str(), v)));
+        }
+    }
+    Ok(all)
 }
 
 /// Instantiates an FMU, sets up its experiment and, in initialization mode, its parameters.

@@ -1,5 +1,10 @@
 //! An FMI 2.0 Co-Simulation instance as a [`Component`]: its bound ports as value references
 //! grouped by type, so each step makes one `fmi2SetXxx`/`fmi2GetXxx` call per type and group.
+//!
+//! An Enumeration is an integer signal (FMI 2.0 reads and writes it with `fmi2Get/SetInteger`),
+//! so it is an Integer port. String ports carry text, which the bus (numbers) cannot: they are
+//! listed ([`fmu_text_ports`]) so that the run says it does not record them, and a connection
+//! to or from one is refused naming it ([`text_connection`]).
 
 use std::sync::Arc;
 
@@ -7,11 +12,11 @@ use fmi_import::model_description::VariableType;
 use fmi_import::{Causality, FmiError, Fmu, Instance, ModelDescription, Variability};
 
 use super::component::{Component, ComponentError, ComponentState, Group, StepStatus};
-use crate::system::model::ParameterValue;
+use crate::system::model::{ParameterValue, PortRef, Source, System};
 use crate::system::wiring::{Interface, PortInfo, PortKind, PortType, Role};
 
-/// The interface of a loaded FMU: its Real, Integer and Boolean inputs and outputs, in
-/// variable order, with their direct feedthrough.
+/// The interface of a loaded FMU: its Real, Integer (and Enumeration) and Boolean inputs and
+/// outputs, in variable order, with their direct feedthrough.
 pub fn fmu_interface(md: &ModelDescription) -> Interface {
     let ports = md
         .variables
@@ -47,10 +52,43 @@ pub fn fmu_interface(md: &ModelDescription) -> Interface {
 fn port_type(kind: &VariableType) -> Option<PortType> {
     match kind {
         VariableType::Real { .. } => Some(PortType::Real),
-        VariableType::Integer { .. } => Some(PortType::Integer),
+        VariableType::Integer { .. } | VariableType::Enumeration => Some(PortType::Integer),
         VariableType::Boolean { .. } => Some(PortType::Boolean),
-        _ => None,
+        VariableType::String { .. } => None,
     }
+}
+
+/// The String inputs and outputs of an FMU, in variable order: not on the bus, so neither
+/// recorded nor connectable.
+pub fn fmu_text_ports(md: &ModelDescription) -> Vec<&str> {
+    md.variables
+        .iter()
+        .filter(|v| matches!(v.causality, Causality::Input | Causality::Output))
+        .filter(|v| matches!(v.kind, VariableType::String { .. }))
+        .map(|v| v.name.as_str())
+        .collect()
+}
+
+/// Why a connection (or a disturbance) to or from one of `component`'s String ports cannot
+/// be, naming it; `None` when there is none. `text` is [`fmu_text_ports`] of its FMU.
+pub(crate) fn text_connection(system: &System, component: &str, text: &[&str]) -> Option<String> {
+    let is_text =
+        |p: &PortRef| p.component.as_str() == component && text.contains(&p.variable.as_str());
+    let ends = system.connections.iter().flat_map(|c| {
+        let from = match &c.from {
+            Source::Port(p) => Some(p),
+            Source::Time => None,
+        };
+        from.into_iter().chain(Some(&c.to))
+    });
+    let disturbed = system.disturbances.iter().map(|d| &d.to);
+    ends.chain(disturbed).find(|p| is_text(p)).map(|p| {
+        format!(
+            "'{p}' is a String port: it carries text, and connections carry numbers (Real, \
+             Integer, Enumeration, Boolean), so it cannot be connected; remove that connection \
+             (a String input keeps its start value, a String output is not recorded)"
+        )
+    })
 }
 
 /// Value references of one type, with the positions of their values in the binding order.
@@ -224,7 +262,7 @@ impl Component for FmuComponent {
                 self.instance.get_real(&vr, &mut x)?;
                 Ok(x[0])
             }
-            VariableType::Integer { .. } => {
+            VariableType::Integer { .. } | VariableType::Enumeration => {
                 let mut x = [0];
                 self.instance.get_integer(&vr, &mut x)?;
                 Ok(f64::from(x[0]))
@@ -235,7 +273,8 @@ impl Component for FmuComponent {
                 Ok(if x[0] != 0 { 1.0 } else { 0.0 })
             }
             kind => Err(ComponentError::Unsupported(format!(
-                "'{name}' is {}: only Real, Integer and Boolean variables have a value here",
+                "'{name}' is {}: only Real, Integer, Enumeration and Boolean variables have a \
+                 value here",
                 type_name(kind)
             ))),
         }
@@ -263,7 +302,7 @@ impl Component for FmuComponent {
             Some(PortType::Real) => ParameterValue::Real(value),
             Some(PortType::Integer) => ParameterValue::Integer(value as i64),
             Some(PortType::Boolean) => ParameterValue::Bool(value != 0.0),
-            None => return refuse("is not a Real, Integer or Boolean variable"),
+            None => return refuse("is not a Real, Integer, Enumeration or Boolean variable"),
         };
         set_parameter(&mut self.instance, &v, value).map_err(|e| match e {
             ParameterError::Fmi(e) => ComponentError::Fmi(e),
@@ -301,6 +340,11 @@ pub enum ParameterError {
         kind: &'static str,
         example: &'static str,
     },
+    #[error(
+        "'{0}' is a String parameter, and a scenario's parameters are numbers and booleans: \
+         remove it from the parameters (the FMU's start value then holds)"
+    )]
+    Text(String),
     #[error("{0}")]
     Fmi(#[from] FmiError),
 }
@@ -331,11 +375,12 @@ fn set_parameter(
         (VariableType::Real { .. }, ParameterValue::Integer(i)) => {
             instance.set_real(&vr, &[i as f64])
         }
-        (VariableType::Integer { .. }, ParameterValue::Integer(i)) => {
+        (VariableType::Integer { .. } | VariableType::Enumeration, ParameterValue::Integer(i)) => {
             let i = i32::try_from(i).map_err(|_| ParameterError::TooBig(i))?;
             instance.set_integer(&vr, &[i])
         }
         (VariableType::Boolean { .. }, ParameterValue::Bool(b)) => instance.set_boolean(&vr, &[b]),
+        (VariableType::String { .. }, _) => return Err(ParameterError::Text(var.name.clone())),
         (kind, _) => {
             return Err(ParameterError::WrongType {
                 name: var.name.clone(),
@@ -352,8 +397,8 @@ fn type_name(kind: &VariableType) -> &'static str {
         VariableType::Real { .. } => "a Real",
         VariableType::Integer { .. } => "an Integer",
         VariableType::Boolean { .. } => "a Boolean",
-        VariableType::String { .. } => "a String (not settable from a scenario)",
-        VariableType::Enumeration => "an Enumeration (not settable from a scenario)",
+        VariableType::String { .. } => "a String",
+        VariableType::Enumeration => "an Enumeration",
     }
 }
 
@@ -361,6 +406,7 @@ fn example(kind: &VariableType) -> &'static str {
     match kind {
         VariableType::Real { .. } => "a number such as 1.5",
         VariableType::Integer { .. } => "a whole number such as 4",
+        VariableType::Enumeration => "the item's value, a whole number such as 2",
         VariableType::Boolean { .. } => "true or false",
         _ => "another parameter",
     }

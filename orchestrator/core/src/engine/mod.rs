@@ -295,6 +295,8 @@ pub struct Engine {
     held: Vec<((usize, usize), Feed)>,
     /// Set when a component ended the simulation; the stop time is then that point.
     terminated: Option<FmuEnd>,
+    /// The FMUs' String inputs and outputs: not on the bus, so not recorded.
+    text_ports: Vec<PortRef>,
 }
 
 impl std::fmt::Debug for Engine {
@@ -345,6 +347,12 @@ impl Engine {
     /// are 0).
     pub fn unconnected(&self) -> &[PortRef] {
         &self.unconnected
+    }
+
+    /// The FMUs' String inputs and outputs, which carry text: neither recorded nor connected
+    /// (the inputs keep their start values).
+    pub fn text_ports(&self) -> &[PortRef] {
+        &self.text_ports
     }
 
     /// The columns of applied inputs (every native plant input, every summed FMU input).
@@ -568,14 +576,9 @@ impl Engine {
         let jacobi = self.algorithm == Algorithm::Jacobi;
         let h = clock.span(k, 1);
         for u in &mut self.units {
-            if let StepStatus::Terminated(end) = finish_step(u, &mut self.bus, (t, h), k, jacobi)? {
-                ended = Some((u.name.clone(), end));
-            }
+            finish_step(u, &mut self.bus, (t, h), k, jacobi)?;
         }
         self.k += 1;
-        if let Some((component, end)) = ended {
-            self.terminate_at(component, end, self.clock.at(self.k));
-        }
         Ok(())
     }
 
@@ -721,17 +724,26 @@ fn finish_step(
     (t, h): (f64, f64),
     k: u64,
     jacobi: bool,
-) -> Result<StepStatus> {
+) -> Result<()> {
     if u.after_row {
-        let status = u
+        // Only native plants step after the row, and they never end the simulation: the row
+        // at t is recorded already, so an end here could not be at t.
+        if let StepStatus::Terminated(end) = u
             .component
             .do_step(t, h)
-            .map_err(at(|| plant::plant_context(t)))?;
-        if let StepStatus::Completed = status {
-            u.publish(Group::Delayed, bus)
-                .map_err(at(|| plant::plant_context(t)))?;
+            .map_err(at(|| plant::plant_context(t)))?
+        {
+            return Err(EngineError::Invalid {
+                context: plant::plant_context(t),
+                message: format!(
+                    "'{}' steps after the row and cannot end the simulation ({})",
+                    u.name, end.reason
+                ),
+            });
         }
-        return Ok(status);
+        return u
+            .publish(Group::Delayed, bus)
+            .map_err(at(|| plant::plant_context(t)));
     }
     if u.ends(k) {
         let context = || format!("t = {t} s");
@@ -742,5 +754,5 @@ fn finish_step(
             u.publish(Group::Delayed, bus).map_err(at(context))?;
         }
     }
-    Ok(StepStatus::Completed)
+    Ok(())
 }
