@@ -12,7 +12,9 @@ use std::time::{Duration, Instant};
 
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
-use cosim_core::engine::{ComponentInfo, Ended, Engine, EngineError, Profile, Recording, Signal};
+use cosim_core::engine::{
+    ComponentInfo, Ended, Engine, EngineError, FmuEnd, Profile, Recording, Signal,
+};
 use cosim_core::interrupt::{StopFlag, signal_name};
 use cosim_core::observer::{Observer, Outcome, Pacer, RecordingError};
 use cosim_core::system::model::{Algorithm, ComponentKind, System};
@@ -211,6 +213,14 @@ impl RunReport {
         }
     }
 
+    /// The FMU's end of the simulation, if one ended the run before its stop time.
+    pub fn terminated(&self) -> Option<&FmuEnd> {
+        match &self.outcome {
+            Ok(Ended::Terminated(end)) => Some(end),
+            _ => None,
+        }
+    }
+
     /// A plotted signal (the measured ones, their references, the plant inputs), decimated to
     /// the plot's resolution (every bucket's minimum and maximum).
     pub fn curve(&self, name: &str) -> Option<Curve> {
@@ -270,6 +280,7 @@ pub fn execute_job(job: &Job, opts: &RunOptions) -> Result<RunReport, RunError> 
     let mut engine = Engine::from_system_cached(&job.system, opts.debug_logging, &opts.fmus)?;
     if opts.notices {
         note_unconnected(job, &engine);
+        note_text_ports(&engine);
     }
     let estimate = estimate_size(job, &engine);
     if opts.notices {
@@ -390,6 +401,20 @@ fn note_unconnected(job: &Job, engine: &Engine) {
         },
         names.join(", ")
     );
+}
+
+/// Says once, before the run, which FMU ports carry text (String): the bus carries numbers,
+/// so they are neither recorded nor connected, and the user should not look for their columns.
+fn note_text_ports(engine: &Engine) {
+    let text = engine.text_ports();
+    if !text.is_empty() {
+        let names: Vec<String> = text.iter().map(ToString::to_string).collect();
+        eprintln!(
+            "cosim: note: String ports are not recorded (they carry text; inputs keep their start \
+             values): {}",
+            names.join(", ")
+        );
+    }
 }
 
 /// Starts publishing over Zenoh when the job asks for it, and waits for a subscriber until
@@ -546,10 +571,7 @@ fn finish_run(
     }
     let rows = rec.csv.rows();
     let metrics = rec.metrics.metrics().to_vec();
-    let state = match &outcome {
-        Ok(end) => Outcome::from(*end).state(),
-        Err(_) => "failed",
-    };
+    let state = Outcome::of(&outcome).state();
     let mcap = match rec.mcap {
         Some(mut m) => match m.close(&metrics, state) {
             Ok(()) => Some(m.path().to_path_buf()),
@@ -708,10 +730,17 @@ enum RunState {
         /// The run's error, `null` when it finished or was interrupted.
         error: Option<String>,
         rows: u64,
+        /// What the user should know of an end that is neither the stop time nor an error
+        /// (an FMU ended the simulation).
+        #[serde(skip_serializing_if = "Option::is_none")]
+        note: Option<String>,
         /// The signal's name (`SIGINT`, …) when one interrupted the run.
         #[serde(skip_serializing_if = "Option::is_none")]
         signal: Option<String>,
         state: &'static str,
+        /// The FMU that ended the simulation, when one did: its name, the time, its reason.
+        #[serde(skip_serializing_if = "Option::is_none")]
+        terminated_by: Option<FmuEnd>,
         wall_time_s: f64,
     },
 }
@@ -725,12 +754,17 @@ impl RunState {
     ) -> Self {
         Self::Ended {
             error: outcome.as_ref().err().map(ToString::to_string),
+            note: Outcome::of(outcome).note(),
             rows,
             signal: match outcome {
                 Ok(Ended::Interrupted { signal }) => Some(signal_name(*signal)),
                 _ => None,
             },
             state,
+            terminated_by: match outcome {
+                Ok(Ended::Terminated(end)) => Some(end.clone()),
+                _ => None,
+            },
             wall_time_s: wall.as_secs_f64(),
         }
     }
@@ -849,9 +883,11 @@ mod tests {
             Some((
                 RunState::Ended {
                     error,
+                    note,
                     rows,
                     signal,
                     state,
+                    terminated_by,
                     wall_time_s,
                 },
                 metrics,
@@ -866,6 +902,17 @@ mod tests {
                 });
                 if let Some(s) = signal {
                     v["outcome"]["signal"] = s.clone().into();
+                }
+                if let Some(n) = note {
+                    v["outcome"]["note"] = n.clone().into();
+                }
+                if let Some(t) = terminated_by {
+                    v["outcome"]["terminated_by"] = serde_json::json!({
+                        "component": t.component,
+                        "time": t.time,
+                        "reason": t.reason,
+                        "last_successful_time": t.last_successful_time,
+                    });
                 }
                 if let Some(p) = profile {
                     v["profile"] = serde_json::json!(p);
@@ -963,6 +1010,15 @@ mod tests {
             (Ok(Ended::Finished), "finished"),
             (Ok(Ended::Interrupted { signal: 2 }), "interrupted"),
             (
+                Ok(Ended::Terminated(FmuEnd {
+                    component: "ramp".into(),
+                    time: 3.0,
+                    reason: "the end of the track".into(),
+                    last_successful_time: Some(3.0),
+                })),
+                "terminated",
+            ),
+            (
                 Err(EngineError::Invalid {
                     context: "t = 0.1 s".into(),
                     message: "unstable".into(),
@@ -971,6 +1027,7 @@ mod tests {
             ),
         ];
         for (outcome, state) in &outcomes {
+            assert_eq!(Outcome::of(outcome).state(), *state);
             for profile in [None, Some(&profile)] {
                 let outcome = RunState::ended(outcome, state, 101, Duration::from_millis(1500));
                 let expected = pretty(&by_json_macro(&meta, Some((&outcome, &metrics, profile))));

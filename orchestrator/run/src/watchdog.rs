@@ -289,9 +289,11 @@ fn complete(
         metrics: None,
         outcome: RunState::Ended {
             error: Some(error.clone()),
+            note: None,
             rows,
             signal,
             state,
+            terminated_by: None,
             wall_time_s: wall.as_secs_f64(),
         },
         profile: None,
