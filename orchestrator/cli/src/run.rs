@@ -11,7 +11,7 @@ use cosim_core::system::model::Algorithm;
 use cosim_outputs::metrics::StepMetrics;
 use cosim_run::{Job, RunOptions, Source, default_out_dir, execute_job};
 use cosim_scenario::overrides::parse_override;
-use cosim_scenario::{Scenario, TelemetrySection, TlsSection};
+use cosim_scenario::{TelemetrySection, TlsSection};
 use cosim_ssp as ssp;
 
 pub const LONG_ABOUT: &str = "\
@@ -180,74 +180,51 @@ fn algorithm_parser() -> impl clap::builder::TypedValueParser<Value = Algorithm>
 
 /// Runs the scenario; the exit code is 0, or 128 + the signal's number for an interrupted run.
 pub fn run(args: Args) -> Result<ExitCode> {
-    let algorithm = args.algorithm;
+    let overrides = args
+        .set
+        .iter()
+        .map(|s| parse_override(s))
+        .collect::<Result<Vec<_>, _>>()?;
+    let options = ssp::load::Options {
+        set: overrides,
+        stop_time: args.stop_time,
+        step: args.step,
+        algorithm: args.algorithm,
+    };
     // An SSP: kept open (its extracted archive) until the run is over.
     let mut opened = None;
-    let (job, out_dir) = if ssp::system::is_ssp(&args.scenario) {
-        if !args.set.is_empty() {
-            anyhow::bail!(
-                "{}: --set applies to scenario files only; fix: change the SSP's parameter \
-                 bindings, or export the scenario again with `cosim export-ssp --set`",
-                args.scenario.display()
-            );
-        }
-        let o = ssp::read::open(&args.scenario)?;
-        let system = ssp::system::to_system(
-            &o.system,
-            &args.scenario,
-            ssp::system::Overrides {
-                stop: args.stop_time,
-                step: args.step,
-                algorithm: algorithm.unwrap_or_default(),
-            },
-        )?;
-        let name = if o.system.name.is_empty() {
-            o.system.system.clone()
-        } else {
-            o.system.name.clone()
-        };
-        let mut telemetry = TelemetrySection::default();
-        configure_telemetry(&mut telemetry, &args);
-        let job = Job {
-            description: format!("SSP {}", args.scenario.display()),
-            name,
+    let (job, out_dir) = match ssp::load::load(&args.scenario, &options)? {
+        ssp::load::Loaded::Ssp {
+            opened: o,
             system,
-            telemetry,
-            metrics: Vec::new(),
-            source: Source::Ssp,
-            mcap: !args.no_mcap,
-        };
-        opened = Some(o);
-        let out = args
-            .out
-            .clone()
-            .unwrap_or_else(|| PathBuf::from("results").join(&job.name));
-        (job, out)
-    } else {
-        let overrides = args
-            .set
-            .iter()
-            .map(|s| parse_override(s))
-            .collect::<Result<Vec<_>, _>>()?;
-        let mut scenario = Scenario::load_with(&args.scenario, &overrides)?;
-        if let Some(t) = args.stop_time {
-            scenario.run.stop_time = t;
+            name,
+        } => {
+            let mut telemetry = TelemetrySection::default();
+            configure_telemetry(&mut telemetry, &args);
+            let job = Job {
+                description: format!("SSP {}", args.scenario.display()),
+                name,
+                system,
+                telemetry,
+                metrics: Vec::new(),
+                source: Source::Ssp,
+                mcap: !args.no_mcap,
+            };
+            opened = Some(o);
+            let out = args
+                .out
+                .clone()
+                .unwrap_or_else(|| PathBuf::from("results").join(&job.name));
+            (job, out)
         }
-        if let Some(h) = args.step {
-            scenario.run.step = h;
+        ssp::load::Loaded::Scenario(mut scenario) => {
+            configure_telemetry(&mut scenario.telemetry, &args);
+            let out = default_out_dir(&scenario, args.out.as_deref());
+            if args.no_mcap {
+                scenario.run.mcap = false;
+            }
+            (Job::from_scenario(&scenario), out)
         }
-        if args.stop_time.is_some() || args.step.is_some() {
-            scenario.validate(&args.scenario)?;
-        }
-        if let Some(a) = algorithm {
-            scenario.run.algorithm = a;
-        }
-        configure_telemetry(&mut scenario.telemetry, &args);
-        let out = default_out_dir(&scenario, args.out.as_deref());
-        if args.no_mcap {
-            scenario.run.mcap = false;
-        }
-        (Job::from_scenario(&scenario), out)
     };
     let stop = StopFlag::new();
     stop.on_signals()

@@ -100,9 +100,27 @@ impl<'o> Session<'o> {
         self.engine.time_at(self.engine.point())
     }
 
+    /// The communication point nearest time `t` (0 before the start; may lie past the stop).
+    pub fn point_of(&self, t: f64) -> u64 {
+        let h = self.engine.step_size();
+        ((t - self.engine.time_at(0)) / h).round().max(0.0) as u64
+    }
+
     /// Whether the run stands at its stop time (only [`Session::finish`] is left).
     pub fn at_stop(&self) -> bool {
         self.engine.point() >= self.engine.steps()
+    }
+
+    /// Whether the run has ended (finished, interrupted or failed): no step, no snapshot.
+    pub fn ended(&self) -> bool {
+        matches!(self.state, State::Ended(_))
+    }
+
+    /// The row that [`Session::finish`] would record now, without ending the run: a caller
+    /// that keeps the system alive at its stop time (to read it, snapshot it, go back) shows
+    /// the run's last row with it ([`Engine::current_row`]).
+    pub fn current_row(&mut self) -> &[f64] {
+        self.engine.current_row()
     }
 
     /// Runs `f` with the observers (and the in-memory rows) as the engine takes them. On an
@@ -173,8 +191,7 @@ impl<'o> Session<'o> {
     /// Steps until the next step would start after `t` (within half a step): the session then
     /// stands at the point nearest `t`, or at the stop time.
     pub fn advance_to(&mut self, t: f64) -> Result<u64> {
-        let h = self.engine.step_size();
-        let target = ((t - self.engine.time_at(0)) / h).round().max(0.0) as u64;
+        let target = self.point_of(t);
         let point = self.engine.point();
         if target < point {
             return Err(EngineError::Invalid {

@@ -13,6 +13,7 @@ use std::path::PathBuf;
 pub use cosim_scenario::ParameterValue;
 
 pub mod export;
+pub mod load;
 pub mod read;
 pub mod system;
 pub mod write;

@@ -40,7 +40,7 @@ impl Engine {
     }
 
     fn unknown(&self, name: &str) -> EngineError {
-        EngineError::Invalid {
+        EngineError::UnknownName {
             context: format!("'{name}'"),
             message: format!(
                 "no such signal or component variable; signals: {}; components: {}",

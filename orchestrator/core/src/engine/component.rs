@@ -22,6 +22,9 @@ pub enum ComponentError {
     /// save); the message names the variable or the capability and the fix.
     #[error("{0}")]
     Unsupported(String),
+    /// A name the component does not have; the message names it and what it has.
+    #[error("{0}")]
+    UnknownVariable(String),
 }
 
 /// The two groups of a component's outputs.

@@ -182,7 +182,7 @@ impl FmuComponent {
 
     fn variable(&self, name: &str) -> Result<&fmi_import::ScalarVariable, ComponentError> {
         self.fmu.model_description().variable(name).ok_or_else(|| {
-            ComponentError::Unsupported(format!(
+            ComponentError::UnknownVariable(format!(
                 "FMU '{}' has no variable '{name}'",
                 self.fmu.path().display()
             ))

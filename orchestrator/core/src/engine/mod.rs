@@ -82,6 +82,10 @@ pub enum EngineError {
     Plant { context: String, error: PlantError },
     #[error("{context}: {message}")]
     Invalid { context: String, message: String },
+    /// A name (`<component>.<variable>`) that is no signal and no variable of a component;
+    /// the message lists what there is.
+    #[error("{context}: {message}")]
+    UnknownName { context: String, message: String },
     #[error("{context}: {error}")]
     Parameter {
         context: String,
@@ -119,6 +123,10 @@ fn at(context: impl FnOnce() -> String) -> impl FnOnce(ComponentError) -> Engine
             error,
         },
         ComponentError::Unsupported(message) => EngineError::Invalid {
+            context: context(),
+            message,
+        },
+        ComponentError::UnknownVariable(message) => EngineError::UnknownName {
             context: context(),
             message,
         },
@@ -581,6 +589,15 @@ impl Engine {
             Some(signal) => Ended::Interrupted { signal },
             None => Ended::Finished,
         })
+    }
+
+    /// The bus as the row of the current point records it before anything steps: time and the
+    /// sources at this point, the outputs as they stand. It is what [`Engine::end`] records as
+    /// the last row; in the middle of a run, the row of a step also holds what the components
+    /// with direct feedthrough publish in it.
+    pub fn current_row(&mut self) -> &[f64] {
+        self.begin_point();
+        &self.bus
     }
 
     /// Sets the bus for communication point k: time, the sources, the plant's pose.

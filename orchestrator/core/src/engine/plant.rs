@@ -55,7 +55,7 @@ impl PlantComponent {
     }
 
     fn unknown(&self, name: &str) -> ComponentError {
-        ComponentError::Unsupported(format!(
+        ComponentError::UnknownVariable(format!(
             "the plant has no input or output '{name}' (inputs: {}; outputs: {})",
             names(self.plant.inputs()),
             names(self.plant.outputs())

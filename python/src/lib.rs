@@ -1,0 +1,19 @@
+//! The native module `cosim._native`: Python bindings over the workspace's library API. It
+//! holds no simulation logic: loading is `cosim_ssp::load`, stepping, names, overrides and
+//! snapshots are `cosim_core::Session`, loaded FMUs are shared through `cosim_core::FmuCache`.
+//! The Python side (`pysrc/cosim/`) adds the exception classes and the result's conversions.
+
+mod errors;
+mod simulation;
+mod system;
+
+use pyo3::prelude::*;
+
+#[pymodule]
+fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<system::System>()?;
+    m.add_class::<simulation::Simulation>()?;
+    m.add_class::<simulation::Snapshot>()?;
+    m.add_function(wrap_pyfunction!(system::load, m)?)?;
+    Ok(())
+}

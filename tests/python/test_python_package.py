@@ -1,0 +1,381 @@
+"""The Python package `cosim` (python/) against `cosim run`, against itself stepped by hand and
+through snapshots, and against FMPy driving the same FMU with the same set mid-run; its
+exceptions on real bad inputs; and how it behaves as a host (GIL, other threads, Ctrl-C)."""
+
+from __future__ import annotations
+
+import csv
+import pathlib
+import signal
+import subprocess
+import sys
+import textwrap
+import threading
+
+import numpy as np
+import pytest
+from fmpy import extract, read_model_description
+from fmpy.fmi2 import FMU2Slave
+
+import cosim
+from conftest import ROOT, plant_fmu
+
+CRANE_PI = ROOT / "scenarios" / "crane_pi.toml"
+
+
+def read_signals_csv(path: pathlib.Path) -> dict[str, list[float]]:
+    with path.open(newline="") as f:
+        rows = list(csv.reader(f))
+    names = [h.rsplit(" [", 1)[0] for h in rows[0]]
+    return {n: [float(r[j]) for r in rows[1:]] for j, n in enumerate(names)}
+
+
+@pytest.fixture(scope="module")
+def crane_run() -> cosim.Result:
+    with cosim.load(CRANE_PI).instantiate() as sim:
+        return sim.run()
+
+
+def test_run_equals_cosim_run_signals_csv(cosim_bin, tmp_path, crane_run):
+    subprocess.run(
+        [cosim_bin, "run", CRANE_PI, "--no-telemetry", "--no-mcap", "-q", "--out", tmp_path],
+        check=True,
+    )
+    expected = read_signals_csv(tmp_path / "signals.csv")
+    assert crane_run.names == list(expected)
+    assert len(crane_run) == 1001
+    for name, column in expected.items():
+        # The CSV holds round-trip text: float() of it is the double the run produced.
+        assert crane_run[name].tolist() == column, name
+
+
+def test_units_are_the_csv_headers(crane_run):
+    assert crane_run.units["plant.x"] == "m"
+    assert crane_run.units["time"] == "s"
+
+
+def test_stepping_by_hand_gives_the_rows_of_run(crane_run):
+    sim = cosim.load(CRANE_PI).instantiate()
+    x = crane_run["plant.x"]
+    for k in range(1000):
+        assert sim.get("plant.x") == x[k], k
+        sim.step()
+    assert sim.time == crane_run.time[-1] == 10.0
+    by_hand = sim.result()
+    for name in crane_run.names:
+        assert np.array_equal(by_hand[name], crane_run[name]), name
+    sim.close()
+
+
+def test_run_does_not_end_the_simulation(crane_run):
+    sim = cosim.load(CRANE_PI).instantiate()
+    sim.run()
+    # At the stop time the instances are alive: read, snapshot, go back.
+    assert sim.get("plant.x") == crane_run["plant.x"][-1]
+    s = sim.snapshot()
+    sim.restore(s)
+    sim.close()
+    assert sim.result()["plant.x"].tolist() == crane_run["plant.x"].tolist()
+    with pytest.raises(cosim.StateError, match="closed"):
+        sim.step()
+
+
+def test_snapshot_restore_is_bitwise():
+    sim = cosim.load(CRANE_PI).instantiate()
+    sim.run(until=3.0)
+    assert sim.time == 3.0
+    s = sim.snapshot()
+    a = sim.run().to_numpy()
+    sim.restore(s)
+    assert sim.time == 3.0
+    b = sim.run().to_numpy()
+    assert a.shape == (1001, len(sim.signals))
+    assert np.array_equal(a, b)
+    data = bytes(s)
+    sim.close()
+
+    fresh = cosim.load(CRANE_PI).instantiate()
+    fresh.restore(cosim.Snapshot.from_bytes(data))
+    c = fresh.run().to_numpy()
+    assert c.shape[0] == 1001 - 300
+    assert np.array_equal(c, a[300:])
+    fresh.close()
+
+
+def test_reset_runs_again_from_the_start(crane_run):
+    sim = cosim.load(CRANE_PI).instantiate()
+    sim.run(until=2.0)
+    sim.reset()
+    assert sim.time == 0.0
+    assert np.array_equal(sim.run().to_numpy(), crane_run.to_numpy())
+
+
+def test_set_mid_run_matches_fmpy_on_pi_fmu(tmp_path):
+    pi = plant_fmu("pi")
+    (tmp_path / "pi_alone.toml").write_text(
+        textwrap.dedent(
+            f"""\
+            name = "pi_alone"
+            [run]
+            stop_time = 3.0
+            step = 0.01
+            [[fmu]]
+            name = "pi"
+            path = "{pi}"
+            parameters = {{ Kp = 2.0, Ki = 1.5 }}
+            """
+        )
+    )
+    sim = cosim.load(tmp_path / "pi_alone.toml").instantiate()
+    sim.set("pi.r", 1.0)
+    sim.set("pi.y", 0.25)
+    sim.step(200)
+    sim.set("pi.Kp", 40.0)
+    u = sim.run()["pi.u"]
+    before = cosim.load(tmp_path / "pi_alone.toml").instantiate()
+    before.set("pi.r", 1.0)
+    before.set("pi.y", 0.25)
+    unchanged = before.run()["pi.u"]
+    assert np.array_equal(u[:200], unchanged[:200])
+    assert not np.array_equal(u[200:], unchanged[200:])
+
+    # FMPy, the same calls in the engine's order: the inputs, a step, the output is row k.
+    md = read_model_description(str(pi))
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    fmu = FMU2Slave(
+        guid=md.guid,
+        unzipDirectory=extract(str(pi), unzipdir=str(tmp_path / "pi")),
+        modelIdentifier=md.coSimulation.modelIdentifier,
+        instanceName="pi",
+    )
+    fmu.instantiate()
+    fmu.setupExperiment(startTime=0.0, stopTime=3.0)
+    fmu.enterInitializationMode()
+    fmu.setReal([vr["Kp"], vr["Ki"]], [2.0, 1.5])
+    fmu.exitInitializationMode()
+    fmu.setReal([vr["r"], vr["y"]], [1.0, 0.25])
+    h, rows = 0.01, []
+    for k in range(300):
+        if k == 200:
+            fmu.setReal([vr["Kp"]], [40.0])
+        fmu.doStep(currentCommunicationPoint=k * h, communicationStepSize=h)
+        rows.append(fmu.getReal([vr["u"]])[0])
+    rows.append(rows[-1])  # the row at the stop time shows the last step's output
+    fmu.terminate()
+    fmu.freeInstance()
+    np.testing.assert_allclose(u, rows, rtol=0, atol=1e-12)
+
+
+def test_result_forms(crane_run):
+    structured = crane_run.to_numpy(structured=True)
+    assert structured.dtype.names[0] == "time"
+    assert np.array_equal(structured["plant.x"], crane_run["plant.x"])
+    table = crane_run.to_numpy()
+    assert table.shape == (1001, len(crane_run.names))
+    df = crane_run.to_pandas()
+    assert df.index.name == "time"
+    assert np.array_equal(df.to_numpy(), table[:, 1:])
+    assert df.attrs["units"]["plant.x"] == "m"
+    arrow = crane_run.to_arrow()
+    assert arrow.schema.field("plant.x").metadata == {b"unit": b"m"}
+    assert arrow.column("plant.x").to_pylist() == crane_run["plant.x"].tolist()
+
+
+def test_record_subset_and_every():
+    sim = cosim.load(CRANE_PI).instantiate(record=["plant.*"], every=10)
+    r = sim.run()
+    assert r.names[0] == "time" and all(n.startswith("plant.") for n in r.names[1:])
+    assert len(r) == 101 and r.time[-1] == 10.0
+
+
+# --- exceptions, one per class, each from a bad input a user would make ------------------------
+
+def scenario_with(tmp_path: pathlib.Path, text: str) -> pathlib.Path:
+    path = tmp_path / "s.toml"
+    path.write_text(textwrap.dedent(text))
+    return path
+
+
+def test_missing_fmu_is_an_fmu_error(tmp_path):
+    path = scenario_with(
+        tmp_path,
+        """\
+        name = "missing"
+        [run]
+        stop_time = 1.0
+        step = 0.01
+        [[fmu]]
+        name = "pi"
+        path = "no/such.fmu"
+        """,
+    )
+    with pytest.raises(cosim.FmuError, match=r"no/such\.fmu.*cargo fmu") as e:
+        cosim.load(path).instantiate()
+    assert isinstance(e.value, cosim.CosimError)
+
+
+def test_unit_mismatch_is_a_wiring_error(tmp_path):
+    path = scenario_with(
+        tmp_path,
+        f"""\
+        name = "units"
+        [run]
+        stop_time = 1.0
+        step = 0.01
+        [[fmu]]
+        name = "crane"
+        path = "{plant_fmu('crane3d')}"
+        [[fmu]]
+        name = "pi"
+        path = "{plant_fmu('pi')}"
+        [[connection]]
+        from = "crane.alpha"
+        to = "pi.y"
+        """,
+    )
+    with pytest.raises(cosim.WiringError, match="crane.alpha"):
+        cosim.load(path).instantiate()
+
+
+def test_algebraic_loop_is_a_wiring_error_naming_the_cycle(tmp_path):
+    path = scenario_with(
+        tmp_path,
+        f"""\
+        name = "loop"
+        [run]
+        stop_time = 1.0
+        step = 0.01
+        [[fmu]]
+        name = "a"
+        path = "{plant_fmu('pi')}"
+        [[fmu]]
+        name = "b"
+        path = "{plant_fmu('pi')}"
+        [[connection]]
+        from = "a.u"
+        to = "b.y"
+        [[connection]]
+        from = "b.u"
+        to = "a.y"
+        """,
+    )
+    with pytest.raises(cosim.WiringError, match="loop") as e:
+        cosim.load(path).instantiate()
+    assert "a" in str(e.value) and "b" in str(e.value)
+
+
+def test_unstable_plant_is_an_unstable_error():
+    # A rail drive 1e12 times as strong: MuJoCo flags the accelerations (mjWARN_BADQACC).
+    sim = cosim.load(CRANE_PI, set={"plant.gain_scale.ux": 1e12}).instantiate()
+    with pytest.raises(cosim.UnstableError) as e:
+        sim.run()
+    assert isinstance(e.value, cosim.PlantError)
+    assert len(sim.result()) > 0
+
+
+def test_unknown_name_is_an_unknown_variable_error_listing_the_names():
+    sim = cosim.load(CRANE_PI).instantiate()
+    with pytest.raises(cosim.UnknownVariableError, match="plant.x") as e:
+        sim.get("plnat.x")
+    assert isinstance(e.value, KeyError)
+    assert str(e.value).startswith("'plnat.x'")
+
+
+def test_bad_scenario_key_is_a_scenario_error():
+    with pytest.raises(cosim.ScenarioError, match="run.stop_time"):
+        cosim.load(CRANE_PI, set={"run.stop_time": -1.0})
+
+
+def test_set_on_a_connected_input_is_a_wiring_error():
+    sim = cosim.load(CRANE_PI).instantiate()
+    with pytest.raises(cosim.WiringError, match="override"):
+        sim.set("pi_x.y", 0.0)
+
+
+def test_snapshot_of_an_ended_run_is_a_state_error():
+    sim = cosim.load(CRANE_PI).instantiate()
+    sim.step()
+    sim.close()
+    with pytest.raises(cosim.StateError):
+        sim.snapshot()
+    with pytest.raises(cosim.StateError, match="COSIMSNP"):
+        cosim.Snapshot.from_bytes(b"not a snapshot")
+
+
+# --- a polite host --------------------------------------------------------------------------
+
+LONG = {"run.stop_time": 200.0}
+
+
+def test_a_python_thread_runs_during_run_and_get_is_busy():
+    sim = cosim.load(CRANE_PI, set=LONG).instantiate()
+    counted, busy, started = [0], [], threading.Event()
+    done = threading.Event()
+
+    def other():
+        started.set()
+        while not done.is_set():
+            counted[0] += 1
+            if not busy:
+                try:
+                    sim.get("plant.x")
+                except cosim.BusyError as e:
+                    busy.append(e)
+
+    t = threading.Thread(target=other)
+    t.start()
+    started.wait()
+    sim.run()
+    done.set()
+    t.join()
+    # The thread ran while run() held the simulation: it counted and met BusyError.
+    assert counted[0] > 0
+    assert busy and isinstance(busy[0], cosim.CosimError)
+    assert sim.time == 200.0
+
+
+def test_two_simulations_in_two_threads_give_their_rows_alone(crane_run):
+    results = {}
+
+    def one(key):
+        with cosim.load(CRANE_PI).instantiate() as sim:
+            results[key] = sim.run().to_numpy()
+
+    threads = [threading.Thread(target=one, args=(k,)) for k in range(2)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    for k in range(2):
+        assert np.array_equal(results[k], crane_run.to_numpy())
+
+
+def test_sigint_stops_run_with_keyboard_interrupt_and_keeps_the_rows():
+    program = textwrap.dedent(
+        f"""\
+        import os, signal, threading, cosim
+        sim = cosim.load({str(CRANE_PI)!r}, set={{"run.stop_time": 1e6}}).instantiate()
+        sim.step()  # the FMUs are loaded: the interrupt lands inside run()
+        threading.Timer(0.5, os.kill, (os.getpid(), signal.SIGINT)).start()
+        try:
+            sim.run()
+        except KeyboardInterrupt:
+            r = sim.result()
+            assert 1 < len(r) and r.time[-1] < sim.time <= 1e6, (len(r), sim.time)
+            print("interrupted at", sim.time)
+        else:
+            raise SystemExit("run() was not interrupted")
+        """
+    )
+    out = subprocess.run([sys.executable, "-c", program], capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0, out.stderr
+    assert "interrupted at" in out.stdout
+
+
+def test_stubs_match_the_module():
+    out = subprocess.run(
+        [sys.executable, "-m", "mypy.stubtest", "cosim._native", "--ignore-missing-stub"],
+        capture_output=True,
+        text=True,
+    )
+    assert out.returncode == 0, out.stdout + out.stderr
