@@ -25,7 +25,9 @@ bash scripts/setup-mujoco.sh
 # The Debian packages and the Python venv install while cargo compiles (they wait on the
 # network and the disk, the build on the CPU); the tests start once both are done.
 setup_log=$(mktemp)
-{ bash scripts/setup-system.sh && bash scripts/setup-python.sh; } >"$setup_log" 2>&1 &
+# The venv gets its pinned tools now and the Python package `cosim` (python/) after the build,
+# whose artifacts its own build reuses.
+{ bash scripts/setup-system.sh && bash scripts/setup-python.sh --tools-only; } >"$setup_log" 2>&1 &
 setup_pid=$!
 cargo fmu
 stage "FMUs built (target/fmu)"
@@ -47,6 +49,8 @@ cat "$setup_log" >&2
 rm -f "$setup_log"
 (( status == 0 )) || { echo "test: the set-up failed (above)" >&2; exit "$status"; }
 stage "set-up done (Debian packages, Python venv)"
+bash scripts/setup-python.sh
+stage "Python package cosim installed into .venv"
 # The Rust tests; the closing line counts them.
 rust_tests() {
   if (( nextest )); then

@@ -102,7 +102,8 @@ impl Error {
         }
     }
 
-    fn into_py(self, py: Python<'_>) -> PyErr {
+    /// The Python exception.
+    pub fn into_err(self, py: Python<'_>) -> PyErr {
         match self.build(py) {
             Ok(e) => e,
             Err(e) => e,
@@ -143,7 +144,7 @@ pub type Result<T> = std::result::Result<T, Error>;
 pub fn guard<T>(py: Python<'_>, f: impl FnOnce() -> Result<T>) -> PyResult<T> {
     match catch_unwind(AssertUnwindSafe(f)) {
         Ok(Ok(v)) => Ok(v),
-        Ok(Err(e)) => Err(e.into_py(py)),
+        Ok(Err(e)) => Err(e.into_err(py)),
         Err(panic) => {
             let what = panic
                 .downcast_ref::<&str>()
@@ -154,7 +155,7 @@ pub fn guard<T>(py: Python<'_>, f: impl FnOnce() -> Result<T>) -> PyResult<T> {
                 Kind::Cosim,
                 format!("internal error (a bug, please report it): {what}"),
             )
-            .into_py(py))
+            .into_err(py))
         }
     }
 }
@@ -176,7 +177,7 @@ pub fn guard_py<T>(
     match (result, raised) {
         (Some(v), _) => Ok(v),
         (None, Some(e)) => Err(e),
-        (None, None) => Err(Error::new(Kind::Cosim, "internal error: no result").into_py(py)),
+        (None, None) => Err(Error::new(Kind::Cosim, "internal error: no result").into_err(py)),
     }
 }
 

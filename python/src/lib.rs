@@ -1,10 +1,12 @@
 //! The native module `cosim._native`: Python bindings over the workspace's library API. It
 //! holds no simulation logic: loading is `cosim_ssp::load`, stepping, names, overrides and
-//! snapshots are `cosim_core::Session`, loaded FMUs are shared through `cosim_core::FmuCache`.
+//! snapshots are `cosim_core::Session`, loaded FMUs are shared through `cosim_core::FmuCache`,
+//! sweeps are `cosim_study`'s plans run by `cosim_study::memory`.
 //! The Python side (`pysrc/cosim/`) adds the exception classes and the result's conversions.
 
 mod errors;
 mod simulation;
+mod sweep;
 mod system;
 
 use pyo3::prelude::*;
@@ -15,5 +17,6 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<simulation::Simulation>()?;
     m.add_class::<simulation::Snapshot>()?;
     m.add_function(wrap_pyfunction!(system::load, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep::sweep, m)?)?;
     Ok(())
 }

@@ -193,11 +193,12 @@ impl std::fmt::Debug for Simulation {
 impl Simulation {
     pub fn new(
         py: Python<'_>,
+        core: CoreSystem,
         system: &System,
         record: Record,
         debug_logging: bool,
     ) -> PyResult<Self> {
-        let (core, cache) = (system.system.clone(), system.cache.clone());
+        let cache = system.cache.clone();
         guard(py, || {
             let engine = py
                 .detach(|| Engine::from_system_cached(&core, debug_logging, &cache))

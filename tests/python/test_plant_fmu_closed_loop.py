@@ -94,8 +94,10 @@ class Slave:
         self.fmu.freeInstance()
 
 
-def run_like_the_engine(scenario: dict, base: Path) -> dict[str, np.ndarray]:
-    """The engine's loop over FMUs only: the plant is its plant FMU. Returns signal -> column."""
+def run_like_the_engine(scenario: dict, base: Path, before_step=None) -> dict[str, np.ndarray]:
+    """The engine's loop over FMUs only: the plant is its plant FMU. Returns signal -> column.
+    `before_step(k, slaves)`, if given, runs before step k with the instances by name (a set
+    mid-run, as `cosim.Simulation.set` makes it)."""
     h, stop = scenario["run"]["step"], scenario["run"]["stop_time"]
     steps = round(stop / h)
     plant_section = dict(scenario["plant"])
@@ -169,8 +171,12 @@ def run_like_the_engine(scenario: dict, base: Path) -> dict[str, np.ndarray]:
             s.fmu.setReal(in_vrs, [bus[src] for src in in_sources])
             s.fmu.exitInitializationMode()
 
+        by_name = {c["name"]: s for c, (s, *_) in zip(scenario["controller"], controllers)}
+        by_name["plant"] = plant
         for k in range(steps + 1):
             t = k * h
+            if before_step is not None:
+                before_step(k, by_name)
             sample_sources(t)
             last = k == steps
             if not last:

@@ -379,3 +379,250 @@ def test_stubs_match_the_module():
         text=True,
     )
     assert out.returncode == 0, out.stdout + out.stderr
+
+
+# --- a system built in code ---------------------------------------------------------------------
+
+def crane_pi_in_code() -> cosim.System:
+    """scenarios/crane_pi.toml, section by section (telemetry off, as load() leaves it)."""
+    system = cosim.System(step=0.01, stop_time=10.0, name="crane_pi")
+    system.add_plant("plant", ROOT / "models" / "crane3d.xml")
+    system.add_fmu(
+        "pi_x", plant_fmu("pi"), parameters={"Kp": 25.32, "Ki": 31.1, "limit": True}
+    )
+    system.add_source(
+        "ref", {"x": {"kind": "step", "time": 0.5, "initial": 0.0, "final": 0.27}}, units={"x": "m"}
+    )
+    system.connect("ref.x", "pi_x.r")
+    system.connect("plant.x", "pi_x.y")
+    system.connect("pi_x.u", "plant.ux")
+    system.disturb("plant.ux", {"kind": "step", "time": 5.0, "initial": 0.0, "final": 0.3})
+    return system
+
+
+def test_system_built_in_code_equals_the_toml_load(crane_run):
+    system = crane_pi_in_code()
+    assert system.components == cosim.load(CRANE_PI).components
+    with system.instantiate() as sim:
+        built = sim.run()
+    assert built.names == crane_run.names
+    assert np.array_equal(built.to_numpy(), crane_run.to_numpy())
+
+
+def test_simulate_with_parameters_equals_a_set_at_load():
+    by_load = cosim.load(CRANE_PI, set={"controller.pi_x.parameters.Kp": 30.0}).instantiate().run()
+    one_call = cosim.simulate(crane_pi_in_code(), parameters={"pi_x.Kp": 30.0})
+    assert np.array_equal(one_call["plant.x"], by_load["plant.x"])
+
+
+def test_a_bad_key_in_code_is_a_scenario_error_naming_it():
+    system = cosim.System(step=0.01, stop_time=1.0)
+    with pytest.raises(cosim.ScenarioError, match="gain_scal"):
+        system.add_plant("plant", ROOT / "models" / "crane3d.xml", gain_scal={"ux": 2.0})
+    system.add_fmu("pi", plant_fmu("pi"))
+    system.connect("pi.u", "nobody.y")
+    with pytest.raises(cosim.ScenarioError, match="nobody"):
+        system.instantiate()
+
+
+def test_export_ssp_of_a_system_built_in_code_runs_as_the_system(tmp_path, crane_run):
+    system = crane_pi_in_code()
+    system.export_ssp(tmp_path / "crane_pi.ssp")
+    with cosim.load(tmp_path / "crane_pi.ssp").instantiate() as sim:
+        exported = sim.run()
+    assert np.array_equal(exported["plant.x"], crane_run["plant.x"])
+
+
+# --- sweeps on all cores --------------------------------------------------------------------
+
+KP_KEY = "controller.pi_x.parameters.Kp"
+KP = [10.0 + 2.0 * i for i in range(20)]
+
+
+def without_wall(rows):
+    return [{k: v for k, v in r.items() if k != "wall [s]"} for r in rows]
+
+
+def test_sweep_on_two_threads_equals_the_runs_one_by_one():
+    system = cosim.load(CRANE_PI)
+    parallel = cosim.sweep(system, grid={KP_KEY: KP[:6]}, jobs=2, record=["plant.x"])
+    sequential = cosim.sweep(system, grid={KP_KEY: KP[:6]}, jobs=1, record=["plant.x"])
+    assert without_wall(parallel.rows) == without_wall(sequential.rows)
+    assert [r["run"] for r in parallel.rows] == [f"run-{i}" for i in range(6)]
+    for row in parallel.rows:
+        alone = cosim.load(CRANE_PI, set={KP_KEY: row[KP_KEY]}).instantiate().run()
+        assert np.array_equal(parallel.results[row["run"]]["plant.x"], alone["plant.x"])
+        assert row["outcome"] == "finished"
+
+
+def test_sweep_tables_are_equal_under_every_reuse():
+    system = cosim.load(CRANE_PI)
+    tables = {
+        reuse: without_wall(cosim.sweep(system, grid={KP_KEY: KP}, reuse=reuse).rows)
+        for reuse in ("library", "none")
+    }
+    assert len(tables["library"]) == 20
+    assert tables["library"] == tables["none"]
+    with pytest.raises(cosim.ScenarioError, match="instance"):
+        cosim.sweep(system, grid={KP_KEY: KP}, reuse="instance")
+
+
+def read_csv_rows(path: pathlib.Path) -> list[dict[str, str]]:
+    with path.open(newline="") as f:
+        return list(csv.DictReader(f))
+
+
+def test_sampled_sweep_has_the_plan_and_the_metrics_of_cosim_sweep(cosim_bin, tmp_path):
+    args = ["--sample", f"{KP_KEY}=loguniform(10,40)", "--runs", "20", "--seed", "1"]
+    subprocess.run(
+        [cosim_bin, "sweep", "plan", CRANE_PI, *args, "-o", tmp_path / "plan.json"], check=True
+    )
+    import json
+
+    plan = json.loads((tmp_path / "plan.json").read_text())
+    subprocess.run(
+        [cosim_bin, "sweep", CRANE_PI, *args, "--out", tmp_path / "sweep", "-q", "--summary-only"],
+        check=True,
+    )
+    expected = read_csv_rows(tmp_path / "sweep" / "sweep.csv")
+
+    swept = cosim.sweep(
+        cosim.load(CRANE_PI), sample={KP_KEY: "loguniform(10,40)"}, n=20, seed=1
+    )
+    assert [r["run"] for r in swept.rows] == [r["id"] for r in plan["runs"]]
+    assert [r[KP_KEY] for r in swept.rows] == [r["overrides"][KP_KEY] for r in plan["runs"]]
+    assert len(expected) == len(swept.rows) == 21  # the nominal run and 20 samples
+    for mine, theirs in zip(swept.rows, expected):
+        assert mine["run"] == theirs["run"]
+        for column, text in theirs.items():
+            if column in ("run", "wall [s]"):
+                continue
+            if column in ("outcome", "reason"):
+                assert mine[column] == text, column
+            elif text == "":
+                assert mine.get(column) is None, column
+            else:
+                assert mine[column] == float(text), column
+    table = swept.table
+    assert list(table["run"]) == [r["run"] for r in expected]
+
+
+# --- the README's "From Python" snippets, as printed --------------------------------------------
+
+def readme_python_snippets() -> list[str]:
+    import re
+
+    text = (ROOT / "README.md").read_text()
+    start = text.index("## From Python")
+    end = text.find("\n## ", start + 1)
+    return re.findall(r"```python\n(.*?)```", text[start:end], re.S)
+
+
+def run_snippet(code: str) -> str:
+    out = subprocess.run(
+        [sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, timeout=600
+    )
+    assert out.returncode == 0, out.stderr[-3000:]
+    return out.stdout
+
+
+def test_readme_snippets_run_as_printed(crane_run):
+    import re
+
+    first, second = readme_python_snippets()
+    out = run_snippet(first)
+    x = float(re.search(r"x\(10 s\) = (\S+) m", out).group(1))
+    assert x == round(float(crane_run["plant.x"][-1]), 4)
+    out = run_snippet(second)
+    assert re.search(r"built in code: x\(10 s\) = 0\.2\d+ m", out), out
+    assert len(re.findall(r"^run-\d .* finished IAE \d", out, re.M)) == 4, out
+
+
+def test_set_mid_run_on_crane_and_pi_matches_an_fmpy_loop_of_crane3d_and_pi_fmu():
+    """crane_pi with Kp set to 40 before step 200, in cosim (native crane) and in FMPy's loop of
+    crane3d.fmu + pi.fmu in the engine's call order (the plant FMU steps as the native plant)."""
+    import tomllib
+
+    from test_plant_fmu_closed_loop import assert_reproduces, run_like_the_engine
+
+    sim = cosim.load(CRANE_PI).instantiate()
+    sim.step(200)
+    sim.set("pi_x.Kp", 40.0)
+    ours = sim.run()
+
+    def set_kp(k, slaves):
+        if k == 200:
+            slaves["pi_x"].fmu.setReal(slaves["pi_x"].vrs(["Kp"]), [40.0])
+
+    theirs = run_like_the_engine(tomllib.loads(CRANE_PI.read_text()), CRANE_PI.parent, set_kp)
+    assert_reproduces({n: ours[n] for n in theirs}, theirs)
+    nominal = cosim.load(CRANE_PI).instantiate().run()
+    assert np.array_equal(ours["plant.x"][:201], nominal["plant.x"][:201])
+    assert not np.array_equal(ours["plant.x"], nominal["plant.x"])
+
+
+# --- a third-party FMU (pythonfmu) ------------------------------------------------------------
+
+@pytest.fixture(scope="module")
+def gain_fmu(tmp_path_factory) -> pathlib.Path:
+    from test_importer_pythonfmu import SLAVE
+
+    folder = tmp_path_factory.mktemp("pythonfmu")
+    (folder / "Gain.py").write_text(SLAVE)
+    subprocess.run(
+        [sys.executable, "-m", "pythonfmu", "build", "-f", "Gain.py", "-d", "."],
+        cwd=folder,
+        check=True,
+        capture_output=True,
+    )
+    return folder / "Gain.fmu"
+
+
+def test_set_mid_run_on_a_pythonfmu_fmu_matches_fmpy(gain_fmu, tmp_path):
+    system = cosim.System(step=0.01, stop_time=1.0)
+    system.add_fmu("gain", gain_fmu, parameters={"k": 3.0})
+    sim = system.instantiate()
+    sim.set("gain.u", 0.1)
+    sim.step(50)
+    sim.set("gain.k", 5.0)
+    sim.set("gain.u", 0.2)
+    ours = sim.run()
+    sim.close()
+
+    md = read_model_description(str(gain_fmu))
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    fmu = FMU2Slave(
+        guid=md.guid,
+        unzipDirectory=extract(str(gain_fmu), unzipdir=str(tmp_path / "gain")),
+        modelIdentifier=md.coSimulation.modelIdentifier,
+        instanceName="gain",
+    )
+    fmu.instantiate()
+    fmu.setupExperiment(startTime=0.0, stopTime=1.0)
+    fmu.enterInitializationMode()
+    fmu.setReal([vr["k"]], [3.0])
+    fmu.exitInitializationMode()
+    fmu.setReal([vr["u"]], [0.1])
+    y, iu = [], []
+    for k in range(100):
+        if k == 50:
+            fmu.setReal([vr["k"], vr["u"]], [5.0, 0.2])
+        fmu.doStep(currentCommunicationPoint=k * 0.01, communicationStepSize=0.01)
+        a, b = fmu.getReal([vr["y"], vr["iu"]])
+        y.append(a)
+        iu.append(b)
+    fmu.terminate()
+    fmu.freeInstance()
+    # The row at the stop time shows the last step's outputs.
+    np.testing.assert_allclose(ours["gain.y"], y + y[-1:], rtol=0, atol=1e-12)
+    np.testing.assert_allclose(ours["gain.iu"], iu + iu[-1:], rtol=0, atol=1e-12)
+    assert ours["gain.y"][49] == pytest.approx(0.3) and ours["gain.y"][50] == pytest.approx(1.0)
+
+
+def test_snapshot_of_an_fmu_that_cannot_save_state_is_a_state_error_naming_it(gain_fmu):
+    system = cosim.System(step=0.01, stop_time=1.0)
+    system.add_fmu("gain", gain_fmu)
+    with system.instantiate() as sim:
+        sim.step(3)
+        with pytest.raises(cosim.StateError, match="gain"):
+            sim.snapshot()

@@ -51,7 +51,7 @@ impl RunOutcome {
         }
     }
 
-    fn of(error: &EngineError) -> Self {
+    pub(crate) fn of(error: &EngineError) -> Self {
         use mujoco_plant::PlantError;
         match error {
             EngineError::Plant {
@@ -86,7 +86,7 @@ pub const FIELDS: [&str; 8] = [
 ];
 
 impl MetricRow {
-    fn of(m: &StepMetrics) -> Self {
+    pub(crate) fn of(m: &StepMetrics) -> Self {
         let finite = |x: f64| x.is_finite().then_some(x);
         let values = [
             Some(m.final_value),

@@ -14,6 +14,7 @@
 pub mod allocator;
 pub mod design;
 pub mod execute;
+pub mod memory;
 pub mod merge;
 pub mod plan;
 pub mod shard;

@@ -2,6 +2,7 @@
 checks them against the module)."""
 
 import os
+from collections.abc import Mapping, Sequence
 from types import TracebackType
 from typing import Any, final
 
@@ -11,6 +12,14 @@ from ._result import Result
 class System:
     """A system to simulate: its components, connections and experiment."""
 
+    def __new__(
+        cls,
+        step: float,
+        stop_time: float,
+        start_time: float = 0.0,
+        algorithm: str = "gauss-seidel",
+        name: str = "system",
+    ) -> System: ...
     @property
     def name(self) -> str: ...
     @property
@@ -25,6 +34,29 @@ class System:
     def components(self) -> list[str]: ...
     @property
     def connections(self) -> list[tuple[str, str]]: ...
+    def add_fmu(
+        self,
+        name: str,
+        path: str | os.PathLike[str],
+        *,
+        parameters: Mapping[str, float | int | bool] | None = None,
+        step_multiple: int = 1,
+    ) -> None: ...
+    def add_plant(self, name: str, model: str | os.PathLike[str], **perturbations: Any) -> None: ...
+    def add_source(
+        self,
+        name: str,
+        signals: Mapping[str, Mapping[str, Any]],
+        *,
+        units: Mapping[str, str] | None = None,
+    ) -> None: ...
+    def connect(
+        self, src: str, dst: str, *, factor: float | None = None, offset: float | None = None
+    ) -> None: ...
+    def disturb(self, target: str, signal: Mapping[str, Any]) -> None: ...
+    def set_parameters(self, values: Mapping[str, float | int | bool]) -> None: ...
+    def export_ssp(self, path: str | os.PathLike[str]) -> None: ...
+    def copy(self) -> System: ...
     def instantiate(
         self,
         *,
@@ -85,3 +117,16 @@ def load(
     step: float | None = None,
     algorithm: str | None = None,
 ) -> System: ...
+
+def sweep(
+    system: System,
+    *,
+    grid: Mapping[str, Sequence[Any]] | None = None,
+    sample: Mapping[str, str] | None = None,
+    n: int | None = None,
+    seed: int = 0,
+    lhs: bool = False,
+    jobs: int | None = None,
+    reuse: str = "library",
+    record: bool = False,
+) -> list[dict[str, Any]]: ...

@@ -38,6 +38,7 @@ const LAYERS: &[&str] = &[
     "cosim-study",
     "cosim-papers",
     "cosim",
+    "cosim-py",
     "cosim-examples",
     "integration-tests",
 ];
@@ -313,8 +314,12 @@ fn no_crate_depends_on_a_cdylib_crate() {
         .filter(|m| m.crate_types.contains("cdylib"))
         .map(|m| m.name.as_str())
         .collect();
-    // The two FMU families; if this changes, the architecture changed: update the docs too.
-    assert_eq!(cdylibs, HashSet::from(["controller-fmu", "plant-fmu"]));
+    // The two FMU families and the Python package's extension module; if this changes, the
+    // architecture changed: update the docs too.
+    assert_eq!(
+        cdylibs,
+        HashSet::from(["controller-fmu", "plant-fmu", "cosim-py"])
+    );
     let offenders: Vec<String> = ws
         .iter()
         .flat_map(|m| {

@@ -1,0 +1,79 @@
+"""`cosim.sweep`: the runs of a plan (the run ids and values of `cosim sweep plan` for the same
+arguments) on all cores of this process, the GIL released while they run, and their table:
+`sweep.csv`'s columns (`run`, the varied keys, `outcome`, `reason`, each metric's fields,
+`wall [s]`) as a list of dicts, a pandas DataFrame, and each run's rows when recorded."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from typing import TYPE_CHECKING, Any, Literal
+
+from . import _native
+from ._result import Result, _optional
+
+if TYPE_CHECKING:
+    import pandas
+
+
+class SweepResult:
+    """The runs of a sweep in plan order: `rows` (one dict per run, `sweep.csv`'s columns),
+    `table` (the same as a DataFrame), `results[id]` (a run's `Result`, when recorded)."""
+
+    def __init__(self, runs: Sequence[Mapping[str, Any]], record: Sequence[str] | None) -> None:
+        self.rows: list[dict[str, Any]] = []
+        self.results: dict[str, Result] = {}
+        for run in runs:
+            row: dict[str, Any] = {"run": run["id"], **run["overrides"]}
+            row["outcome"] = run["outcome"]
+            row["reason"] = run["reason"] or ""
+            row.update(run["metrics"])
+            row["wall [s]"] = run["wall_s"]
+            self.rows.append(row)
+            if run["columns"] is not None:
+                names, units, columns = run["columns"]
+                self.results[run["id"]] = Result(names, units, columns, record)
+
+    def __len__(self) -> int:
+        return len(self.rows)
+
+    def __repr__(self) -> str:
+        finished = sum(r["outcome"] == "finished" for r in self.rows)
+        return f"SweepResult({len(self.rows)} runs, {finished} finished)"
+
+    @property
+    def table(self) -> pandas.DataFrame:
+        """The runs as a DataFrame, one row per run, `sweep.csv`'s columns."""
+        pd = _optional("pandas", "cosim-engine[pandas]")
+        return pd.DataFrame(self.rows)
+
+
+def sweep(
+    system: _native.System,
+    *,
+    grid: Mapping[str, Sequence[Any]] | None = None,
+    sample: Mapping[str, str] | None = None,
+    n: int | None = None,
+    seed: int = 0,
+    lhs: bool = False,
+    jobs: int | None = None,
+    reuse: Literal["library", "none"] = "library",
+    record: Sequence[str] | None = None,
+) -> SweepResult:
+    """Runs a system loaded from a scenario file over a grid (`grid={"pi_x.Kp": [10, 20]}`:
+    every combination), seeded random samples (`sample={"pi_x.Kp": "loguniform(10,40)"}`,
+    `n` runs, `seed`, `lhs=True` for a Latin hypercube) or both, on `jobs` threads (default:
+    every core). `reuse="library"` loads each FMU once and instantiates it fresh per run;
+    `"none"` loads it anew per run. `record` (glob patterns) keeps those signals' rows of
+    every run in `results`."""
+    runs = _native.sweep(
+        system,
+        grid=dict(grid) if grid is not None else None,
+        sample=dict(sample) if sample is not None else None,
+        n=n,
+        seed=seed,
+        lhs=lhs,
+        jobs=jobs,
+        reuse=reuse,
+        record=record is not None,
+    )
+    return SweepResult(runs, record)
