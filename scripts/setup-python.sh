@@ -31,6 +31,7 @@ fi
 # in the workspace's target folder with .cargo/config.toml (MuJoCo, the linker wrapper).
 profile=${COSIM_TEST_PROFILE:-release}
 echo "setup-python: installing the cosim package (python/, cargo profile $profile) into .venv ..." >&2
-MATURIN_PEP517_ARGS="--profile $profile" "$venv/bin/python" -m pip install --quiet \
+# maturin's build backend runs the `maturin` executable found on PATH: the venv's pinned one.
+PATH="$venv/bin:$PATH" MATURIN_PEP517_ARGS="--profile $profile" "$venv/bin/python" -m pip install --quiet \
   --disable-pip-version-check --no-deps --no-build-isolation --force-reinstall "$root/python" \
   || die "could not build and install python/ (the cargo output is above)."

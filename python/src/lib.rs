@@ -5,9 +5,11 @@
 //! The Python side (`pysrc/cosim/`) adds the exception classes and the result's conversions.
 
 mod errors;
+mod run;
 mod simulation;
 mod sweep;
 mod system;
+mod wait;
 
 use pyo3::prelude::*;
 
@@ -18,5 +20,6 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<simulation::Snapshot>()?;
     m.add_function(wrap_pyfunction!(system::load, m)?)?;
     m.add_function(wrap_pyfunction!(sweep::sweep, m)?)?;
+    m.add_function(wrap_pyfunction!(run::run_scenario, m)?)?;
     Ok(())
 }

@@ -1,10 +1,8 @@
 //! `cosim.sweep`: a plan made as `cosim sweep plan` makes it (`cosim_study::plan::Plan::make`,
 //! so the run ids and values are the command's), run in this process on all cores by
 //! `cosim_study::memory::sweep_in_memory` with the GIL released. Python's signal handlers run
-//! every 50 ms meanwhile: Ctrl-C stops the runs at a communication point and raises
+//! meanwhile (`crate::wait`): Ctrl-C stops the runs at a communication point and raises
 //! `KeyboardInterrupt`.
-
-use std::time::Duration;
 
 use cosim_core::interrupt::StopFlag;
 use cosim_study::design::Design;
@@ -17,9 +15,7 @@ use pyo3::types::{PyDict, PyList};
 
 use crate::errors::{Either, Error, Kind, guard_py};
 use crate::system::{System, override_text};
-
-/// How often the waiting thread looks at Python's signal handlers.
-const POLL: Duration = Duration::from_millis(50);
+use crate::wait::polling_signals;
 
 /// `key=v1,v2,…` texts of a `{key: [values]}` dict (`--set` of `cosim sweep`).
 fn grid_texts(grid: Option<&Bound<'_, PyDict>>) -> PyResult<Vec<String>> {
@@ -86,50 +82,22 @@ pub fn sweep(
         let plan = py
             .detach(|| Plan::make(path, design))
             .map_err(|e| scenario_error(&e))?;
-        let jobs = jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, usize::from));
+        let jobs =
+            jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, usize::from));
         let opts = MemoryOptions {
             jobs,
             reuse: reuse_of(reuse)?,
             record,
             stop: StopFlag::new(),
         };
-        let (runs, interrupted) = run_polling_signals(py, &plan, &opts);
+        let (runs, interrupted) = polling_signals(py, &opts.stop, || sweep_in_memory(&plan, &opts));
         if let Some(e) = interrupted {
             return Err(Either::Python(e));
         }
-        let runs = runs.map_err(|e| Error::new(Kind::Cosim, e.to_string()))?;
+        let runs = runs
+            .unwrap_or(Err(cosim_study::StudyError::Worker))
+            .map_err(|e| Error::new(Kind::Cosim, e.to_string()))?;
         Ok(to_python(py, &plan, &runs)?)
-    })
-}
-
-/// The sweep on a thread of its own while this one, with the GIL released, takes it back every
-/// [`POLL`] to run Python's signal handlers; an exception they raise stops the sweep.
-fn run_polling_signals(
-    py: Python<'_>,
-    plan: &Plan,
-    opts: &MemoryOptions,
-) -> (
-    Result<Vec<MemoryRun>, cosim_study::StudyError>,
-    Option<PyErr>,
-) {
-    py.detach(|| {
-        std::thread::scope(|scope| {
-            let worker = scope.spawn(|| sweep_in_memory(plan, opts));
-            let mut raised = None;
-            while !worker.is_finished() {
-                std::thread::sleep(POLL);
-                if raised.is_none()
-                    && let Some(e) = Python::attach(|py| py.check_signals().err())
-                {
-                    opts.stop.request(2);
-                    raised = Some(e);
-                }
-            }
-            let runs = worker
-                .join()
-                .unwrap_or(Err(cosim_study::StudyError::Worker));
-            (runs, raised)
-        })
     })
 }
 

@@ -10,7 +10,7 @@ use std::sync::Arc;
 
 use cosim_core::FmuCache;
 use cosim_core::system::model::{Algorithm, ParameterValue, System as CoreSystem};
-use cosim_scenario::overrides::parse_override;
+use cosim_scenario::overrides::{Override, parse_override};
 use cosim_scenario::{
     ConnectionSection, DisturbanceSection, FmuSection, PlantSection, ReferenceSection, RunSection,
     Scenario, TelemetrySection, Waveform,
@@ -62,9 +62,10 @@ impl System {
         if let Some(system) = &self.checked {
             return Ok(system.clone());
         }
-        let scenario = self.scenario.as_ref().ok_or_else(|| {
-            Error::new(Kind::Cosim, "internal error: a system with neither form")
-        })?;
+        let scenario = self
+            .scenario
+            .as_ref()
+            .ok_or_else(|| Error::new(Kind::Cosim, "internal error: a system with neither form"))?;
         let label = PathBuf::from(format!("{} (built in code)", scenario.name));
         scenario
             .validate(&label)
@@ -117,8 +118,11 @@ fn from_python<T: DeserializeOwned>(what: &str, value: &Bound<'_, PyAny>) -> PyR
         .call_method1("dumps", (value,))?
         .extract()?;
     serde_json::from_str(&text).map_err(|e| {
-        Error::new(Kind::Scenario, format!("{what}: {e}; fix: use the scenario file's keys"))
-            .into_err(value.py())
+        Error::new(
+            Kind::Scenario,
+            format!("{what}: {e}; fix: use the scenario file's keys"),
+        )
+        .into_err(value.py())
     })
 }
 
@@ -307,7 +311,8 @@ impl System {
         perturbations: Option<Bound<'_, PyDict>>,
     ) -> PyResult<()> {
         let keys = perturbations.unwrap_or_else(|| PyDict::new(py));
-        keys.set_item("model", model)?;
+        // As text: JSON has no path type.
+        keys.set_item("model", model.to_string_lossy())?;
         let section: PlantSection = from_python(&format!("plant '{name}'"), keys.as_any())?;
         guard(py, || {
             let scenario = self.scenario_mut()?;
@@ -535,6 +540,23 @@ pub(crate) fn override_text(value: &Bound<'_, PyAny>) -> PyResult<String> {
     Ok(value.str()?.to_string())
 }
 
+/// `key=value` texts of a `{key: value}` dict of `--set` overrides.
+pub(crate) fn override_texts(set: Option<&Bound<'_, PyDict>>) -> PyResult<Vec<String>> {
+    let mut texts = Vec::new();
+    for (key, value) in set.iter().flat_map(|d| d.iter()) {
+        texts.push(format!("{}={}", key.str()?, override_text(&value)?));
+    }
+    Ok(texts)
+}
+
+/// The overrides of [`override_texts`], parsed as `--set` parses them.
+pub(crate) fn parse_overrides(texts: &[String]) -> Result<Vec<Override>, Error> {
+    texts
+        .iter()
+        .map(|t| parse_override(t).map_err(|e| Error::new(Kind::Scenario, e.to_string())))
+        .collect()
+}
+
 /// Loads a scenario (TOML) or an SSP (`.ssp`, `.ssd` or a folder holding
 /// `SystemStructure.ssd`), with `--set` overrides and the run's stop time, step and algorithm.
 #[pyfunction]
@@ -547,17 +569,10 @@ pub fn load(
     step: Option<f64>,
     algorithm: Option<String>,
 ) -> PyResult<System> {
-    let mut texts = Vec::new();
-    for (key, value) in set.iter().flat_map(|d| d.iter()) {
-        texts.push(format!("{}={}", key.str()?, override_text(&value)?));
-    }
+    let texts = override_texts(set.as_ref())?;
     guard(py, || {
-        let scenario_error = |e: &dyn std::fmt::Display| Error::new(Kind::Scenario, e.to_string());
         let algorithm = algorithm.as_deref().map(self::algorithm).transpose()?;
-        let set = texts
-            .iter()
-            .map(|t| parse_override(t).map_err(|e| scenario_error(&e)))
-            .collect::<Result<Vec<_>, _>>()?;
+        let set = parse_overrides(&texts)?;
         let plain = set.is_empty() && stop_time.is_none() && step.is_none() && algorithm.is_none();
         let options = Options {
             set,
@@ -567,7 +582,7 @@ pub fn load(
         };
         let loaded = py
             .detach(|| cosim_ssp::load::load(&path, &options))
-            .map_err(|e: LoadError| scenario_error(&e))?;
+            .map_err(|e: LoadError| Error::new(Kind::Scenario, e.to_string()))?;
         Ok(match loaded {
             Loaded::Scenario(s) => {
                 let mut scenario = *s;

@@ -238,6 +238,7 @@ def test_unit_mismatch_is_a_wiring_error(tmp_path):
 
 
 def test_algebraic_loop_is_a_wiring_error_naming_the_cycle(tmp_path):
+    # Two sum FMUs (y = ka·a + kb·b, direct feedthrough) feeding each other.
     path = scenario_with(
         tmp_path,
         f"""\
@@ -246,22 +247,22 @@ def test_algebraic_loop_is_a_wiring_error_naming_the_cycle(tmp_path):
         stop_time = 1.0
         step = 0.01
         [[fmu]]
-        name = "a"
-        path = "{plant_fmu('pi')}"
+        name = "s1"
+        path = "{plant_fmu('sum')}"
         [[fmu]]
-        name = "b"
-        path = "{plant_fmu('pi')}"
+        name = "s2"
+        path = "{plant_fmu('sum')}"
         [[connection]]
-        from = "a.u"
-        to = "b.y"
+        from = "s1.y"
+        to = "s2.a"
         [[connection]]
-        from = "b.u"
-        to = "a.y"
+        from = "s2.y"
+        to = "s1.a"
         """,
     )
-    with pytest.raises(cosim.WiringError, match="loop") as e:
+    with pytest.raises(cosim.WiringError, match="algebraic loop") as e:
         cosim.load(path).instantiate()
-    assert "a" in str(e.value) and "b" in str(e.value)
+    assert "s1" in str(e.value) and "s2" in str(e.value) and "jacobi" in str(e.value)
 
 
 def test_unstable_plant_is_an_unstable_error():
@@ -626,3 +627,22 @@ def test_snapshot_of_an_fmu_that_cannot_save_state_is_a_state_error_naming_it(ga
         sim.step(3)
         with pytest.raises(cosim.StateError, match="gain"):
             sim.snapshot()
+
+
+def test_run_scenario_writes_what_cosim_run_writes(cosim_bin, tmp_path):
+    import json
+
+    subprocess.run(
+        [cosim_bin, "run", CRANE_PI, "--no-telemetry", "-q", "--out", tmp_path / "cli"],
+        check=True,
+    )
+    report = cosim.run_scenario(CRANE_PI, tmp_path / "py")
+    assert report.csv == tmp_path / "py" / "signals.csv" and report.rows == 1001
+    cli = tmp_path / "cli"
+    assert report.csv.read_bytes() == (cli / "signals.csv").read_bytes()
+    assert report.plot.read_bytes() == (cli / "plot.svg").read_bytes()
+    assert report.mcap is not None and report.mcap.exists()
+    theirs = json.loads((cli / "run.json").read_text())
+    ours = json.loads(report.run_json.read_text())
+    assert ours["metrics"] == theirs["metrics"] == report.metrics
+    assert ours["state"] == theirs["state"]

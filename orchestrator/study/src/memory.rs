@@ -90,7 +90,9 @@ pub fn sweep_in_memory(plan: &Plan, opts: &MemoryOptions) -> Result<Vec<MemoryRu
                     };
                     let result = run_one(&plan.scenario, run, &cache, opts, spill.path());
                     release_freed_memory();
-                    if let (Some(result), Some(Ok(mut slot))) = (result, done.get(i).map(Mutex::lock)) {
+                    if let (Some(result), Some(Ok(mut slot))) =
+                        (result, done.get(i).map(Mutex::lock))
+                    {
                         *slot = Some(result);
                     }
                 }

@@ -7,6 +7,10 @@ Python, set and get by name, snapshot it, and get its rows as numpy, pandas or A
     x = result["plant.x"]
 """
 
+import os
+from typing import Any
+
+from . import _native
 from ._errors import (
     BusyError,
     CosimError,
@@ -19,7 +23,7 @@ from ._errors import (
     WiringError,
 )
 from ._native import Simulation, Snapshot, System, load
-from ._result import Result
+from ._result import Result, RunReport
 from ._sweep import SweepResult, sweep
 
 
@@ -31,7 +35,8 @@ def simulate(
     record: str | list[str] | None = "*",
 ) -> Result:
     """Runs a system once, start to stop (FMPy's `simulate_fmu` in one call): `parameters`
-    are FMU start values by name (`{"pi_x.Kp": 30.0}`), `stop_time` replaces the system's."""
+    are FMU start values by name (`{"pi_x.Kp": 30.0}`); `stop_time` ends the run before the
+    system's stop time."""
     if parameters or stop_time is not None:
         system = system.copy()
         if parameters:
@@ -39,12 +44,25 @@ def simulate(
     with system.instantiate(record=record) as sim:
         return sim.run(until=stop_time)
 
+
+def run_scenario(
+    path: str | os.PathLike[str],
+    out_dir: str | os.PathLike[str],
+    *,
+    set: dict[str, Any] | None = None,
+    mcap: bool = True,
+) -> RunReport:
+    """`cosim run PATH --no-telemetry --out OUT_DIR` in this process (`--set` as `set`,
+    `mcap=False` as `--no-mcap`): the same results folder, and a report of it."""
+    return RunReport(_native.run_scenario(path, out_dir, set=set, mcap=mcap))
+
 __all__ = [
     "BusyError",
     "CosimError",
     "FmuError",
     "PlantError",
     "Result",
+    "RunReport",
     "ScenarioError",
     "Simulation",
     "Snapshot",
@@ -55,6 +73,7 @@ __all__ = [
     "UnstableError",
     "WiringError",
     "load",
+    "run_scenario",
     "simulate",
     "sweep",
 ]

@@ -130,3 +130,11 @@ def sweep(
     reuse: str = "library",
     record: bool = False,
 ) -> list[dict[str, Any]]: ...
+
+def run_scenario(
+    path: str | os.PathLike[str],
+    out_dir: str | os.PathLike[str],
+    *,
+    set: dict[str, Any] | None = None,
+    mcap: bool = True,
+) -> dict[str, Any]: ...

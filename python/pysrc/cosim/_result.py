@@ -109,3 +109,23 @@ class Result:
         pa = _optional("pyarrow", "cosim-engine[arrow]")
         fields = [pa.field(n, pa.float64(), metadata={"unit": self._units[n]}) for n in self._names]
         return pa.table([self._columns[n] for n in self._names], schema=pa.schema(fields))
+
+
+class RunReport:
+    """What `cosim.run_scenario` wrote: the paths of `signals.csv`, `run.json`, `plot.svg` and
+    `run.mcap` (`None` without it), the metrics as `run.json` holds them, the rows recorded and
+    the wall time of the run [s]."""
+
+    def __init__(self, report: dict[str, Any]) -> None:
+        import pathlib
+
+        self.csv = pathlib.Path(report["csv"])
+        self.run_json = pathlib.Path(report["run_json"])
+        self.plot = pathlib.Path(report["plot"])
+        self.mcap = pathlib.Path(report["mcap"]) if report["mcap"] is not None else None
+        self.metrics: list[dict[str, Any]] = report["metrics"]
+        self.rows: int = report["rows"]
+        self.wall_s: float = report["wall_s"]
+
+    def __repr__(self) -> str:
+        return f"RunReport({self.rows} rows, {self.csv})"

@@ -52,6 +52,10 @@ const SELECTIONS: &[(&str, &[&str])] = &[
         "`cargo cosim`, scripts/demo.sh's second build",
         &["-p", "cosim"],
     ),
+    (
+        "scripts/setup-python.sh (maturin builds the Python package alone)",
+        &["-p", "cosim-py"],
+    ),
 ];
 
 #[test]
