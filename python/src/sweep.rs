@@ -56,8 +56,8 @@ fn reuse_of(reuse: &str) -> Result<Reuse, Error> {
 
 /// Runs a sweep of a system loaded from a scenario file: a grid (`grid={"pi_x.Kp": [10, 20]}`),
 /// seeded random samples (`sample={"plant.mass_scale.payload": "uniform(0.7,1.3)"}, n=20,
-/// seed=1`, `lhs=True` for a Latin hypercube), or both. Returns one dict per run, in plan
-/// order (`cosim._sweep.SweepResult` makes the table).
+/// seed=1`, `lhs=True` for a Latin hypercube), or both. Returns the varied keys and one dict
+/// per run, in plan order (`cosim._sweep.SweepResult` makes the table).
 #[pyfunction]
 #[pyo3(signature = (system, *, grid = None, sample = None, n = None, seed = 0, lhs = false, jobs = None, reuse = "library", record = false))]
 #[allow(clippy::too_many_arguments)] // the keyword arguments of `cosim sweep`'s options
@@ -113,7 +113,7 @@ fn value_to_python<'py>(py: Python<'py>, v: &toml::Value) -> PyResult<Bound<'py,
     })
 }
 
-/// Each run as a dict: `id`, `overrides`, `outcome`, `reason`, `metrics` (by `sweep.csv`'s
+/// The plan's varied keys, and each run as a dict: `id`, `overrides`, `outcome`, `reason`, `metrics` (by `sweep.csv`'s
 /// column names), `rows`, `wall_s`, and `columns` (names, units, arrays) when recorded.
 fn to_python(py: Python<'_>, plan: &Plan, runs: &[MemoryRun]) -> PyResult<Py<PyAny>> {
     let list = PyList::empty(py);
@@ -153,5 +153,8 @@ fn to_python(py: Python<'_>, plan: &Plan, runs: &[MemoryRun]) -> PyResult<Py<PyA
         }
         list.append(d)?;
     }
-    Ok(list.into_any().unbind())
+    Ok((plan.keys.clone(), list)
+        .into_pyobject(py)?
+        .into_any()
+        .unbind())
 }

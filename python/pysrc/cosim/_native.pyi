@@ -129,7 +129,7 @@ def sweep(
     jobs: int | None = None,
     reuse: str = "library",
     record: bool = False,
-) -> list[dict[str, Any]]: ...
+) -> tuple[list[str], list[dict[str, Any]]]: ...
 
 def run_scenario(
     path: str | os.PathLike[str],

@@ -16,14 +16,24 @@ if TYPE_CHECKING:
 
 
 class SweepResult:
-    """The runs of a sweep in plan order: `rows` (one dict per run, `sweep.csv`'s columns),
-    `table` (the same as a DataFrame), `results[id]` (a run's `Result`, when recorded)."""
+    """The runs of a sweep in plan order: `keys` (the varied ones), `rows` (one dict per run,
+    `sweep.csv`'s columns), `table` (the same as a DataFrame), `results[id]` (a run's
+    `Result`, when recorded)."""
 
-    def __init__(self, runs: Sequence[Mapping[str, Any]], record: Sequence[str] | None) -> None:
+    def __init__(
+        self,
+        keys: Sequence[str],
+        runs: Sequence[Mapping[str, Any]],
+        record: Sequence[str] | None,
+    ) -> None:
+        self.keys = list(keys)
         self.rows: list[dict[str, Any]] = []
         self.results: dict[str, Result] = {}
         for run in runs:
-            row: dict[str, Any] = {"run": run["id"], **run["overrides"]}
+            # A run leaves a key at the scenario's value (the nominal run): None, as sweep.csv's
+            # empty field.
+            row: dict[str, Any] = {"run": run["id"]}
+            row.update({k: run["overrides"].get(k) for k in self.keys})
             row["outcome"] = run["outcome"]
             row["reason"] = run["reason"] or ""
             row.update(run["metrics"])
@@ -65,7 +75,7 @@ def sweep(
     every core). `reuse="library"` loads each FMU once and instantiates it fresh per run;
     `"none"` loads it anew per run. `record` (glob patterns) keeps those signals' rows of
     every run in `results`."""
-    runs = _native.sweep(
+    keys, runs = _native.sweep(
         system,
         grid=dict(grid) if grid is not None else None,
         sample=dict(sample) if sample is not None else None,
@@ -76,4 +86,4 @@ def sweep(
         reuse=reuse,
         record=record is not None,
     )
-    return SweepResult(runs, record)
+    return SweepResult(keys, runs, record)
