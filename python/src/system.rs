@@ -12,8 +12,8 @@ use cosim_core::FmuCache;
 use cosim_core::system::model::{Algorithm, ParameterValue, System as CoreSystem};
 use cosim_scenario::overrides::{Override, parse_override};
 use cosim_scenario::{
-    ConnectionSection, DisturbanceSection, FmuSection, PlantSection, ReferenceSection, RunSection,
-    Scenario, TelemetrySection, Waveform,
+    ConnectionSection, DisturbanceSection, FmuSection, PlantSection, ReferenceSection, Scenario,
+    Waveform,
 };
 use cosim_ssp::load::{LoadError, Loaded, Options};
 use pyo3::prelude::*;
@@ -191,29 +191,10 @@ impl System {
                     ),
                 ));
             }
-            let scenario = Scenario {
-                name: name.to_string(),
-                description: String::new(),
-                run: RunSection {
-                    stop_time,
-                    step,
-                    output_dir: None,
-                    algorithm: self::algorithm(algorithm)?,
-                    mcap: true,
-                },
-                plant: None,
-                controllers: Vec::new(),
-                fmus: Vec::new(),
-                components: Vec::new(),
-                connections: Vec::new(),
-                references: Vec::new(),
-                disturbances: Vec::new(),
-                metrics: Vec::new(),
-                telemetry: TelemetrySection {
-                    enabled: false,
-                    ..TelemetrySection::default()
-                },
-            };
+            let mut scenario = Scenario::empty(name, stop_time, step);
+            scenario.run.algorithm = self::algorithm(algorithm)?;
+            // Python's runs publish nothing unless asked (`telemetry=`).
+            scenario.telemetry.enabled = false;
             let mut system = Self::of_scenario(scenario, None);
             system.checked = None;
             Ok(system)

@@ -110,6 +110,45 @@ def test_reset_runs_again_from_the_start(crane_run):
     assert np.array_equal(sim.run().to_numpy(), crane_run.to_numpy())
 
 
+def fmpy_loop(
+    path: pathlib.Path,
+    unzip: pathlib.Path,
+    steps: int,
+    parameters: dict[str, float],
+    inputs: dict[str, float],
+    sets: dict[int, dict[str, float]],
+    outputs: list[str],
+    h: float = 0.01,
+) -> dict[str, list[float]]:
+    """One FMU through FMPy in the engine's call order: parameters in initialization mode,
+    the inputs, then per step k the values of `sets[k]`, `doStep`, the outputs (row k); the row
+    at the stop time repeats the last step's outputs."""
+    md = read_model_description(str(path))
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    fmu = FMU2Slave(
+        guid=md.guid,
+        unzipDirectory=extract(str(path), unzipdir=str(unzip)),
+        modelIdentifier=md.coSimulation.modelIdentifier,
+        instanceName=path.stem,
+    )
+    fmu.instantiate()
+    fmu.setupExperiment(startTime=0.0, stopTime=steps * h)
+    fmu.enterInitializationMode()
+    fmu.setReal([vr[n] for n in parameters], list(parameters.values()))
+    fmu.exitInitializationMode()
+    fmu.setReal([vr[n] for n in inputs], list(inputs.values()))
+    rows: dict[str, list[float]] = {n: [] for n in outputs}
+    for k in range(steps):
+        if k in sets:
+            fmu.setReal([vr[n] for n in sets[k]], list(sets[k].values()))
+        fmu.doStep(currentCommunicationPoint=k * h, communicationStepSize=h)
+        for n, v in zip(outputs, fmu.getReal([vr[n] for n in outputs])):
+            rows[n].append(v)
+    fmu.terminate()
+    fmu.freeInstance()
+    return {n: r + r[-1:] for n, r in rows.items()}
+
+
 def test_set_mid_run_matches_fmpy_on_pi_fmu(tmp_path):
     pi = plant_fmu("pi")
     (tmp_path / "pi_alone.toml").write_text(
@@ -140,30 +179,11 @@ def test_set_mid_run_matches_fmpy_on_pi_fmu(tmp_path):
     assert not np.array_equal(u[200:], unchanged[200:])
 
     # FMPy, the same calls in the engine's order: the inputs, a step, the output is row k.
-    md = read_model_description(str(pi))
-    vr = {v.name: v.valueReference for v in md.modelVariables}
-    fmu = FMU2Slave(
-        guid=md.guid,
-        unzipDirectory=extract(str(pi), unzipdir=str(tmp_path / "pi")),
-        modelIdentifier=md.coSimulation.modelIdentifier,
-        instanceName="pi",
+    theirs = fmpy_loop(
+        pi, tmp_path / "pi", 300, {"Kp": 2.0, "Ki": 1.5}, {"r": 1.0, "y": 0.25},
+        {200: {"Kp": 40.0}}, ["u"],
     )
-    fmu.instantiate()
-    fmu.setupExperiment(startTime=0.0, stopTime=3.0)
-    fmu.enterInitializationMode()
-    fmu.setReal([vr["Kp"], vr["Ki"]], [2.0, 1.5])
-    fmu.exitInitializationMode()
-    fmu.setReal([vr["r"], vr["y"]], [1.0, 0.25])
-    h, rows = 0.01, []
-    for k in range(300):
-        if k == 200:
-            fmu.setReal([vr["Kp"]], [40.0])
-        fmu.doStep(currentCommunicationPoint=k * h, communicationStepSize=h)
-        rows.append(fmu.getReal([vr["u"]])[0])
-    rows.append(rows[-1])  # the row at the stop time shows the last step's output
-    fmu.terminate()
-    fmu.freeInstance()
-    np.testing.assert_allclose(u, rows, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(u, theirs["u"], rtol=0, atol=1e-12)
 
 
 def test_result_forms(crane_run):
@@ -594,33 +614,12 @@ def test_set_mid_run_on_a_pythonfmu_fmu_matches_fmpy(gain_fmu, tmp_path):
     ours = sim.run()
     sim.close()
 
-    md = read_model_description(str(gain_fmu))
-    vr = {v.name: v.valueReference for v in md.modelVariables}
-    fmu = FMU2Slave(
-        guid=md.guid,
-        unzipDirectory=extract(str(gain_fmu), unzipdir=str(tmp_path / "gain")),
-        modelIdentifier=md.coSimulation.modelIdentifier,
-        instanceName="gain",
+    theirs = fmpy_loop(
+        gain_fmu, tmp_path / "gain", 100, {"k": 3.0}, {"u": 0.1},
+        {50: {"k": 5.0, "u": 0.2}}, ["y", "iu"],
     )
-    fmu.instantiate()
-    fmu.setupExperiment(startTime=0.0, stopTime=1.0)
-    fmu.enterInitializationMode()
-    fmu.setReal([vr["k"]], [3.0])
-    fmu.exitInitializationMode()
-    fmu.setReal([vr["u"]], [0.1])
-    y, iu = [], []
-    for k in range(100):
-        if k == 50:
-            fmu.setReal([vr["k"], vr["u"]], [5.0, 0.2])
-        fmu.doStep(currentCommunicationPoint=k * 0.01, communicationStepSize=0.01)
-        a, b = fmu.getReal([vr["y"], vr["iu"]])
-        y.append(a)
-        iu.append(b)
-    fmu.terminate()
-    fmu.freeInstance()
-    # The row at the stop time shows the last step's outputs.
-    np.testing.assert_allclose(ours["gain.y"], y + y[-1:], rtol=0, atol=1e-12)
-    np.testing.assert_allclose(ours["gain.iu"], iu + iu[-1:], rtol=0, atol=1e-12)
+    np.testing.assert_allclose(ours["gain.y"], theirs["y"], rtol=0, atol=1e-12)
+    np.testing.assert_allclose(ours["gain.iu"], theirs["iu"], rtol=0, atol=1e-12)
     assert ours["gain.y"][49] == pytest.approx(0.3) and ours["gain.y"][50] == pytest.approx(1.0)
 
 
@@ -652,3 +651,87 @@ def test_run_scenario_writes_what_cosim_run_writes(cosim_bin, tmp_path):
     for run_json in (ours, theirs):
         run_json["outcome"].pop("wall_time_s")
     assert ours["outcome"] == theirs["outcome"]
+
+
+# --- installation ----------------------------------------------------------------------------
+
+def test_the_wheel_is_self_contained_and_runs_in_a_fresh_venv_outside_the_repository(
+    tmp_path, crane_run
+):
+    import importlib.metadata
+    import os
+    import zipfile
+
+    # The wheel pip builds of python/ (with the venv's pinned maturin, in the profile
+    # scripts/setup-python.sh built, so cargo has nothing left to compile).
+    venv_bin = pathlib.Path(sys.executable).parent
+    env = dict(os.environ, PATH=f"{venv_bin}{os.pathsep}{os.environ['PATH']}")
+    profile = os.environ.get("COSIM_TEST_PROFILE", "release")
+    env["MATURIN_PEP517_ARGS"] = f"--profile {profile}"
+    subprocess.run(
+        [sys.executable, "-m", "pip", "wheel", "--quiet", "--no-deps", "--no-build-isolation",
+         "-w", tmp_path / "wheels", ROOT / "python"],
+        env=env, check=True, capture_output=True,
+    )
+    (wheel,) = (tmp_path / "wheels").glob("cosim_engine-*-cp311-abi3-*.whl")
+    with zipfile.ZipFile(wheel) as z:
+        names = z.namelist()
+        assert "cosim/libmujoco.so.3.17.0" in names and "cosim/py.typed" in names
+        z.extract("cosim/_native.abi3.so", tmp_path / "unpacked")
+    dynamic = subprocess.run(
+        ["readelf", "-d", tmp_path / "unpacked" / "cosim" / "_native.abi3.so"],
+        capture_output=True, text=True, check=True,
+    ).stdout
+    run_paths = [line for line in dynamic.splitlines() if "RUNPATH" in line or "RPATH" in line]
+    assert len(run_paths) == 1 and run_paths[0].endswith("[$ORIGIN]"), run_paths
+
+    # A fresh venv outside the repository, the wheel and numpy, then a crane run from there.
+    subprocess.run([sys.executable, "-m", "venv", tmp_path / "venv"], check=True)
+    python = tmp_path / "venv" / "bin" / "python"
+    numpy_pin = f"numpy=={importlib.metadata.version('numpy')}"
+    subprocess.run(
+        [python, "-m", "pip", "install", "--quiet", "--no-deps", wheel, numpy_pin],
+        check=True, capture_output=True,
+    )
+    program = (
+        "import cosim; "
+        f"r = cosim.load({str(CRANE_PI)!r}).instantiate().run(); "
+        "print(repr(float(r['plant.x'][-1])), cosim.__file__)"
+    )
+    clean = {k: v for k, v in os.environ.items() if not k.startswith(("PYTHON", "LD_"))}
+    out = subprocess.run(
+        [python, "-c", program], cwd=tmp_path, env=clean, capture_output=True, text=True,
+        check=True,
+    ).stdout.split()
+    assert float(out[0]) == float(crane_run["plant.x"][-1])
+    assert out[1].startswith(str(tmp_path / "venv"))
+
+
+def test_the_benchmark_script_runs_and_checks_its_outputs():
+    # Its figures are for an idle machine; here it only must run, its outputs checked equal.
+    script = ROOT / "scripts" / "bench-python.py"
+    out = subprocess.run(
+        [sys.executable, script, "--repeat", "1", "--runs", "2", "--steps", "200"],
+        cwd=ROOT, capture_output=True, text=True, timeout=600,
+    )
+    assert out.returncode == 0, out.stderr[-3000:]
+    assert "| pi.fmu: Simulation.run() |" in out.stdout and "runs/s" in out.stdout, out.stdout
+
+
+def test_sigint_stops_a_sweep_with_keyboard_interrupt():
+    program = textwrap.dedent(
+        f"""\
+        import os, signal, threading, cosim
+        system = cosim.load({str(CRANE_PI)!r})
+        threading.Timer(1.0, os.kill, (os.getpid(), signal.SIGINT)).start()
+        try:
+            cosim.sweep(system, grid={{"run.stop_time": [1e5, 1e5]}}, jobs=2)
+        except KeyboardInterrupt:
+            print("interrupted")
+        else:
+            raise SystemExit("sweep() was not interrupted")
+        """
+    )
+    out = subprocess.run([sys.executable, "-c", program], capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0, out.stderr
+    assert "interrupted" in out.stdout

@@ -22,8 +22,8 @@ use cosim_core::system::model::System;
 
 use crate::{
     Algorithm, ComponentSection, ConnectionSection, DisturbanceSection, FmuSection, MetricsSection,
-    ParameterValue, PlantSection, ReferenceSection, RunSection, Scenario, ScenarioError,
-    TelemetrySection, Waveform,
+    ParameterValue, PlantSection, ReferenceSection, Scenario, ScenarioError, TelemetrySection,
+    Waveform,
 };
 
 /// A scenario under construction. Every method takes and returns the builder; nothing is
@@ -40,26 +40,7 @@ impl SystemBuilder {
     /// communication step in seconds.
     pub fn new(name: &str, stop_time: f64, step: f64) -> Self {
         Self {
-            scenario: Scenario {
-                name: name.to_string(),
-                description: String::new(),
-                run: RunSection {
-                    stop_time,
-                    step,
-                    output_dir: None,
-                    algorithm: Algorithm::default(),
-                    mcap: true,
-                },
-                plant: None,
-                controllers: Vec::new(),
-                fmus: Vec::new(),
-                components: Vec::new(),
-                connections: Vec::new(),
-                references: Vec::new(),
-                disturbances: Vec::new(),
-                metrics: Vec::new(),
-                telemetry: TelemetrySection::default(),
-            },
+            scenario: Scenario::empty(name, stop_time, step),
             orphans: Vec::new(),
         }
     }

@@ -359,6 +359,34 @@ impl Scenario {
 }
 
 impl Scenario {
+    /// A scenario with no component yet: its name, stop time and communication step [s], the
+    /// defaults of a file's other keys. What a system built in code starts from
+    /// ([`SystemBuilder`], the Python package's `System`); unchecked until validated.
+    pub fn empty(name: &str, stop_time: f64, step: f64) -> Self {
+        Self {
+            name: name.to_string(),
+            description: String::new(),
+            run: RunSection {
+                stop_time,
+                step,
+                output_dir: None,
+                algorithm: Algorithm::default(),
+                mcap: true,
+            },
+            plant: None,
+            controllers: Vec::new(),
+            fmus: Vec::new(),
+            components: Vec::new(),
+            connections: Vec::new(),
+            references: Vec::new(),
+            disturbances: Vec::new(),
+            metrics: Vec::new(),
+            telemetry: TelemetrySection::default(),
+        }
+    }
+}
+
+impl Scenario {
     /// The typed system this scenario describes (see [`cosim_core::system`]).
     pub fn system(&self) -> cosim_core::system::model::System {
         crate::system::from_scenario(self)
