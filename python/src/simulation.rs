@@ -14,7 +14,6 @@ use pyo3::prelude::*;
 use pyo3::types::PyBytes;
 
 use crate::errors::{Either, Error, Kind, guard, guard_py};
-use crate::system::System;
 
 /// Wall time stepped between two looks at Python's signal handlers.
 const SLICE: Duration = Duration::from_millis(50);
@@ -191,14 +190,16 @@ impl std::fmt::Debug for Simulation {
 }
 
 impl Simulation {
+    /// The system instantiated from `cache`'s FMUs; `opened` is an SSP's extracted archive,
+    /// kept while the instances read from it.
     pub fn new(
         py: Python<'_>,
         core: CoreSystem,
-        system: &System,
+        cache: FmuCache,
+        opened: Option<Arc<cosim_ssp::read::Opened>>,
         record: Record,
         debug_logging: bool,
     ) -> PyResult<Self> {
-        let cache = system.cache.clone();
         guard(py, || {
             let engine = py
                 .detach(|| Engine::from_system_cached(&core, debug_logging, &cache))
@@ -208,7 +209,7 @@ impl Simulation {
                     session: Owned::new(engine, record.patterns.is_some()),
                     system: core,
                     cache,
-                    _opened: system.opened.clone(),
+                    _opened: opened,
                     debug_logging,
                     record,
                     closed: false,

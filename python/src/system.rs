@@ -41,8 +41,8 @@ pub struct System {
     /// sweep plans from.
     file: Option<PathBuf>,
     /// An SSP's extracted archive, which its FMUs are read from while any run of it lives.
-    pub(crate) opened: Option<Arc<cosim_ssp::read::Opened>>,
-    pub(crate) cache: FmuCache,
+    opened: Option<Arc<cosim_ssp::read::Opened>>,
+    cache: FmuCache,
 }
 
 impl System {
@@ -487,7 +487,14 @@ impl System {
             }
             self.core()
         })?;
-        Simulation::new(py, core, self, record, debug_logging)
+        Simulation::new(
+            py,
+            core,
+            self.cache.clone(),
+            self.opened.clone(),
+            record,
+            debug_logging,
+        )
     }
 
     fn __repr__(&mut self) -> String {
