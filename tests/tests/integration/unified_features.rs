@@ -57,6 +57,10 @@ const SELECTIONS: &[(&str, &[&str])] = &[
         "`cargo cosim`, `cargo build --release -p cosim`",
         &["-p", "cosim"],
     ),
+    (
+        "scripts/setup-python.sh (maturin builds the Python package alone)",
+        &["-p", "cosim-py"],
+    ),
 ];
 
 #[test]
