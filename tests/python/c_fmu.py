@@ -7,6 +7,7 @@ from __future__ import annotations
 import pathlib
 import shutil
 import subprocess
+import tempfile
 import textwrap
 import zipfile
 
@@ -31,6 +32,19 @@ def build(source: str, model_description: str, out: pathlib.Path) -> pathlib.Pat
         platform = "x86_64-linux" if 'fmiVersion="3.0"' in model_description else "linux64"
         zf.write(binary, f"binaries/{platform}/{source}.so")
     return out
+
+
+def fmpy_simulate(fmu: pathlib.Path, **kwargs):
+    """FMPy's `simulate_fmu` of `fmu`, unpacked into a folder that outlives the test session.
+
+    By itself FMPy unpacks into a temporary folder and deletes it afterwards. glibc's dlopen knows
+    a loaded library by its file's device and inode, and the Rust FMUs' libraries are never
+    unloaded (their thread-local destructors pin them): an FMU unpacked later onto a reused inode
+    would get such a library's code instead of its own, and crash the worker (seen: SIGBUS)."""
+    from fmpy import extract, simulate_fmu
+
+    unzipdir = pathlib.Path(tempfile.mkdtemp(prefix=f"{fmu.stem}-fmpy-", dir=fmu.parent))
+    return simulate_fmu(extract(str(fmu), unzipdir=str(unzipdir)), **kwargs)
 
 
 def cosim_run(cosim_bin, folder: pathlib.Path, scenario: str) -> subprocess.CompletedProcess:

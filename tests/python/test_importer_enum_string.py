@@ -82,12 +82,10 @@ def columns(path):
 
 
 def test_enumerations_are_recorded_and_connected_as_fmpy_reads_them(cosim_bin, tmp_path, fmu):
-    from fmpy import simulate_fmu
-
     proc = run(cosim_bin, tmp_path, fmu)
     assert proc.returncode == 0, proc.stderr
     got = columns(tmp_path / "out" / "signals.csv")
-    ref = simulate_fmu(str(fmu), stop_time=STOP, output_interval=H, start_values={"start": START},
+    ref = c_fmu.fmpy_simulate(fmu, stop_time=STOP, output_interval=H, start_values={"start": START},
                        output=["count", "mode", "echo"])
     assert len(got) == len(ref) == round(STOP / H) + 1
     for k, (a, b) in enumerate(zip(got, ref)):

@@ -99,9 +99,7 @@ def rows(path):
 
 
 def fmpy_run(fmu3, **start):
-    from fmpy import simulate_fmu
-
-    return simulate_fmu(str(fmu3), stop_time=STOP, output_interval=H,
+    return c_fmu.fmpy_simulate(fmu3, stop_time=STOP, output_interval=H,
                         start_values={"u": U, "gain": GAIN, **start}, output=OUTPUTS)
 
 

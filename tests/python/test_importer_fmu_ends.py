@@ -90,12 +90,10 @@ def test_the_fmu_ends_the_run_at_its_time_with_its_reason(cosim_bin, tmp_path, f
 
 
 def test_fmpy_ends_the_same_fmu_at_the_same_time_with_the_same_rows(cosim_bin, tmp_path, fmu):
-    from fmpy import simulate_fmu
-
     proc = run(cosim_bin, tmp_path, fmu)
     assert proc.returncode == 0, proc.stderr
     got = rows(tmp_path / "out" / "signals.csv")
-    ref = simulate_fmu(str(fmu), stop_time=STOP, output_interval=H, start_values={"u": U},
+    ref = c_fmu.fmpy_simulate(fmu, stop_time=STOP, output_interval=H, start_values={"u": U},
                        output=["x", "t"])
     # FMPy samples the FMU once more at fmi2LastSuccessfulTime (3 s) after the Discard, then
     # stops: its last two rows are both at 3 s, with the same values.

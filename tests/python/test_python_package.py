@@ -375,6 +375,9 @@ def test_sigint_stops_run_with_keyboard_interrupt_and_keeps_the_rows():
     program = textwrap.dedent(
         f"""\
         import os, signal, threading, cosim
+        # A shell's background job (scripts/test.sh runs pytest so) starts with SIGINT ignored,
+        # and Python then leaves it ignored: give it Python's own handler, as in a terminal.
+        signal.signal(signal.SIGINT, signal.default_int_handler)
         sim = cosim.load({str(CRANE_PI)!r}, set={{"run.stop_time": 1e6}}).instantiate()
         sim.step()  # the FMUs are loaded: the interrupt lands inside run()
         threading.Timer(0.5, os.kill, (os.getpid(), signal.SIGINT)).start()
@@ -722,6 +725,9 @@ def test_sigint_stops_a_sweep_with_keyboard_interrupt():
     program = textwrap.dedent(
         f"""\
         import os, signal, threading, cosim
+        # A shell's background job (scripts/test.sh runs pytest so) starts with SIGINT ignored,
+        # and Python then leaves it ignored: give it Python's own handler, as in a terminal.
+        signal.signal(signal.SIGINT, signal.default_int_handler)
         system = cosim.load({str(CRANE_PI)!r})
         threading.Timer(1.0, os.kill, (os.getpid(), signal.SIGINT)).start()
         try:

@@ -150,6 +150,9 @@ fn run_one(
     match ended {
         Ok(Ended::Interrupted { .. }) => return None,
         Ok(Ended::Finished) => {}
+        // Finished, but earlier than planned (as `execute` reports it): the metrics cover what
+        // ran, and the reason says who ended it.
+        Ok(Ended::Terminated(end)) => result.reason = Some(end.to_string()),
         Err(e) => {
             result.outcome = RunOutcome::of(&e);
             result.reason = Some(e.to_string());
