@@ -4,14 +4,17 @@ third-party source is committed: the model description comes from the test, the 
 C file. The description's fmiVersion decides the binaries folder (linux64 or x86_64-linux)."""
 from __future__ import annotations
 
+import json
 import pathlib
 import shutil
 import subprocess
+import sys
 import tempfile
 import textwrap
 import zipfile
 
 import fmpy
+import numpy
 import pytest
 
 C_FMUS = pathlib.Path(__file__).resolve().parent / "c_fmus"
@@ -35,16 +38,18 @@ def build(source: str, model_description: str, out: pathlib.Path) -> pathlib.Pat
 
 
 def fmpy_simulate(fmu: pathlib.Path, **kwargs):
-    """FMPy's `simulate_fmu` of `fmu`, unpacked into a folder that outlives the test session.
+    """FMPy's `simulate_fmu(fmu, **kwargs)`, run in a fresh interpreter.
 
-    By itself FMPy unpacks into a temporary folder and deletes it afterwards. glibc's dlopen knows
-    a loaded library by its file's device and inode, and the Rust FMUs' libraries are never
-    unloaded (their thread-local destructors pin them): an FMU unpacked later onto a reused inode
-    would get such a library's code instead of its own, and crash the worker (seen: SIGBUS)."""
-    from fmpy import extract, simulate_fmu
-
-    unzipdir = pathlib.Path(tempfile.mkdtemp(prefix=f"{fmu.stem}-fmpy-", dir=fmu.parent))
-    return simulate_fmu(extract(str(fmu), unzipdir=str(unzipdir)), **kwargs)
+    In a pytest worker that had already run many FMUs, FMPy's run of a C test FMU died of SIGBUS
+    inside the FMU's fmi2DoStep (twice in the whole suite, never with the test alone); a fresh
+    process keeps the reference independent of what the worker loaded before, and a crash there
+    fails the test with FMPy's own output instead of taking the worker down."""
+    out = pathlib.Path(tempfile.mkdtemp(prefix=f"{fmu.stem}-fmpy-", dir=fmu.parent)) / "ref.npy"
+    program = ("import json, sys, numpy; from fmpy import simulate_fmu; "
+               "numpy.save(sys.argv[3], simulate_fmu(sys.argv[1], **json.loads(sys.argv[2])))")
+    subprocess.run([sys.executable, "-c", program, str(fmu), json.dumps(kwargs), str(out)],
+                   check=True, capture_output=True, text=True, timeout=120)
+    return numpy.load(out)
 
 
 def cosim_run(cosim_bin, folder: pathlib.Path, scenario: str) -> subprocess.CompletedProcess:
