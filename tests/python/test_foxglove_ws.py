@@ -1,7 +1,8 @@
 """`cosim run --foxglove`: a Python client speaking the Foxglove WebSocket protocol
 (foxglove.websocket.v1, over the `websockets` package) connects to a run, gets the advertised
 channels, subscribes, and receives protobuf messages (decoded by the `protobuf` package from the
-advertised schemas) whose values equal the run's recording; a
+advertised schemas) and ROS 2 CDR messages (decoded by `mcap-ros2-support` from the advertised
+`ros2msg` schema) whose values equal the run's recording; a
 client that subscribes late still gets the scene's geometry; a client that stalls does not hold
 the loop, and what it missed is counted at the end."""
 import asyncio
@@ -15,6 +16,8 @@ import subprocess
 import pytest
 import websockets
 from google.protobuf import descriptor_pb2, descriptor_pool, message_factory
+from mcap.records import Schema
+from mcap_ros2.decoder import DecoderFactory as Ros2DecoderFactory
 
 from conftest import FMU_DIR, ROOT, built, free_port
 
@@ -64,10 +67,18 @@ def message_class(channel):
     return message_factory.GetMessageClass(pool.FindMessageTypeByName(channel["schemaName"]))
 
 
+def ros2_decoder(channel):
+    """The decoder of a CDR channel's messages, from its advertised `ros2msg` schema (text)."""
+    schema = Schema(id=1, name=channel["schemaName"], encoding=channel["schemaEncoding"],
+                    data=channel["schema"].encode())
+    return Ros2DecoderFactory().decoder_for(channel["encoding"], schema)
+
+
 def decoders(channels):
-    """topic -> bytes -> message: protobuf by its schema, JSON as JSON."""
-    return {t: (message_class(c).FromString if c["encoding"] == "protobuf" else json.loads)
-            for t, c in channels.items()}
+    """topic -> bytes -> message: protobuf and CDR by their schemas, JSON as JSON."""
+    by_encoding = {"protobuf": lambda c: message_class(c).FromString, "cdr": ros2_decoder,
+                   "json": lambda c: json.loads}
+    return {t: by_encoding[c["encoding"]](c) for t, c in channels.items()}
 
 
 def decode(frame, decoder):
@@ -102,8 +113,12 @@ def test_a_client_receives_the_recording_and_a_late_one_the_geometry(cosim_bin, 
     async def client():
         ws = await connect(port)
         channels = await handshake(ws)
-        assert set(channels) == {"/signals", "/scene/transforms", "/scene/geometry", "/scene/qpos",
-                                 "/metrics"}
+        assert set(channels) == {"/signals", "/ros2/signals", "/scene/transforms", "/scene/geometry",
+                                 "/scene/qpos", "/metrics"}
+        ros2 = channels["/ros2/signals"]
+        assert (ros2["encoding"], ros2["schemaEncoding"], ros2["schemaName"]) == (
+            "cdr", "ros2msg", "sensor_msgs/msg/JointState")
+        assert ros2["metadata"]["unit.plant.x"] == "m"
         signals = channels["/signals"]
         assert signals["encoding"] == "protobuf" and signals["schemaEncoding"] == "protobuf"
         assert signals["schemaName"] == "cosim.Signals"
@@ -150,6 +165,10 @@ def test_a_client_receives_the_recording_and_a_late_one_the_geometry(cosim_bin, 
         assert ns_ == round(row[0] * 1e9) and body.time == row[0]
         for name, value in zip(names[1:], row[1:]):
             assert getattr(body, fields[name]) == value, (row[0], name)
+    assert len(got["/ros2/signals"]) == len(rows)
+    for (ns_, body), row in zip(got["/ros2/signals"], rows):
+        assert ns_ == round(row[0] * 1e9) and list(body.name) == names[1:]
+        assert list(body.position) == row[1:], row[0]
     assert len(got["/scene/transforms"]) == len(rows)
     assert [b["outcome"] for _, b in got["/metrics"]] == ["finished"]
     # The geometry: once for the first client, and on subscribing for the late one.
@@ -169,10 +188,10 @@ def rows_not_served(stderr):
     return int(m.group(1)) if m else 0
 
 
-#: Messages per row for a client subscribed to everything of crane_pi: /signals,
+#: Messages per row for a client subscribed to everything of crane_pi: /signals, /ros2/signals,
 #: /scene/transforms and /scene/qpos (the geometry goes once, on subscribing, the metrics once
 #: at the end).
-MESSAGES_PER_ROW = 3
+MESSAGES_PER_ROW = 4
 
 
 def test_a_stalled_client_does_not_hold_the_loop(cosim_bin, tmp_path):

@@ -1,5 +1,6 @@
-"""run.mcap, read with the `mcap` package (the reference Python reader) and its protobuf decoder
-(`mcap-protobuf-support`, which builds the message classes from the schemas the file carries):
+"""run.mcap, read with the `mcap` package (the reference Python reader), its protobuf decoder
+(`mcap-protobuf-support`, which builds the message classes from the schemas the file carries)
+and its ROS 2 decoder (`mcap-ros2-support`, which parses the `ros2msg` schema and reads CDR):
 every channel decodes, the signals carry their units and equal signals.csv row by row; the run's
 metadata and metrics are there; the 3D scene's body poses are MuJoCo's, recomputed by the Python
 `mujoco` package from the recorded joint positions; a 20 s NeuroArm run at 1 kHz stays under
@@ -16,6 +17,7 @@ from google.protobuf import descriptor_pb2
 from mcap.decoder import DecoderFactory as McapDecoderFactory
 from mcap.reader import make_reader
 from mcap_protobuf.decoder import DecoderFactory
+from mcap_ros2.decoder import DecoderFactory as Ros2DecoderFactory
 
 from conftest import FMU_DIR, RECORDED_RUNS, ROOT, built, same_value
 
@@ -42,7 +44,7 @@ class JsonDecoder(McapDecoderFactory):
 def read_mcap(path):
     """The summary, the metadata records and every message with its decoded body."""
     with open(path, "rb") as f:
-        reader = make_reader(f, decoder_factories=[DecoderFactory(), JsonDecoder()])
+        reader = make_reader(f, decoder_factories=[DecoderFactory(), Ros2DecoderFactory(), JsonDecoder()])
         summary = reader.get_summary()
         metadata = {m.name: m.metadata for m in reader.iter_metadata()}
         messages = [(channel, schema, msg, decoded)
@@ -68,12 +70,20 @@ def test_mcap_channels_decode_and_equal_the_csv(cosim_bin, tmp_path, scenario, s
     assert json.loads(metadata["run"]["signals"]) == run_json["signals"]
     assert json.loads(metadata["metrics"]["metrics"]) == run_json["metrics"]
 
-    # One protobuf channel of every signal, the scene's three, the metrics' JSON.
+    # One protobuf channel of every signal, the same as a ROS 2 JointState, the scene's three,
+    # the metrics' JSON.
     topics = sorted(c.topic for c in summary.channels.values())
     scene = ["/scene/transforms", "/scene/geometry", "/scene/qpos"]
-    assert topics == sorted(["/signals", "/metrics"] + scene)
-    signals = []
+    assert topics == sorted(["/signals", "/ros2/signals", "/metrics"] + scene)
+    signals, joint_states = [], []
     for channel, schema, msg, decoded in messages:
+        if channel.topic == "/ros2/signals":
+            assert (schema.name, schema.encoding, channel.message_encoding) == (
+                "sensor_msgs/msg/JointState", "ros2msg", "cdr")
+            stamp = decoded.header.stamp
+            assert msg.log_time == msg.publish_time == stamp.sec * 10**9 + stamp.nanosec
+            joint_states.append((channel, msg, decoded))
+            continue
         if channel.topic == "/metrics":
             assert schema.encoding == "jsonschema" and channel.message_encoding == "json"
             body = decoded
@@ -110,6 +120,15 @@ def test_mcap_channels_decode_and_equal_the_csv(cosim_bin, tmp_path, scenario, s
         by_name = {n: getattr(decoded, f) for n, f in fields.items()}
         for name, value in zip(names[1:], row[1:]):
             assert same_value(by_name[name], value), (row[0], name)
+    # The JointState: every signal but time by name, its unit in the channel metadata, every
+    # row as the CSV has it.
+    assert len(joint_states) == len(rows)
+    for row, (channel, msg, decoded) in zip(rows, joint_states):
+        assert list(decoded.name) == names[1:]
+        assert msg.log_time == round(row[0] * 1e9)
+        assert all(same_value(a, b) for a, b in zip(decoded.position, row[1:])), row[0]
+        assert len(decoded.position) == len(row) - 1 and not decoded.velocity and not decoded.effort
+    assert {n: joint_states[0][0].metadata[f"unit.{n}"] for n in names[1:]} == {n: units[n] for n in names[1:]}
     # Log times never go back.
     times = [m.log_time for _, _, m, _ in messages]
     assert times == sorted(times)

@@ -1,10 +1,12 @@
 """run.mcap opened by Rerun, read back through Rerun's own Python reader (`rerun.chunk`), not
 ours: `rerun mcap convert` (the rerun-sdk pinned in requirements.txt) makes an .rrd in which
 
+- `/ros2/signals/position` holds Rerun `Scalars` by Rerun's own ROS 2 decoder, no lens needed:
+  one scalar per signal at every point, the series named by the signals' names (`SeriesLines`),
+  on the simulation-time timeline, equal to signals.csv, for crane_pi and NeuroArm runs;
 - `/signals` holds one `cosim.Signals:message` per point, a struct of one float64 field per
-  signal, and Rerun's lenses (`DeriveLens` to `Scalars`, what a Rerun user applies to plot a
-  field) give a scalar series per signal, equal to signals.csv at every point, for crane_pi and
-  NeuroArm runs;
+  signal (Rerun keeps unknown protobuf messages so); a lens (`DeriveLens` to `Scalars`) gives
+  the same series from it;
 - `/scene/transforms` holds Rerun `Transform3D`s (child frame, parent frame, translation,
   quaternion) equal to the file's FrameTransforms (which tests/python/test_mcap.py checks
   against MuJoCo's kinematics), to float32 (Rerun's type for them)."""
@@ -73,25 +75,30 @@ def test_rerun_reads_every_signal_as_a_scalar_equal_to_the_csv(cosim_bin, tmp_pa
     out = tmp_path / "run"
     names, rows, rrd = run_and_convert(cosim_bin, scenario, out, *(["--stop-time", stop] if stop else []))
     chunks = RrdReader(rrd).stream().to_chunks()
+
+    # Rerun's ROS 2 decoder: Scalars, one per signal, named, at the point's time.
+    times, cells = column(chunks, "/ros2/signals/position", "Scalars:scalars")
+    _, series = column(chunks, "/ros2/signals/position", "SeriesLines:names")
+    assert times == [round(r[0] * 1e9) for r in rows]
+    assert all(s == names[1:] for s in series)
+    assert len(cells) == len(rows)
+    for cell, row in zip(cells, rows):
+        assert len(cell) == len(row) - 1 and all(same_value(a, b) for a, b in zip(cell, row[1:])), row[0]
+
+    # The protobuf message: one struct per point, every field a float64, and a lens makes each
+    # field Scalars equal to the CSV column.
     metadata = channel_metadata(chunks, "/signals")
     fields = {k[len("field."):]: v for k, v in metadata.items() if k.startswith("field.")}
     assert sorted(fields) == sorted(names[1:])
-
-    # Rerun's protobuf decoder: one struct per point, every field a float64.
     message = next(c.to_record_batch().schema.field("cosim.Signals:message") for c in chunks
                    if c.entity_path == "/signals" and c.num_rows > 1)
     struct = message.type.value_type
     assert [struct.field(i).name for i in range(struct.num_fields)] == ["time"] + [fields[n] for n in names[1:]]
     assert all(struct.field(i).type == pa.float64() for i in range(struct.num_fields))
-
-    # Each field as Rerun's Scalars, by Rerun's lenses, equal to the CSV column.
     lenses = [DeriveLens("cosim.Signals:message", output_entity=f"/signals/{f}")
               .to_component(rr.Scalars.descriptor_scalars(), Selector(f".{f}"), cast_to="auto")
-              for f in ["time", *fields.values()]]
+              for f in fields.values()]
     derived = RrdReader(rrd).stream().lenses(lenses).to_chunks()
-    times, time_cells = column(derived, "/signals/time", "Scalars:scalars")
-    assert [c[0] for c in time_cells] == [r[0] for r in rows]
-    assert times == [round(r[0] * 1e9) for r in rows]
     for j, name in enumerate(names[1:], start=1):
         _, cells = column(derived, f"/signals/{fields[name]}", "Scalars:scalars")
         assert len(cells) == len(rows)

@@ -6,6 +6,10 @@
 //!   [`crate::proto`]). Each field's comment in the schema gives its unit and description; the
 //!   channel metadata maps each signal to its unit (`unit.<signal>`) and its field
 //!   (`field.<signal>`). A non-finite value stays what it is (protobuf doubles carry NaN).
+//! - `/ros2/signals` (`sensor_msgs/msg/JointState`, ROS 2 CDR): the same values again, `name`
+//!   the signals' names and `position` their values, for the tools that plot ROS 2 messages by
+//!   themselves: Rerun makes it `Scalars` with one named series per signal, PlotJuggler one
+//!   series per name, and ROS 2's rosbag2 reads it (see [`crate::ros2`]);
 //! - with a native MuJoCo plant, its 3D scene, in the Foxglove SDK's protobuf schemas:
 //!   `/scene/transforms` (`foxglove.FrameTransforms`: every body's world pose, frame id = body
 //!   name, parent `world`) per point, `/scene/geometry` (`foxglove.SceneUpdate`: one entity per
@@ -17,9 +21,9 @@
 //! One message per point rather than one per component: on a chain of 100 FMUs of 3 signals
 //! that is one SDK call and one MCAP record header (31 bytes) per point instead of a hundred,
 //! each of which would have carried 36 bytes of values (time and 3 doubles, with their keys).
-//! Foxglove plots `/signals.plant_x`,
-//! PlotJuggler `/signals/plant_x`, and Rerun's protobuf reader makes each field a scalar column
-//! of the `/signals` entity.
+//! Foxglove plots `/signals.plant_x` and PlotJuggler `/signals/plant_x`; Rerun's protobuf
+//! reader keeps a `cosim.Signals` as one struct per point (fields it plots only through a lens),
+//! which is why `/ros2/signals` exists.
 //!
 //! A row handed to [`RunChannels::encode`] is the bus, then `qpos`, then the body poses
 //! ([`RunChannels::columns`] numbers).
@@ -33,7 +37,7 @@ use foxglove::messages::{
 };
 use mujoco_plant::{POSE_LEN, Scene, Shape};
 
-use crate::proto;
+use crate::{proto, ros2};
 use cosim_core::engine::Signal;
 use cosim_core::observer::Pose;
 
@@ -43,10 +47,10 @@ use cosim_core::observer::Pose;
 pub struct ChannelSpec {
     pub topic: String,
     pub schema_name: String,
-    /// `protobuf` (a serialized `FileDescriptorSet`) or `jsonschema`.
+    /// `protobuf` (a serialized `FileDescriptorSet`), `ros2msg` or `jsonschema`.
     pub schema_encoding: String,
     pub schema: Vec<u8>,
-    /// `protobuf` or `json`.
+    /// `protobuf`, `cdr` or `json`.
     pub message_encoding: String,
     pub metadata: BTreeMap<String, String>,
 }
@@ -78,6 +82,8 @@ impl ChannelSpec {
 enum Content {
     /// `cosim.Signals`: each field's key and bus column, `time` first.
     Signals(Vec<(Vec<u8>, usize)>),
+    /// The signals as a ROS 2 `JointState`, and their bus columns (all but `time`).
+    JointStates(ros2::JointStates, Vec<usize>),
     Transforms,
     Geometry,
     Qpos,
@@ -106,8 +112,9 @@ impl RunChannels {
     pub fn new(signals: &[Signal], scene: Option<&Scene>, qpos_len: usize) -> Self {
         let time = signals.iter().position(|s| s.name == "time").unwrap_or(0);
         let (signals_spec, keys) = signals_channel(signals, time);
-        let mut specs = vec![signals_spec];
-        let mut contents = vec![Content::Signals(keys)];
+        let (ros2_spec, ros2_content) = joint_states_channel(signals, time);
+        let mut specs = vec![signals_spec, ros2_spec];
+        let mut contents = vec![Content::Signals(keys), ros2_content];
         let (bodies, nq, geometry) = match scene {
             Some(scene) => {
                 for (topic, schema, content) in [
@@ -223,6 +230,9 @@ impl RunChannels {
                         proto::double(key, row[*i], buffer);
                     }
                 }
+                Content::JointStates(states, columns) => {
+                    states.encode(seconds_to_ns(t), columns.iter().map(|&i| row[i]), buffer);
+                }
                 Content::Transforms => self.transforms(row, t, buffer),
                 Content::Qpos => {
                     proto::double(proto::KEY_1, t, buffer);
@@ -308,6 +318,26 @@ fn signals_channel(signals: &[Signal], time: usize) -> (ChannelSpec, Vec<(Vec<u8
         metadata,
     };
     (spec, keys)
+}
+
+/// The `/ros2/signals` channel (see [`crate::ros2`]): the signals but `time`, which is the
+/// stamp; the units in the channel metadata, as on `/signals`.
+fn joint_states_channel(signals: &[Signal], time: usize) -> (ChannelSpec, Content) {
+    let columns: Vec<usize> = (0..signals.len()).filter(|&i| i != time).collect();
+    let states = ros2::JointStates::new(columns.iter().map(|&i| signals[i].name.as_str()));
+    let metadata = columns
+        .iter()
+        .map(|&i| (format!("unit.{}", signals[i].name), signals[i].unit.clone()))
+        .collect();
+    let spec = ChannelSpec {
+        topic: "/ros2/signals".into(),
+        schema_name: ros2::SCHEMA_NAME.into(),
+        schema_encoding: "ros2msg".into(),
+        schema: ros2::SCHEMA.as_bytes().to_vec(),
+        message_encoding: "cdr".into(),
+        metadata,
+    };
+    (spec, Content::JointStates(states, columns))
 }
 
 fn qpos_schema() -> foxglove::Schema {

@@ -4,7 +4,7 @@
 //!
 //! Every message is flat: `double` fields numbered from 1 in order, or one packed
 //! `repeated double`. Flat top-level doubles are what Foxglove and PlotJuggler plot by path and
-//! what Rerun's protobuf reader turns into one scalar column per field. Encoding a row is a
+//! what Rerun's protobuf reader keeps as one struct field each. Encoding a row is a
 //! copy of precomputed tags and the values' little-endian bytes: no generated code, no
 //! per-message allocation.
 
