@@ -156,7 +156,11 @@ mod tests {
         let names = ["plant.x", "pi_x.u", "a"];
         let states = JointStates::new(names.iter().copied());
         let mut out = Vec::new();
-        states.encode(3_250_000_001, [0.5, f64::NAN, -1e-300].into_iter(), &mut out);
+        states.encode(
+            3_250_000_001,
+            [0.5, f64::NAN, -1e-300].into_iter(),
+            &mut out,
+        );
         assert_eq!(out[..4], ENCAPSULATION);
         let mut r = Reader(&out, 4);
         assert_eq!((r.u32(), r.u32()), (3, 250_000_001));
