@@ -75,7 +75,9 @@ impl Error {
             EngineError::UnknownName { .. } => Self::new(Kind::UnknownVariable, message),
             EngineError::Parameter { .. } => Self::new(Kind::Scenario, message),
             EngineError::Invalid { .. } => Self::new(misuse, message),
-            EngineError::Recording { .. } => Self::new(Kind::Cosim, message),
+            EngineError::Recording { .. } | EngineError::Lost { .. } => {
+                Self::new(Kind::Cosim, message)
+            }
         }
     }
 

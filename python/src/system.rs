@@ -275,6 +275,10 @@ impl System {
                 path,
                 parameters,
                 step_multiple,
+                host: None,
+                call_timeout: None,
+                on_fault: None,
+                snapshot_every: None,
             });
             Ok(())
         })

@@ -14,7 +14,7 @@ import fmpy
 SOURCE = pathlib.Path(__file__).resolve().parent / "misbehaving"
 
 #: The values of the FMU's `fault` parameter.
-FAULTS = {"none": 0, "segfault": 1, "abort": 2, "hang": 3, "exit": 4}
+FAULTS = {"none": 0, "segfault": 1, "abort": 2, "hang": 3, "exit": 4, "segfault-once": 5}
 
 
 def build(out_dir: pathlib.Path) -> pathlib.Path:

@@ -33,7 +33,9 @@ H = 0.01
 ROWS_BEFORE_THE_FAULT = 100
 
 
-def scenario(tmp_path: Path, fmu: Path, fault: str, *, stop_time=2.0, delay=0.0) -> Path:
+def scenario(tmp_path: Path, fmu: Path, fault: str, *, stop_time=2.0, delay=0.0,
+             hosting: str = "") -> Path:
+    """The one-FMU system; `hosting` adds keys to its [[fmu]] table (host, call_timeout, …)."""
     path = tmp_path / "misbehave.toml"
     path.write_text(f"""
 name = "misbehave"
@@ -44,6 +46,7 @@ step = {H}
 name = "bad"
 path = "{fmu}"
 parameters = {{ fault = {FAULTS[fault]}, delay = {delay} }}
+{hosting}
 """)
     return path
 

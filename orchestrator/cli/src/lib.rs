@@ -59,6 +59,21 @@ pub enum Command {
     /// Write a scenario as a self-contained SSP 1.0 archive (.ssp) for libcosim, FMPy and others.
     #[command(name = "export-ssp", long_about = export_ssp::LONG_ABOUT)]
     ExportSsp(export_ssp::Args),
+    /// Serve one FMU to the `cosim run` that started this process (a component with
+    /// host = "process"); not for use by hand.
+    #[command(hide = true)]
+    Host,
+}
+
+/// The hosts of FMUs whose `host` is not `local`: child processes running this same
+/// executable as `cosim host`, so that a host always speaks the master's protocol version and
+/// nothing else must be installed beside `cosim`.
+pub fn process_hosts() -> anyhow::Result<std::sync::Arc<dyn cosim_core::engine::ComponentHosts>> {
+    let exe = std::env::current_exe()
+        .map_err(|e| anyhow::anyhow!("cannot find this executable to host FMUs with: {e}"))?;
+    Ok(std::sync::Arc::new(cosim_host::ProcessHosts::new(
+        cosim_host::HostCommand::new(exe, &["host"]),
+    )))
 }
 
 /// Dispatches a parsed command line. The exit code is 0 but for an interrupted `run` or
@@ -73,5 +88,6 @@ pub fn run(cli: Cli) -> anyhow::Result<std::process::ExitCode> {
         Command::Analyze(args) => done(analyze::run(args)),
         Command::Reproduce(args) => done(reproduce::run(args)),
         Command::ExportSsp(args) => done(export_ssp::run(args)),
+        Command::Host => done(cosim_host::serve_inherited().map_err(anyhow::Error::from)),
     }
 }

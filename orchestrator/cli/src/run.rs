@@ -259,6 +259,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
         stop_grace: Some(STOP_GRACE),
         call_timeout: call_timeout(args.call_timeout)?,
         size_check: !args.no_size_check,
+        hosts: Some(crate::process_hosts()?),
         ..RunOptions::new(out_dir.clone())
     };
     let what = if opened.is_some() { "SSP" } else { "scenario" };

@@ -141,8 +141,8 @@ pub struct ExecArgs {
 }
 
 impl ExecArgs {
-    fn options(&self, stop: &StopFlag) -> ShardOptions {
-        ShardOptions {
+    fn options(&self, stop: &StopFlag) -> anyhow::Result<ShardOptions> {
+        Ok(ShardOptions {
             jobs: self
                 .jobs
                 .unwrap_or_else(|| {
@@ -154,7 +154,8 @@ impl ExecArgs {
             keep_run_files: !self.summary_only,
             progress: !self.quiet,
             stop: stop.clone(),
-        }
+            hosts: Some(crate::process_hosts()?),
+        })
     }
 }
 
@@ -265,7 +266,7 @@ fn run_step(args: RunArgs) -> Result<ExitCode> {
         &scenario,
         shard,
         &args.out,
-        &args.exec.options(&stop),
+        &args.exec.options(&stop)?,
     )?;
     if !args.exec.quiet {
         println!(
@@ -305,7 +306,7 @@ fn local(args: LocalArgs) -> Result<ExitCode> {
         clear_previous(&sweep_dir)?;
     }
     let stop = stop_flag()?;
-    let opts = args.exec.options(&stop);
+    let opts = args.exec.options(&stop)?;
     let started = std::time::Instant::now();
     run_shard(&plan, &plan.scenario, Shard::ALL, &sweep_dir, &opts)?;
     let elapsed = started.elapsed().as_secs_f64();

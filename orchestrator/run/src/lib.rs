@@ -7,13 +7,15 @@
 //! completed, the metrics of what ran are computed, `plot.svg` is drawn and `run.json` is
 //! rewritten with the outcome. Memory does not grow with the run's length.
 
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 use cosim_core::engine::{
-    ComponentInfo, Ended, Engine, EngineError, FmuEnd, Profile, Recording, Signal,
+    ComponentHosts, ComponentInfo, Ended, Engine, EngineError, FmuEnd, Profile, Recording, Signal,
 };
 use cosim_core::interrupt::{StopFlag, signal_name};
 use cosim_core::observer::{Observer, Outcome, Pacer, RecordingError};
@@ -151,6 +153,9 @@ pub struct RunOptions {
     /// Refuse a run whose estimated output ([`size::SizeEstimate`]) exceeds the free space of
     /// the results folder's file system.
     pub size_check: bool,
+    /// Where FMUs whose `host` is not `local` run (`cosim run` gives child processes);
+    /// `None`: such an FMU is an error before the run.
+    pub hosts: Option<Arc<dyn ComponentHosts>>,
 }
 
 impl RunOptions {
@@ -171,6 +176,7 @@ impl RunOptions {
             stop_grace: None,
             call_timeout: None,
             size_check: true,
+            hosts: None,
         }
     }
 }
@@ -277,7 +283,12 @@ pub fn execute_job(job: &Job, opts: &RunOptions) -> Result<RunReport, RunError> 
         path: opts.out_dir.clone(),
         source,
     })?;
-    let mut engine = Engine::from_system_cached(&job.system, opts.debug_logging, &opts.fmus)?;
+    let mut engine = Engine::from_system_hosted(
+        &job.system,
+        opts.debug_logging,
+        &opts.fmus,
+        opts.hosts.as_deref(),
+    )?;
     if opts.notices {
         note_unconnected(job, &engine);
         note_text_ports(&engine);
@@ -571,7 +582,11 @@ fn finish_run(
     }
     let rows = rec.csv.rows();
     let metrics = rec.metrics.metrics().to_vec();
-    let state = Outcome::of(&outcome).state();
+    let state = outcome_state(&outcome);
+    let recoveries = engine.recoveries();
+    for (name, n) in &recoveries {
+        eprintln!("cosim: component '{name}' was restored after a fault {n} time(s)");
+    }
     let mcap = match rec.mcap {
         Some(mut m) => match m.close(&metrics, state) {
             Ok(()) => Some(m.path().to_path_buf()),
@@ -591,7 +606,7 @@ fn finish_run(
         &RunJson {
             meta,
             metrics: Some(&metrics),
-            outcome: RunState::ended(&outcome, state, rows, wall),
+            outcome: RunState::ended(&outcome, state, rows, wall).with_recoveries(recoveries),
             profile: profile.as_ref(),
         },
     )?;
@@ -616,6 +631,15 @@ fn finish_run(
         foxglove,
         plot_data: rec.plotter,
     })
+}
+
+/// `run.json`'s `state`: `fmu-crashed` or `fmu-hung` for a hosted FMU lost, else the
+/// outcome's own (`finished`, `failed`, …).
+fn outcome_state(outcome: &Result<Ended, EngineError>) -> &'static str {
+    match outcome.as_ref().err().and_then(EngineError::fault) {
+        Some(fault) => fault.state(),
+        None => Outcome::of(outcome).state(),
+    }
 }
 
 /// Flushes the telemetry, warns of the frames it could not publish, puts the run's last status
@@ -742,6 +766,9 @@ enum RunState {
         #[serde(skip_serializing_if = "Option::is_none")]
         terminated_by: Option<FmuEnd>,
         wall_time_s: f64,
+        /// Hosted components restored after a fault (`on_fault = "restore"`), with how often.
+        #[serde(skip_serializing_if = "BTreeMap::is_empty")]
+        recoveries: BTreeMap<String, u32>,
     },
 }
 
@@ -766,7 +793,15 @@ impl RunState {
                 _ => None,
             },
             wall_time_s: wall.as_secs_f64(),
+            recoveries: BTreeMap::new(),
         }
+    }
+
+    fn with_recoveries(mut self, counts: Vec<(String, u32)>) -> Self {
+        if let Self::Ended { recoveries, .. } = &mut self {
+            recoveries.extend(counts);
+        }
+        self
     }
 }
 
@@ -889,6 +924,7 @@ mod tests {
                     state,
                     terminated_by,
                     wall_time_s,
+                    ..
                 },
                 metrics,
                 profile,

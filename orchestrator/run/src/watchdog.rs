@@ -295,6 +295,7 @@ fn complete(
             state,
             terminated_by: None,
             wall_time_s: wall.as_secs_f64(),
+            recoveries: Default::default(),
         },
         profile: None,
     };

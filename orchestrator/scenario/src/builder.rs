@@ -92,6 +92,10 @@ impl SystemBuilder {
             path: path.into(),
             parameters: Default::default(),
             step_multiple,
+            host: None,
+            call_timeout: None,
+            on_fault: None,
+            snapshot_every: None,
         });
         self
     }

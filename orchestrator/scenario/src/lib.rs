@@ -76,7 +76,40 @@ fn yes() -> bool {
     true
 }
 
-pub use cosim_core::system::model::{Algorithm, ParameterValue};
+pub use cosim_core::system::model::{Algorithm, Hosting, OnFault, ParameterValue};
+
+/// The hosts a scenario may name: in this process, or in a child process of its own.
+pub const HOSTS: [&str; 2] = [Hosting::LOCAL, "process"];
+
+/// A component's hosting from its four keys, the defaults where they are absent.
+fn hosting(
+    host: &Option<String>,
+    call_timeout: Option<f64>,
+    on_fault: Option<OnFault>,
+    snapshot_every: Option<f64>,
+) -> Hosting {
+    let d = Hosting::default();
+    Hosting {
+        host: host.clone().unwrap_or(d.host),
+        call_timeout: call_timeout.unwrap_or(d.call_timeout),
+        on_fault: on_fault.unwrap_or(d.on_fault),
+        snapshot_every: snapshot_every.unwrap_or(d.snapshot_every),
+    }
+}
+
+/// `hosting()` of the tables that have the four hosting keys.
+macro_rules! hosting_of {
+    ($($table:ty),*) => {$(
+        impl $table {
+            /// Its `host`, `call_timeout`, `on_fault` and `snapshot_every`.
+            pub fn hosting(&self) -> Hosting {
+                hosting(&self.host, self.call_timeout, self.on_fault, self.snapshot_every)
+            }
+        }
+    )*};
+}
+
+hosting_of!(FmuSection, ControllerSection);
 pub use cosim_core::system::plant::{Load, PlantSection, PointMass};
 
 /// An FMU component of the general form (`[[fmu]]`).
@@ -93,6 +126,20 @@ pub struct FmuSection {
     /// Step every this many base steps (a multi-rate system; default 1).
     #[serde(default = "one")]
     pub step_multiple: u32,
+    /// Where it runs: `local` (in this process, the default) or `process` (a child process of
+    /// its own, so that a crash or a hang of it fails the run cleanly).
+    #[serde(default)]
+    pub host: Option<String>,
+    /// Seconds one call to a hosted FMU may take (default 60).
+    #[serde(default)]
+    pub call_timeout: Option<f64>,
+    /// What a crash or a hang of a hosted FMU does: `fail` (default) or `restore`.
+    #[serde(default)]
+    pub on_fault: Option<OnFault>,
+    /// Seconds of simulated time between the snapshots `on_fault = "restore"` returns to
+    /// (default 1).
+    #[serde(default)]
+    pub snapshot_every: Option<f64>,
 }
 
 fn one() -> u32 {
@@ -147,6 +194,16 @@ pub struct ControllerSection {
     /// Step every this many base steps (default 1).
     #[serde(default = "one")]
     pub step_multiple: u32,
+    /// As [`FmuSection::host`], [`FmuSection::call_timeout`], [`FmuSection::on_fault`] and
+    /// [`FmuSection::snapshot_every`].
+    #[serde(default)]
+    pub host: Option<String>,
+    #[serde(default)]
+    pub call_timeout: Option<f64>,
+    #[serde(default)]
+    pub on_fault: Option<OnFault>,
+    #[serde(default)]
+    pub snapshot_every: Option<f64>,
 }
 
 /// A time function: the shape of references and disturbances. The one definition lives in

@@ -68,6 +68,7 @@ pub fn from_scenario(scenario: &Scenario) -> System {
                 path: c.fmu.clone(),
                 parameters: c.parameters.iter().map(|(k, v)| (k.clone(), *v)).collect(),
                 step_multiple: c.step_multiple,
+                hosting: c.hosting(),
             },
         });
         for (var, from) in &c.inputs {
@@ -94,6 +95,7 @@ pub fn from_scenario(scenario: &Scenario) -> System {
                 path: f.path.clone(),
                 parameters: f.parameters.iter().map(|(k, v)| (k.clone(), *v)).collect(),
                 step_multiple: f.step_multiple,
+                hosting: f.hosting(),
             },
         });
     }
@@ -104,6 +106,7 @@ pub fn from_scenario(scenario: &Scenario) -> System {
                 path: path.clone().unwrap_or_default(),
                 parameters: c.parameters.iter().map(|(k, v)| (k.clone(), *v)).collect(),
                 step_multiple: c.step_multiple,
+                hosting: Default::default(),
             },
         };
         components.push(Component {

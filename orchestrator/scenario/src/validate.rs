@@ -10,8 +10,8 @@ use std::path::Path;
 use cosim_core::system::model::PortRef;
 
 use crate::{
-    ComponentSection, ConnectionSection, ControllerSection, DisturbanceSection, FmuSection,
-    ParameterValue, PlantSection, ReferenceSection, Scenario, ScenarioError,
+    ComponentSection, ConnectionSection, ControllerSection, DisturbanceSection, FmuSection, HOSTS,
+    Hosting, ParameterValue, PlantSection, ReferenceSection, Scenario, ScenarioError,
 };
 
 type Result<T = (), E = ScenarioError> = std::result::Result<T, E>;
@@ -139,6 +139,7 @@ impl Checker<'_> {
     fn controller(&mut self, i: usize, c: &ControllerSection) -> Result {
         let at = format!("controller[{i}]");
         self.name_and_step(&at, &c.name, c.step_multiple)?;
+        self.hosting(&at, &c.hosting())?;
         for (var, target) in &c.outputs {
             if PortRef::parse(target).is_none() {
                 return Err(self.invalid(
@@ -164,7 +165,33 @@ impl Checker<'_> {
     fn fmu(&mut self, i: usize, f: &FmuSection) -> Result {
         let at = format!("fmu[{i}]");
         self.name_and_step(&at, &f.name, f.step_multiple)?;
+        self.hosting(&at, &f.hosting())?;
         self.parameters(&at, &f.parameters)
+    }
+
+    /// `host` is one this build knows; the timeout and the snapshot interval are positive.
+    fn hosting(&self, at: &str, h: &Hosting) -> Result {
+        if !HOSTS.contains(&h.host.as_str()) {
+            return Err(self.invalid(
+                &format!("{at}.host"),
+                format!("{:?}", h.host),
+                "write host = \"local\" (in this process) or host = \"process\" (a child \
+                 process of its own); remote hosts (`cosim serve`) are not available yet",
+            ));
+        }
+        for (key, value) in [
+            ("call_timeout", h.call_timeout),
+            ("snapshot_every", h.snapshot_every),
+        ] {
+            if !(value.is_finite() && value > 0.0) {
+                return Err(self.invalid(
+                    &format!("{at}.{key}"),
+                    value.to_string(),
+                    "a positive number of seconds",
+                ));
+            }
+        }
+        Ok(())
     }
 
     /// `[[component]]` number `i`: exactly one of an FMU and a native plant; a native plant

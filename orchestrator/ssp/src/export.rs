@@ -694,6 +694,7 @@ impl Builder {
                     connectors,
                     parameters: p.parameters,
                     step_size_hint: p.step_size_hint,
+                    hosting: None,
                 }
             })
             .collect();

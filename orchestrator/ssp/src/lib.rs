@@ -49,6 +49,10 @@ pub struct Component {
     /// `osp:StepSizeHint value`, in seconds: the component steps at this interval (a whole
     /// multiple of the base step).
     pub step_size_hint: Option<f64>,
+    /// Where it runs and what a fault of it does: cosim's hosting annotation
+    /// ([`read::HOSTING_ANNOTATION_TYPE`]); `None`: in-process, as without it. Not written by
+    /// the export (other tools would skip it).
+    pub hosting: Option<cosim_scenario::Hosting>,
 }
 
 /// The direction of a connector.

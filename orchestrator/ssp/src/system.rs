@@ -134,6 +134,7 @@ pub fn to_system(
                 path: c.source.clone(),
                 parameters: c.parameters.clone(),
                 step_multiple,
+                hosting: c.hosting.clone().unwrap_or_default(),
             },
         });
     }
@@ -192,6 +193,7 @@ mod tests {
                 connectors: Vec::new(),
                 parameters: vec![("Kp".into(), ssp::ParameterValue::Real(2.0))],
                 step_size_hint: hint,
+                hosting: None,
             }],
             connections: vec![ssp::Connection {
                 start: ("c".into(), "y".into()),
@@ -221,6 +223,7 @@ mod tests {
             path,
             parameters,
             step_multiple,
+            ..
         } = &s.components[0].kind
         else {
             panic!("an FMU")

@@ -447,6 +447,7 @@ mod tests {
                     ("on".into(), ParameterValue::Bool(true)),
                 ],
                 step_size_hint: Some(0.02),
+                hosting: None,
             }],
             connections: vec![Connection {
                 start: ("a".into(), "y".into()),

@@ -69,6 +69,7 @@ fn expected(root: &Path) -> SystemFile {
                     param("input_delay.ux", Integer(2)),
                 ],
                 step_size_hint: None,
+                hosting: None,
             },
             Component {
                 name: "pi_x".into(),
@@ -87,6 +88,7 @@ fn expected(root: &Path) -> SystemFile {
                     param("limit", Bool(true)),
                 ],
                 step_size_hint: Some(0.02),
+                hosting: None,
             },
         ],
         connections: vec![

@@ -37,6 +37,10 @@ pub enum RunOutcome {
     Unstable,
     /// An FMU call failed.
     FmuFailed,
+    /// A hosted FMU crashed (its host process died).
+    FmuCrashed,
+    /// A hosted FMU's call did not return within its `call_timeout`.
+    FmuHung,
     /// Any other error (a scenario the run could not load, a full disk).
     Failed,
 }
@@ -47,6 +51,8 @@ impl RunOutcome {
             Self::Finished => "finished",
             Self::Unstable => "unstable",
             Self::FmuFailed => "fmu-failed",
+            Self::FmuCrashed => "fmu-crashed",
+            Self::FmuHung => "fmu-hung",
             Self::Failed => "failed",
         }
     }
@@ -59,6 +65,14 @@ impl RunOutcome {
                 ..
             } => Self::Unstable,
             EngineError::Fmi { .. } => Self::FmuFailed,
+            EngineError::Lost {
+                fault: cosim_core::engine::Fault::Crashed,
+                ..
+            } => Self::FmuCrashed,
+            EngineError::Lost {
+                fault: cosim_core::engine::Fault::Hung,
+                ..
+            } => Self::FmuHung,
             _ => Self::Failed,
         }
     }
@@ -165,6 +179,8 @@ pub struct ShardOptions {
     pub progress: bool,
     /// Stops the runs going at their next communication point and starts no more.
     pub stop: StopFlag,
+    /// Where FMUs whose `host` is not `local` run ([`RunOptions::hosts`]).
+    pub hosts: Option<std::sync::Arc<dyn cosim_core::engine::ComponentHosts>>,
 }
 
 /// What a shard did.
@@ -362,6 +378,7 @@ fn execute_one(
             let run_opts = RunOptions {
                 stop: opts.stop.clone(),
                 fmus: fmus.clone(),
+                hosts: opts.hosts.clone(),
                 ..RunOptions::new(folder)
             };
             match execute(&scenario, &run_opts) {

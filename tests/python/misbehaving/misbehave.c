@@ -1,13 +1,18 @@
 /* A valid FMI 2.0 Co-Simulation FMU that misbehaves in fmi2DoStep once the communication point
  * reaches `fault_time` (1 s by default), the way third-party FMUs do:
- *   fault = 0  none: y = the time at the end of each step
+ *   fault = 0  none: y = the time at the end of each step (a sum of the steps: its state)
  *   fault = 1  segfaults (a store through a null pointer the compiler cannot see)
  *   fault = 2  calls abort()
  *   fault = 3  blocks forever (pause() in a loop: signals do not end it)
  *   fault = 4  calls exit(3)
+ *   fault = 5  segfaults once: where the file $MISBEHAVE_ONCE exists it does nothing, else it
+ *              creates the file and segfaults (so a restarted process goes on)
+ * Its state (the Model struct) can be saved, restored and serialized, as a master that
+ * recovers from a crash needs.
  * Before the fault it waits `delay` seconds of wall time (0 by default), so that a test can let
  * the master's writers flush before the process dies.
  * Built by tests/python/misbehaving_fmus.py with the FMI 2.0 headers FMPy ships. */
+#include <fcntl.h>
 #include <signal.h>
 #include <stdlib.h>
 #include <string.h>
@@ -32,9 +37,28 @@ static void wait_seconds(double s) {
     }
 }
 
+static void segfault(void) {
+    volatile int *volatile p = NULL;
+    *p = 1;
+}
+
+/* Fault 5: whether this is the first time (the marker did not exist and was made now). */
+static int first_time(void) {
+    const char *marker = getenv("MISBEHAVE_ONCE");
+    if (marker == NULL) return 1;
+    int fd = open(marker, O_CREAT | O_EXCL | O_WRONLY, 0644);
+    if (fd < 0) return 0;
+    close(fd);
+    return 1;
+}
+
 static void misbehave(const Model *m) {
+    if (m->fault == 5 && !first_time()) return;
     wait_seconds(m->delay);
     switch (m->fault) {
+    case 5:
+        segfault();
+        break;
     case 1: {
         volatile int *volatile p = NULL;
         *p = 1;
@@ -135,11 +159,11 @@ fmi2Status fmi2DoStep(fmi2Component c, fmi2Real t, fmi2Real h, fmi2Boolean no_pr
     Model *m = c;
     /* Half a step of slack: the communication points are sums of steps. */
     if (t >= m->fault_time - h / 2) misbehave(m);
-    m->y = t + h;
+    m->y += h;
     return fmi2OK;
 }
 
-/* Nothing else is supported: no Boolean or String variables, no states, no derivatives. */
+/* Nothing else is supported: no Boolean or String variables, no derivatives. */
 fmi2Status fmi2GetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t n, fmi2Boolean v[]) {
     (void)c; (void)vr; (void)v; return n == 0 ? fmi2OK : fmi2Error;
 }
@@ -152,17 +176,41 @@ fmi2Status fmi2GetString(fmi2Component c, const fmi2ValueReference vr[], size_t 
 fmi2Status fmi2SetString(fmi2Component c, const fmi2ValueReference vr[], size_t n, const fmi2String v[]) {
     (void)c; (void)vr; (void)v; return n == 0 ? fmi2OK : fmi2Error;
 }
-fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *s) { (void)c; (void)s; return fmi2Error; }
-fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate s) { (void)c; (void)s; return fmi2Error; }
-fmi2Status fmi2FreeFMUstate(fmi2Component c, fmi2FMUstate *s) { (void)c; (void)s; return fmi2Error; }
+/* States: a copy of the Model struct; serialized, its bytes. */
+fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *s) {
+    if (*s == NULL) *s = malloc(sizeof(Model));
+    if (*s == NULL) return fmi2Error;
+    memcpy(*s, c, sizeof(Model));
+    return fmi2OK;
+}
+fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate s) {
+    memcpy(c, s, sizeof(Model));
+    return fmi2OK;
+}
+fmi2Status fmi2FreeFMUstate(fmi2Component c, fmi2FMUstate *s) {
+    (void)c;
+    free(*s);
+    *s = NULL;
+    return fmi2OK;
+}
 fmi2Status fmi2SerializedFMUstateSize(fmi2Component c, fmi2FMUstate s, size_t *n) {
-    (void)c; (void)s; (void)n; return fmi2Error;
+    (void)c; (void)s;
+    *n = sizeof(Model);
+    return fmi2OK;
 }
 fmi2Status fmi2SerializeFMUstate(fmi2Component c, fmi2FMUstate s, fmi2Byte b[], size_t n) {
-    (void)c; (void)s; (void)b; (void)n; return fmi2Error;
+    (void)c;
+    if (n != sizeof(Model)) return fmi2Error;
+    memcpy(b, s, n);
+    return fmi2OK;
 }
 fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte b[], size_t n, fmi2FMUstate *s) {
-    (void)c; (void)b; (void)n; (void)s; return fmi2Error;
+    (void)c;
+    if (n != sizeof(Model)) return fmi2Error;
+    *s = malloc(n);
+    if (*s == NULL) return fmi2Error;
+    memcpy(*s, b, n);
+    return fmi2OK;
 }
 fmi2Status fmi2GetDirectionalDerivative(fmi2Component c, const fmi2ValueReference u[], size_t nu,
                                         const fmi2ValueReference z[], size_t nz, const fmi2Real dv[],

@@ -53,6 +53,7 @@ pub fn rerun_shard(
         keep_run_files: false,
         progress: false,
         stop: StopFlag::new(),
+        hosts: None,
     };
     run_shard(&plan, &plan.scenario, shard, dir, &options)?;
     let table = Table::collect(&plan, dir)?;

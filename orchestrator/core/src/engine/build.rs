@@ -10,12 +10,15 @@ use mujoco_plant::Plant;
 
 use super::feed::Feed;
 use super::fmu::{
-    FmuComponent, fmu_interface, fmu_text_ports, set_parameter_by_name, text_connection,
+    FmuComponent, FmuSetup, fmu_interface, fmu_text_ports, set_parameter_by_name, text_connection,
 };
+use super::hosting::{ComponentHosts, HostedFmu};
 use super::plant::{PlantComponent, build_plant, plant_interface};
 use super::{ComponentInfo, Engine, EngineError, Phase, Result, Unit, fmi, init, plant_err};
 use crate::cache::FmuCache;
-use crate::system::model::{Algorithm, Component, ComponentKind, ParameterValue, PortRef, System};
+use crate::system::model::{
+    Algorithm, Component, ComponentKind, Hosting, ParameterValue, PortRef, System,
+};
 use crate::system::wiring::{self, InputWiring, Interface, Role, Wiring, source_interface};
 
 /// A component while it is being set up.
@@ -24,6 +27,13 @@ enum Loaded {
     Fmu {
         fmu: Arc<Fmu>,
         instance: Instance,
+        multiple: u32,
+    },
+    /// An FMU to hand to its host once its ports are bound.
+    Hosted {
+        fmu: Arc<Fmu>,
+        hosting: Hosting,
+        parameters: Vec<(String, ParameterValue)>,
         multiple: u32,
     },
     Plant(Box<Plant>),
@@ -44,19 +54,30 @@ impl Engine {
         debug_logging: bool,
         cache: &FmuCache,
     ) -> Result<Self> {
+        Self::from_system_hosted(system, debug_logging, cache, None)
+    }
+
+    /// As [`Engine::from_system_cached`], handing every FMU whose `host` is not `local` to
+    /// `hosts`; without it, such an FMU is an error that says so.
+    pub fn from_system_hosted(
+        system: &System,
+        debug_logging: bool,
+        cache: &FmuCache,
+        hosts: Option<&dyn ComponentHosts>,
+    ) -> Result<Self> {
         let h = system.experiment.step;
         let mut loaded = Vec::new();
         let mut interfaces = Vec::new();
         let mut components = Vec::new();
         for (i, c) in system.components.iter().enumerate() {
-            let (l, iface, info) = load(system, i, c, h, debug_logging, cache)?;
+            let (l, iface, info) = load(system, i, c, h, debug_logging, cache, hosts.is_some())?;
             loaded.push(l);
             interfaces.push(iface);
             components.push(info);
         }
         let text_ports = text_ports(system, &loaded)?;
         let wiring = wiring::resolve(system, &interfaces)?;
-        let units = bind(system, loaded, &interfaces, &wiring)?;
+        let units = bind(system, loaded, &interfaces, &wiring, (hosts, debug_logging))?;
         let mut engine = Self::initialized(system, wiring, units, components)?;
         engine.text_ports = text_ports;
         Ok(engine)
@@ -145,6 +166,7 @@ fn load(
     h: f64,
     debug_logging: bool,
     cache: &FmuCache,
+    hosted: bool,
 ) -> Result<(Loaded, Interface, ComponentInfo)> {
     let info = |kind, path, step_multiple, substeps| ComponentInfo {
         name: c.id.to_string(),
@@ -177,11 +199,12 @@ fn load(
             path,
             parameters,
             step_multiple,
+            hosting,
         } => {
             let fmu = cache
                 .get(path)
                 .map_err(fmi(|| format!("component[{i}] '{}'", c.id)))?;
-            let instance = instantiate(system, c, &fmu, parameters, debug_logging)?;
+            let multiple = (*step_multiple).max(1);
             let iface = fmu_interface(fmu.model_description());
             let about = info(
                 "fmu",
@@ -189,7 +212,36 @@ fn load(
                 Some(u64::from(*step_multiple)),
                 None,
             );
-            let multiple = (*step_multiple).max(1);
+            if !hosting.is_local() {
+                if !hosted {
+                    return Err(EngineError::Invalid {
+                        context: format!("component '{}' ('{}')", c.id, path.display()),
+                        message: format!(
+                            "host = \"{}\": this program runs FMUs in-process only; run it \
+                             with `cosim run`, or set host = \"local\"",
+                            hosting.host
+                        ),
+                    });
+                }
+                let hosted = Loaded::Hosted {
+                    fmu,
+                    hosting: hosting.clone(),
+                    parameters: parameters.clone(),
+                    multiple,
+                };
+                return Ok((hosted, iface, about));
+            }
+            let exp = system.experiment;
+            let setup = FmuSetup {
+                instance: c.id.as_str(),
+                start: exp.start,
+                stop: exp.stop,
+                debug_logging,
+                parameters,
+                inputs: &[],
+                outputs: &[],
+            };
+            let instance = instantiate(&fmu, &setup)?;
             (
                 Loaded::Fmu {
                     fmu,
@@ -208,7 +260,7 @@ fn load(
 fn text_ports(system: &System, loaded: &[Loaded]) -> Result<Vec<PortRef>> {
     let mut all = Vec::new();
     for (c, l) in system.components.iter().zip(loaded) {
-        if let Loaded::Fmu { fmu, .. } = l {
+        if let Loaded::Fmu { fmu, .. } | Loaded::Hosted { fmu, .. } = l {
             let text = fmu_text_ports(fmu.model_description());
             if let Some(message) = text_connection(system, c.id.as_str(), &text) {
                 return Err(EngineError::Invalid {
@@ -223,29 +275,22 @@ fn text_ports(system: &System, loaded: &[Loaded]) -> Result<Vec<PortRef>> {
 }
 
 /// Instantiates an FMU, sets up its experiment and, in initialization mode, its parameters.
-fn instantiate(
-    system: &System,
-    c: &Component,
-    fmu: &Fmu,
-    parameters: &[(String, ParameterValue)],
-    debug_logging: bool,
-) -> Result<Instance> {
-    let exp = system.experiment;
+pub(super) fn instantiate(fmu: &Fmu, setup: &FmuSetup<'_>) -> Result<Instance> {
     let md = fmu.model_description();
-    let ctx = || format!("component '{}'", c.id);
+    let ctx = || format!("component '{}'", setup.instance);
     let mut instance = fmu
-        .instantiate(c.id.as_str(), debug_logging)
+        .instantiate(setup.instance, setup.debug_logging)
         .map_err(fmi(ctx))?;
     instance
-        .setup_experiment(exp.start, Some(exp.stop))
+        .setup_experiment(setup.start, Some(setup.stop))
         .map_err(fmi(ctx))?;
     instance.enter_initialization_mode().map_err(fmi(ctx))?;
-    for (name, value) in parameters {
+    for (name, value) in setup.parameters {
         set_parameter_by_name(&mut instance, md, name, *value).map_err(|error| {
             EngineError::Parameter {
                 context: format!(
                     "component '{}' ('{}'): parameters.{name} = {value}",
-                    c.id,
+                    setup.instance,
                     fmu.path().display()
                 ),
                 error,
@@ -273,6 +318,7 @@ fn bind(
     loaded: Vec<Loaded>,
     interfaces: &[Interface],
     wiring: &Wiring,
+    (hosts, debug_logging): (Option<&dyn ComponentHosts>, bool),
 ) -> Result<Vec<Option<Unit>>> {
     let mut units = Vec::new();
     for (c, l) in loaded.into_iter().enumerate() {
@@ -292,6 +338,13 @@ fn bind(
                 .collect()
         };
         let name = system.components[c].id.to_string();
+        let ins = || cw.inputs.iter().map(|w| &iface.ports[w.port]);
+        let outs = || {
+            cw.outputs
+                .iter()
+                .zip(&cw.feedthrough)
+                .map(|(&(p, _), &ft)| (&iface.ports[p], ft))
+        };
         let unit = match l {
             Loaded::Source => None,
             Loaded::Plant(plant) => {
@@ -319,13 +372,8 @@ fn bind(
                 instance,
                 multiple,
             } => {
-                let ins: Vec<_> = cw.inputs.iter().map(|w| &iface.ports[w.port]).collect();
-                let outs: Vec<_> = cw
-                    .outputs
-                    .iter()
-                    .zip(&cw.feedthrough)
-                    .map(|(&(p, _), &ft)| (&iface.ports[p], ft))
-                    .collect();
+                let ins: Vec<_> = ins().collect();
+                let outs: Vec<_> = outs().collect();
                 let component = FmuComponent::new(fmu, instance, &ins, &outs);
                 Some(Unit::new(
                     name,
@@ -336,8 +384,56 @@ fn bind(
                     slots(false),
                 ))
             }
+            Loaded::Hosted {
+                fmu,
+                hosting,
+                parameters,
+                multiple,
+            } => {
+                let in_names: Vec<String> = ins().map(|p| p.name.clone()).collect();
+                let out_names: Vec<(String, bool)> =
+                    outs().map(|(p, ft)| (p.name.clone(), ft)).collect();
+                let exp = system.experiment;
+                let hosted = HostedFmu {
+                    fmu: &fmu,
+                    hosting: &hosting,
+                    setup: FmuSetup {
+                        instance: &name,
+                        start: exp.start,
+                        stop: exp.stop,
+                        debug_logging,
+                        parameters: &parameters,
+                        inputs: &in_names,
+                        outputs: &out_names,
+                    },
+                };
+                // `load` refused hosted FMUs without hosts.
+                let component = match hosts {
+                    Some(h) => h
+                        .host(&hosted)
+                        .map_err(super::at(|| format!("component '{name}'")))?,
+                    None => unreachable_hosts(&name)?,
+                };
+                Some(Unit::new(
+                    name,
+                    component,
+                    u64::from(multiple),
+                    inputs,
+                    slots(true),
+                    slots(false),
+                ))
+            }
         };
         units.push(unit);
     }
     Ok(units)
+}
+
+/// `load` refuses a hosted FMU when the engine has no hosts; should that ever change, this is
+/// the same error instead of a panic.
+fn unreachable_hosts(name: &str) -> Result<Box<dyn super::Component>> {
+    Err(EngineError::Invalid {
+        context: format!("component '{name}'"),
+        message: "its host is not `local`, and this program runs FMUs in-process only".into(),
+    })
 }

@@ -26,6 +26,29 @@ pub enum ComponentError {
     /// A name the component does not have; the message names it and what it has.
     #[error("{0}")]
     UnknownVariable(String),
+    /// The component is gone: whatever ran it (another process, another machine) crashed or
+    /// stopped answering. The message names the component, the call and the time.
+    #[error("{message}")]
+    Lost { fault: Fault, message: String },
+}
+
+/// How a hosted component was lost.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Fault {
+    /// It died (a signal, an exit) or its connection was lost.
+    Crashed,
+    /// A call did not return within its timeout.
+    Hung,
+}
+
+impl Fault {
+    /// `fmu-crashed` or `fmu-hung`: the `state` of `run.json` and a sweep's outcome.
+    pub fn state(self) -> &'static str {
+        match self {
+            Self::Crashed => "fmu-crashed",
+            Self::Hung => "fmu-hung",
+        }
+    }
 }
 
 /// The two groups of a component's outputs.
@@ -104,5 +127,10 @@ pub trait Component: Send {
     /// The native plant behind it, for observers that draw the scene.
     fn plant(&self) -> Option<&Plant> {
         None
+    }
+
+    /// How often whatever hosts it restored it after a fault (`on_fault = "restore"`).
+    fn recoveries(&self) -> u32 {
+        0
     }
 }

@@ -325,6 +325,55 @@ impl Component for FmuComponent {
     }
 }
 
+/// How to make an FMU instance the component the engine steps: its instance name, the
+/// experiment, the parameters set in initialization mode, and its bound ports by name (the
+/// connected inputs in binding order, every output with its direct feedthrough).
+#[derive(Debug, Clone, Copy)]
+pub struct FmuSetup<'a> {
+    pub instance: &'a str,
+    pub start: f64,
+    pub stop: f64,
+    pub debug_logging: bool,
+    pub parameters: &'a [(String, ParameterValue)],
+    pub inputs: &'a [String],
+    pub outputs: &'a [(String, bool)],
+}
+
+/// The FMU instance bound to its ports, as the engine makes it in-process: instantiated, its
+/// experiment set up, in initialization mode with its parameters set. A host process serves
+/// this same component, so a hosted FMU computes what a local one does, bit for bit.
+pub fn fmu_component(
+    fmu: Arc<Fmu>,
+    setup: &FmuSetup<'_>,
+) -> Result<Box<dyn Component>, super::EngineError> {
+    let instance = super::build::instantiate(&fmu, setup)?;
+    let iface = fmu_interface(fmu.model_description());
+    let port =
+        |name: &str| {
+            iface.ports.iter().find(|p| p.name == name).ok_or_else(|| {
+                super::EngineError::UnknownName {
+                    context: format!("component '{}'", setup.instance),
+                    message: format!(
+                        "FMU '{}' has no input or output '{name}'",
+                        fmu.path().display()
+                    ),
+                }
+            })
+        };
+    let inputs = setup
+        .inputs
+        .iter()
+        .map(|n| port(n))
+        .collect::<Result<Vec<_>, _>>()?;
+    let outputs = setup
+        .outputs
+        .iter()
+        .map(|(n, ft)| port(n).map(|p| (p, *ft)))
+        .collect::<Result<Vec<_>, _>>()?;
+    let component = FmuComponent::new(Arc::clone(&fmu), instance, &inputs, &outputs);
+    Ok(Box::new(component))
+}
+
 /// Why a value could not be given to an FMU variable. The message is the one a scenario's
 /// `parameters.<name> = <value>` error ends with.
 #[derive(Debug, thiserror::Error)]

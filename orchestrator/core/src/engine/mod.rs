@@ -57,6 +57,7 @@ mod clock;
 pub mod component;
 mod feed;
 mod fmu;
+mod hosting;
 mod init;
 mod plant;
 mod profile;
@@ -74,9 +75,10 @@ use crate::system::model::{Algorithm, PortRef};
 use crate::system::wiring::WiringError;
 use calls::{Call, CallTracker};
 use clock::Clock;
-pub use component::{Component, ComponentError, ComponentState, Group, StepStatus};
+pub use component::{Component, ComponentError, ComponentState, Fault, Group, StepStatus};
 use feed::Feed;
-pub use fmu::{ParameterError, fmu_interface};
+pub use fmu::{FmuSetup, ParameterError, fmu_component, fmu_interface};
+pub use hosting::{ComponentHosts, HostedFmu};
 pub use plant::plant_interface;
 use profile::Profiling;
 pub use profile::{Profile, StepTime};
@@ -103,6 +105,24 @@ pub enum EngineError {
     },
     #[error("recording{at}: {error}")]
     Recording { at: String, error: RecordingError },
+    /// A hosted component crashed or hung ([`ComponentError::Lost`]).
+    #[error("{context}: {message}")]
+    Lost {
+        context: String,
+        fault: Fault,
+        message: String,
+    },
+}
+
+impl EngineError {
+    /// The fault, when a hosted component was lost: `run.json` then says `fmu-crashed` or
+    /// `fmu-hung` instead of `failed`.
+    pub fn fault(&self) -> Option<Fault> {
+        match self {
+            Self::Lost { fault, .. } => Some(*fault),
+            _ => None,
+        }
+    }
 }
 
 type Result<T, E = EngineError> = std::result::Result<T, E>;
@@ -138,6 +158,11 @@ fn at(context: impl FnOnce() -> String) -> impl FnOnce(ComponentError) -> Engine
         },
         ComponentError::UnknownVariable(message) => EngineError::UnknownName {
             context: context(),
+            message,
+        },
+        ComponentError::Lost { fault, message } => EngineError::Lost {
+            context: context(),
+            fault,
             message,
         },
     }
@@ -394,6 +419,16 @@ impl Engine {
     /// The names of the stepping components, in stepping order.
     pub fn stepping_order(&self) -> &[String] {
         &self.unit_names
+    }
+
+    /// The components their hosts restored after a fault, with how often (`run.json`'s
+    /// `recoveries`); empty when none was.
+    pub fn recoveries(&self) -> Vec<(String, u32)> {
+        self.units
+            .iter()
+            .map(|u| (u.name.clone(), u.component.recoveries()))
+            .filter(|(_, n)| *n > 0)
+            .collect()
     }
 
     /// Which component call the loop is in, for a watchdog on another thread (a call that

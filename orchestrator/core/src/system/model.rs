@@ -167,12 +167,73 @@ pub enum ComponentKind {
         /// Steps every `step_multiple` base steps, by `step_multiple · h`; its outputs hold
         /// in between.
         step_multiple: u32,
+        /// Where it runs and what a fault of it does.
+        hosting: Hosting,
     },
     /// A MuJoCo model driven natively (inputs = actuators, outputs = sensors), with the
     /// perturbations of its section.
     NativePlant(Box<PlantSection>),
     /// Time functions sampled at each communication point (the scenario's references).
     Source(Vec<SourceSignal>),
+}
+
+/// Where an FMU runs and what happens when it misbehaves. The core runs `local` FMUs itself and
+/// hands any other host, with these settings as they are, to the component factory its caller
+/// gives the engine ([`crate::engine::ComponentHosts`]): it knows nothing of processes.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Hosting {
+    /// `local` (in this process, the default) or the name of a host the factory knows.
+    pub host: String,
+    /// Seconds one call to the hosted FMU may take before it counts as hung.
+    pub call_timeout: f64,
+    pub on_fault: OnFault,
+    /// Seconds of simulated time between the snapshots `on_fault = "restore"` restores.
+    pub snapshot_every: f64,
+}
+
+impl Hosting {
+    /// The host of FMUs run in this process.
+    pub const LOCAL: &'static str = "local";
+    /// The defaults: `call_timeout`, seconds.
+    pub const CALL_TIMEOUT: f64 = 60.0;
+    /// The defaults: `snapshot_every`, seconds of simulated time.
+    pub const SNAPSHOT_EVERY: f64 = 1.0;
+
+    pub fn is_local(&self) -> bool {
+        self.host == Self::LOCAL
+    }
+}
+
+impl Default for Hosting {
+    fn default() -> Self {
+        Self {
+            host: Self::LOCAL.to_string(),
+            call_timeout: Self::CALL_TIMEOUT,
+            on_fault: OnFault::Fail,
+            snapshot_every: Self::SNAPSHOT_EVERY,
+        }
+    }
+}
+
+/// What a crash or a hang of a hosted FMU does.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum OnFault {
+    /// The run fails, naming the component, the call and the time.
+    #[default]
+    Fail,
+    /// The host is restarted from the last snapshot and the call retried once.
+    Restore,
+}
+
+impl OnFault {
+    pub fn parse(text: &str) -> Option<Self> {
+        match text {
+            "fail" => Some(Self::Fail),
+            "restore" => Some(Self::Restore),
+            _ => None,
+        }
+    }
 }
 
 #[derive(Debug, Clone)]

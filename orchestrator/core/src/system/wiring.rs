@@ -696,6 +696,7 @@ mod tests {
                 path: PathBuf::from(format!("{name}.fmu")),
                 parameters: Vec::new(),
                 step_multiple: 1,
+                hosting: Default::default(),
             },
         }
     }

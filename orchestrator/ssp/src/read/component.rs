@@ -108,6 +108,10 @@ impl Reader<'_> {
             None => Vec::new(),
         };
 
+        let hosting = match notes {
+            Some(notes) => self.hosting(notes, &name)?,
+            None => None,
+        };
         let mut hint: Option<f64> = None;
         if let Some(notes) = notes {
             for body in self.osp_annotations(notes)? {
@@ -160,7 +164,66 @@ impl Reader<'_> {
             connectors,
             parameters,
             step_size_hint: hint,
+            hosting,
         })
+    }
+
+    /// The component's hosting annotation, if it has one.
+    fn hosting(
+        &self,
+        notes: Node,
+        name: &str,
+    ) -> Result<Option<cosim_scenario::Hosting>, SspError> {
+        let ctx = self.ctx();
+        let mut found = None;
+        for a in ctx.kids(notes)? {
+            if a.attribute("type").map(str::trim) != Some(HOSTING_ANNOTATION_TYPE) {
+                continue;
+            }
+            for h in ctx.kids(a)? {
+                if !is(h, HOSTING_NS, "Hosting") || found.is_some() {
+                    return Err(ctx.invalid(
+                        h,
+                        format!("the hosting annotation of component {name:?} holds {}", qname(h)),
+                        format!("hold one <cosim:Hosting host=\"process\"/> (xmlns:cosim=\"{HOSTING_NS}\")"),
+                    ));
+                }
+                found = Some(self.hosting_element(h)?);
+            }
+        }
+        Ok(found)
+    }
+
+    fn hosting_element(&self, h: Node) -> Result<cosim_scenario::Hosting, SspError> {
+        let ctx = self.ctx();
+        let mut hosting = cosim_scenario::Hosting {
+            host: ctx.required(h, "host")?.trim().to_string(),
+            ..Default::default()
+        };
+        if !cosim_scenario::HOSTS.contains(&hosting.host.as_str()) {
+            return Err(ctx.invalid(
+                h,
+                format!("host={:?} is not a host of this build", hosting.host),
+                "write host=\"local\" (in the cosim process) or host=\"process\" (a child \
+                 process of its own)",
+            ));
+        }
+        if h.attribute("call_timeout").is_some() {
+            hosting.call_timeout = ctx.positive(h, "call_timeout")?;
+        }
+        if h.attribute("snapshot_every").is_some() {
+            hosting.snapshot_every = ctx.positive(h, "snapshot_every")?;
+        }
+        if let Some(v) = h.attribute("on_fault") {
+            hosting.on_fault = cosim_scenario::OnFault::parse(v.trim()).ok_or_else(|| {
+                ctx.invalid(
+                    h,
+                    format!("on_fault={v:?} is not a way to handle a fault"),
+                    "write on_fault=\"fail\" or on_fault=\"restore\"",
+                )
+            })?;
+        }
+        Ok(hosting)
     }
 
     /// Resolves a component's `source`; with `check_sources`, the file must exist.
@@ -280,5 +343,67 @@ impl Reader<'_> {
             ));
         };
         Ok(Connector { name, kind, ty })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::fixtures::*;
+    use super::super::*;
+    use cosim_scenario::{Hosting, OnFault};
+
+    fn component(annotations: &str) -> Result<crate::SystemFile, SspError> {
+        parse_str(&ssd(&format!(
+            r#"<ssd:System name="s"><ssd:Elements><ssd:Component name="a" source="a.fmu">
+<ssd:Annotations>{annotations}</ssd:Annotations></ssd:Component></ssd:Elements></ssd:System>"#
+        )))
+    }
+
+    fn hosting(attributes: &str) -> String {
+        format!(
+            r#"<ssc:Annotation type="{HOSTING_ANNOTATION_TYPE}"><cosim:Hosting xmlns:cosim="{HOSTING_NS}" {attributes}/></ssc:Annotation>"#
+        )
+    }
+
+    #[test]
+    fn the_hosting_annotation_gives_the_component_its_host() {
+        let s = component(&hosting(
+            r#"host="process" call_timeout="2.5" on_fault="restore" snapshot_every="0.5""#,
+        ))
+        .unwrap_or_else(|e| panic!("{e}"));
+        assert_eq!(
+            s.components[0].hosting,
+            Some(Hosting {
+                host: "process".into(),
+                call_timeout: 2.5,
+                on_fault: OnFault::Restore,
+                snapshot_every: 0.5,
+            })
+        );
+        // Only `host` is required; the rest keeps the scenario's defaults.
+        let s = component(&hosting(r#"host="process""#)).unwrap_or_else(|e| panic!("{e}"));
+        let h = s.components[0].hosting.clone().unwrap_or_default();
+        assert_eq!((h.call_timeout, h.on_fault), (60.0, OnFault::Fail));
+        // Without the annotation: in-process.
+        let s = component("").unwrap_or_else(|e| panic!("{e}"));
+        assert_eq!(s.components[0].hosting, None);
+    }
+
+    #[test]
+    fn a_bad_hosting_annotation_is_an_error_naming_the_attribute() {
+        for (attributes, says) in [
+            (r#"host="lab-pc""#, "host=\"lab-pc\" is not a host"),
+            (r#"host="process" on_fault="retry""#, "on_fault=\"retry\""),
+            (
+                r#"host="process" call_timeout="0""#,
+                "call_timeout=\"0\" is not positive",
+            ),
+            (r#"call_timeout="1""#, "has no host attribute"),
+        ] {
+            let Err(e) = component(&hosting(attributes)) else {
+                panic!("{attributes} was accepted")
+            };
+            assert!(e.to_string().contains(says), "{attributes}: {e}");
+        }
     }
 }

@@ -12,7 +12,9 @@
 //! - `ssd:DefaultExperiment` `startTime`/`stopTime`;
 //! - the OSP annotations libcosim writes and reads (namespace [`OSP_NS`], annotation type
 //!   [`OSP_ANNOTATION_TYPE`]): `osp:Algorithm/osp:FixedStepAlgorithm baseStepSize` in the
-//!   default experiment, and `osp:StepSizeHint value` on a component.
+//!   default experiment, and `osp:StepSizeHint value` on a component;
+//! - cosim's own hosting annotation on a component ([`HOSTING_ANNOTATION_TYPE`]: where it runs,
+//!   its call timeout, what a fault of it does).
 //!
 //! Everything else SSP 1.0 defines is an error naming the element, its line and what to do
 //! instead: nested systems, signal dictionaries, system connectors, parameter mappings,
@@ -65,6 +67,12 @@ pub const SSB_NS: &str = "http://ssp-standard.org/SSP1/SystemStructureSignalDict
 pub const OSP_NS: &str = "http://opensimulationplatform.com/SSP/OSPAnnotations";
 /// The `type` of an `ssc:Annotation` holding OSP elements.
 pub const OSP_ANNOTATION_TYPE: &str = "com.opensimulationplatform";
+/// The `type` of an `ssc:Annotation` holding cosim's hosting of a component:
+/// `<cosim:Hosting host="process" call_timeout="10" on_fault="restore" snapshot_every="1"/>`,
+/// each attribute but `host` optional (the scenario keys and their defaults).
+pub const HOSTING_ANNOTATION_TYPE: &str = "org.cosim.hosting";
+/// `cosim:` — the namespace of [`HOSTING_ANNOTATION_TYPE`]'s element.
+pub const HOSTING_NS: &str = "https://cosim.dev/SSP/hosting";
 /// The MIME type of an FMU component (the default of `ssd:Component type`).
 pub const FMU_MIME: &str = "application/x-fmu-sharedlibrary";
 /// The MIME type of an SSV parameter set (the default of `ssd:ParameterBinding type`).
