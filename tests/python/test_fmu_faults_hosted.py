@@ -200,3 +200,19 @@ def test_an_ssp_component_is_hosted_by_its_annotation(misbehaving_fmu, cosim_bin
     assert run_json(out)["outcome"]["state"] == "fmu-crashed"
     assert run_json(out)["outcome"]["rows"] == ROWS_BEFORE_THE_FAULT
     assert processes_with(tag) == []
+
+
+def test_in_a_sweep_a_hosted_crash_is_that_runs_outcome(misbehaving_fmu, cosim_bin, tmp_path):
+    toml = scenario(tmp_path, misbehaving_fmu, "none", hosting=HOSTED)
+    env, tag = tagged_env()
+    p = subprocess.run([str(cosim_bin), "sweep", str(toml), "--set",
+                        f"fmu.bad.parameters.fault=0,{FAULTS['segfault']}", "--out",
+                        str(tmp_path / "sweep"), "-q", "-j", "1"],
+                       capture_output=True, text=True, timeout=120, env=env)
+    assert p.returncode == 0, p.stderr
+    results = {json.loads(r.read_text())["overrides"]["fmu.bad.parameters.fault"]:
+               json.loads(r.read_text()) for r in (tmp_path / "sweep").glob("*/result.json")}
+    assert results[0]["outcome"] == "finished"
+    assert results[1]["outcome"] == "fmu-crashed"
+    assert "misbehave.so died by SIGSEGV in fmi2DoStep at t = 1.00 s" in results[1]["reason"]
+    assert processes_with(tag) == []

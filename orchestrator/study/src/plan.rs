@@ -18,6 +18,7 @@ use toml::Value;
 use super::StudyError;
 use super::design::Design;
 use cosim_core::engine::Engine;
+use cosim_core::system::model::{ComponentKind, Hosting};
 use cosim_scenario::Scenario;
 use cosim_scenario::overrides::Override;
 
@@ -191,7 +192,15 @@ impl Plan {
             let scenario = Scenario::load_with(&plan.scenario, &run.overrides())
                 .map_err(|e| fail(e.to_string()))?;
             if k == nominals {
-                Engine::from_system(&scenario.system(), false)
+                // Built here, in this process, hosted FMUs too (only instantiated: the check
+                // steps nothing), so that it needs no host.
+                let mut system = scenario.system();
+                for c in &mut system.components {
+                    if let ComponentKind::Fmu { hosting, .. } = &mut c.kind {
+                        *hosting = Hosting::default();
+                    }
+                }
+                Engine::from_system(&system, false)
                     .map_err(|e| fail(format!("scenario '{}': {e}", plan.scenario.display())))?;
             }
         }
