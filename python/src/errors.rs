@@ -142,7 +142,10 @@ pub type Result<T> = std::result::Result<T, Error>;
 /// Runs `f`, turning its error into its Python exception and a panic into a `CosimError`
 /// (never a `PanicException`).
 pub fn guard<T>(py: Python<'_>, f: impl FnOnce() -> Result<T>) -> PyResult<T> {
-    match catch_unwind(AssertUnwindSafe(f)) {
+    let outcome = catch_unwind(AssertUnwindSafe(f));
+    // What the FMUs logged in the call, to `logging` before its result or its exception.
+    crate::fmu_log::emit(py);
+    match outcome {
         Ok(Ok(v)) => Ok(v),
         Ok(Err(e)) => Err(e.into_err(py)),
         Err(panic) => {

@@ -3,12 +3,16 @@
 //! instead of waiting; stepping runs with the GIL released, in slices of ~50 ms of wall time
 //! between which Python's signal handlers run (Ctrl-C stops a run at a communication point).
 
+use std::mem::ManuallyDrop;
 use std::sync::{Arc, Mutex, MutexGuard, PoisonError, TryLockError};
 use std::time::{Duration, Instant};
 
 use cosim_core::engine::snapshot::Snapshot as CoreSnapshot;
+use cosim_core::observer::{Observer, Outcome};
 use cosim_core::system::model::System as CoreSystem;
 use cosim_core::{Engine, EngineError, FmuCache, Session};
+use cosim_outputs::metrics::{MetricSpec, MetricsRecorder};
+use cosim_scenario::TelemetrySection;
 use numpy::PyArray1;
 use pyo3::prelude::*;
 use pyo3::types::PyBytes;
@@ -20,28 +24,57 @@ const SLICE: Duration = Duration::from_millis(50);
 /// Steps per call into the session within a slice (each call gathers the observers once).
 const CHUNK: u64 = 64;
 
-/// A session the binding owns. It is `Send`: its engine is (every component is `Send`), and
-/// the binding never adds an observer, so its list of borrowed observers stays empty.
-struct Owned(Session<'static>);
+/// A session the binding owns, with the observers it hands the rows to (telemetry). It is
+/// `Send`: its engine is (every component is `Send`), and so is every observer it owns.
+struct Owned {
+    /// Borrows the observers below for `'static`: it is dropped first (`Drop`), while they
+    /// are still alive.
+    session: ManuallyDrop<Session<'static>>,
+    /// Each made by `Box::into_raw`, freed in `Drop` after the session; nothing but the
+    /// session touches them meanwhile.
+    observers: Vec<*mut (dyn Observer + Send)>,
+}
 
-// SAFETY: `Session<'static>` is not `Send` only because of its `Vec<&mut dyn Observer>`, which
-// is empty here (`Owned` is made by `Owned::new` and nothing else calls `observe`); the engine
-// and the recorded columns are `Send` (checked below).
+// SAFETY: the session is `Send` but for its list of observer references, which point at the
+// `Send` observers this `Owned` owns alone (the raw pointers); the engine and the recorded
+// columns are `Send` (checked below).
 unsafe impl Send for Owned {}
 
 const _: () = {
     const fn send<T: Send>() {}
     send::<Engine>();
     send::<cosim_core::observer::Columns>();
+    send::<cosim_live::telemetry::Telemetry>();
 };
 
+impl Drop for Owned {
+    fn drop(&mut self) {
+        // SAFETY: dropped once, here, and not used after.
+        unsafe { ManuallyDrop::drop(&mut self.session) };
+        for o in self.observers.drain(..) {
+            // SAFETY: made by `Box::into_raw` in `Owned::new`; the session that borrowed it is
+            // gone.
+            drop(unsafe { Box::from_raw(o) });
+        }
+    }
+}
+
 impl Owned {
-    fn new(engine: Engine, record: bool) -> Self {
+    fn new(engine: Engine, record: bool, observers: Vec<Box<dyn Observer + Send>>) -> Self {
         let mut session = Session::new(engine);
         if record {
             session.record();
         }
-        Self(session)
+        let observers: Vec<_> = observers.into_iter().map(Box::into_raw).collect();
+        for &o in &observers {
+            // SAFETY: the allocation lives until `Drop`, after the session is dropped, and
+            // only the session uses it.
+            session.observe(unsafe { &mut *o });
+        }
+        Self {
+            session: ManuallyDrop::new(session),
+            observers,
+        }
     }
 
     /// Runs `f` on the session with the GIL released.
@@ -54,8 +87,42 @@ impl Owned {
         py.detach(move || {
             // The whole `Owned` crosses (it is `Send`), not the session inside it.
             let owned = owned;
-            f(&mut owned.0)
+            f(&mut owned.session)
         })
+    }
+}
+
+/// What `instantiate` asked for beyond the rows: profiling, telemetry, and the metrics of
+/// the scenario's `[[metrics]]` (those `cosim run` writes in run.json).
+#[derive(Debug, Clone, Default)]
+pub struct Extras {
+    pub profile: bool,
+    /// The `[telemetry]` section and the run's name (its key `<prefix>/<name>/…`).
+    pub telemetry: Option<(TelemetrySection, String)>,
+    pub metrics: Vec<MetricSpec>,
+}
+
+impl Extras {
+    /// The engine made ready as asked, and the observers to hand its rows to.
+    fn apply(&self, engine: &mut Engine) -> Result<Vec<Box<dyn Observer + Send>>, Error> {
+        engine.set_profiling(self.profile);
+        let mut observers: Vec<Box<dyn Observer + Send>> = Vec::new();
+        if let Some((section, name)) = &self.telemetry {
+            let names: Vec<String> = engine.signals().iter().map(|s| s.name.clone()).collect();
+            let meta = serde_json::json!({
+                "name": name,
+                "signals": engine.signals().iter().map(|s| serde_json::json!({
+                    "name": s.name, "unit": s.unit,
+                })).collect::<Vec<_>>(),
+                "step": engine.step_size(),
+                "host": "python",
+            });
+            let t =
+                cosim_live::telemetry::Telemetry::start(section, name, &names, meta.to_string())
+                    .map_err(|e| Error::new(Kind::Cosim, format!("telemetry: {e}")))?;
+            observers.push(Box::new(t));
+        }
+        Ok(observers)
     }
 }
 
@@ -99,6 +166,7 @@ struct Inner {
     _opened: Option<Arc<cosim_ssp::read::Opened>>,
     debug_logging: bool,
     record: Record,
+    extras: Extras,
     closed: bool,
 }
 
@@ -117,21 +185,22 @@ impl Inner {
     /// released; Python's signal handlers run between slices, and an exception they raise
     /// (KeyboardInterrupt) ends the call at the point reached.
     fn advance(&mut self, py: Python<'_>, target: u64) -> Result<(), Either> {
-        let target = target.min(self.session.0.engine().steps());
+        let target = target.min(self.session.session.engine().steps());
         loop {
-            let left = target.saturating_sub(self.session.0.point());
+            let left = target.saturating_sub(self.session.session.point());
             if left == 0 {
                 return Ok(());
             }
             self.session
                 .detached(py, |s| step_for_a_slice(s, left))
                 .map_err(|e| Error::engine(&e, Kind::State))?;
+            crate::fmu_log::emit(py);
             py.check_signals()?;
         }
     }
 
     fn result(&mut self, py: Python<'_>) -> PyResult<Py<PyAny>> {
-        let session = &mut self.session.0;
+        let session = &mut *self.session.session;
         let signals = session.engine().signals().to_vec();
         let names: Vec<&str> = signals.iter().map(|s| s.name.as_str()).collect();
         let units: Vec<&str> = signals.iter().map(|s| s.unit.as_str()).collect();
@@ -148,6 +217,10 @@ impl Inner {
                 columns.push(PyArray1::from_vec(py, v));
             }
         }
+        let metrics = match self.metrics(last.as_deref()) {
+            Some(json) => Some(py.import("json")?.call_method1("loads", (json,))?),
+            None => None,
+        };
         let class = py.import("cosim._result")?.getattr("Result")?;
         Ok(class
             .call1((
@@ -156,8 +229,35 @@ impl Inner {
                 columns,
                 self.record.patterns.clone(),
                 self.record.every,
+                metrics,
             ))?
             .unbind())
+    }
+
+    /// The metrics of the scenario's `[[metrics]]` over the rows recorded so far (and `last`,
+    /// the row at the stop time), as JSON: the rows handed to `cosim run`'s own recorder, so
+    /// they are the metrics `cosim run` writes in run.json for the same rows. `None` without
+    /// `[[metrics]]`, rows, or a spill file.
+    fn metrics(&self, last: Option<&[f64]>) -> Option<String> {
+        let session = &self.session.session;
+        let rows = session.rows()?;
+        if self.extras.metrics.is_empty() {
+            return None;
+        }
+        let mut recorder = MetricsRecorder::new(self.extras.metrics.clone(), std::env::temp_dir());
+        recorder.start(session.engine().signals()).ok()?;
+        let mut row = vec![0.0; rows.columns.len()];
+        for k in 0..rows.rows() {
+            for (v, c) in row.iter_mut().zip(&rows.columns) {
+                *v = c[k];
+            }
+            recorder.step(k as u64, &row).ok()?;
+        }
+        if let Some(last) = last {
+            recorder.step(rows.rows() as u64, last).ok()?;
+        }
+        recorder.finish(&Outcome::Finished).ok()?;
+        serde_json::to_string(recorder.metrics()).ok()
     }
 }
 
@@ -199,19 +299,22 @@ impl Simulation {
         opened: Option<Arc<cosim_ssp::read::Opened>>,
         record: Record,
         debug_logging: bool,
+        extras: Extras,
     ) -> PyResult<Self> {
         guard(py, || {
-            let engine = py
+            let mut engine = py
                 .detach(|| Engine::from_system_cached(&core, debug_logging, &cache))
                 .map_err(|e| Error::engine(&e, Kind::Scenario))?;
+            let observers = extras.apply(&mut engine)?;
             Ok(Self {
                 inner: Mutex::new(Inner {
-                    session: Owned::new(engine, record.patterns.is_some()),
+                    session: Owned::new(engine, record.patterns.is_some(), observers),
                     system: core,
                     cache,
                     _opened: opened,
                     debug_logging,
                     record,
+                    extras,
                     closed: false,
                 }),
             })
@@ -238,13 +341,13 @@ impl Simulation {
     /// The time of the current communication point [s].
     #[getter]
     fn time(&self, py: Python<'_>) -> PyResult<f64> {
-        guard(py, || Ok(self.lock()?.session.0.time()))
+        guard(py, || Ok(self.lock()?.session.session.time()))
     }
 
     /// The current communication point (0 at the start).
     #[getter]
     fn step_index(&self, py: Python<'_>) -> PyResult<u64> {
-        guard(py, || Ok(self.lock()?.session.0.point()))
+        guard(py, || Ok(self.lock()?.session.session.point()))
     }
 
     /// The end time [s].
@@ -258,7 +361,7 @@ impl Simulation {
     fn signals(&self, py: Python<'_>) -> PyResult<Vec<String>> {
         guard(py, || {
             let g = self.lock()?;
-            let signals = g.session.0.engine().signals();
+            let signals = g.session.session.engine().signals();
             Ok(signals.iter().map(|s| s.name.clone()).collect())
         })
     }
@@ -267,7 +370,13 @@ impl Simulation {
     #[getter]
     fn stepping_order(&self, py: Python<'_>) -> PyResult<Vec<String>> {
         guard(py, || {
-            Ok(self.lock()?.session.0.engine().stepping_order().to_vec())
+            Ok(self
+                .lock()?
+                .session
+                .session
+                .engine()
+                .stepping_order()
+                .to_vec())
         })
     }
 
@@ -277,9 +386,9 @@ impl Simulation {
         guard_py(py, || {
             let mut g = self.lock()?;
             let inner = g.open()?;
-            let target = inner.session.0.point().saturating_add(n);
+            let target = inner.session.session.point().saturating_add(n);
             inner.advance(py, target)?;
-            Ok(inner.session.0.time())
+            Ok(inner.session.session.time())
         })
     }
 
@@ -290,7 +399,7 @@ impl Simulation {
         guard_py(py, || {
             let mut g = self.lock()?;
             let inner = g.open()?;
-            let session = &mut inner.session.0;
+            let session = &mut *inner.session.session;
             let target = match until {
                 Some(t) => {
                     let target = session.point_of(t);
@@ -314,7 +423,7 @@ impl Simulation {
         guard(py, || {
             let mut g = self.lock()?;
             g.session
-                .0
+                .session
                 .get(name)
                 .map_err(|e| Error::engine(&e, Kind::State))
         })
@@ -326,7 +435,7 @@ impl Simulation {
             let mut g = self.lock()?;
             g.open()?
                 .session
-                .0
+                .session
                 .set(name, value)
                 .map_err(|e| Error::engine(&e, Kind::Wiring))
         })
@@ -339,7 +448,7 @@ impl Simulation {
             let mut g = self.lock()?;
             g.open()?
                 .session
-                .0
+                .session
                 .override_input(name, value)
                 .map_err(|e| Error::engine(&e, Kind::Wiring))
         })
@@ -351,7 +460,7 @@ impl Simulation {
             let mut g = self.lock()?;
             g.open()?
                 .session
-                .0
+                .session
                 .release(name)
                 .map_err(|e| Error::engine(&e, Kind::Wiring))
         })
@@ -362,7 +471,7 @@ impl Simulation {
         guard(py, || {
             let mut g = self.lock()?;
             let inner = g.open()?;
-            let time = inner.session.0.time();
+            let time = inner.session.session.time();
             let snapshot = inner
                 .session
                 .detached(py, |s| s.snapshot())
@@ -392,12 +501,30 @@ impl Simulation {
             let mut g = self.lock()?;
             let inner = g.open()?;
             let (system, cache, debug) = (&inner.system, &inner.cache, inner.debug_logging);
-            let engine = py
+            let mut engine = py
                 .detach(|| Engine::from_system_cached(system, debug, cache))
                 .map_err(|e| Error::engine(&e, Kind::Scenario))?;
-            inner.session = Owned::new(engine, inner.record.patterns.is_some());
+            let observers = inner.extras.apply(&mut engine)?;
+            inner.session = Owned::new(engine, inner.record.patterns.is_some(), observers);
             Ok(())
         })
+    }
+
+    /// Where the stepping time went (each FMU's `fmi2DoStep` calls, the recording), as
+    /// run.json's `profile`; `None` unless instantiated with `profile=True`.
+    fn profile(&self, py: Python<'_>) -> PyResult<Option<Py<PyAny>>> {
+        let json = guard(py, || {
+            let g = self.lock()?;
+            g.session
+                .session
+                .engine()
+                .profile()
+                .map(|p| serde_json::to_string(&p))
+                .transpose()
+                .map_err(|e| Error::new(Kind::Cosim, e.to_string()))
+        })?;
+        json.map(|j| Ok(py.import("json")?.call_method1("loads", (j,))?.unbind()))
+            .transpose()
     }
 
     /// The rows recorded so far (with the row at the stop time once the run stands there).
@@ -413,7 +540,7 @@ impl Simulation {
                 return Ok(());
             }
             g.closed = true;
-            if g.session.0.ended() {
+            if g.session.session.ended() {
                 return Ok(());
             }
             g.session

@@ -7,7 +7,7 @@
 use cosim_core::interrupt::StopFlag;
 use cosim_study::design::Design;
 use cosim_study::execute::FIELDS;
-use cosim_study::memory::{MemoryOptions, MemoryRun, Reuse, sweep_in_memory};
+use cosim_study::memory::{MemoryOptions, MemorySweep, Reuse, sweep_in_memory};
 use cosim_study::plan::Plan;
 use numpy::PyArray1;
 use pyo3::prelude::*;
@@ -42,13 +42,14 @@ fn sample_texts(sample: Option<&Bound<'_, PyDict>>) -> PyResult<Vec<String>> {
 fn reuse_of(reuse: &str) -> Result<Reuse, Error> {
     match reuse {
         "library" => Ok(Reuse::Library),
+        "instance" => Ok(Reuse::Instance),
         "none" => Ok(Reuse::None),
         other => Err(Error::new(
             Kind::Scenario,
             format!(
                 "reuse = '{other}': fix: use 'library' (each FMU loaded once, instantiated \
-                 fresh per run) or 'none' (loaded anew per run); 'instance' (fmi2Reset) is not \
-                 offered, as not every FMU survives a reset"
+                 fresh per run), 'instance' (the instances kept and reset through fmi2Reset) \
+                 or 'none' (loaded anew per run)"
             ),
         )),
     }
@@ -94,10 +95,10 @@ pub fn sweep(
         if let Some(e) = interrupted {
             return Err(Either::Python(e));
         }
-        let runs = runs
+        let swept = runs
             .unwrap_or(Err(cosim_study::StudyError::Worker))
             .map_err(|e| Error::new(Kind::Cosim, e.to_string()))?;
-        Ok(to_python(py, &plan, &runs)?)
+        Ok(to_python(py, &plan, &swept)?)
     })
 }
 
@@ -113,11 +114,12 @@ fn value_to_python<'py>(py: Python<'py>, v: &toml::Value) -> PyResult<Bound<'py,
     })
 }
 
-/// The plan's varied keys, and each run as a dict: `id`, `overrides`, `outcome`, `reason`, `metrics` (by `sweep.csv`'s
-/// column names), `rows`, `wall_s`, and `columns` (names, units, arrays) when recorded.
-fn to_python(py: Python<'_>, plan: &Plan, runs: &[MemoryRun]) -> PyResult<Py<PyAny>> {
+/// The plan's varied keys, each run as a dict (`id`, `overrides`, `outcome`, `reason`, `metrics`
+/// by `sweep.csv`'s column names, `rows`, `wall_s`, and `columns` (names, units, arrays) when
+/// recorded), and the sweep's notes (the FMUs instantiated fresh instead of reset).
+fn to_python(py: Python<'_>, plan: &Plan, swept: &MemorySweep) -> PyResult<Py<PyAny>> {
     let list = PyList::empty(py);
-    for r in runs {
+    for r in &swept.runs {
         let d = PyDict::new(py);
         d.set_item("id", &r.run.id)?;
         let overrides = PyDict::new(py);
@@ -153,7 +155,7 @@ fn to_python(py: Python<'_>, plan: &Plan, runs: &[MemoryRun]) -> PyResult<Py<PyA
         }
         list.append(d)?;
     }
-    Ok((plan.keys.clone(), list)
+    Ok((plan.keys.clone(), list, swept.notes.clone())
         .into_pyobject(py)?
         .into_any()
         .unbind())

@@ -13,7 +13,7 @@ use cosim_core::system::model::{Algorithm, ParameterValue, System as CoreSystem}
 use cosim_scenario::overrides::{Override, parse_override};
 use cosim_scenario::{
     ConnectionSection, DisturbanceSection, FmuSection, PlantSection, ReferenceSection, Scenario,
-    Waveform,
+    TelemetrySection, Waveform,
 };
 use cosim_ssp::load::{LoadError, Loaded, Options};
 use pyo3::prelude::*;
@@ -21,7 +21,8 @@ use pyo3::types::{PyBool, PyDict, PyFloat, PyInt};
 use serde::de::DeserializeOwned;
 
 use crate::errors::{Error, Kind, guard};
-use crate::simulation::{Record, RecordArg, Simulation};
+use crate::simulation::{Extras, Record, RecordArg, Simulation};
+use crate::variables::Variable;
 
 /// The source component a scenario's `[[reference]]` signals belong to.
 const REFERENCES: &str = "ref";
@@ -126,6 +127,24 @@ fn from_python<T: DeserializeOwned>(what: &str, value: &Bound<'_, PyAny>) -> PyR
     })
 }
 
+/// `telemetry=`: `None`/`False` (off), `True` (the `[telemetry]` defaults), or a dict of the
+/// `[telemetry]` keys; on either way.
+fn telemetry_section(value: Option<&Bound<'_, PyAny>>) -> PyResult<Option<TelemetrySection>> {
+    let Some(value) = value.filter(|v| !v.is_none()) else {
+        return Ok(None);
+    };
+    let mut section = if value.is_instance_of::<PyBool>() {
+        if !value.extract::<bool>()? {
+            return Ok(None);
+        }
+        TelemetrySection::default()
+    } else {
+        from_python::<TelemetrySection>("telemetry", value)?
+    };
+    section.enabled = true;
+    Ok(Some(section))
+}
+
 /// A parameter value: a bool, an int or a float.
 fn parameter_value(key: &str, value: &Bound<'_, PyAny>) -> PyResult<ParameterValue> {
     if value.is_instance_of::<PyBool>() {
@@ -182,22 +201,50 @@ impl System {
         name: &str,
     ) -> PyResult<Self> {
         guard(py, || {
-            if start_time != 0.0 {
-                return Err(Error::new(
-                    Kind::Scenario,
-                    format!(
-                        "start_time = {start_time}: scenarios start at 0 s; fix: leave \
-                         start_time at 0.0 and shift the sources' times instead"
-                    ),
-                ));
-            }
             let mut scenario = Scenario::empty(name, stop_time, step);
+            scenario.run.start_time = start_time;
             scenario.run.algorithm = self::algorithm(algorithm)?;
             // Python's runs publish nothing unless asked (`telemetry=`).
             scenario.telemetry.enabled = false;
             let mut system = Self::of_scenario(scenario, None);
             system.checked = None;
             Ok(system)
+        })
+    }
+
+    /// A system from scenario text (a TOML file's contents); its relative paths are read
+    /// against `base_dir` (default: the current folder).
+    #[staticmethod]
+    #[pyo3(signature = (text, base_dir = None))]
+    fn from_toml(py: Python<'_>, text: &str, base_dir: Option<PathBuf>) -> PyResult<Self> {
+        guard(py, || {
+            let base = base_dir.unwrap_or_else(|| PathBuf::from("."));
+            let label = base.join("<from_toml text>");
+            let mut scenario = Scenario::from_text(text, &base, &label)
+                .map_err(|e| Error::new(Kind::Scenario, e.to_string()))?;
+            // Python's runs publish nothing unless asked (`telemetry=`), as `load` leaves it.
+            scenario.telemetry.enabled = false;
+            Ok(Self::of_scenario(scenario, None))
+        })
+    }
+
+    /// The variables of a component (name, causality, type, unit, start, description): an
+    /// FMU's from its model description, a plant's and a source's ports.
+    fn variables(&mut self, py: Python<'_>, component: &str) -> PyResult<Vec<Variable>> {
+        crate::errors::guard_py(py, || {
+            let system = self.core()?;
+            let Some(c) = system.components.iter().find(|c| c.id.0 == component) else {
+                let known: Vec<&str> = system.components.iter().map(|c| c.id.0.as_str()).collect();
+                return Err(Error::new(
+                    Kind::UnknownVariable,
+                    format!(
+                        "no component '{component}'; the system has: {}",
+                        known.join(", ")
+                    ),
+                )
+                .into());
+            };
+            crate::variables::of_component(py, &c.kind, system.experiment.step)
         })
     }
 
@@ -467,7 +514,12 @@ impl System {
     }
 
     /// A running instance of the system: FMUs instantiated and initialized, at the start time.
-    #[pyo3(signature = (*, record = Some(RecordArg::One("*".into())), every = 1, telemetry = None, debug_logging = false))]
+    /// `telemetry` publishes the rows over Zenoh as `cosim run` does: `True` for the scenario
+    /// file's `[telemetry]` defaults, or a dict of its keys (`{"listen":
+    /// ["tcp/127.0.0.1:7450"]}`); off by default. `profile=True` times every FMU's steps
+    /// (`Simulation.profile()`).
+    #[pyo3(signature = (*, record = Some(RecordArg::One("*".into())), every = 1, telemetry = None, debug_logging = false, profile = false))]
+    #[allow(clippy::too_many_arguments)] // the keyword arguments of the Python signature
     fn instantiate(
         &mut self,
         py: Python<'_>,
@@ -475,18 +527,20 @@ impl System {
         every: usize,
         telemetry: Option<Bound<'_, PyAny>>,
         debug_logging: bool,
+        profile: bool,
     ) -> PyResult<Simulation> {
         let record = Record::new(record, every)?;
-        let core = guard(py, || {
-            if telemetry.is_some_and(|t| !t.is_none()) {
-                return Err(Error::new(
-                    Kind::Cosim,
-                    "telemetry from Python is not offered yet; fix: use `cosim run` for a run \
-                     with Zenoh telemetry",
-                ));
-            }
-            self.core()
-        })?;
+        let telemetry = telemetry_section(telemetry.as_ref())?;
+        let core = guard(py, || self.core())?;
+        let extras = Extras {
+            profile,
+            telemetry: telemetry.map(|t| (t, self.name.clone())),
+            metrics: self
+                .scenario
+                .as_ref()
+                .map(cosim_outputs::metrics::metric_specs)
+                .unwrap_or_default(),
+        };
         Simulation::new(
             py,
             core,
@@ -494,6 +548,7 @@ impl System {
             self.opened.clone(),
             record,
             debug_logging,
+            extras,
         )
     }
 

@@ -5,12 +5,15 @@ exceptions on real bad inputs; and how it behaves as a host (GIL, other threads,
 from __future__ import annotations
 
 import csv
+import json
 import pathlib
 import signal
 import subprocess
 import sys
 import textwrap
 import threading
+import time
+import zipfile
 
 import numpy as np
 import pytest
@@ -47,6 +50,28 @@ def test_run_equals_cosim_run_signals_csv(cosim_bin, tmp_path, crane_run):
     for name, column in expected.items():
         # The CSV holds round-trip text: float() of it is the double the run produced.
         assert crane_run[name].tolist() == column, name
+    # The step-response metrics are run.json's, to the bit (JSON round-trips doubles).
+    run_json = json.loads((tmp_path / "run.json").read_text())
+    assert len(crane_run.metrics) == 2  # the reference step and the disturbance
+    assert crane_run.metrics == run_json["metrics"]
+
+
+def test_a_start_time_starts_the_rows_there_as_in_cosim_run(cosim_bin, tmp_path):
+    subprocess.run(
+        [cosim_bin, "run", CRANE_PI, "--set", "run.start_time=2.5", "--no-telemetry", "--no-mcap",
+         "-q", "--out", tmp_path],
+        check=True,
+    )
+    expected = read_signals_csv(tmp_path / "signals.csv")
+    with cosim.load(CRANE_PI, set={"run.start_time": 2.5}).instantiate() as sim:
+        assert sim.time == 2.5
+        loaded = sim.run()
+    assert loaded.time[0] == 2.5 and loaded.time[-1] == 10.0 and len(loaded) == 751
+    for name, column in expected.items():
+        assert loaded[name].tolist() == column, name
+    built = crane_pi_in_code(start_time=2.5)
+    with built.instantiate() as sim:
+        assert np.array_equal(sim.run().to_numpy(), loaded.to_numpy())
 
 
 def test_units_are_the_csv_headers(crane_run):
@@ -199,6 +224,108 @@ def test_result_forms(crane_run):
     arrow = crane_run.to_arrow()
     assert arrow.schema.field("plant.x").metadata == {b"unit": b"m"}
     assert arrow.column("plant.x").to_pylist() == crane_run["plant.x"].tolist()
+    frame = crane_run.to_polars()
+    assert frame.columns == crane_run.names
+    assert np.array_equal(frame.to_numpy(), table)
+
+
+def test_profile_counts_each_fmus_steps():
+    with cosim.load(CRANE_PI).instantiate(profile=True) as sim:
+        sim.run(until=1.0)
+        profile = sim.profile()
+        assert cosim.load(CRANE_PI).instantiate().profile() is None
+    # The native plant is not timed; the PI FMU stepped once per communication step.
+    assert [(e["name"], e["calls"]) for e in profile["do_step"]] == [("pi_x", 100)]
+    assert profile["do_step_total_s"] == profile["do_step"][0]["total_s"] > 0
+
+
+def test_variables_are_the_model_description_and_the_ports(crane_run):
+    from fmpy import read_model_description as fmpy_description
+
+    system = crane_pi_in_code()
+    pi = system.variables("pi_x")
+    assert [v.name for v in cosim.read_model_description(plant_fmu("pi"))] == [v.name for v in pi]
+    theirs = fmpy_description(str(plant_fmu("pi"))).modelVariables
+    assert [v.name for v in pi] == [v.name for v in theirs]
+    for mine, v in zip(pi, theirs):
+        assert (mine.causality, mine.type, mine.unit) == (v.causality, v.type, v.unit or ""), v.name
+        if v.start is not None and v.type == "Real":
+            assert mine.start == float(v.start), v.name
+        elif v.start is not None and v.type == "Boolean":
+            assert mine.start == (v.start in ("true", "1", True)), v.name
+    # The plant's and the source's ports, with the units the run's columns carry.
+    for component in ("plant", "ref"):
+        ports = system.variables(component)
+        outputs = [v for v in ports if v.causality == "output"]
+        assert outputs
+        for v in outputs:
+            assert crane_run.units[f"{component}.{v.name}"] == v.unit, v.name
+    assert {"ux", "uy"} <= {v.name for v in system.variables("plant") if v.causality == "input"}
+    with pytest.raises(cosim.UnknownVariableError, match="pi_x"):
+        system.variables("pi")
+
+
+def test_from_toml_equals_the_file_load(crane_run):
+    system = cosim.System.from_toml(CRANE_PI.read_text(), base_dir=CRANE_PI.parent)
+    with system.instantiate() as sim:
+        assert np.array_equal(sim.run().to_numpy(), crane_run.to_numpy())
+    with pytest.raises(cosim.ScenarioError, match="stop_tim"):
+        cosim.System.from_toml('name = "x"\n[run]\nstop_tim = 1.0\nstep = 0.1\n')
+
+
+def test_fmu_messages_go_to_logging_not_to_stderr(caplog, capfd):
+    import logging
+
+    with caplog.at_level(logging.DEBUG, logger="cosim.fmu"):
+        with cosim.load(CRANE_PI).instantiate(debug_logging=True) as sim:
+            sim.step(2)
+    mine = [r for r in caplog.records if r.name == "cosim.fmu.pi_x"]
+    assert any("instantiated" in r.getMessage() for r in mine), caplog.records
+    assert "instantiated" not in capfd.readouterr().err
+
+
+def test_telemetry_is_off_by_default_and_publishes_every_row_when_asked():
+    import zenoh
+
+    from conftest import free_port
+
+    def client(port: int) -> zenoh.Config:
+        conf = zenoh.Config()
+        conf.insert_json5("mode", '"client"')
+        conf.insert_json5("connect/endpoints", json.dumps([f"tcp/127.0.0.1:{port}"]))
+        conf.insert_json5("scouting/multicast/enabled", "false")
+        return conf
+
+    port = free_port()
+    with cosim.load(CRANE_PI).instantiate():
+        with pytest.raises(Exception):  # nothing listens: the default publishes nothing
+            zenoh.open(client(port))
+    frames: dict[int, np.ndarray] = {}
+    lock = threading.Lock()
+
+    def on_frame(sample):
+        data = bytes(sample.payload.to_bytes())
+        with lock:
+            frames[int.from_bytes(data[:8], "little")] = np.frombuffer(data[8:], dtype="<f8")
+
+    with cosim.load(CRANE_PI).instantiate(telemetry={"listen": [f"tcp/127.0.0.1:{port}"]}) as sim:
+        with zenoh.open(client(port)) as session:
+            sub = session.declare_subscriber("cosim/crane_pi/frame", on_frame)
+            # Step until the subscription has reached the run (one frame per row), then run.
+            while not frames and sim.time < 5.0:
+                sim.step()
+                time.sleep(0.01)
+            result = sim.run()
+            sim.close()
+            deadline = time.time() + 30
+            while 1000 not in frames and time.time() < deadline:
+                time.sleep(0.05)
+            sub.undeclare()
+    rows = result.to_numpy()
+    first = min(frames)
+    assert first < 500 and sorted(frames) == list(range(first, 1001))
+    for k, values in frames.items():
+        assert np.array_equal(values, rows[k]), k
 
 
 def test_record_subset_and_every():
@@ -407,9 +534,9 @@ def test_stubs_match_the_module():
 
 # --- a system built in code ---------------------------------------------------------------------
 
-def crane_pi_in_code() -> cosim.System:
+def crane_pi_in_code(start_time: float = 0.0) -> cosim.System:
     """scenarios/crane_pi.toml, section by section (telemetry off, as load() leaves it)."""
-    system = cosim.System(step=0.01, stop_time=10.0, name="crane_pi")
+    system = cosim.System(step=0.01, stop_time=10.0, start_time=start_time, name="crane_pi")
     system.add_plant("plant", ROOT / "models" / "crane3d.xml")
     system.add_fmu(
         "pi_x", plant_fmu("pi"), parameters={"Kp": 25.32, "Ki": 31.1, "limit": True}
@@ -449,14 +576,37 @@ def test_a_bad_key_in_code_is_a_scenario_error_naming_it():
 
 
 def test_export_ssp_runs_as_the_system(tmp_path, crane_run):
-    # The export takes the scenario form of [plant] and [[controller]] (cosim export-ssp's).
-    with pytest.raises(cosim.ScenarioError, match="not exported yet"):
-        crane_pi_in_code().export_ssp(tmp_path / "built.ssp")
     system = cosim.load(CRANE_PI)
     system.export_ssp(tmp_path / "crane_pi.ssp")
     with cosim.load(tmp_path / "crane_pi.ssp").instantiate() as sim:
         exported = sim.run()
     assert np.array_equal(exported["plant.x"], crane_run["plant.x"])
+    # The system built in code exports as the same SSP system as its TOML file.
+    crane_pi_in_code().export_ssp(tmp_path / "built.ssp")
+    ssd = [
+        zipfile.ZipFile(tmp_path / f).read("SystemStructure.ssd")
+        for f in ("crane_pi.ssp", "built.ssp")
+    ]
+    assert ssd[0] == ssd[1]
+
+
+def test_ssp_exported_from_code_runs_in_jacobi_as_in_libcosim_and_cosim_run(cosim_bin, tmp_path):
+    from test_ssp_parity import bits, cosim_run, libcosim_run
+
+    for fmu in ("crane3d", "waveform", "sum"):
+        plant_fmu(fmu)
+    ssp = tmp_path / "built.ssp"
+    crane_pi_in_code().export_ssp(ssp)
+    with cosim.load(ssp, algorithm="jacobi").instantiate() as sim:
+        ours = sim.run()
+    probes = ["plant.x", "pi_x.u"]
+    theirs = libcosim_run(ssp, 1000, 10_000_000_000, probes)
+    cli = cosim_run(cosim_bin, ssp, tmp_path / "out")
+    for probe in probes:
+        # libcosim's sample n is after step n, our row n.
+        assert np.array_equal(bits(ours[probe][1:]), bits(theirs[probe])), probe
+        assert np.array_equal(bits(ours[probe]), bits(cli[probe])), probe
+    assert np.array_equal(ours.time, cli["time"])
 
 
 # --- sweeps on all cores --------------------------------------------------------------------
@@ -481,24 +631,14 @@ def test_sweep_on_two_threads_equals_the_runs_one_by_one():
         assert row["outcome"] == "finished"
 
 
-def test_sweep_tables_are_equal_under_every_reuse():
-    system = cosim.load(CRANE_PI)
-    tables = {
-        reuse: without_wall(cosim.sweep(system, grid={KP_KEY: KP}, reuse=reuse).rows)
-        for reuse in ("library", "none")
-    }
-    assert len(tables["library"]) == 20
-    assert tables["library"] == tables["none"]
-    with pytest.raises(cosim.ScenarioError, match="instance"):
-        cosim.sweep(system, grid={KP_KEY: KP}, reuse="instance")
-
-
 def read_csv_rows(path: pathlib.Path) -> list[dict[str, str]]:
     with path.open(newline="") as f:
         return list(csv.DictReader(f))
 
 
-def test_sampled_sweep_has_the_plan_and_the_metrics_of_cosim_sweep(cosim_bin, tmp_path):
+def test_sampled_sweep_is_the_same_under_every_reuse_and_has_the_metrics_of_cosim_sweep(
+    cosim_bin, tmp_path
+):
     args = ["--sample", f"{KP_KEY}=loguniform(10,40)", "--runs", "20", "--seed", "1"]
     subprocess.run(
         [cosim_bin, "sweep", "plan", CRANE_PI, *args, "-o", tmp_path / "plan.json"], check=True
@@ -512,9 +652,18 @@ def test_sampled_sweep_has_the_plan_and_the_metrics_of_cosim_sweep(cosim_bin, tm
     )
     expected = read_csv_rows(tmp_path / "sweep" / "sweep.csv")
 
-    swept = cosim.sweep(
-        cosim.load(CRANE_PI), sample={KP_KEY: "loguniform(10,40)"}, n=20, seed=1
-    )
+    system = cosim.load(CRANE_PI)
+    sweeps = {
+        reuse: cosim.sweep(system, sample={KP_KEY: "loguniform(10,40)"}, n=20, seed=1, reuse=reuse)
+        for reuse in ("library", "instance", "none")
+    }
+    # Each FMU fresh per run, loaded once, or reset through fmi2Reset: the same doubles.
+    assert without_wall(sweeps["library"].rows) == without_wall(sweeps["none"].rows)
+    assert without_wall(sweeps["library"].rows) == without_wall(sweeps["instance"].rows)
+    assert sweeps["instance"].notes == []  # every FMU of crane_pi survives its reset
+    with pytest.raises(cosim.ScenarioError, match="instance"):
+        cosim.sweep(system, grid={KP_KEY: KP[:2]}, reuse="reset")
+    swept = sweeps["instance"]
     assert [r["run"] for r in swept.rows] == [r["id"] for r in plan["runs"]]
     assert [r[KP_KEY] for r in swept.rows] == [r["overrides"].get(KP_KEY) for r in plan["runs"]]
     assert len(expected) == len(swept.rows) == 21  # the nominal run and 20 samples
@@ -714,11 +863,14 @@ def test_the_benchmark_script_runs_and_checks_its_outputs():
     # Its figures are for an idle machine; here it only must run, its outputs checked equal.
     script = ROOT / "scripts" / "bench-python.py"
     out = subprocess.run(
-        [sys.executable, script, "--repeat", "1", "--runs", "2", "--steps", "200"],
+        [sys.executable, script, "--repeat", "1", "--runs", "2", "--steps", "200",
+         "--cofmupy-stop", "1.0"],
         cwd=ROOT, capture_output=True, text=True, timeout=600,
     )
     assert out.returncode == 0, out.stderr[-3000:]
     assert "| pi.fmu: Simulation.run() |" in out.stdout and "runs/s" in out.stdout, out.stdout
+    # CoFmuPy (in its own venv) gave the same trajectories, then was timed beside cosim.
+    assert "CoFmuPy 1.0.0 do_step |" in out.stdout and "cosim sweep (CLI) |" in out.stdout
 
 
 def test_sigint_stops_a_sweep_with_keyboard_interrupt():

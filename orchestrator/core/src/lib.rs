@@ -16,6 +16,6 @@ pub mod observer;
 pub mod session;
 pub mod system;
 
-pub use cache::FmuCache;
+pub use cache::{FmuCache, InstancePool};
 pub use engine::{Engine, EngineError};
 pub use session::Session;

@@ -102,7 +102,7 @@ impl Instance2 {
             .map_err(|_| FmiError::Usage("GUID contains a NUL byte".into()))?;
         let c_uri = CString::new(resource_uri)
             .map_err(|_| FmiError::Usage("resource URI contains a NUL byte".into()))?;
-        let sink = Box::new(LogSink::new(debug_logging));
+        let sink = Box::new(LogSink::new(name, debug_logging));
         let callbacks = Box::new(fmi2CallbackFunctions {
             logger: Some(cosim_fmi2_logger),
             allocate_memory: Some(allocate),
@@ -592,8 +592,12 @@ pub(crate) fn checked(
     match status {
         FMI2_OK => Ok(()),
         FMI2_WARNING => {
-            for m in sink.drain() {
-                eprintln!("cosim: warning: {instance} ({function}): {}", m.message);
+            let messages = sink.drain();
+            // A host that takes the messages has had them already.
+            if !crate::logger::forwarding() {
+                for m in messages {
+                    eprintln!("cosim: warning: {instance} ({function}): {}", m.message);
+                }
             }
             Ok(())
         }

@@ -1,6 +1,10 @@
 //! Receives the FMU's log messages. The C shim (csrc/fmi2_logger.c) formats the variadic call;
 //! [`cosim_fmi2_log_sink`] stores the message on the instance's [`LogSink`], so that a failing
 //! call can be reported together with what the FMU said about it.
+//!
+//! A host with a logging system of its own (the Python package, whose messages go to Python's
+//! `logging`) asks for every message with [`forward_messages`] and takes them with
+//! [`take_forwarded`]; nothing is printed to stderr then.
 
 use std::ffi::{CStr, c_char, c_int};
 use std::sync::Mutex;
@@ -18,19 +22,74 @@ pub struct LogMessage {
     pub message: String,
 }
 
+/// A message with the instance that logged it, queued for the host ([`forward_messages`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Forwarded {
+    pub instance: String,
+    pub message: LogMessage,
+}
+
+/// The forwarded messages not taken yet; `None` while nothing is forwarded.
+static FORWARDED: Mutex<Option<Vec<Forwarded>>> = Mutex::new(None);
+/// At most this many forwarded messages wait: a chatty FMU that nobody drains must not grow
+/// memory without limit (the oldest are dropped).
+const FORWARD_LIMIT: usize = 10_000;
+
+fn forwarded() -> std::sync::MutexGuard<'static, Option<Vec<Forwarded>>> {
+    FORWARDED
+        .lock()
+        .unwrap_or_else(std::sync::PoisonError::into_inner)
+}
+
+/// From now on (`true`), every message of every FMU of this process is also queued for
+/// [`take_forwarded`], and none is printed to stderr (not with debug logging, not a warning's);
+/// `false` stops that and drops what is queued.
+pub fn forward_messages(on: bool) {
+    *forwarded() = on.then(Vec::new);
+}
+
+/// Whether messages are forwarded.
+pub fn forwarding() -> bool {
+    forwarded().is_some()
+}
+
+/// Takes the messages forwarded since the last call, in the order they were logged.
+pub fn take_forwarded() -> Vec<Forwarded> {
+    forwarded().as_mut().map(std::mem::take).unwrap_or_default()
+}
+
+/// Queues a message when forwarding; whether it did.
+fn forward(instance: &str, message: &LogMessage) -> bool {
+    let mut queue = forwarded();
+    let Some(queue) = queue.as_mut() else {
+        return false;
+    };
+    if queue.len() >= FORWARD_LIMIT {
+        queue.remove(0);
+    }
+    queue.push(Forwarded {
+        instance: instance.to_owned(),
+        message: message.clone(),
+    });
+    true
+}
+
 /// Per-instance message store, pointed to by `componentEnvironment`.
 #[derive(Debug, Default)]
 pub struct LogSink {
     messages: Mutex<Vec<LogMessage>>,
     /// Print every message to stderr as it arrives (debug logging of `cosim run -v`).
     echo: AtomicBool,
+    /// The instance's name (FMI 3.0's callback does not pass it).
+    name: String,
 }
 
 impl LogSink {
-    pub fn new(echo: bool) -> Self {
+    pub fn new(name: &str, echo: bool) -> Self {
         Self {
             messages: Mutex::default(),
             echo: AtomicBool::new(echo),
+            name: name.to_owned(),
         }
     }
 
@@ -132,9 +191,15 @@ unsafe fn record(
         };
         // SAFETY: see the function's contract.
         let sink = unsafe { (env as *const LogSink).as_ref() };
+        let named = lossy(instance_name);
+        let instance = match (&named, sink) {
+            (n, Some(sink)) if n.is_empty() => sink.name.as_str(),
+            (n, _) => n.as_str(),
+        };
+        let forwarded = forward(instance, &entry);
         match sink {
             Some(sink) => {
-                if sink.echo.load(Ordering::Relaxed) {
+                if sink.echo.load(Ordering::Relaxed) && !forwarded {
                     eprintln!(
                         "[{}] {} {}: {}",
                         lossy(instance_name),
@@ -145,12 +210,13 @@ unsafe fn record(
                 }
                 sink.push(entry);
             }
-            None => eprintln!(
+            None if !forwarded => eprintln!(
                 "[{}] {}: {}",
                 lossy(instance_name),
                 entry.category,
                 entry.message
             ),
+            None => {}
         }
     });
 }

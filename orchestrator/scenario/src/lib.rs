@@ -55,6 +55,9 @@ pub struct Scenario {
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RunSection {
+    /// Start time [s] (default 0): the first row's time; the FMUs' experiment starts there.
+    #[serde(default)]
+    pub start_time: f64,
     /// End time [s].
     pub stop_time: f64,
     /// Communication step [s]: controllers and plant exchange values every `step`.
@@ -327,6 +330,18 @@ impl Scenario {
         toml::from_str(text).map_err(SyntaxError)
     }
 
+    /// Parses and validates scenario text as [`load`](Self::load) does a file: paths are
+    /// resolved against `base`, and messages name `label` as the file.
+    pub fn from_text(text: &str, base: &Path, label: &Path) -> Result<Self, ScenarioError> {
+        let mut scenario = Self::parse(text).map_err(|e| ScenarioError::Parse {
+            path: label.to_path_buf(),
+            message: e.to_string(),
+        })?;
+        scenario.resolve_paths(base);
+        scenario.validate(label)?;
+        Ok(scenario)
+    }
+
     fn resolve_paths(&mut self, base: &Path) {
         let resolve = |p: &Path| {
             if p.is_absolute() {
@@ -367,6 +382,7 @@ impl Scenario {
             name: name.to_string(),
             description: String::new(),
             run: RunSection {
+                start_time: 0.0,
                 stop_time,
                 step,
                 output_dir: None,

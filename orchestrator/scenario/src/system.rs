@@ -135,7 +135,7 @@ pub fn from_scenario(scenario: &Scenario) -> System {
         connections,
         disturbances,
         experiment: Experiment {
-            start: 0.0,
+            start: scenario.run.start_time,
             stop: scenario.run.stop_time,
             step: scenario.run.step,
             algorithm: scenario.run.algorithm,

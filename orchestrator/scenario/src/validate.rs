@@ -81,11 +81,18 @@ impl Checker<'_> {
                 "the communication step must be a positive number of seconds",
             ));
         }
-        if !(s.run.stop_time.is_finite() && s.run.stop_time >= s.run.step) {
+        if !s.run.start_time.is_finite() {
+            return Err(self.invalid(
+                "run.start_time",
+                s.run.start_time.to_string(),
+                "must be a number of seconds (default 0)",
+            ));
+        }
+        if !(s.run.stop_time.is_finite() && s.run.stop_time - s.run.start_time >= s.run.step) {
             return Err(self.invalid(
                 "run.stop_time",
                 s.run.stop_time.to_string(),
-                "must be a number of seconds ≥ run.step",
+                "must be a number of seconds ≥ run.start_time + run.step",
             ));
         }
         Ok(())

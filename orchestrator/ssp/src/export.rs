@@ -25,8 +25,11 @@
 //! use it).
 //!
 //! Not exported, as SSP has no place for them: `[[metrics]]`, `[telemetry]`, `run.output_dir`,
-//! `run.algorithm` (the receiving master has its own). The general form (`[[fmu]]`,
-//! `[[component]]`, `[[connection]]`) is refused, naming the key: not exported yet.
+//! `run.algorithm` (the receiving master has its own). The general form's `[[fmu]]` and
+//! `[[connection]]` entries (what a system built in code writes) are exported as the
+//! `[[controller]]` entries they amount to ([`general`]); `[[component]]` and connections the
+//! controller form cannot hold (scaled, or between two non-FMU components) are refused, naming
+//! the key: not exported yet.
 //! Refused, naming the key, because the plant FMU has no parameter for them:
 //! `plant.point_mass`, and loads of kind `joint_impulse`, `body_step` and `body_impulse`.
 //!
@@ -84,6 +87,8 @@ use std::path::{Path, PathBuf};
 use zip::result::ZipError;
 
 use super::write::WriteError;
+
+mod general;
 
 use super::{
     Component, Connection, Connector, ConnectorKind, ConnectorType, Experiment, ParameterValue,
@@ -185,6 +190,7 @@ pub fn export_to(scenario: &Scenario, out: &Path) -> Result<Exported> {
 /// Maps a loaded scenario to an SSP system (see the module documentation). Errors name the
 /// scenario key at fault, or the FMU that is missing and how to build it.
 pub fn export(scenario: &Scenario) -> Result<Exported> {
+    let scenario = &*general::controller_form(scenario)?;
     let plant = exported_plant(scenario)?;
     let mut b = Builder {
         dirs: search_dirs(scenario, &plant.model),
@@ -235,23 +241,17 @@ pub fn export(scenario: &Scenario) -> Result<Exported> {
     Ok(b.finish(scenario))
 }
 
-/// The scenario's plant, once the scenario is of the form the export maps: the general form
-/// (`[[fmu]]`, `[[component]]`, `[[connection]]`) has no mapping yet, and the exported system
-/// is built around the plant FMU, so a scenario without a plant cannot be exported.
+/// The scenario's plant, once the scenario is of the form the export maps: `[[component]]`
+/// has no mapping yet, and the exported system is built around the plant FMU, so a scenario
+/// without a plant cannot be exported.
 fn exported_plant(scenario: &Scenario) -> Result<&PlantSection> {
-    for (key, n) in [
-        ("fmu", scenario.fmus.len()),
-        ("component", scenario.components.len()),
-        ("connection", scenario.connections.len()),
-    ] {
-        if n > 0 {
-            fail!(
-                Unsupported,
-                "{key}[0]: export-ssp exports the scenario form with [plant], [[controller]], \
-                 [[reference]] and [[disturbance]]; [[fmu]], [[component]] and [[connection]] \
-                 are not exported yet"
-            );
-        }
+    if !scenario.components.is_empty() {
+        fail!(
+            Unsupported,
+            "component[0]: export-ssp exports [plant], [[controller]], [[fmu]], \
+             [[connection]], [[reference]] and [[disturbance]]; [[component]] is not exported \
+             yet"
+        );
     }
     scenario.plant.as_ref().ok_or_else(|| {
         ExportError::Unsupported(

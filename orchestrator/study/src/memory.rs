@@ -12,7 +12,7 @@ use std::time::Instant;
 
 use cosim_core::interrupt::StopFlag;
 use cosim_core::observer::{Columns, Ended};
-use cosim_core::{Engine, FmuCache, Session};
+use cosim_core::{Engine, FmuCache, InstancePool, Session};
 use cosim_outputs::metrics::{MetricsRecorder, metric_specs};
 use cosim_scenario::Scenario;
 
@@ -27,8 +27,22 @@ pub enum Reuse {
     /// Each FMU file is unpacked and loaded once; every run instantiates it fresh (no
     /// `fmi2Reset`, which not every FMU survives).
     Library,
+    /// As `Library`, and the instances are kept between runs and reset through `fmi2Reset`
+    /// (opt-in: an FMU whose reset fails is instantiated fresh instead, and the sweep says so
+    /// in [`MemorySweep::notes`]).
+    Instance,
     /// Every run unpacks and loads its FMUs anew.
     None,
+}
+
+/// The runs of a sweep in memory, and what it has to say about them.
+#[derive(Debug, Clone)]
+pub struct MemorySweep {
+    /// In plan order.
+    pub runs: Vec<MemoryRun>,
+    /// With [`Reuse::Instance`], one line per FMU that was instantiated fresh instead of
+    /// reset, and why.
+    pub notes: Vec<String>,
 }
 
 /// How a sweep in memory runs.
@@ -61,7 +75,7 @@ pub struct MemoryRun {
 
 /// Runs every run of `plan` and returns the results in plan order. A stop request leaves the
 /// runs it cut off or kept from starting out (the caller sees fewer results than runs).
-pub fn sweep_in_memory(plan: &Plan, opts: &MemoryOptions) -> Result<Vec<MemoryRun>, StudyError> {
+pub fn sweep_in_memory(plan: &Plan, opts: &MemoryOptions) -> Result<MemorySweep, StudyError> {
     let mut runs = Vec::new();
     plan.each_run(|_, run| {
         runs.push(run);
@@ -74,6 +88,7 @@ pub fn sweep_in_memory(plan: &Plan, opts: &MemoryOptions) -> Result<Vec<MemoryRu
     let next = AtomicUsize::new(0);
     let done: Vec<Mutex<Option<MemoryRun>>> = runs.iter().map(|_| Mutex::new(None)).collect();
     let shared = FmuCache::new();
+    let pool = (opts.reuse == Reuse::Instance).then(InstancePool::new);
     let workers = opts.jobs.max(1).min(runs.len());
     std::thread::scope(|scope| {
         for _ in 0..workers {
@@ -85,10 +100,16 @@ pub fn sweep_in_memory(plan: &Plan, opts: &MemoryOptions) -> Result<Vec<MemoryRu
                         break;
                     }
                     let cache = match opts.reuse {
-                        Reuse::Library => shared.clone(),
+                        Reuse::Library | Reuse::Instance => shared.clone(),
                         Reuse::None => FmuCache::new(),
                     };
-                    let result = run_one(&plan.scenario, run, &cache, opts, spill.path());
+                    let result = run_one(
+                        &plan.scenario,
+                        run,
+                        (&cache, pool.as_ref()),
+                        opts,
+                        spill.path(),
+                    );
                     release_freed_memory();
                     if let (Some(result), Some(Ok(mut slot))) =
                         (result, done.get(i).map(Mutex::lock))
@@ -99,17 +120,22 @@ pub fn sweep_in_memory(plan: &Plan, opts: &MemoryOptions) -> Result<Vec<MemoryRu
             });
         }
     });
-    done.into_iter()
+    let runs = done
+        .into_iter()
         .map(|slot| slot.into_inner().map_err(|_| StudyError::Worker))
         .filter_map(Result::transpose)
-        .collect()
+        .collect::<Result<_, _>>()?;
+    Ok(MemorySweep {
+        runs,
+        notes: pool.map(|p| p.fallbacks()).unwrap_or_default(),
+    })
 }
 
 /// One run; `None` when a stop request cut it off.
 fn run_one(
     scenario_path: &Path,
     run: &PlannedRun,
-    cache: &FmuCache,
+    (cache, pool): (&FmuCache, Option<&InstancePool>),
     opts: &MemoryOptions,
     spill_dir: &Path,
 ) -> Option<MemoryRun> {
@@ -131,7 +157,12 @@ fn run_one(
             return Some(result);
         }
     };
-    let engine = match Engine::from_system_cached(&scenario.system(), false, cache) {
+    let system = scenario.system();
+    let built = match pool {
+        Some(pool) => Engine::from_system_reusing(&system, cache, pool),
+        None => Engine::from_system_cached(&system, false, cache),
+    };
+    let engine = match built {
         Ok(e) => e,
         Err(e) => {
             result.outcome = RunOutcome::of(&e);
@@ -147,6 +178,7 @@ fn run_one(
     }
     let ended = session.run(&opts.stop);
     result.rows = session.point() + 1;
+    let clean = matches!(ended, Ok(Ended::Finished));
     match ended {
         Ok(Ended::Interrupted { .. }) => return None,
         Ok(Ended::Finished) => {}
@@ -162,7 +194,16 @@ fn run_one(
     if let Some(c) = &result.columns {
         result.rows = c.rows() as u64;
     }
-    drop(session);
+    // Only the instances of a run that finished cleanly are reset for another: after an
+    // error an FMU may be in no state to reset.
+    match pool {
+        Some(pool) if clean => {
+            for (fmu, instance) in session.into_engine().into_fmu_instances() {
+                pool.put(&fmu, instance);
+            }
+        }
+        _ => drop(session),
+    }
     result.metrics = metrics.metrics().iter().map(MetricRow::of).collect();
     result.wall_s = started.elapsed().as_secs_f64();
     Some(result)

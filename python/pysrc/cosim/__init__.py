@@ -15,6 +15,7 @@ from ._errors import (
     BusyError,
     CosimError,
     FmuError,
+    FmuWarning,
     PlantError,
     ScenarioError,
     StateError,
@@ -22,7 +23,7 @@ from ._errors import (
     UnstableError,
     WiringError,
 )
-from ._native import Simulation, Snapshot, System, load
+from ._native import Simulation, Snapshot, System, Variable, load, read_model_description
 from ._result import Result, RunReport
 from ._sweep import SweepResult, sweep
 
@@ -60,6 +61,7 @@ __all__ = [
     "BusyError",
     "CosimError",
     "FmuError",
+    "FmuWarning",
     "PlantError",
     "Result",
     "RunReport",
@@ -71,8 +73,10 @@ __all__ = [
     "System",
     "UnknownVariableError",
     "UnstableError",
+    "Variable",
     "WiringError",
     "load",
+    "read_model_description",
     "run_scenario",
     "simulate",
     "sweep",

@@ -67,10 +67,16 @@ class BusyError(CosimError):
     """The simulation is in use by another thread."""
 
 
+class FmuWarning(UserWarning):
+    """Something about an FMU worth knowing that does not stop the run: an FMU instantiated
+    fresh per run in a sweep because its `fmi2Reset` failed."""
+
+
 __all__ = [
     "BusyError",
     "CosimError",
     "FmuError",
+    "FmuWarning",
     "PlantError",
     "ScenarioError",
     "StateError",

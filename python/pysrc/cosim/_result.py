@@ -1,5 +1,6 @@
 """A run's rows in memory: one numpy column per signal, with names and units, and their forms
-for numpy (FMPy's structured dtype), pandas and Arrow."""
+for numpy (FMPy's structured dtype), pandas, Arrow and polars; and the step-response metrics of
+the scenario's `[[metrics]]`, as `cosim run` writes them in run.json."""
 
 from __future__ import annotations
 
@@ -11,6 +12,7 @@ import numpy as np
 
 if TYPE_CHECKING:
     import pandas
+    import polars
     import pyarrow
 
 
@@ -33,7 +35,9 @@ class Result:
         columns: Sequence[np.ndarray],
         record: Sequence[str] | None = ("*",),
         every: int = 1,
+        metrics: Sequence[dict[str, Any]] | None = None,
     ) -> None:
+        self._metrics = [dict(m) for m in metrics or ()]
         keep = [
             j
             for j, n in enumerate(names)
@@ -56,6 +60,14 @@ class Result:
     def units(self) -> dict[str, str]:
         """Each signal's unit (`""` where it has none)."""
         return dict(self._units)
+
+    @property
+    def metrics(self) -> list[dict[str, Any]]:
+        """The step-response metrics of the scenario's `[[metrics]]` entries over every row
+        the run made (`signal`, `reference`, `overshoot_percent`, `rise_time`, `iae`, …), the
+        entries of run.json's `metrics`; empty without `[[metrics]]` (an SSP, a system built
+        in code) or when nothing was recorded."""
+        return [dict(m) for m in self._metrics]
 
     @property
     def time(self) -> np.ndarray:
@@ -109,6 +121,13 @@ class Result:
         pa = _optional("pyarrow", "cosim-engine[arrow]")
         fields = [pa.field(n, pa.float64(), metadata={"unit": self._units[n]}) for n in self._names]
         return pa.table([self._columns[n] for n in self._names], schema=pa.schema(fields))
+
+
+    def to_polars(self) -> polars.DataFrame:
+        """A polars DataFrame, through Arrow (no copy where polars can share the buffers);
+        each column's unit is in the Arrow field metadata of `to_arrow()`."""
+        pl = _optional("polars", "cosim-engine[polars]")
+        return pl.from_arrow(self.to_arrow())
 
 
 class RunReport:

@@ -5,10 +5,12 @@ arguments) on all cores of this process, the GIL released while they run, and th
 
 from __future__ import annotations
 
+import warnings
 from collections.abc import Mapping, Sequence
 from typing import TYPE_CHECKING, Any, Literal
 
 from . import _native
+from ._errors import FmuWarning
 from ._result import Result, _optional
 
 if TYPE_CHECKING:
@@ -25,8 +27,10 @@ class SweepResult:
         keys: Sequence[str],
         runs: Sequence[Mapping[str, Any]],
         record: Sequence[str] | None,
+        notes: Sequence[str] = (),
     ) -> None:
         self.keys = list(keys)
+        self.notes = list(notes)
         self.rows: list[dict[str, Any]] = []
         self.results: dict[str, Result] = {}
         for run in runs:
@@ -66,7 +70,7 @@ def sweep(
     seed: int = 0,
     lhs: bool = False,
     jobs: int | None = None,
-    reuse: Literal["library", "none"] = "library",
+    reuse: Literal["library", "instance", "none"] = "library",
     record: Sequence[str] | None = None,
 ) -> SweepResult:
     """Runs a system loaded from a scenario file over a grid (`grid={"pi_x.Kp": [10, 20]}`:
@@ -74,8 +78,10 @@ def sweep(
     `n` runs, `seed`, `lhs=True` for a Latin hypercube) or both, on `jobs` threads (default:
     every core). `reuse="library"` loads each FMU once and instantiates it fresh per run;
     `"none"` loads it anew per run. `record` (glob patterns) keeps those signals' rows of
-    every run in `results`."""
-    keys, runs = _native.sweep(
+    every run in `results`. `reuse="instance"` keeps the instances between runs and resets
+    them through `fmi2Reset`; an FMU whose reset fails is instantiated fresh per run instead,
+    with a `cosim.FmuWarning` and a line in `notes`."""
+    keys, runs, notes = _native.sweep(
         system,
         grid=dict(grid) if grid is not None else None,
         sample=dict(sample) if sample is not None else None,
@@ -86,4 +92,6 @@ def sweep(
         reuse=reuse,
         record=record is not None,
     )
-    return SweepResult(keys, runs, record)
+    for note in notes:
+        warnings.warn(note, FmuWarning, stacklevel=2)
+    return SweepResult(keys, runs, record, notes)

@@ -14,7 +14,7 @@ use super::fmu::{
 };
 use super::plant::{PlantComponent, build_plant, plant_interface};
 use super::{ComponentInfo, Engine, EngineError, Phase, Result, Unit, fmi, init, plant_err};
-use crate::cache::FmuCache;
+use crate::cache::{FmuCache, InstancePool};
 use crate::system::model::{Algorithm, Component, ComponentKind, ParameterValue, PortRef, System};
 use crate::system::wiring::{self, InputWiring, Interface, Role, Wiring, source_interface};
 
@@ -44,12 +44,40 @@ impl Engine {
         debug_logging: bool,
         cache: &FmuCache,
     ) -> Result<Self> {
+        Self::build(system, debug_logging, cache, None)
+    }
+
+    /// As [`Engine::from_system_cached`], taking the FMU instances from `pool` where it holds
+    /// some (reset through `fmi2Reset`, then set up as fresh ones are), instantiating the
+    /// others; [`Engine::into_fmu_instances`] gives them back after the run.
+    pub fn from_system_reusing(
+        system: &System,
+        cache: &FmuCache,
+        pool: &InstancePool,
+    ) -> Result<Self> {
+        Self::build(system, false, cache, Some(pool))
+    }
+
+    /// The engine's FMU instances with their FMUs, for [`InstancePool::put`].
+    pub fn into_fmu_instances(self) -> Vec<(Arc<Fmu>, Instance)> {
+        self.units
+            .into_iter()
+            .filter_map(|u| u.component.into_fmu_instance())
+            .collect()
+    }
+
+    fn build(
+        system: &System,
+        debug_logging: bool,
+        cache: &FmuCache,
+        pool: Option<&InstancePool>,
+    ) -> Result<Self> {
         let h = system.experiment.step;
         let mut loaded = Vec::new();
         let mut interfaces = Vec::new();
         let mut components = Vec::new();
         for (i, c) in system.components.iter().enumerate() {
-            let (l, iface, info) = load(system, i, c, h, debug_logging, cache)?;
+            let (l, iface, info) = load(system, i, c, h, (debug_logging, cache, pool))?;
             loaded.push(l);
             interfaces.push(iface);
             components.push(info);
@@ -143,8 +171,7 @@ fn load(
     i: usize,
     c: &Component,
     h: f64,
-    debug_logging: bool,
-    cache: &FmuCache,
+    (debug_logging, cache, pool): (bool, &FmuCache, Option<&InstancePool>),
 ) -> Result<(Loaded, Interface, ComponentInfo)> {
     let info = |kind, path, step_multiple, substeps| ComponentInfo {
         name: c.id.to_string(),
@@ -181,7 +208,10 @@ fn load(
             let fmu = cache
                 .get(path)
                 .map_err(fmi(|| format!("component[{i}] '{}'", c.id)))?;
-            let instance = instantiate(system, c, &fmu, parameters, debug_logging)?;
+            let instance = match pool {
+                Some(pool) => reuse(system, c, &fmu, parameters, pool)?,
+                None => instantiate(system, c, &fmu, parameters, debug_logging)?,
+            };
             let iface = fmu_interface(fmu.model_description());
             let about = info(
                 "fmu",
@@ -222,6 +252,28 @@ fn text_ports(system: &System, loaded: &[Loaded]) -> Result<Vec<PortRef>> {
     Ok(all)
 }
 
+/// An instance from the pool, reset, then set up as [`instantiate`] sets up a fresh one; a
+/// fresh one when the pool has none, or when the set-up of the reset one fails (an FMU whose
+/// reset leaves it unusable, FMPy #182: it is refused from then on).
+fn reuse(
+    system: &System,
+    c: &Component,
+    fmu: &Fmu,
+    parameters: &[(String, ParameterValue)],
+    pool: &InstancePool,
+) -> Result<Instance> {
+    if let Some(instance) = pool.take(fmu, c.id.as_str()) {
+        match set_up(system, c, fmu, parameters, instance) {
+            Ok(instance) => return Ok(instance),
+            Err(e) => pool.refuse(
+                fmu.path(),
+                &format!("the set-up after fmi2Reset failed ({e})"),
+            ),
+        }
+    }
+    instantiate(system, c, fmu, parameters, false)
+}
+
 /// Instantiates an FMU, sets up its experiment and, in initialization mode, its parameters.
 fn instantiate(
     system: &System,
@@ -230,12 +282,23 @@ fn instantiate(
     parameters: &[(String, ParameterValue)],
     debug_logging: bool,
 ) -> Result<Instance> {
+    let instance = fmu
+        .instantiate(c.id.as_str(), debug_logging)
+        .map_err(fmi(|| format!("component '{}'", c.id)))?;
+    set_up(system, c, fmu, parameters, instance)
+}
+
+/// Sets up an instantiated FMU's experiment and, in initialization mode, its parameters.
+fn set_up(
+    system: &System,
+    c: &Component,
+    fmu: &Fmu,
+    parameters: &[(String, ParameterValue)],
+    mut instance: Instance,
+) -> Result<Instance> {
     let exp = system.experiment;
     let md = fmu.model_description();
     let ctx = || format!("component '{}'", c.id);
-    let mut instance = fmu
-        .instantiate(c.id.as_str(), debug_logging)
-        .map_err(fmi(ctx))?;
     instance
         .setup_experiment(exp.start, Some(exp.stop))
         .map_err(fmi(ctx))?;

@@ -8,7 +8,9 @@
 //! others (published when its step ends, after the row).
 
 pub use fmi_import::StepStatus;
-use fmi_import::{FmiError, SavedState};
+use std::sync::Arc;
+
+use fmi_import::{FmiError, Fmu, Instance, SavedState};
 use mujoco_plant::{Plant, PlantError};
 
 /// What a component's call failed with. The engine adds where (component, time) and keeps the
@@ -103,6 +105,12 @@ pub trait Component: Send {
 
     /// The native plant behind it, for observers that draw the scene.
     fn plant(&self) -> Option<&Plant> {
+        None
+    }
+
+    /// The FMU instance behind it and its FMU, for a sweep that resets instances instead of
+    /// instantiating them again ([`crate::cache::InstancePool`]).
+    fn into_fmu_instance(self: Box<Self>) -> Option<(Arc<Fmu>, Instance)> {
         None
     }
 }

@@ -253,6 +253,10 @@ impl Component for FmuComponent {
         Ok(self.instance.terminate()?)
     }
 
+    fn into_fmu_instance(self: Box<Self>) -> Option<(Arc<Fmu>, Instance)> {
+        Some((self.fmu, self.instance))
+    }
+
     fn get_variable(&mut self, name: &str) -> Result<f64, ComponentError> {
         let v = self.variable(name)?;
         let vr = [v.value_reference];

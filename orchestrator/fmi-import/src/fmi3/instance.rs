@@ -82,7 +82,7 @@ impl Instance3 {
             .map(CString::new)
             .transpose()
             .map_err(|_| nul("the resource path"))?;
-        let sink = Box::new(LogSink::new(debug_logging));
+        let sink = Box::new(LogSink::new(name, debug_logging));
         // SAFETY: every pointer is valid for the call; the sink outlives the instance.
         let instance = unsafe {
             (library.instantiate)(
