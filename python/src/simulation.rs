@@ -11,8 +11,8 @@ use cosim_core::engine::snapshot::Snapshot as CoreSnapshot;
 use cosim_core::observer::{Observer, Outcome};
 use cosim_core::system::model::System as CoreSystem;
 use cosim_core::{Engine, EngineError, FmuCache, Session};
-use cosim_outputs::metrics::{MetricSpec, MetricsRecorder};
-use cosim_scenario::TelemetrySection;
+use cosim_outputs::metrics::MetricsRecorder;
+use cosim_run::Job;
 use numpy::PyArray1;
 use pyo3::prelude::*;
 use pyo3::types::PyBytes;
@@ -52,7 +52,7 @@ impl Drop for Owned {
         // SAFETY: dropped once, here, and not used after.
         unsafe { ManuallyDrop::drop(&mut self.session) };
         for o in self.observers.drain(..) {
-            // SAFETY: made by `Box::into_raw` in `Owned::new`; the session that borrowed it is
+            // SAFETY: made by `Box::into_raw` in `Owned::attach`; the session that borrowed it is
             // gone.
             drop(unsafe { Box::from_raw(o) });
         }
@@ -60,20 +60,25 @@ impl Drop for Owned {
 }
 
 impl Owned {
-    fn new(engine: Engine, record: bool, observers: Vec<Box<dyn Observer + Send>>) -> Self {
+    fn new(engine: Engine, record: bool) -> Self {
         let mut session = Session::new(engine);
         if record {
             session.record();
         }
-        let observers: Vec<_> = observers.into_iter().map(Box::into_raw).collect();
-        for &o in &observers {
-            // SAFETY: the allocation lives until `Drop`, after the session is dropped, and
-            // only the session uses it.
-            session.observe(unsafe { &mut *o });
-        }
         Self {
             session: ManuallyDrop::new(session),
-            observers,
+            observers: Vec::new(),
+        }
+    }
+
+    /// Hands the rows to `observers` too (before the first step).
+    fn attach(&mut self, observers: Vec<Box<dyn Observer + Send>>) {
+        for o in observers {
+            let o = Box::into_raw(o);
+            self.observers.push(o);
+            // SAFETY: the allocation lives until `Drop`, after the session is dropped, and
+            // only the session uses it.
+            self.session.observe(unsafe { &mut *o });
         }
     }
 
@@ -92,37 +97,37 @@ impl Owned {
     }
 }
 
-/// What `instantiate` asked for beyond the rows: profiling, telemetry, and the metrics of
-/// the scenario's `[[metrics]]` (those `cosim run` writes in run.json).
-#[derive(Debug, Clone, Default)]
+/// What `instantiate` asked for beyond the rows: profiling, telemetry (the job's
+/// `[telemetry]`, when enabled), and the metrics of the job's `[[metrics]]` (those `cosim run`
+/// writes in run.json).
+#[derive(Debug, Clone)]
 pub struct Extras {
     pub profile: bool,
-    /// The `[telemetry]` section and the run's name (its key `<prefix>/<name>/…`).
-    pub telemetry: Option<(TelemetrySection, String)>,
-    pub metrics: Vec<MetricSpec>,
+    /// The run as `cosim run` would make it: its name, metadata, telemetry and metrics.
+    pub job: Job,
 }
 
 impl Extras {
-    /// The engine made ready as asked, and the observers to hand its rows to.
-    fn apply(&self, engine: &mut Engine) -> Result<Vec<Box<dyn Observer + Send>>, Error> {
+    /// A session of `engine` made as asked: profiled, recording when `record`.
+    fn session(&self, mut engine: Engine, record: bool) -> Owned {
         engine.set_profiling(self.profile);
-        let mut observers: Vec<Box<dyn Observer + Send>> = Vec::new();
-        if let Some((section, name)) = &self.telemetry {
+        Owned::new(engine, record)
+    }
+
+    /// Hands the session's rows to `cosim run`'s Zenoh telemetry (with its metadata) when the
+    /// job's `[telemetry]` is enabled.
+    fn attach(&self, owned: &mut Owned) -> Result<(), Error> {
+        let job = &self.job;
+        if job.telemetry.enabled {
+            let engine = owned.session.engine();
             let names: Vec<String> = engine.signals().iter().map(|s| s.name.clone()).collect();
-            let meta = serde_json::json!({
-                "name": name,
-                "signals": engine.signals().iter().map(|s| serde_json::json!({
-                    "name": s.name, "unit": s.unit,
-                })).collect::<Vec<_>>(),
-                "step": engine.step_size(),
-                "host": "python",
-            });
+            let meta = cosim_run::run_metadata(job, engine).to_string();
             let t =
-                cosim_live::telemetry::Telemetry::start(section, name, &names, meta.to_string())
+                cosim_live::telemetry::Telemetry::start(&job.telemetry, &job.name, &names, meta)
                     .map_err(|e| Error::new(Kind::Cosim, format!("telemetry: {e}")))?;
-            observers.push(Box::new(t));
+            owned.attach(vec![Box::new(t)]);
         }
-        Ok(observers)
+        Ok(())
     }
 }
 
@@ -241,10 +246,11 @@ impl Inner {
     fn metrics(&self, last: Option<&[f64]>) -> Option<String> {
         let session = &self.session.session;
         let rows = session.rows()?;
-        if self.extras.metrics.is_empty() {
+        let specs = &self.extras.job.metrics;
+        if specs.is_empty() {
             return None;
         }
-        let mut recorder = MetricsRecorder::new(self.extras.metrics.clone(), std::env::temp_dir());
+        let mut recorder = MetricsRecorder::new(specs.clone(), std::env::temp_dir());
         recorder.start(session.engine().signals()).ok()?;
         let mut row = vec![0.0; rows.columns.len()];
         for k in 0..rows.rows() {
@@ -302,13 +308,14 @@ impl Simulation {
         extras: Extras,
     ) -> PyResult<Self> {
         guard(py, || {
-            let mut engine = py
+            let engine = py
                 .detach(|| Engine::from_system_cached(&core, debug_logging, &cache))
                 .map_err(|e| Error::engine(&e, Kind::Scenario))?;
-            let observers = extras.apply(&mut engine)?;
+            let mut session = extras.session(engine, record.patterns.is_some());
+            extras.attach(&mut session)?;
             Ok(Self {
                 inner: Mutex::new(Inner {
-                    session: Owned::new(engine, record.patterns.is_some(), observers),
+                    session,
                     system: core,
                     cache,
                     _opened: opened,
@@ -501,12 +508,15 @@ impl Simulation {
             let mut g = self.lock()?;
             let inner = g.open()?;
             let (system, cache, debug) = (&inner.system, &inner.cache, inner.debug_logging);
-            let mut engine = py
+            let engine = py
                 .detach(|| Engine::from_system_cached(system, debug, cache))
                 .map_err(|e| Error::engine(&e, Kind::Scenario))?;
-            let observers = inner.extras.apply(&mut engine)?;
-            inner.session = Owned::new(engine, inner.record.patterns.is_some(), observers);
-            Ok(())
+            let fresh = inner
+                .extras
+                .session(engine, inner.record.patterns.is_some());
+            // The old run goes first: its telemetry leaves the port the new one listens on.
+            drop(std::mem::replace(&mut inner.session, fresh));
+            inner.extras.attach(&mut inner.session)
         })
     }
 

@@ -532,15 +532,23 @@ impl System {
         let record = Record::new(record, every)?;
         let telemetry = telemetry_section(telemetry.as_ref())?;
         let core = guard(py, || self.core())?;
-        let extras = Extras {
-            profile,
-            telemetry: telemetry.map(|t| (t, self.name.clone())),
-            metrics: self
-                .scenario
-                .as_ref()
-                .map(cosim_outputs::metrics::metric_specs)
-                .unwrap_or_default(),
+        let mut job = match &self.scenario {
+            Some(scenario) => cosim_run::Job::from_scenario(scenario),
+            None => cosim_run::Job {
+                name: self.name.clone(),
+                description: format!("SSP system '{}'", self.name),
+                system: core.clone(),
+                telemetry: TelemetrySection::default(),
+                metrics: Vec::new(),
+                source: cosim_run::Source::Ssp,
+                mcap: false,
+            },
         };
+        job.telemetry = telemetry.unwrap_or_else(|| TelemetrySection {
+            enabled: false,
+            ..TelemetrySection::default()
+        });
+        let extras = Extras { profile, job };
         Simulation::new(
             py,
             core,

@@ -316,11 +316,16 @@ def test_telemetry_is_off_by_default_and_publishes_every_row_when_asked():
                 sim.step()
                 time.sleep(0.01)
             result = sim.run()
+            # The metadata `cosim run` publishes, answered to a query (a late subscriber).
+            replies = [r.ok for r in session.get("cosim/crane_pi/meta", timeout=5.0)]
+            meta = json.loads(next(r for r in replies if r is not None).payload.to_bytes())
             sim.close()
             deadline = time.time() + 30
             while 1000 not in frames and time.time() < deadline:
                 time.sleep(0.05)
             sub.undeclare()
+    assert [s["name"] for s in meta["signals"]] == result.names
+    assert meta["name"] == "crane_pi" and meta["stop_time"] == 10.0
     rows = result.to_numpy()
     first = min(frames)
     assert first < 500 and sorted(frames) == list(range(first, 1001))

@@ -173,6 +173,11 @@ impl InstancePool {
         self.lock().refuse(canonical(path), why.to_owned());
     }
 
+    /// How many instances wait for a run.
+    pub fn idle(&self) -> usize {
+        self.lock().idle.values().map(Vec::len).sum()
+    }
+
     /// One line per FMU instantiated fresh instead of reset, naming the file and why.
     pub fn fallbacks(&self) -> Vec<String> {
         self.lock()

@@ -651,6 +651,13 @@ fn canonical(value: &impl serde::Serialize) -> serde_json::Value {
     serde_json::to_value(value).unwrap_or_default()
 }
 
+/// The metadata `cosim run` publishes on `<prefix>/<run>/meta` (and writes at the head of
+/// `run.json`): for a host that publishes a run of its own over the same telemetry (the Python
+/// package's `instantiate(telemetry=…)`), so that `cosim watch` reads it alike.
+pub fn run_metadata(job: &Job, engine: &Engine) -> serde_json::Value {
+    canonical(&RunMeta::new(job, engine))
+}
+
 /// `run.json` before the run steps: the system as the engine made it ready. It is also the
 /// telemetry's and `run.mcap`'s metadata.
 #[derive(Debug, serde::Serialize)]

@@ -20,9 +20,9 @@
 //! or `plant.<input>` (whatever feeds that input: the last sum, or its one source).
 //! Every component declares its outputs, its connected inputs and its bound parameters as
 //! connectors, typed and with units as its `modelDescription.xml` declares them. The default
-//! experiment is `[0, run.stop_time]` with libcosim's fixed-step algorithm at `run.step`.
-//! The FMU files go to `resources/<file name>` (one copy per file, however many components
-//! use it).
+//! experiment is `[run.start_time, run.stop_time]` with libcosim's fixed-step algorithm at
+//! `run.step`. The FMU files go to `resources/<file name>` (one copy per file, however many
+//! components use it).
 //!
 //! Not exported, as SSP has no place for them: `[[metrics]]`, `[telemetry]`, `run.output_dir`,
 //! `run.algorithm` (the receiving master has its own). The general form's `[[fmu]]` and
@@ -704,7 +704,7 @@ impl Builder {
                 components,
                 connections: self.connections,
                 experiment: Experiment {
-                    start: 0.0,
+                    start: scenario.run.start_time,
                     stop: Some(scenario.run.stop_time),
                     base_step: Some(scenario.run.step),
                 },

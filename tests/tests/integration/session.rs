@@ -7,7 +7,7 @@
 use cosim_core::engine::{Engine, Recording};
 use cosim_core::observer::Columns;
 use cosim_core::system::model::System;
-use cosim_core::{FmuCache, Session};
+use cosim_core::{FmuCache, InstancePool, Session};
 use cosim_run::{RunOptions, execute};
 use cosim_scenario::{Scenario, SystemBuilder};
 use integration_tests::{built_fmu, repo_root};
@@ -210,6 +210,44 @@ fn values_are_read_set_and_held_by_name() {
     assert!(e.contains("plant.x") && e.contains("pi_x"), "{e}");
     session.finish().unwrap();
     assert!(session.step(1).is_err(), "a finished session steps no more");
+}
+
+/// One run of `system` from the pool's instances, which go back to it after the run.
+fn pooled_run(system: &System, cache: &FmuCache, pool: &InstancePool) -> Vec<u64> {
+    let mut r = Recording::default();
+    let mut engine = Engine::from_system_reusing(system, cache, pool).unwrap();
+    engine.run(&mut [&mut r]).unwrap();
+    for (fmu, instance) in engine.into_fmu_instances() {
+        pool.put(&fmu, instance);
+    }
+    r.data.iter().map(|v| v.to_bits()).collect()
+}
+
+#[test]
+fn an_instance_reset_through_fmi2reset_reruns_to_the_bit_and_a_refused_fmu_runs_fresh() {
+    let system = crane_pi().system();
+    let (cache, pool) = (FmuCache::new(), InstancePool::new());
+    let first = pooled_run(&system, &cache, &pool);
+    assert_eq!(pool.idle(), 1, "the PI's instance waits for the next run");
+    // The next runs take it (reset) and give it back: the same rows, to the bit.
+    for _ in 0..2 {
+        assert_eq!(pooled_run(&system, &cache, &pool), first);
+        assert_eq!(pool.idle(), 1);
+    }
+    assert!(pool.fallbacks().is_empty(), "{:?}", pool.fallbacks());
+    // An FMU refused (its reset failed once) is instantiated fresh: same rows, none kept, and
+    // the pool names it.
+    let pi = repo_root().join("target/fmu/pi.fmu");
+    pool.refuse(&pi, "fmi2Reset failed (test)");
+    assert_eq!(pool.idle(), 0);
+    assert_eq!(pooled_run(&system, &cache, &pool), first);
+    assert_eq!(pool.idle(), 0);
+    let notes = pool.fallbacks();
+    assert_eq!(notes.len(), 1);
+    assert!(
+        notes[0].contains("pi.fmu") && notes[0].contains("fmi2Reset failed"),
+        "{notes:?}"
+    );
 }
 
 #[test]

@@ -97,3 +97,91 @@ pub(super) fn controller_form(scenario: &Scenario) -> Result<Cow<'_, Scenario>> 
     }
     Ok(Cow::Owned(out))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn scenario(connections: &str) -> Scenario {
+        let text = format!(
+            r#"
+            name = "t"
+            [run]
+            stop_time = 1.0
+            step = 0.01
+            [plant]
+            model = "m.xml"
+            [[fmu]]
+            name = "pi_x"
+            path = "pi.fmu"
+            parameters = {{ Kp = 2.0 }}
+            [[reference]]
+            name = "x"
+            signal = {{ kind = "step", time = 0.5, final = 1.0 }}
+            {connections}
+            "#
+        );
+        match Scenario::parse(&text) {
+            Ok(s) => s,
+            Err(e) => panic!("{e}"),
+        }
+    }
+
+    const CONNECT: &str = r#"
+        [[connection]]
+        from = "ref.x"
+        to = "pi_x.r"
+        [[connection]]
+        from = "plant.x"
+        to = "pi_x.y"
+        [[connection]]
+        from = "pi_x.u"
+        to = "plant.ux"
+    "#;
+
+    #[test]
+    fn fmus_and_connections_become_controllers() {
+        let s = scenario(CONNECT);
+        let Ok(out) = controller_form(&s) else {
+            panic!("refused")
+        };
+        assert!(out.fmus.is_empty() && out.connections.is_empty());
+        let [c] = out.controllers.as_slice() else {
+            panic!("{:?}", out.controllers)
+        };
+        assert_eq!((c.name.as_str(), c.fmu.to_str()), ("pi_x", Some("pi.fmu")));
+        assert_eq!(c.parameters.len(), 1);
+        let inputs: Vec<_> = c
+            .inputs
+            .iter()
+            .map(|(k, v)| (k.as_str(), v.as_str()))
+            .collect();
+        assert_eq!(inputs, [("r", "ref.x"), ("y", "plant.x")]);
+        let outputs: Vec<_> = c
+            .outputs
+            .iter()
+            .map(|(k, v)| (k.as_str(), v.as_str()))
+            .collect();
+        assert_eq!(outputs, [("u", "plant.ux")]);
+    }
+
+    #[test]
+    fn what_the_controller_form_cannot_hold_is_refused_naming_it() {
+        let scaled = format!("{CONNECT}\nfactor = 2.0\n");
+        let Err(e) = controller_form(&scenario(&scaled)) else {
+            panic!("a scaled connection was exported")
+        };
+        assert!(
+            e.to_string().contains("connection[2] (pi_x.u -> plant.ux)"),
+            "{e}"
+        );
+        let direct = "[[connection]]\nfrom = \"ref.x\"\nto = \"plant.ux\"\n";
+        let Err(e) = controller_form(&scenario(direct)) else {
+            panic!("a source onto the plant was exported")
+        };
+        assert!(
+            e.to_string().contains("route this signal through an FMU"),
+            "{e}"
+        );
+    }
+}
