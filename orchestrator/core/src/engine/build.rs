@@ -15,7 +15,7 @@ use super::fmu::{
 use super::hosting::{ComponentHosts, HostedFmu};
 use super::plant::{PlantComponent, build_plant, plant_interface};
 use super::{ComponentInfo, Engine, EngineError, Phase, Result, Unit, fmi, init, plant_err};
-use crate::cache::FmuCache;
+use crate::cache::{FmuCache, InstancePool};
 use crate::system::model::{
     Algorithm, Component, ComponentKind, Hosting, ParameterValue, PortRef, System,
 };
@@ -54,7 +54,7 @@ impl Engine {
         debug_logging: bool,
         cache: &FmuCache,
     ) -> Result<Self> {
-        Self::from_system_hosted(system, debug_logging, cache, None)
+        Self::build(system, (debug_logging, cache, None), None)
     }
 
     /// As [`Engine::from_system_cached`], handing every FMU whose `host` is not `local` to
@@ -65,12 +65,44 @@ impl Engine {
         cache: &FmuCache,
         hosts: Option<&dyn ComponentHosts>,
     ) -> Result<Self> {
+        Self::build(system, (debug_logging, cache, None), hosts)
+    }
+
+    /// As [`Engine::from_system_cached`], taking the FMU instances from `pool` where it holds
+    /// some (reset through `fmi2Reset`, then set up as fresh ones are), instantiating the
+    /// others; [`Engine::into_fmu_instances`] gives them back after the run.
+    pub fn from_system_reusing(
+        system: &System,
+        cache: &FmuCache,
+        pool: &InstancePool,
+    ) -> Result<Self> {
+        Self::build(system, (false, cache, Some(pool)), None)
+    }
+
+    /// The engine's FMU instances with their FMUs, for [`InstancePool::put`].
+    pub fn into_fmu_instances(self) -> Vec<(Arc<Fmu>, Instance)> {
+        self.units
+            .into_iter()
+            .filter_map(|u| u.component.into_fmu_instance())
+            .collect()
+    }
+
+    fn build(
+        system: &System,
+        (debug_logging, cache, pool): (bool, &FmuCache, Option<&InstancePool>),
+        hosts: Option<&dyn ComponentHosts>,
+    ) -> Result<Self> {
         let h = system.experiment.step;
         let mut loaded = Vec::new();
         let mut interfaces = Vec::new();
         let mut components = Vec::new();
         for (i, c) in system.components.iter().enumerate() {
-            let (l, iface, info) = load(system, i, c, h, debug_logging, cache, hosts.is_some())?;
+            let (l, iface, info) = load(
+                system,
+                (i, c, h),
+                (debug_logging, cache, pool),
+                hosts.is_some(),
+            )?;
             loaded.push(l);
             interfaces.push(iface);
             components.push(info);
@@ -161,11 +193,8 @@ impl Engine {
 /// Loads component `i`: its interface for the wiring and its line of `run.json`.
 fn load(
     system: &System,
-    i: usize,
-    c: &Component,
-    h: f64,
-    debug_logging: bool,
-    cache: &FmuCache,
+    (i, c, h): (usize, &Component, f64),
+    (debug_logging, cache, pool): (bool, &FmuCache, Option<&InstancePool>),
     hosted: bool,
 ) -> Result<(Loaded, Interface, ComponentInfo)> {
     let info = |kind, path, step_multiple, substeps| ComponentInfo {
@@ -241,7 +270,10 @@ fn load(
                 inputs: &[],
                 outputs: &[],
             };
-            let instance = instantiate(&fmu, &setup)?;
+            let instance = match pool {
+                Some(pool) => reuse(&fmu, &setup, pool)?,
+                None => instantiate(&fmu, &setup)?,
+            };
             (
                 Loaded::Fmu {
                     fmu,
@@ -274,13 +306,35 @@ fn text_ports(system: &System, loaded: &[Loaded]) -> Result<Vec<PortRef>> {
     Ok(all)
 }
 
+/// An instance from the pool, reset, then set up as [`instantiate`] sets up a fresh one; a
+/// fresh one when the pool has none, or when the set-up of the reset one fails (an FMU whose
+/// reset leaves it unusable, FMPy #182: it is refused from then on).
+fn reuse(fmu: &Fmu, setup: &FmuSetup<'_>, pool: &InstancePool) -> Result<Instance> {
+    if let Some(instance) = pool.take(fmu, setup.instance) {
+        match set_up(fmu, setup, instance) {
+            Ok(instance) => return Ok(instance),
+            Err(e) => pool.refuse(
+                fmu.path(),
+                &format!("the set-up after fmi2Reset failed ({e})"),
+            ),
+        }
+    }
+    instantiate(fmu, setup)
+}
+
 /// Instantiates an FMU, sets up its experiment and, in initialization mode, its parameters.
 pub(super) fn instantiate(fmu: &Fmu, setup: &FmuSetup<'_>) -> Result<Instance> {
+    let instance = fmu
+        .instantiate(setup.instance, setup.debug_logging)
+        .map_err(fmi(|| format!("component '{}'", setup.instance)))?;
+    set_up(fmu, setup, instance)
+}
+
+/// Sets up an instantiated (or reset) FMU's experiment and, in initialization mode, its
+/// parameters.
+fn set_up(fmu: &Fmu, setup: &FmuSetup<'_>, mut instance: Instance) -> Result<Instance> {
     let md = fmu.model_description();
     let ctx = || format!("component '{}'", setup.instance);
-    let mut instance = fmu
-        .instantiate(setup.instance, setup.debug_logging)
-        .map_err(fmi(ctx))?;
     instance
         .setup_experiment(setup.start, Some(setup.stop))
         .map_err(fmi(ctx))?;
