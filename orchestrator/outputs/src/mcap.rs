@@ -400,9 +400,10 @@ mod tests {
         let bytes = std::fs::read(&path).unwrap();
         let summary = mcap::Summary::read(&bytes).unwrap().unwrap();
         let stats = summary.stats.unwrap();
-        assert_eq!(stats.message_count, 2500 + 1);
+        // Per row /signals and /ros2/signals; /metrics once.
+        assert_eq!(stats.message_count, 2 * 2500 + 1);
         let topics: Vec<_> = summary.channels.values().map(|c| c.topic.clone()).collect();
-        assert_eq!(topics.len(), 2, "{topics:?}");
+        assert_eq!(topics.len(), 3, "{topics:?}");
         let times: Vec<u64> = mcap::MessageStream::new(&bytes)
             .unwrap()
             .filter_map(|m| m.ok())
@@ -420,13 +421,13 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("run.mcap");
         record(&path, 10).unwrap();
-        assert!(check_written(&path, 11).is_ok());
-        let e = check_written(&path, 12).unwrap_err().to_string();
-        assert!(e.contains("run.mcap") && e.contains("11 of the 12"), "{e}");
+        assert!(check_written(&path, 21).is_ok());
+        let e = check_written(&path, 22).unwrap_err().to_string();
+        assert!(e.contains("run.mcap") && e.contains("21 of the 22"), "{e}");
         // A file cut short is no MCAP file at all.
         let bytes = std::fs::read(&path).unwrap();
         std::fs::write(&path, &bytes[..bytes.len() / 2]).unwrap();
-        let e = check_written(&path, 11).unwrap_err().to_string();
+        let e = check_written(&path, 21).unwrap_err().to_string();
         assert!(e.contains("run.mcap"), "{e}");
     }
 }
