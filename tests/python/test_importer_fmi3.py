@@ -27,7 +27,8 @@ GAIN = 2.5
 DESCRIPTION = '''<?xml version="1.0" encoding="UTF-8"?>
 <fmiModelDescription fmiVersion="3.0" modelName="ramp3" instantiationToken="{2b7c9e1a-4d3f-4a8b-9c6e-1f0a2b3c4d5e}"
     variableNamingConvention="flat">
-  <CoSimulation modelIdentifier="ramp3" canHandleVariableCommunicationStepSize="true"/>
+  <CoSimulation modelIdentifier="ramp3" canHandleVariableCommunicationStepSize="true"
+      canGetAndSetFMUState="true" canSerializeFMUState="true"/>
   <TypeDefinitions>
     <EnumerationType name="Mode"><Item name="a" value="1"/><Item name="b" value="2"/><Item name="c" value="3"/></EnumerationType>
   </TypeDefinitions>
@@ -43,6 +44,12 @@ DESCRIPTION = '''<?xml version="1.0" encoding="UTF-8"?>
     <Enumeration name="mode" declaredType="Mode" valueReference="7" causality="output" variability="discrete" initial="exact" start="1"/>
     <Float64 name="t_end" valueReference="8" causality="parameter" variability="fixed" start="100"/>
     <Boolean name="early" valueReference="9" causality="parameter" variability="fixed" start="false"/>
+    <UInt64 name="rows" valueReference="10" causality="structuralParameter" variability="fixed" start="2"/>
+    <Float64 name="w" valueReference="11" causality="input" start="0 0 0"><Dimension start="3"/></Float64>
+    <Float64 name="k" valueReference="12" causality="parameter" variability="fixed" start="1 2"><Dimension valueReference="10"/></Float64>
+    <Float64 name="z" valueReference="13" causality="output" initial="exact" start="0 0 0 0 0 0"><Dimension valueReference="10"/><Dimension start="3"/></Float64>
+    <Int64 name="scale" valueReference="14" causality="parameter" variability="fixed" start="0"/>
+    <Int64 name="big" valueReference="15" causality="output" variability="discrete" initial="exact" start="0"/>
   </ModelVariables>
   <ModelStructure>
     <Output valueReference="2" dependencies=""/>
@@ -50,6 +57,8 @@ DESCRIPTION = '''<?xml version="1.0" encoding="UTF-8"?>
     <Output valueReference="5" dependencies=""/>
     <Output valueReference="6" dependencies=""/>
     <Output valueReference="7" dependencies=""/>
+    <Output valueReference="13" dependencies=""/>
+    <Output valueReference="15" dependencies=""/>
   </ModelStructure>
 </fmiModelDescription>
 '''
@@ -133,23 +142,32 @@ def test_an_fmi3_fmu_runs_as_fmpy_runs_it(cosim_bin, tmp_path, fmu3):
 
 
 def test_fmi3_and_fmi2_fmus_run_in_one_system(cosim_bin, tmp_path, fmu3, fmu2):
-    proc = run(cosim_bin, tmp_path, three(fmu3, f"{{ gain = {GAIN} }}") + f'''
+    proc = run(cosim_bin, tmp_path, three(fmu3, f"{{ gain = {GAIN} }}") + two(fmu2, "three.x"))
+    assert proc.returncode == 0, proc.stderr
+    got = rows(tmp_path / "out" / "signals.csv")
+    same_as_fmpy(got, fmpy_run(fmu3))
+    integrates(got, "three.x")
+
+
+def two(fmu2, source: str) -> str:
+    """The FMI 2 FMU `two`, integrating `source`."""
+    return f'''
         [[fmu]]
         name = "two"
         path = "{fmu2}"
         parameters = {{ t_end = 100.0 }}
         [[connection]]
-        from = "three.x"
+        from = "{source}"
         to = "two.u"
-    ''')
-    assert proc.returncode == 0, proc.stderr
-    got = rows(tmp_path / "out" / "signals.csv")
-    same_as_fmpy(got, fmpy_run(fmu3))
-    # The FMI 2 FMU integrates the FMI 3 one's output, fed at each communication point.
+    '''
+
+
+def integrates(got, source: str):
+    """The FMI 2 FMU integrated `source`, fed at each communication point."""
     total = 0.0
     for k, r in enumerate(got):
         assert r["two.x"] == pytest.approx(total, rel=1e-12, abs=1e-15), k
-        total += r["three.x"] * H
+        total += r[source] * H
 
 
 def test_terminate_simulation_ends_the_run_at_its_time_with_its_reason(cosim_bin, tmp_path, fmu3):
@@ -186,3 +204,88 @@ def test_a_clocked_fmu_is_refused_naming_event_mode(cosim_bin, tmp_path):
     assert proc.returncode != 0
     assert "variable 'tick' is or uses a clock" in proc.stderr, proc.stderr
     assert "event mode" in proc.stderr, proc.stderr
+
+
+def test_array_elements_are_ports_as_fmpy_reads_the_arrays(cosim_bin, tmp_path, fmu3, fmu2):
+    """w (input [3]) and k (parameter [rows], rows a structural parameter) are set element by
+    element, z ([rows][3]) is recorded element by element, row-major and 1-based, and one
+    element feeds the FMI 2 FMU."""
+    proc = run(cosim_bin, tmp_path, f'''
+        [[reference]]
+        name = "w1"
+        unit = "1"
+        signal = {{ kind = "constant", value = 1.5 }}
+        [[reference]]
+        name = "w3"
+        unit = "1"
+        signal = {{ kind = "constant", value = -4.0 }}
+        [[fmu]]
+        name = "three"
+        path = "{fmu3}"
+        parameters = {{ "k[2]" = 10.0 }}
+        [[connection]]
+        from = "ref.w1"
+        to = "three.w[1]"
+        [[connection]]
+        from = "ref.w3"
+        to = "three.w[3]"
+    ''' + two(fmu2, "three.z[2][3]"))
+    assert proc.returncode == 0, proc.stderr
+    got = rows(tmp_path / "out" / "signals.csv")
+    ref = c_fmu.fmpy_simulate(fmu3, stop_time=STOP, output_interval=H,
+                              start_values={"w": [1.5, 0.0, -4.0], "k": [1.0, 10.0]},
+                              output=["z"])
+    assert len(got) == len(ref)
+    for k, (a, b) in enumerate(zip(got, ref)):
+        for i in range(2):
+            for j in range(3):
+                assert a[f"three.z[{i + 1}][{j + 1}]"] == b["z"][i][j], (k, i, j)
+    assert got[-1]["three.z[2][3]"] == -40.0 and got[-1]["three.z[1][1]"] == 1.5
+    integrates(got, "three.z[2][3]")
+
+
+def test_a_wide_integer_the_bus_cannot_carry_is_an_error_naming_it(cosim_bin, tmp_path, fmu3):
+    """big = count * 2^30 (Int64) leaves the 32-bit Integer ports at the second step: the run
+    stops naming the variable and its value, it does not record a changed number."""
+    proc = run(cosim_bin, tmp_path, three(fmu3, f"{{ scale = {2 ** 30} }}"))
+    assert proc.returncode != 0
+    assert f"{2 ** 31} does not fit 'big' of instance 'three' (an FMI 3 Int64)" in proc.stderr, \
+        proc.stderr
+
+
+def test_a_truncated_description_names_the_element_and_line(cosim_bin, tmp_path):
+    cut = DESCRIPTION[:DESCRIPTION.index('<Float64 name="t_end"')]
+    fmu = c_fmu.build("ramp3", cut, tmp_path / "cut.fmu")
+    proc = run(cosim_bin, tmp_path, three(fmu, "{}"))
+    assert proc.returncode != 0
+    line = cut.count("\n") + 1
+    assert f"not well-formed XML at line {line}" in proc.stderr, proc.stderr
+    assert "inside <ModelVariables> opened at line 10" in proc.stderr, proc.stderr
+
+
+def test_a_mismatched_description_names_the_element_and_line(cosim_bin, tmp_path):
+    # The Float32 gain closed as a Float64.
+    bad = DESCRIPTION.replace('start="1.5"/>', 'start="1.5"></Float64>', 1)
+    fmu = c_fmu.build("ramp3", bad, tmp_path / "bad.fmu")
+    proc = run(cosim_bin, tmp_path, three(fmu, "{}"))
+    assert proc.returncode != 0
+    line = bad[:bad.index("</Float64>")].count("\n") + 1
+    assert f"not well-formed XML at line {line}" in proc.stderr, proc.stderr
+    assert "expected 'Float32' tag, not 'Float64'" in proc.stderr, proc.stderr
+    assert f"inside <Float32> opened at line {line}" in proc.stderr, proc.stderr
+
+
+def test_unknown_vendor_attributes_are_warnings(cosim_bin, tmp_path):
+    odd = DESCRIPTION.replace('<Float64 name="x"', '<Float64 vendor:tag="7" name="x"').replace(
+        '<fmiModelDescription ', '<fmiModelDescription xmlns:vendor="urn:v" ')
+    odd = odd.replace('<Float64 name="u"', '<Float64 acmeHint="1" name="u"')
+    fmu = c_fmu.build("ramp3", odd, tmp_path / "odd.fmu")
+    proc = run(cosim_bin, tmp_path, three(fmu, f"{{ gain = {GAIN} }}"))
+    assert proc.returncode == 0, proc.stderr
+    assert "warning" in proc.stderr and "'acmeHint' is not FMI 3.0 (on 'u')" in proc.stderr, \
+        proc.stderr
+    same_as_fmpy(rows(tmp_path / "out" / "signals.csv"), fmpy_run(fmu3_of(tmp_path)))
+
+
+def fmu3_of(tmp_path):
+    return c_fmu.build("ramp3", DESCRIPTION, tmp_path / "ramp3.fmu")

@@ -8,6 +8,7 @@
 //! log calls into Rust strings, [`model_description`] is the XML view. [`fmi3`] holds the
 //! FMI 3.0 counterparts, [`dispatch`] the instance of either version.
 
+pub mod call;
 pub mod dispatch;
 pub mod fmi3;
 pub mod instance;

@@ -85,7 +85,7 @@ impl Library {
                 do_step: *library.get(b"fmi2DoStep\0")?,
                 get_boolean_status: library.get(b"fmi2GetBooleanStatus\0").ok().map(|f| *f),
                 get_real_status: library.get(b"fmi2GetRealStatus\0").ok().map(|f| *f),
-                state: StateFunctions::resolve(&library),
+                state: StateFunctions::resolve(&library, &crate::call::FMI2),
                 version,
                 _library: library,
             })

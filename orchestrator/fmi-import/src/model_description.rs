@@ -27,8 +27,23 @@ pub use fmi2_abi::{Causality, Variability};
 /// variable at fault and carries the offending text.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum ModelDescriptionError {
-    #[error("modelDescription.xml is not well-formed XML: {0}")]
-    NotXml(roxmltree::Error),
+    /// Not well-formed XML: what the parser says, where, and the element left open there (a
+    /// truncated file ends inside one).
+    #[error("modelDescription.xml is not well-formed XML at line {line}, column {column}{}: {problem}",
+        .open.as_ref().map(|(e, l)| format!(", inside <{e}> opened at line {l}")).unwrap_or_default())]
+    NotXml {
+        problem: String,
+        line: u32,
+        column: u32,
+        open: Option<(String, u32)>,
+    },
+    /// A problem in one element, with the element and its line.
+    #[error("modelDescription.xml line {line}, <{element}>: {problem}")]
+    AtLine {
+        line: u32,
+        element: String,
+        problem: Box<ModelDescriptionError>,
+    },
     #[error("modelDescription.xml: the root element is not <fmiModelDescription>")]
     NotModelDescription,
     #[error("fmiVersion is \"{version}\"; only FMI 2.0 and 3.0 FMUs are supported")]
@@ -85,6 +100,10 @@ pub enum ModelDescriptionError {
          run here; one without clocks, or its FMI 2 version, can"
     )]
     Clocked { variable: String },
+    #[error("array variable '{variable}': <Dimension> {problem}")]
+    BadDimension { variable: String, problem: String },
+    #[error("array variable '{variable}' has more elements than value references can number")]
+    TooManyElements { variable: String },
     #[error("the FMU has no parameter '{name}' (its parameters: {})", .parameters.join(", "))]
     NoParameter {
         name: String,
@@ -182,6 +201,85 @@ pub struct ModelDescription {
     pub warnings: Vec<String>,
 }
 
+/// Parses the XML; the error of a malformed file names the line, the column and the element
+/// left open there. roxmltree reports a truncated file at 1:1 ("unexpected end of stream", "the
+/// root node was opened but never closed"), so
+/// the position is then the end of the text.
+pub(crate) fn parse_xml(xml: &str) -> Result<roxmltree::Document<'_>> {
+    roxmltree::Document::parse(xml).map_err(|e| {
+        let (offset, line, column) = match e {
+            roxmltree::Error::UnexpectedEndOfStream | roxmltree::Error::UnclosedRootNode => {
+                let line = xml.lines().count().max(1);
+                let column = xml.lines().last().map_or(0, str::len) + 1;
+                (xml.len(), line as u32, column as u32)
+            }
+            _ => {
+                let pos = e.pos();
+                (offset_of(xml, pos.row, pos.col), pos.row, pos.col)
+            }
+        };
+        ModelDescriptionError::NotXml {
+            problem: e.to_string(),
+            line,
+            column,
+            open: open_element(&xml[..offset]),
+        }
+    })
+}
+
+/// The byte offset of 1-based `row`, `col` (columns count characters).
+fn offset_of(xml: &str, row: u32, col: u32) -> usize {
+    let start: usize = xml
+        .split_inclusive('\n')
+        .take(row.saturating_sub(1) as usize)
+        .map(str::len)
+        .sum();
+    let rest = &xml[start.min(xml.len())..];
+    start
+        + rest
+            .char_indices()
+            .nth(col.saturating_sub(1) as usize)
+            .map_or(rest.len(), |(i, _)| i)
+}
+
+/// The innermost element still open at the end of `text`, with its line: a scan of the tags
+/// (comments, processing instructions and declarations skipped), enough to say where a broken
+/// file was broken.
+fn open_element(text: &str) -> Option<(String, u32)> {
+    let mut open: Vec<(String, u32)> = Vec::new();
+    let mut rest = text;
+    let mut line = 1u32;
+    while let Some(i) = rest.find('<') {
+        line += rest[..i].matches('\n').count() as u32;
+        rest = &rest[i..];
+        let end = if rest.starts_with("<!--") {
+            rest.find("-->").map(|e| e + 3)
+        } else {
+            rest.find('>').map(|e| e + 1)
+        };
+        let tag = &rest[..end.unwrap_or(rest.len())];
+        let name: String = tag
+            .trim_start_matches(['<', '/'])
+            .chars()
+            .take_while(|c| !c.is_whitespace() && *c != '>' && *c != '/')
+            .collect();
+        if tag.starts_with("</") {
+            if let Some(k) = open.iter().rposition(|(n, _)| *n == name) {
+                open.truncate(k);
+            }
+        } else if !tag.starts_with("<?")
+            && !tag.starts_with("<!")
+            && !tag.ends_with("/>")
+            && !name.is_empty()
+        {
+            open.push((name, line));
+        }
+        line += tag.matches('\n').count() as u32;
+        rest = &rest[tag.len()..];
+    }
+    open.pop()
+}
+
 /// Whether the description is FMI 3 (`fmiVersion="3.x"`), read cheaply before the full parse.
 pub fn is_fmi3(xml: &str) -> bool {
     roxmltree::Document::parse(xml).is_ok_and(|d| {
@@ -194,7 +292,7 @@ pub fn is_fmi3(xml: &str) -> bool {
 impl ModelDescription {
     /// Parses FMI 2.0 XML (FMI 3.0: `fmi3::description::parse`, into the same neutral form); the error says which element or attribute is wrong.
     pub fn parse(xml: &str) -> Result<Self> {
-        let doc = roxmltree::Document::parse(xml).map_err(ModelDescriptionError::NotXml)?;
+        let doc = parse_xml(xml)?;
         let root = doc.root_element();
         if root.tag_name().name() != "fmiModelDescription" {
             return Err(ModelDescriptionError::NotModelDescription);

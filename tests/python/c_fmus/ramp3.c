@@ -9,6 +9,13 @@
  *   t_end  Float64 parameter      the step that would start at or after it ends the simulation
  *                                 (terminateSimulation, with a logged reason)...
  *   early  Boolean parameter      ...or, when true, returns early there without being allowed to
+ *   rows   UInt64 structural parameter (2): the size of k
+ *   w      Float64 input array [3]
+ *   k      Float64 parameter array [rows]
+ *   z      Float64 output array [rows][3]  z[i][j] = k[i] * w[j], as of the last step
+ *   scale  Int64 parameter        big = count * scale
+ *   big    Int64 output
+ * Its state can be got, set and serialized (the numbers of Model, copied whole).
  * Outputs depend on no input within a step. Built by tests/python/c_fmu.py against the FMI 3.0
  * headers FMPy ships. The functions a Co-Simulation master without event mode never calls are
  * exported (FMPy binds all of them) as stubs that return fmi3Error. */
@@ -18,17 +25,24 @@
 
 #include "fmi3FunctionTypes.h"
 
-enum { TIME, U, X, GAIN, Y, COUNT, EVEN, MODE, T_END, EARLY, N_VR };
+#include <stddef.h>
 
+enum { TIME, U, X, GAIN, Y, COUNT, EVEN, MODE, T_END, EARLY, ROWS, W, K, Z, SCALE, BIG, N_VR };
+#define ROWS_N 2
+#define COLS_N 3
+
+/* The state is everything before `env`. */
 typedef struct {
     double time, u, x, t_end;
+    double w[COLS_N], k[ROWS_N], z[ROWS_N][COLS_N];
     float gain, y;
     int32_t count;
-    int64_t mode;
+    int64_t mode, scale, big;
     bool even, early;
     fmi3InstanceEnvironment env;
     fmi3LogMessageCallback log;
 } Model;
+#define STATE_SIZE offsetof(Model, env)
 
 fmi3GetVersionTYPE fmi3GetVersion;
 fmi3InstantiateCoSimulationTYPE fmi3InstantiateCoSimulation;
@@ -47,6 +61,13 @@ fmi3GetInt32TYPE fmi3GetInt32;
 fmi3SetInt32TYPE fmi3SetInt32;
 fmi3GetInt64TYPE fmi3GetInt64;
 fmi3SetInt64TYPE fmi3SetInt64;
+fmi3GetUInt64TYPE fmi3GetUInt64;
+fmi3GetFMUStateTYPE fmi3GetFMUState;
+fmi3SetFMUStateTYPE fmi3SetFMUState;
+fmi3FreeFMUStateTYPE fmi3FreeFMUState;
+fmi3SerializedFMUStateSizeTYPE fmi3SerializedFMUStateSize;
+fmi3SerializeFMUStateTYPE fmi3SerializeFMUState;
+fmi3DeserializeFMUStateTYPE fmi3DeserializeFMUState;
 fmi3GetBooleanTYPE fmi3GetBoolean;
 fmi3SetBooleanTYPE fmi3SetBoolean;
 
@@ -56,6 +77,7 @@ static void update(Model *m) {
     m->y = m->gain * (float)m->x;
     m->even = m->count % 2 == 0;
     m->mode = m->count % 3 + 1;
+    m->big = m->count * m->scale;
 }
 
 fmi3Instance fmi3InstantiateCoSimulation(fmi3String name, fmi3String token, fmi3String resources,
@@ -70,6 +92,8 @@ fmi3Instance fmi3InstantiateCoSimulation(fmi3String name, fmi3String token, fmi3
     Model *m = calloc(1, sizeof(Model));
     if (m == NULL) return NULL;
     m->gain = 1.5f;
+    m->k[0] = 1.0;
+    m->k[1] = 2.0;
     m->t_end = 100.0;
     m->env = env;
     m->log = log;
@@ -120,6 +144,8 @@ fmi3Status fmi3DoStep(fmi3Instance instance, fmi3Float64 t, fmi3Float64 h, fmi3B
         return fmi3OK;
     }
     m->x += m->u * h;
+    for (int i = 0; i < ROWS_N; i++)
+        for (int j = 0; j < COLS_N; j++) m->z[i][j] = m->k[i] * m->w[j];
     m->count += 1;
     m->time = t + h;
     update(m);
@@ -136,14 +162,40 @@ fmi3Status fmi3DoStep(fmi3Instance instance, fmi3Float64 t, fmi3Float64 h, fmi3B
     }                                                                                              \
     return fmi3OK;
 
+/* Float64 variables, arrays included: `nValues` counts their elements. */
+static double *float64(Model *m, fmi3ValueReference vr, size_t *n) {
+    *n = 1;
+    switch (vr) {
+    case TIME: return &m->time;
+    case U: return &m->u;
+    case X: return &m->x;
+    case T_END: return &m->t_end;
+    case W: *n = COLS_N; return m->w;
+    case K: *n = ROWS_N; return m->k;
+    case Z: *n = ROWS_N * COLS_N; return &m->z[0][0];
+    default: return NULL;
+    }
+}
+static fmi3Status copy_float64(Model *m, const fmi3ValueReference vr[], size_t nvr, double *get,
+                               const double *set, size_t nValues) {
+    size_t at = 0, n;
+    for (size_t k = 0; k < nvr; k++) {
+        double *p = float64(m, vr[k], &n);
+        if (p == NULL || at + n > nValues) return fmi3Error;
+        if (set != NULL && !(vr[k] == U || vr[k] == T_END || vr[k] == W || vr[k] == K)) return fmi3Error;
+        if (get != NULL) memcpy(get + at, p, n * sizeof(double));
+        else memcpy(p, set + at, n * sizeof(double));
+        at += n;
+    }
+    return at == nValues ? fmi3OK : fmi3Error;
+}
 fmi3Status fmi3GetFloat64(fmi3Instance instance, const fmi3ValueReference vr[], size_t n,
                           fmi3Float64 v[], size_t nValues) {
-    ACCESS(fmi3Float64, case TIME: v[k] = m->time; break; case U: v[k] = m->u; break;
-           case X: v[k] = m->x; break; case T_END: v[k] = m->t_end; break;)
+    return copy_float64(instance, vr, n, v, NULL, nValues);
 }
 fmi3Status fmi3SetFloat64(fmi3Instance instance, const fmi3ValueReference vr[], size_t n,
                           const fmi3Float64 v[], size_t nValues) {
-    ACCESS(fmi3Float64, case U: m->u = v[k]; break; case T_END: m->t_end = v[k]; break;)
+    return copy_float64(instance, vr, n, NULL, v, nValues);
 }
 fmi3Status fmi3GetFloat32(fmi3Instance instance, const fmi3ValueReference vr[], size_t n,
                           fmi3Float32 v[], size_t nValues) {
@@ -164,12 +216,56 @@ fmi3Status fmi3SetInt32(fmi3Instance instance, const fmi3ValueReference vr[], si
 }
 fmi3Status fmi3GetInt64(fmi3Instance instance, const fmi3ValueReference vr[], size_t n,
                         fmi3Int64 v[], size_t nValues) {
-    ACCESS(fmi3Int64, case MODE: v[k] = m->mode; break;)
+    ACCESS(fmi3Int64, case MODE: v[k] = m->mode; break; case SCALE: v[k] = m->scale; break;
+           case BIG: v[k] = m->big; break;)
 }
 fmi3Status fmi3SetInt64(fmi3Instance instance, const fmi3ValueReference vr[], size_t n,
                         const fmi3Int64 v[], size_t nValues) {
-    (void)instance; (void)vr; (void)v;
-    return n == 0 && nValues == 0 ? fmi3OK : fmi3Error;
+    ACCESS(fmi3Int64, case SCALE: m->scale = v[k]; break;)
+}
+fmi3Status fmi3GetUInt64(fmi3Instance instance, const fmi3ValueReference vr[], size_t n,
+                         fmi3UInt64 v[], size_t nValues) {
+    ACCESS(fmi3UInt64, case ROWS: v[k] = ROWS_N; (void)m; break;)
+}
+
+/* The FMU state: a copy of the numbers of Model. */
+fmi3Status fmi3GetFMUState(fmi3Instance instance, fmi3FMUState *state) {
+    if (*state == NULL) *state = malloc(sizeof(Model));
+    if (*state == NULL) return fmi3Error;
+    memcpy(*state, instance, STATE_SIZE);
+    return fmi3OK;
+}
+fmi3Status fmi3SetFMUState(fmi3Instance instance, fmi3FMUState state) {
+    if (state == NULL) return fmi3Error;
+    memcpy(instance, state, STATE_SIZE);
+    return fmi3OK;
+}
+fmi3Status fmi3FreeFMUState(fmi3Instance instance, fmi3FMUState *state) {
+    (void)instance;
+    free(*state);
+    *state = NULL;
+    return fmi3OK;
+}
+fmi3Status fmi3SerializedFMUStateSize(fmi3Instance instance, fmi3FMUState state, size_t *size) {
+    (void)instance; (void)state;
+    *size = STATE_SIZE;
+    return fmi3OK;
+}
+fmi3Status fmi3SerializeFMUState(fmi3Instance instance, fmi3FMUState state, fmi3Byte bytes[],
+                                 size_t size) {
+    (void)instance;
+    if (size != STATE_SIZE) return fmi3Error;
+    memcpy(bytes, state, STATE_SIZE);
+    return fmi3OK;
+}
+fmi3Status fmi3DeserializeFMUState(fmi3Instance instance, const fmi3Byte bytes[], size_t size,
+                                   fmi3FMUState *state) {
+    (void)instance;
+    if (size != STATE_SIZE) return fmi3Error;
+    *state = malloc(sizeof(Model));
+    if (*state == NULL) return fmi3Error;
+    memcpy(*state, bytes, STATE_SIZE);
+    return fmi3OK;
 }
 fmi3Status fmi3GetBoolean(fmi3Instance instance, const fmi3ValueReference vr[], size_t n,
                           fmi3Boolean v[], size_t nValues) {
@@ -180,18 +276,16 @@ fmi3Status fmi3SetBoolean(fmi3Instance instance, const fmi3ValueReference vr[], 
     ACCESS(fmi3Boolean, case EARLY: m->early = v[k]; break;)
 }
 
-/* Never called by a Co-Simulation master that uses no event mode, no other types and no
- * FMU state; exported so that every name of fmi3Functions.h resolves. */
+/* Never called by a Co-Simulation master that uses no event mode and no other types;
+ * exported so that every name of fmi3Functions.h resolves. */
 #define STUB(name) int name(void) { return fmi3Error; }
 STUB(fmi3InstantiateModelExchange) STUB(fmi3InstantiateScheduledExecution)
 STUB(fmi3EnterEventMode) STUB(fmi3GetInt8) STUB(fmi3GetUInt8) STUB(fmi3GetInt16)
-STUB(fmi3GetUInt16) STUB(fmi3GetUInt32) STUB(fmi3GetUInt64) STUB(fmi3GetString)
+STUB(fmi3GetUInt16) STUB(fmi3GetUInt32) STUB(fmi3GetString)
 STUB(fmi3GetBinary) STUB(fmi3GetClock) STUB(fmi3SetInt8) STUB(fmi3SetUInt8) STUB(fmi3SetInt16)
 STUB(fmi3SetUInt16) STUB(fmi3SetUInt32) STUB(fmi3SetUInt64) STUB(fmi3SetString)
 STUB(fmi3SetBinary) STUB(fmi3SetClock) STUB(fmi3GetNumberOfVariableDependencies)
-STUB(fmi3GetVariableDependencies) STUB(fmi3GetFMUState) STUB(fmi3SetFMUState)
-STUB(fmi3FreeFMUState) STUB(fmi3SerializedFMUStateSize) STUB(fmi3SerializeFMUState)
-STUB(fmi3DeserializeFMUState) STUB(fmi3GetDirectionalDerivative) STUB(fmi3GetAdjointDerivative)
+STUB(fmi3GetVariableDependencies) STUB(fmi3GetDirectionalDerivative) STUB(fmi3GetAdjointDerivative)
 STUB(fmi3EnterConfigurationMode) STUB(fmi3ExitConfigurationMode) STUB(fmi3GetIntervalDecimal)
 STUB(fmi3GetIntervalFraction) STUB(fmi3GetShiftDecimal) STUB(fmi3GetShiftFraction)
 STUB(fmi3SetIntervalDecimal) STUB(fmi3SetIntervalFraction) STUB(fmi3SetShiftDecimal)

@@ -4,8 +4,15 @@
 //!
 //! The same tolerance as the FMI 2 reader (`model_description`): unknown attributes and child
 //! elements are warnings. Mapped: Float64 and Float32 to Real, the eight integer widths to
-//! Integer, Boolean, Enumeration (an Int64 in FMI 3), String. Skipped with a warning: Binary
-//! ports (the bus carries numbers) and arrays (`<Dimension>`). Refused: clocks, which need
+//! Integer, Boolean, Enumeration (an Int64 in FMI 3), String. Arrays whose sizes are numbers or
+//! structural parameters (fixed at their start values) become one port per element in
+//! row-major order (the order of `fmi3Get/Set`), named `name[i]`, `name[i][j]`, 1-based as in
+//! the standard's structured naming convention (§2.4.7.5.1 FMI 3.0, §2.2.9 FMI 2.0), which
+//! writes a matrix element `name[i,j]`: a comma would split the column of a CSV header and the
+//! `a=1,b=2` lists of the command line, so the indices are bracketed one by one (as C and
+//! Modelica's `name[i][j]` allow too). FMPy numbers from 0 (`numpy.ndindex`); SSP 1.0 has no
+//! element syntax.
+//! Skipped with a warning: Binary ports (the bus carries numbers). Refused: clocks, which need
 //! event mode, which this importer does not use (every FMU is instantiated with
 //! `eventModeUsed = false`). The independent variable (time) is no port and is left out.
 
@@ -13,8 +20,8 @@ use std::collections::HashMap;
 
 use crate::model_description::{
     Causality, ModelDescription, ModelDescriptionError, ScalarVariable, VariableType, child,
-    default_experiment, name_and_reference, quoted, required, unknown_children, variable_f64,
-    vocabulary,
+    default_experiment, name_and_reference, parse_xml, quoted, required, unknown_children,
+    variable_f64, vocabulary,
 };
 
 type Result<T, E = ModelDescriptionError> = std::result::Result<T, E>;
@@ -59,8 +66,25 @@ impl Kind {
     }
 }
 
-/// The kinds by value reference (unique across an FMI 3 FMU's variables).
-pub type Kinds = HashMap<u32, Kind>;
+/// Where a port's value lives in the FMU: the C type, the FMU's own valueReference and, for an
+/// element of an array, its place in the row-major order of the array's `len` values.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Slot {
+    pub kind: Kind,
+    pub vr: u32,
+    pub element: Option<Element>,
+}
+
+/// The position of an array element among the array's values.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Element {
+    pub index: usize,
+    pub len: usize,
+}
+
+/// The slots by port value reference. A scalar's port reference is its own; an array element's
+/// is a number after every reference of the FMU (the neutral description needs one per port).
+pub type Kinds = HashMap<u32, Slot>;
 
 /// The child elements of `<fmiModelDescription>` in FMI 3.0.
 const ROOT_CHILDREN: &[&str] = &[
@@ -106,7 +130,7 @@ const VARIABLE_ATTRIBUTES: &[&str] = &[
 
 /// Parses an FMI 3.0 description (the root's `fmiVersion` starts with "3.").
 pub fn parse(xml: &str) -> Result<(ModelDescription, Kinds)> {
-    let doc = roxmltree::Document::parse(xml).map_err(ModelDescriptionError::NotXml)?;
+    let doc = parse_xml(xml)?;
     let root = doc.root_element();
     if root.tag_name().name() != "fmiModelDescription" {
         return Err(ModelDescriptionError::NotModelDescription);
@@ -118,8 +142,10 @@ pub fn parse(xml: &str) -> Result<(ModelDescription, Kinds)> {
         .collect();
     let mut read = Read::default();
     if let Some(list) = child(&root, "ModelVariables") {
-        for node in list.children().filter(|n| n.is_element()) {
-            read.variable(&node)?;
+        let nodes: Vec<_> = list.children().filter(|n| n.is_element()).collect();
+        read.prepare(&nodes);
+        for node in &nodes {
+            read.variable(node).map_err(|e| at_line(&doc, node, e))?;
         }
     }
     read.warn(&mut warnings);
@@ -143,6 +169,19 @@ pub fn parse(xml: &str) -> Result<(ModelDescription, Kinds)> {
     Ok((md, read.kinds))
 }
 
+/// `error` of variable element `node`, with the element and its line.
+fn at_line(
+    doc: &roxmltree::Document<'_>,
+    node: &roxmltree::Node<'_, '_>,
+    error: ModelDescriptionError,
+) -> ModelDescriptionError {
+    ModelDescriptionError::AtLine {
+        line: doc.text_pos_at(node.range().start).row,
+        element: node.tag_name().name().into(),
+        problem: Box::new(error),
+    }
+}
+
 /// The variables as they are read, with what is skipped, for the warnings.
 #[derive(Default)]
 struct Read {
@@ -150,12 +189,44 @@ struct Read {
     kinds: Kinds,
     /// Every value reference seen, with its variable's name (FMI 3: unique across the FMU).
     names: HashMap<u32, String>,
+    /// The ports of each variable by its valueReference (an array: one per element).
+    ports: HashMap<u32, Vec<usize>>,
+    /// The start values of every variable, by reference: a `<Dimension valueReference>`
+    /// takes its structural parameter's.
+    starts: HashMap<u32, String>,
+    /// The structural parameters a `<Dimension>` refers to: fixed at their start values.
+    dimension_parameters: Vec<u32>,
+    /// The next port reference for an array element.
+    next_element_reference: u32,
     binaries: Vec<String>,
-    arrays: Vec<String>,
     odd_attributes: Vec<(String, Vec<String>)>,
 }
 
 impl Read {
+    /// What the variables need from each other before they are read: the start values (for
+    /// dimensions), and the first reference free for array elements.
+    fn prepare(&mut self, nodes: &[roxmltree::Node<'_, '_>]) {
+        let mut last = 0u32;
+        for node in nodes {
+            let Some(vr) = node
+                .attribute("valueReference")
+                .and_then(|v| v.parse::<u32>().ok())
+            else {
+                continue;
+            };
+            last = last.max(vr);
+            if let Some(start) = node.attribute("start") {
+                self.starts.insert(vr, start.to_string());
+            }
+            for d in node.children().filter(|n| n.has_tag_name("Dimension")) {
+                if let Some(r) = d.attribute("valueReference").and_then(|v| v.parse().ok()) {
+                    self.dimension_parameters.push(r);
+                }
+            }
+        }
+        self.next_element_reference = last.saturating_add(1);
+    }
+
     fn variable(&mut self, node: &roxmltree::Node<'_, '_>) -> Result<()> {
         let element = node.tag_name().name();
         let index = self.names.len() + 1;
@@ -184,6 +255,10 @@ impl Read {
         let causality = match node.attribute("causality") {
             // Time: the engine's clock, not a port.
             Some("independent") => return Ok(()),
+            // Fixed at its start value: the array sizes depend on it (no Configuration Mode).
+            Some("structuralParameter") if self.dimension_parameters.contains(&value_reference) => {
+                Causality::CalculatedParameter
+            }
             Some("structuralParameter") => Causality::Parameter,
             _ => vocabulary(node, "causality", &name)?,
         };
@@ -193,60 +268,128 @@ impl Read {
             }
             return Ok(());
         }
-        if node.children().any(|n| n.has_tag_name("Dimension")) {
-            self.arrays.push(name);
-            return Ok(());
-        }
         let kind = Kind::of(element).ok_or_else(|| ModelDescriptionError::UnknownType {
             variable: name.clone(),
             element: element.into(),
         })?;
-        let integer_start = || -> Result<Option<i64>> {
-            node.attribute("start")
-                .map(|s| {
-                    s.trim()
-                        .parse()
-                        .map_err(|_| ModelDescriptionError::NotAnInteger {
-                            variable: name.clone(),
-                            value: s.into(),
-                        })
-                })
-                .transpose()
-        };
-        let neutral = match kind {
-            Kind::Float64 | Kind::Float32 => VariableType::Real {
-                unit: node.attribute("unit").map(str::to_string),
-                start: variable_f64(node, "start", &name)?,
-                min: variable_f64(node, "min", &name)?,
-                max: variable_f64(node, "max", &name)?,
-            },
-            Kind::Boolean => VariableType::Boolean {
-                start: node.attribute("start").map(|s| s == "true" || s == "1"),
-            },
-            Kind::Enumeration => VariableType::Enumeration,
-            Kind::String => VariableType::String {
-                start: child(node, "Start")
-                    .and_then(|s| s.attribute("value"))
-                    .map(str::to_string),
-            },
-            _ => VariableType::Integer {
-                start: integer_start()?,
-            },
-        };
         let variability = vocabulary(node, "variability", &name)?;
-        self.kinds.insert(value_reference, kind);
-        self.variables.push(ScalarVariable {
-            name,
-            value_reference,
-            causality,
-            variability,
-            description: node
-                .attribute("description")
-                .unwrap_or_default()
-                .to_string(),
-            kind: neutral,
-        });
+        let dimensions = self.dimensions(node, &name)?;
+        let len: usize = dimensions.iter().product();
+        let starts = self.element_starts(node, kind, &name, len)?;
+        let mut ports = Vec::with_capacity(len);
+        for (i, start) in starts.into_iter().enumerate() {
+            let (port_name, port, element) = if dimensions.is_empty() {
+                (name.clone(), value_reference, None)
+            } else {
+                let r = self.next_element_reference;
+                self.next_element_reference =
+                    r.checked_add(1)
+                        .ok_or_else(|| ModelDescriptionError::TooManyElements {
+                            variable: name.clone(),
+                        })?;
+                (
+                    format!("{name}{}", row_major_index(&dimensions, i)),
+                    r,
+                    Some(Element { index: i, len }),
+                )
+            };
+            let neutral = neutral_type(node, kind, &port_name, start.as_deref())?;
+            self.kinds.insert(
+                port,
+                Slot {
+                    kind,
+                    vr: value_reference,
+                    element,
+                },
+            );
+            ports.push(self.variables.len());
+            self.variables.push(ScalarVariable {
+                name: port_name,
+                value_reference: port,
+                causality,
+                variability,
+                description: node
+                    .attribute("description")
+                    .unwrap_or_default()
+                    .to_string(),
+                kind: neutral,
+            });
+        }
+        self.ports.insert(value_reference, ports);
         Ok(())
+    }
+
+    /// The sizes of `<Dimension start>` or `<Dimension valueReference>` (a structural
+    /// parameter, at its start value); none for a scalar.
+    fn dimensions(&self, node: &roxmltree::Node<'_, '_>, name: &str) -> Result<Vec<usize>> {
+        node.children()
+            .filter(|n| n.has_tag_name("Dimension"))
+            .map(|d| {
+                let text = match (d.attribute("start"), d.attribute("valueReference")) {
+                    (Some(s), _) => s.to_string(),
+                    (None, Some(r)) => r
+                        .parse::<u32>()
+                        .ok()
+                        .and_then(|r| self.starts.get(&r))
+                        .cloned()
+                        .ok_or_else(|| ModelDescriptionError::BadDimension {
+                            variable: name.into(),
+                            problem: format!(
+                                "valueReference=\"{r}\" names no variable with a start value"
+                            ),
+                        })?,
+                    (None, None) => {
+                        return Err(ModelDescriptionError::BadDimension {
+                            variable: name.into(),
+                            problem: "has neither start nor valueReference".into(),
+                        });
+                    }
+                };
+                text.trim()
+                    .parse::<usize>()
+                    .ok()
+                    .filter(|&n| n > 0)
+                    .ok_or_else(|| ModelDescriptionError::BadDimension {
+                        variable: name.into(),
+                        problem: format!("size \"{text}\" is not a positive integer"),
+                    })
+            })
+            .collect()
+    }
+
+    /// Each element's start text: a scalar's `start` (or `<Start value>` for a String), an
+    /// array's whitespace-separated list (one value for all, or one per element).
+    fn element_starts(
+        &self,
+        node: &roxmltree::Node<'_, '_>,
+        kind: Kind,
+        name: &str,
+        len: usize,
+    ) -> Result<Vec<Option<String>>> {
+        let start = match kind {
+            Kind::String => child(node, "Start")
+                .and_then(|s| s.attribute("value"))
+                .map(str::to_string),
+            _ => node.attribute("start").map(str::to_string),
+        };
+        let has_dimension = node.children().any(|n| n.has_tag_name("Dimension"));
+        Ok(match start {
+            None => vec![None; len],
+            Some(s) if !has_dimension => vec![Some(s)],
+            Some(s) => {
+                let items: Vec<&str> = s.split_whitespace().collect();
+                match items.len() {
+                    1 => vec![Some(items[0].to_string()); len],
+                    n if n == len => items.into_iter().map(|i| Some(i.to_string())).collect(),
+                    n => {
+                        return Err(ModelDescriptionError::BadDimension {
+                            variable: name.into(),
+                            problem: format!("start has {n} values for {len} elements"),
+                        });
+                    }
+                }
+            }
+        })
     }
 
     fn warn(&self, warnings: &mut Vec<String>) {
@@ -262,30 +405,21 @@ impl Read {
                 quoted(&self.binaries)
             ));
         }
-        if !self.arrays.is_empty() {
-            warnings.push(format!(
-                "array variables {} are skipped: this importer reads scalars only",
-                quoted(&self.arrays)
-            ));
-        }
     }
 
     /// `<ModelStructure><Output valueReference dependencies>`, by value reference, as indices
-    /// into the variables. Dependencies on skipped variables (time, arrays) are dropped.
+    /// into the variables (an array: each of its elements). Dependencies on variables that are
+    /// no port (time, Binary) are dropped.
     fn dependencies(
         &self,
         root: &roxmltree::Node<'_, '_>,
     ) -> Result<Vec<(usize, Option<Vec<usize>>)>> {
-        let index: HashMap<u32, usize> = self
-            .variables
-            .iter()
-            .enumerate()
-            .map(|(i, v)| (v.value_reference, i))
-            .collect();
-        let vr = |text: &str| -> Result<u32> {
+        let none = Vec::new();
+        let vr = |text: &str| -> Result<&Vec<usize>> {
             text.parse::<u32>()
                 .ok()
                 .filter(|r| self.names.contains_key(r))
+                .map(|r| self.ports.get(&r).unwrap_or(&none))
                 .ok_or_else(|| ModelDescriptionError::BadOutputReference {
                     value_reference: text.into(),
                 })
@@ -295,22 +429,78 @@ impl Read {
             return Ok(out);
         };
         for o in ms.children().filter(|n| n.has_tag_name("Output")) {
-            let Some(&output) = index.get(&vr(required(&o, "valueReference")?)?) else {
-                continue;
-            };
+            let outputs = vr(required(&o, "valueReference")?)?;
             let deps = o
                 .attribute("dependencies")
                 .map(|d| {
                     d.split_whitespace()
-                        .map(|t| vr(t).map(|r| index.get(&r).copied()))
+                        .map(|t| vr(t).cloned())
                         .collect::<Result<Vec<_>>>()
-                        .map(|v| v.into_iter().flatten().collect())
+                        .map(|v| v.into_iter().flatten().collect::<Vec<_>>())
                 })
                 .transpose()?;
-            out.push((output, deps));
+            out.extend(outputs.iter().map(|&output| (output, deps.clone())));
         }
         Ok(out)
     }
+}
+
+/// The index of element `i` (row-major, 1-based): "[3]" or "[2][1]".
+fn row_major_index(dimensions: &[usize], mut i: usize) -> String {
+    let mut index = vec![0; dimensions.len()];
+    for (k, &d) in dimensions.iter().enumerate().rev() {
+        index[k] = i % d + 1;
+        i /= d;
+    }
+    index.iter().map(|k| format!("[{k}]")).collect()
+}
+
+/// The neutral type of one port of `kind` with the start text `start`.
+fn neutral_type(
+    node: &roxmltree::Node<'_, '_>,
+    kind: Kind,
+    name: &str,
+    start: Option<&str>,
+) -> Result<VariableType> {
+    let number = |s: &str| -> Result<f64> {
+        s.trim()
+            .parse::<f64>()
+            .map_err(|_| ModelDescriptionError::InVariable {
+                variable: name.into(),
+                problem: Box::new(ModelDescriptionError::NotANumber {
+                    element: node.tag_name().name().into(),
+                    attribute: "start".into(),
+                    value: s.into(),
+                }),
+            })
+    };
+    Ok(match kind {
+        Kind::Float64 | Kind::Float32 => VariableType::Real {
+            unit: node.attribute("unit").map(str::to_string),
+            start: start.map(number).transpose()?,
+            min: variable_f64(node, "min", name)?,
+            max: variable_f64(node, "max", name)?,
+        },
+        Kind::Boolean => VariableType::Boolean {
+            start: start.map(|s| s == "true" || s == "1"),
+        },
+        Kind::Enumeration => VariableType::Enumeration,
+        Kind::String => VariableType::String {
+            start: start.map(str::to_string),
+        },
+        _ => VariableType::Integer {
+            start: start
+                .map(|s| {
+                    s.trim()
+                        .parse()
+                        .map_err(|_| ModelDescriptionError::NotAnInteger {
+                            variable: name.into(),
+                            value: s.into(),
+                        })
+                })
+                .transpose()?,
+        },
+    })
 }
 
 #[cfg(test)]
@@ -328,6 +518,11 @@ mod tests {
   <ModelStructure>{structure}</ModelStructure>
 </fmiModelDescription>"#
         )
+    }
+
+    /// The error of parsing `variables`.
+    fn error_of(variables: &str) -> String {
+        parse(&xml(variables, "")).unwrap_err().to_string()
     }
 
     #[test]
@@ -352,9 +547,9 @@ mod tests {
                 start: Some("hi".into())
             }
         );
-        assert_eq!(kinds[&1], Kind::Float32);
-        assert_eq!(kinds[&2], Kind::UInt16);
-        assert_eq!(kinds[&3], Kind::Enumeration);
+        assert_eq!(kinds[&1].kind, Kind::Float32);
+        assert_eq!(kinds[&2].kind, Kind::UInt16);
+        assert_eq!(kinds[&3].kind, Kind::Enumeration);
         assert_eq!(md.dependencies_of("n"), Some(vec!["f"]));
         assert_eq!(md.dependencies_of("e"), Some(vec![]));
         // The FMI 3 spelling is read; the FMI 2 spelling of the other flag is not FMI 3.
@@ -363,10 +558,9 @@ mod tests {
     }
 
     #[test]
-    fn binaries_and_arrays_are_skipped_with_a_warning_and_odd_attributes_warned() {
+    fn binaries_are_skipped_with_a_warning_and_odd_attributes_warned() {
         let (md, _) = parse(&xml(
             r#"<Binary name="blob" valueReference="1" causality="output"/>
-               <Float64 name="v" valueReference="2" causality="output"><Dimension start="3"/></Float64>
                <Float64 name="w" valueReference="3" causality="output" vendorFlag="1"/>"#,
             "",
         ))
@@ -374,7 +568,6 @@ mod tests {
         assert_eq!(md.variables.len(), 1);
         let all = md.warnings.join("\n");
         assert!(all.contains("Binary ports 'blob' are skipped"), "{all}");
-        assert!(all.contains("array variables 'v' are skipped"), "{all}");
         assert!(
             all.contains("'vendorFlag' is not FMI 3.0 (on 'w')"),
             "{all}"
@@ -382,13 +575,125 @@ mod tests {
     }
 
     #[test]
-    fn clocks_are_refused_naming_event_mode() {
-        let err = parse(&xml(
-            r#"<Clock name="tick" valueReference="1" causality="input" intervalVariability="triggered"/>"#,
-            "",
+    fn arrays_become_one_port_per_element_in_row_major_order() {
+        let (md, kinds) = parse(&xml(
+            r#"<UInt64 name="n" valueReference="1" causality="structuralParameter" variability="fixed" start="2"/>
+               <Float64 name="u" valueReference="2" causality="input" start="1 2 3"><Dimension start="3"/></Float64>
+               <Int32 name="m" valueReference="3" causality="output" variability="discrete">
+                 <Dimension valueReference="1"/><Dimension start="3"/></Int32>
+               <Float64 name="k" valueReference="4" causality="parameter" variability="fixed" start="0.5"><Dimension start="2"/></Float64>"#,
+            r#"<Output valueReference="3" dependencies="2"/>"#,
         ))
-        .unwrap_err()
-        .to_string();
+        .unwrap();
+        let names: Vec<&str> = md.variables.iter().map(|v| v.name.as_str()).collect();
+        assert_eq!(
+            names,
+            [
+                "n", "u[1]", "u[2]", "u[3]", "m[1][1]", "m[1][2]", "m[1][3]", "m[2][1]", "m[2][2]",
+                "m[2][3]", "k[1]", "k[2]"
+            ]
+        );
+        // The size parameter is fixed at its start value: not settable.
+        assert_eq!(md.variables[0].causality, Causality::CalculatedParameter);
+        assert_eq!(
+            md.variable("u[2]").unwrap().kind,
+            VariableType::Real {
+                unit: None,
+                start: Some(2.0),
+                min: None,
+                max: None
+            }
+        );
+        assert!(matches!(
+            md.variable("k[2]").unwrap().kind,
+            VariableType::Real {
+                start: Some(0.5),
+                ..
+            }
+        ));
+        let m21 = md.variable("m[2][1]").unwrap().value_reference;
+        assert!(m21 > 4, "element references come after the FMU's own");
+        assert_eq!(
+            kinds[&m21],
+            Slot {
+                kind: Kind::Int32,
+                vr: 3,
+                element: Some(Element { index: 3, len: 6 })
+            }
+        );
+        assert_eq!(
+            md.dependencies_of("m[2][3]"),
+            Some(vec!["u[1]", "u[2]", "u[3]"])
+        );
+        assert!(md.warnings.is_empty(), "{:?}", md.warnings);
+    }
+
+    #[test]
+    fn a_dimension_without_a_size_names_the_array_and_its_line() {
+        let err = error_of(
+            r#"<Float64 name="v" valueReference="1" causality="output"><Dimension valueReference="9"/></Float64>"#,
+        );
+        assert!(
+            err.contains("line 5, <Float64>") && err.contains("'v'") && err.contains("\"9\""),
+            "{err}"
+        );
+    }
+
+    #[test]
+    fn a_truncated_description_names_the_open_element_and_its_line() {
+        let full = xml(
+            r#"<Float64 name="v" valueReference="1" causality="output"/>"#,
+            "",
+        );
+        let cut = &full[..full.find("<ModelStructure>").unwrap()];
+        let err = parse(cut).unwrap_err().to_string();
+        assert!(
+            err.contains("not well-formed XML at line 7")
+                && err.contains("inside <fmiModelDescription> opened at line 1"),
+            "{err}"
+        );
+        let cut = &full[..full.find("name=\"v\"").unwrap()];
+        let err = parse(cut).unwrap_err().to_string();
+        assert!(err.contains("inside <Float64> opened at line 5"), "{err}");
+    }
+
+    #[test]
+    fn a_mismatched_close_tag_names_both_elements_and_the_line() {
+        let bad = xml(
+            r#"<Float64 name="v" valueReference="1" causality="output"/>"#,
+            "",
+        )
+        .replace("</ModelVariables>", "</ModelVariable>");
+        let err = parse(&bad).unwrap_err().to_string();
+        assert!(
+            err.contains("line 6")
+                && err.contains("ModelVariables")
+                && err.contains("ModelVariable'"),
+            "{err}"
+        );
+        assert!(
+            err.contains("inside <ModelVariables> opened at line 3"),
+            "{err}"
+        );
+    }
+
+    #[test]
+    fn an_error_in_a_variable_names_its_element_and_line() {
+        let err = error_of(
+            r#"<Float64 name="a" valueReference="1" causality="output"/>
+    <Int32 name="b" valueReference="2" causality="sideways"/>"#,
+        );
+        assert!(
+            err.contains("line 6, <Int32>") && err.contains("sideways"),
+            "{err}"
+        );
+    }
+
+    #[test]
+    fn clocks_are_refused_naming_event_mode() {
+        let err = error_of(
+            r#"<Clock name="tick" valueReference="1" causality="input" intervalVariability="triggered"/>"#,
+        );
         assert!(
             err.contains("'tick'") && err.contains("event mode"),
             "{err}"
@@ -397,13 +702,10 @@ mod tests {
 
     #[test]
     fn a_value_reference_used_twice_is_an_error_naming_both() {
-        let err = parse(&xml(
+        let err = error_of(
             r#"<Float64 name="a" valueReference="1" causality="output"/>
                <Int32 name="b" valueReference="1" causality="output"/>"#,
-            "",
-        ))
-        .unwrap_err()
-        .to_string();
+        );
         assert!(err.contains("'a' and 'b'") && err.contains("1"), "{err}");
     }
 

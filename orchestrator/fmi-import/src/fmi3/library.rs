@@ -2,6 +2,8 @@
 
 use std::path::Path;
 
+use crate::state::StateFunctions;
+
 use super::abi::{
     fmi3DoStepTYPE, fmi3EnterInitializationModeTYPE, fmi3FreeInstanceTYPE, fmi3GetTYPE,
     fmi3GetVersionTYPE, fmi3InstanceTYPE, fmi3InstantiateCoSimulationTYPE, fmi3SetTYPE,
@@ -34,6 +36,8 @@ pub struct Library3 {
     pub(crate) int64: Access<i64>,
     pub(crate) uint64: Access<u64>,
     pub(crate) boolean: Access<bool>,
+    /// The FMU-state functions, when the binary exports all six.
+    pub(crate) state: Option<StateFunctions>,
     pub version: String,
     _library: libloading::Library,
 }
@@ -85,6 +89,7 @@ impl Library3 {
             int64: access!("Int64"),
             uint64: access!("UInt64"),
             boolean: access!("Boolean"),
+            state: StateFunctions::resolve(&library, &crate::call::FMI3),
             version,
             _library: library,
         })
