@@ -289,3 +289,34 @@ def test_unknown_vendor_attributes_are_warnings(cosim_bin, tmp_path):
 
 def fmu3_of(tmp_path):
     return c_fmu.build("ramp3", DESCRIPTION, tmp_path / "ramp3.fmu")
+
+
+def test_a_snapshot_of_an_fmi3_fmu_restores_bitwise_and_in_a_fresh_instance(fmu3):
+    """fmi3GetFMUState/SetFMUState and the serialization behind the whole-system snapshot:
+    run on, restore, rerun gives the same rows to the bit; the serialized snapshot restored in
+    a fresh instance gives them again."""
+    import numpy as np
+
+    import cosim
+
+    system = cosim.System(step=H, stop_time=STOP)
+    system.add_fmu("three", fmu3, parameters={"gain": GAIN, "k[2]": 10.0})
+    sim = system.instantiate()
+    sim.set("three.u", U)
+    sim.set("three.w[2]", 3.0)
+    sim.run(until=1.0)
+    s = sim.snapshot()
+    a = sim.run().to_numpy()
+    sim.restore(s)
+    b = sim.run().to_numpy()
+    assert np.array_equal(a, b)
+    data = bytes(s)
+    sim.close()
+    fresh = system.instantiate()
+    fresh.restore(cosim.Snapshot.from_bytes(data))
+    c = fresh.run().to_numpy()
+    fresh.close()
+    assert c.shape[0] == round((STOP - 1.0) / H) + 1
+    assert np.array_equal(c, a[-c.shape[0]:])
+    # The state carried the array: z[2][2] = k[2]·w[2].
+    assert a[-1][list(sim.signals).index("three.z[2][2]")] == 30.0
