@@ -2,7 +2,8 @@
 //!
 //! Every call checks the state it is legal in before touching the FMU (so a wrong call order in
 //! the orchestrator is our error message, not undefined behaviour in someone else's binary) and
-//! checks the returned status; an error carries what the FMU logged about it.
+//! checks the returned status; an error carries what the FMU logged about it. Both are
+//! [`crate::call::Calls`], shared with the FMI 3 instance; FMU states are [`crate::state::States`].
 
 use std::ffi::CString;
 use std::sync::Arc;

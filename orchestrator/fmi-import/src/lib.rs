@@ -3,8 +3,9 @@
 //! full FMI state machine. `fmiVersion` decides the version; [`Instance`] hides which.
 //!
 //! Layering: the C ABI and the XML vocabulary come from `fmi2_abi` (shared with the exporter in
-//! `controller-fmu`), [`library`] resolves every symbol once, [`instance`] wraps one
-//! `fmi2Component` with checked calls and the state machine, [`logger`] turns the FMU's variadic
+//! `controller-fmu`), [`library`] resolves every symbol once, [`call`] is the checked call and
+//! the state machine both versions share, [`state`] their FMU states, [`instance`] wraps one
+//! `fmi2Component`, [`logger`] turns the FMU's variadic
 //! log calls into Rust strings, [`model_description`] is the XML view. [`fmi3`] holds the
 //! FMI 3.0 counterparts, [`dispatch`] the instance of either version.
 
