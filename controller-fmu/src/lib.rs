@@ -35,3 +35,4 @@ pub use fmi2_export::{
 pub use fmi2_export::fmi2;
 
 fmi2_export::export_fmi2!(crate::registry::Controllers);
+fmi2_export::export_fmi3!(crate::registry::Controllers);

@@ -5,6 +5,8 @@ use std::path::{Path, PathBuf};
 
 pub use fmi2_export::package::{PackageError, verify_library};
 
+use fmi2_export::model::FmiVersion;
+
 use crate::registry;
 
 /// File name of the shared library cargo builds for this crate.
@@ -25,6 +27,23 @@ pub fn package_controller(
     library: Option<&Path>,
     out_dir: &Path,
 ) -> Result<PathBuf, PackageError> {
+    package_controller_as(
+        FmiVersion::Fmi2,
+        model_identifier,
+        overrides,
+        library,
+        out_dir,
+    )
+}
+
+/// [`package_controller`] as an FMI 2 or FMI 3 archive (the same library serves both).
+pub fn package_controller_as(
+    fmi: FmiVersion,
+    model_identifier: &str,
+    overrides: &[(String, f64)],
+    library: Option<&Path>,
+    out_dir: &Path,
+) -> Result<PathBuf, PackageError> {
     let info = registry::find(model_identifier).ok_or_else(|| {
         let known: Vec<&str> = registry::CONTROLLERS
             .iter()
@@ -40,13 +59,14 @@ pub fn package_controller(
         Some(p) => p.to_path_buf(),
         None => locate_cdylib()?,
     };
-    verify_library(&library, info, None)?;
+    verify_library(&library, info, None, fmi)?;
     fmi2_export::package::write_fmu(
         fmi2_export::package::Archive {
             info,
             starts: &starts,
             library: &library,
             extra: fmi2_export::package::start_values_entry(overrides),
+            fmi,
         },
         out_dir,
     )

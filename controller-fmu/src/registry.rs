@@ -4,10 +4,10 @@
 use std::path::Path;
 
 use fmi2_export::ModelError;
-use fmi2_export::model::{Family, Info, Instantiation};
+use fmi2_export::model::{Family, FmiVersion, Info, Instantiation, Key};
 
 use crate::controller::ControllerInfo;
-use crate::{description, reference, resources};
+use crate::{reference, resources};
 
 pub use crate::controllers::CONTROLLERS;
 
@@ -27,19 +27,34 @@ pub fn apply_overrides(
     info.apply_overrides(overrides)
 }
 
-/// The controller (and its start values) whose description has this GUID.
+/// The controller (and its start values) whose description has this GUID or token.
+pub fn match_key(
+    key: Key<'_>,
+    overrides: &[(String, f64)],
+) -> Option<(&'static ControllerInfo, Vec<f64>)> {
+    CONTROLLERS.iter().copied().find_map(|info| {
+        let starts = if overrides.is_empty() {
+            info.start_values()
+        } else {
+            info.apply_overrides(overrides).ok()?
+        };
+        key.matches(info, &starts, !overrides.is_empty())
+            .then_some((info, starts))
+    })
+}
+
+/// The controller (and its start values) whose FMI 2 description has this GUID.
 pub fn match_guid(
     guid: &str,
     overrides: &[(String, f64)],
 ) -> Option<(&'static ControllerInfo, Vec<f64>)> {
-    CONTROLLERS.iter().copied().find_map(|info| {
-        if overrides.is_empty() {
-            (description::default_guid(info) == guid).then(|| (info, info.start_values()))
-        } else {
-            let starts = info.apply_overrides(overrides).ok()?;
-            (description::guid_for(info, &starts) == guid).then_some((info, starts))
-        }
-    })
+    match_key(
+        Key {
+            fmi: FmiVersion::Fmi2,
+            value: guid,
+        },
+        overrides,
+    )
 }
 
 /// This family, as `fmi2Instantiate` sees it: a controller is found by the GUID of its
@@ -52,15 +67,17 @@ pub struct Controllers;
 /// any): the description and the binary come from different builds.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 #[error(
-    "fmuGUID {guid} matches no controller in this binary (it provides {}{}). \
+    "{key_name} {guid} matches no controller in this binary (it provides {}{}). \
      The modelDescription and binary come from different builds: rebuild the FMU with `cargo fmu`.",
     provides.join(", "),
     if *with_resources { ", with the start values from resources/" } else { "" }
 )]
 pub struct UnknownGuid {
-    /// The GUID the master passed.
+    /// What the master passed (`fmuGUID`, `instantiationToken`).
+    pub key_name: &'static str,
+    /// The GUID or token the master passed.
     pub guid: String,
-    /// Each controller's `modelIdentifier GUID`.
+    /// Each controller's `modelIdentifier GUID` (or token).
     pub provides: Vec<String>,
     /// Whether start values from `resources/` were applied before matching.
     pub with_resources: bool,
@@ -69,18 +86,19 @@ pub struct UnknownGuid {
 impl Family for Controllers {
     type Error = UnknownGuid;
 
-    fn instantiate(guid: &str, resources: Option<&Path>) -> Result<Instantiation, UnknownGuid> {
+    fn instantiate(key: Key<'_>, resources: Option<&Path>) -> Result<Instantiation, UnknownGuid> {
         let mut warnings = Vec::new();
         let overrides = resources::read_start_values(resources).unwrap_or_else(|e| {
             warnings.push(format!("ignoring resources: {e}"));
             Vec::new()
         });
-        let Some((info, starts)) = match_guid(guid, &overrides) else {
+        let Some((info, starts)) = match_key(key, &overrides) else {
             return Err(UnknownGuid {
-                guid: guid.to_owned(),
+                key_name: key.fmi.key_name(),
+                guid: key.value.to_owned(),
                 provides: CONTROLLERS
                     .iter()
-                    .map(|i| format!("{} {}", i.model_identifier, description::default_guid(i)))
+                    .map(|i| format!("{} {}", i.model_identifier, key.default_of(i)))
                     .collect(),
                 with_resources: !overrides.is_empty(),
             });
@@ -103,7 +121,7 @@ pub const DOCUMENT: reference::Document<'static> = reference::Document {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::units;
+    use crate::{description, units};
 
     #[test]
     fn declarations_are_consistent() {

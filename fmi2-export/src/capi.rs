@@ -22,7 +22,7 @@ use crate::legality::Call;
 use crate::logging::{self, Logger};
 use crate::model::Family;
 use crate::resources;
-use crate::snapshot::Snapshot;
+use crate::state_calls;
 use crate::variables::Kind;
 
 /// `(Call::X, "fmi2X")`: the table entry and the C name of a function.
@@ -33,7 +33,7 @@ macro_rules! call {
 }
 
 /// Text of a panic payload.
-fn panic_text(payload: &(dyn std::any::Any + Send)) -> String {
+pub(crate) fn panic_text(payload: &(dyn std::any::Any + Send)) -> String {
     if let Some(s) = payload.downcast_ref::<&str>() {
         (*s).to_string()
     } else if let Some(s) = payload.downcast_ref::<String>() {
@@ -42,6 +42,29 @@ fn panic_text(payload: &(dyn std::any::Any + Send)) -> String {
         "unknown panic payload".to_string()
     }
 }
+
+/// What differs between the FMI 2 and FMI 3 C layers around an instance call ([`guarded`]).
+#[doc(hidden)]
+#[derive(Debug)]
+pub struct Api {
+    /// The one function a poisoned instance still accepts.
+    pub free_instance: &'static str,
+    /// The status of a contained panic and of every later call on that instance: fmi2Fatal in
+    /// FMI 2; fmi3Error in FMI 3, whose fmi3Fatal would forbid calls to every instance.
+    pub poisoned: fmi2Status,
+    /// The log category of a contained panic.
+    pub panic_category: usize,
+    /// The C name of a status.
+    pub status_name: fn(fmi2Status) -> Option<&'static str>,
+}
+
+/// The FMI 2 choices of [`Api`].
+const FMI2: Api = Api {
+    free_instance: "fmi2FreeInstance",
+    poisoned: FMI2_FATAL,
+    panic_category: logging::FATAL,
+    status_name: fmi2_abi::status_name,
+};
 
 /// Runs `body` on the instance behind `c` with every FMI guarantee applied.
 ///
@@ -54,6 +77,33 @@ pub unsafe fn with_instance(
     (call, function): (Call, &str),
     body: impl FnOnce(&mut Instance) -> Outcome,
 ) -> fmi2Status {
+    // SAFETY: the caller's contract, forwarded.
+    unsafe {
+        guarded(
+            c,
+            function,
+            &FMI2,
+            |inst| inst.require(call.allowed()),
+            body,
+        )
+    }
+}
+
+/// The guard of every instance call of either version: a null check, the poisoned-instance
+/// check, `legal` (the version's legal-call table) and `body` inside `catch_unwind`, failures
+/// logged and turned into the error phase, a contained panic logged and poisoning the instance.
+///
+/// # Safety
+/// `c` must be null or a live instance of this library, not used concurrently from another
+/// thread.
+#[doc(hidden)]
+pub unsafe fn guarded(
+    c: *mut std::ffi::c_void,
+    function: &str,
+    api: &Api,
+    legal: impl FnOnce(&Instance) -> Result<(), Failure>,
+    body: impl FnOnce(&mut Instance) -> Outcome,
+) -> fmi2Status {
     if c.is_null() {
         return FMI2_ERROR;
     }
@@ -64,15 +114,18 @@ pub unsafe fn with_instance(
         // SAFETY: as above.
         let inst = unsafe { &*p };
         inst.logger.log(
-            logging::FATAL,
-            &format!("{function}: the instance is unusable after a fatal error; only fmi2FreeInstance is allowed."),
+            api.panic_category,
+            &format!(
+                "{function}: the instance is unusable after an internal error; only {} is allowed.",
+                api.free_instance
+            ),
         );
-        return FMI2_FATAL;
+        return api.poisoned;
     }
     let result = catch_unwind(AssertUnwindSafe(|| {
         // SAFETY: as above; the reference does not outlive this closure.
         let inst = unsafe { &mut *p };
-        inst.require(call.allowed())?;
+        legal(inst)?;
         body(inst)
     }));
     // SAFETY: as above; the closure's borrow has ended.
@@ -96,34 +149,32 @@ pub unsafe fn with_instance(
         Err(payload) => {
             inst.set_phase(Phase::Fatal);
             inst.logger.log(
-                logging::FATAL,
+                api.panic_category,
                 &format!(
                     "{function}: internal error (panic contained): {}",
                     panic_text(&*payload)
                 ),
             );
-            FMI2_FATAL
+            api.poisoned
         }
     };
     if inst.logger.enabled(logging::CALLS) {
         inst.logger.log(
             logging::CALLS,
-            &format!("{function} -> {}", status_name(status)),
+            &format!(
+                "{function} -> {}",
+                (api.status_name)(status).unwrap_or("invalid status")
+            ),
         );
     }
     status
-}
-
-/// The C name of a status.
-fn status_name(status: fmi2Status) -> &'static str {
-    fmi2_abi::status_name(status).unwrap_or("invalid status")
 }
 
 /// A slice from a C array; `n == 0` accepts null; a null pointer with `n > 0` is an error.
 ///
 /// # Safety
 /// A non-null `p` must point to `n` valid elements.
-unsafe fn slice<'a, T>(p: *const T, n: usize, what: &str) -> Result<&'a [T], Failure> {
+pub(crate) unsafe fn slice<'a, T>(p: *const T, n: usize, what: &str) -> Result<&'a [T], Failure> {
     if n == 0 {
         Ok(&[])
     } else if p.is_null() {
@@ -138,7 +189,11 @@ unsafe fn slice<'a, T>(p: *const T, n: usize, what: &str) -> Result<&'a [T], Fai
 ///
 /// # Safety
 /// A non-null `p` must point to `n` writable elements.
-unsafe fn slice_mut<'a, T>(p: *mut T, n: usize, what: &str) -> Result<&'a mut [T], Failure> {
+pub(crate) unsafe fn slice_mut<'a, T>(
+    p: *mut T,
+    n: usize,
+    what: &str,
+) -> Result<&'a mut [T], Failure> {
     if n == 0 {
         Ok(&mut [])
     } else if p.is_null() {
@@ -153,7 +208,7 @@ unsafe fn slice_mut<'a, T>(p: *mut T, n: usize, what: &str) -> Result<&'a mut [T
 ///
 /// # Safety
 /// A non-null `s` must be NUL-terminated.
-unsafe fn text<'a>(s: fmi2String) -> Option<&'a str> {
+pub(crate) unsafe fn text<'a>(s: fmi2String) -> Option<&'a str> {
     if s.is_null() {
         None
     } else {
@@ -243,7 +298,11 @@ pub unsafe fn instantiate<F: Family>(
                 }
             },
         };
-        let found = match F::instantiate(guid, resources.as_deref()) {
+        let key = crate::model::Key {
+            fmi: crate::model::FmiVersion::Fmi2,
+            value: guid,
+        };
+        let found = match F::instantiate(key, resources.as_deref()) {
             Ok(found) => found,
             Err(e) => return error(&e.to_string()),
         };
@@ -288,30 +347,46 @@ pub unsafe extern "C" fn fmi2SetDebugLogging(
     // SAFETY: pointer contract forwarded.
     unsafe {
         with_instance(c, call!(SetDebugLogging), |inst| {
-            let names = slice(categories, n, "categories")?;
-            let mut indices = Vec::with_capacity(n);
-            for &p in names {
-                let Some(name) = text(p) else {
-                    return fail("a category name is NULL");
-                };
-                let Some(i) = logging::category_index(name) else {
-                    let known: Vec<&str> = logging::CATEGORIES.iter().map(|c| c.name).collect();
-                    return fail(format!(
-                        "unknown log category `{name}` (declared: {})",
-                        known.join(", ")
-                    ));
-                };
-                indices.push(i);
-            }
-            if indices.is_empty() {
-                inst.logger.set(None, logging_on != 0);
-            }
-            for i in indices {
-                inst.logger.set(Some(i), logging_on != 0);
-            }
-            Ok(FMI2_OK)
+            set_debug_logging(inst, logging_on != 0, n, categories)
         })
     }
+}
+
+/// The body of `fmi2SetDebugLogging` and `fmi3SetDebugLogging`: n = 0 switches every
+/// category; an unknown category is an error.
+///
+/// # Safety
+/// `categories` is NULL or holds `n` NULL or NUL-terminated strings.
+pub(crate) unsafe fn set_debug_logging(
+    inst: &mut Instance,
+    on: bool,
+    n: usize,
+    categories: *const *const c_char,
+) -> Outcome {
+    // SAFETY: per the contract.
+    let names = unsafe { slice(categories, n, "categories") }?;
+    let mut indices = Vec::with_capacity(n);
+    for &p in names {
+        // SAFETY: per the contract.
+        let Some(name) = (unsafe { text(p) }) else {
+            return fail("a category name is NULL");
+        };
+        let Some(i) = logging::category_index(name) else {
+            let known: Vec<&str> = logging::CATEGORIES.iter().map(|c| c.name).collect();
+            return fail(format!(
+                "unknown log category `{name}` (declared: {})",
+                known.join(", ")
+            ));
+        };
+        indices.push(i);
+    }
+    if indices.is_empty() {
+        inst.logger.set(None, on);
+    }
+    for i in indices {
+        inst.logger.set(Some(i), on);
+    }
+    Ok(FMI2_OK)
 }
 
 /// `fmi2SetupExperiment`: stores start and stop time; the tolerance is not used.
@@ -393,7 +468,7 @@ pub unsafe extern "C" fn fmi2GetReal(
 }
 
 /// Gets non-Real values through an f64 buffer and converts them.
-fn get_converted<T>(
+pub(crate) fn get_converted<T>(
     inst: &mut Instance,
     kind: Kind,
     vrs: &[u32],
@@ -572,23 +647,7 @@ pub unsafe extern "C" fn fmi2SetString(
 /// Standard FMI pointer contract; `state` points to a writable handle.
 pub unsafe extern "C" fn fmi2GetFMUstate(c: fmi2Component, state: *mut fmi2FMUstate) -> fmi2Status {
     // SAFETY: pointer contract forwarded.
-    unsafe {
-        with_instance(c, call!(GetFMUstate), |inst| {
-            if state.is_null() {
-                return fail("FMUstate is NULL");
-            }
-            let snap = inst.snapshot();
-            let existing = (*state).cast::<Snapshot>();
-            if !existing.is_null()
-                && let Some(slot) = inst.owned_snapshot(existing)
-            {
-                *slot = snap;
-                return Ok(FMI2_OK);
-            }
-            *state = inst.keep_snapshot(snap).cast();
-            Ok(FMI2_OK)
-        })
-    }
+    unsafe { with_instance(c, call!(GetFMUstate), |inst| state_calls::get(inst, state)) }
 }
 
 /// `fmi2SetFMUstate`.
@@ -597,14 +656,7 @@ pub unsafe extern "C" fn fmi2GetFMUstate(c: fmi2Component, state: *mut fmi2FMUst
 /// Standard FMI pointer contract.
 pub unsafe extern "C" fn fmi2SetFMUstate(c: fmi2Component, state: fmi2FMUstate) -> fmi2Status {
     // SAFETY: pointer contract forwarded.
-    unsafe {
-        with_instance(c, call!(SetFMUstate), |inst| {
-            let Some(snap) = inst.owned_snapshot(state.cast()).map(|s| s.clone()) else {
-                return fail("FMUstate is NULL or was not created by this instance");
-            };
-            inst.restore(&snap)
-        })
-    }
+    unsafe { with_instance(c, call!(SetFMUstate), |inst| state_calls::set(inst, state)) }
 }
 
 /// `fmi2FreeFMUstate`: sets `*state` to NULL.
@@ -618,17 +670,7 @@ pub unsafe extern "C" fn fmi2FreeFMUstate(
     // SAFETY: pointer contract forwarded.
     unsafe {
         with_instance(c, call!(FreeFMUstate), |inst| {
-            if state.is_null() {
-                return fail("FMUstate is NULL");
-            }
-            if (*state).is_null() {
-                return Ok(FMI2_OK);
-            }
-            if !inst.drop_snapshot((*state).cast()) {
-                return fail("FMUstate was not created by this instance");
-            }
-            *state = std::ptr::null_mut();
-            Ok(FMI2_OK)
+            state_calls::free(inst, state)
         })
     }
 }
@@ -645,15 +687,7 @@ pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
     // SAFETY: pointer contract forwarded.
     unsafe {
         with_instance(c, call!(SerializedFMUstateSize), |inst| {
-            if size.is_null() {
-                return fail("size is NULL");
-            }
-            let guid = inst.guid().to_string();
-            let Some(snap) = inst.owned_snapshot(state.cast()) else {
-                return fail("FMUstate is NULL or was not created by this instance");
-            };
-            *size = snap.to_bytes(&guid).len();
-            Ok(FMI2_OK)
+            state_calls::size(inst, state, size)
         })
     }
 }
@@ -671,20 +705,7 @@ pub unsafe extern "C" fn fmi2SerializeFMUstate(
     // SAFETY: pointer contract forwarded.
     unsafe {
         with_instance(c, call!(SerializeFMUstate), |inst| {
-            let guid = inst.guid().to_string();
-            let Some(snap) = inst.owned_snapshot(state.cast()) else {
-                return fail("FMUstate is NULL or was not created by this instance");
-            };
-            let data = snap.to_bytes(&guid);
-            if size != data.len() {
-                return fail(format!(
-                    "size = {size}, but the state needs {} bytes",
-                    data.len()
-                ));
-            }
-            let out = slice_mut(bytes.cast::<u8>(), size, "serializedState")?;
-            out.copy_from_slice(&data);
-            Ok(FMI2_OK)
+            state_calls::serialize(inst, state, bytes.cast::<u8>(), size)
         })
     }
 }
@@ -702,19 +723,7 @@ pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
     // SAFETY: pointer contract forwarded.
     unsafe {
         with_instance(c, call!(DeSerializeFMUstate), |inst| {
-            if state.is_null() {
-                return fail("FMUstate is NULL");
-            }
-            let data = slice(bytes.cast::<u8>(), size, "serializedState")?;
-            let snap = match Snapshot::from_bytes(data, inst.guid()) {
-                Ok(s) => s,
-                Err(e) => return fail(e.to_string()),
-            };
-            if snap.values.len() != inst.info.variables.len() {
-                return fail("the serialized state has the wrong number of values");
-            }
-            *state = inst.keep_snapshot(snap).cast();
-            Ok(FMI2_OK)
+            state_calls::deserialize(inst, bytes.cast::<u8>(), size, state)
         })
     }
 }
@@ -967,11 +976,11 @@ model_exchange_only!(fmi2GetContinuousStates(x: *mut fmi2Real, nx: usize));
 model_exchange_only!(fmi2GetNominalsOfContinuousStates(x_nominal: *mut fmi2Real, nx: usize));
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
 
     /// A one-variable model: the smallest family the C layer can be driven with.
-    struct Echo;
+    pub(crate) struct Echo;
     impl crate::model::Model for Echo {
         fn configure(&mut self, _: &mut [f64]) -> Result<(), crate::error::ModelError> {
             Ok(())
@@ -990,11 +999,11 @@ mod tests {
             Ok(())
         }
     }
-    static VARIABLES: [crate::variables::Variable; 2] = [
+    pub(crate) static VARIABLES: [crate::variables::Variable; 2] = [
         crate::variables::Variable::input("x", 0, "1", "in"),
         crate::variables::Variable::output("y", 1, "1", "out"),
     ];
-    static ECHO: crate::model::ModelInfo = crate::model::ModelInfo {
+    pub(crate) static ECHO: crate::model::ModelInfo = crate::model::ModelInfo {
         model_identifier: std::borrow::Cow::Borrowed("echo"),
         description: std::borrow::Cow::Borrowed("y = x"),
         generation_tool: "fmi2-export tests",
@@ -1005,21 +1014,23 @@ mod tests {
         variable_step: true,
         new: crate::model::Factory::Fn(|| Box::new(Echo)),
         guid_cache: std::sync::OnceLock::new(),
+        token_cache: std::sync::OnceLock::new(),
+        fixed_internal_step: None,
     };
-    struct Family;
+    pub(crate) struct Family;
     /// The one thing the test family can get wrong.
     #[derive(Debug, thiserror::Error)]
     #[error("unknown GUID")]
-    struct UnknownGuid;
+    pub(crate) struct UnknownGuid;
 
     impl crate::model::Family for Family {
         type Error = UnknownGuid;
 
         fn instantiate(
-            guid: &str,
+            key: crate::model::Key<'_>,
             _: Option<&std::path::Path>,
         ) -> Result<crate::model::Instantiation, UnknownGuid> {
-            (guid == crate::description::default_guid(&ECHO))
+            key.matches(&ECHO, &ECHO.start_values(), false)
                 .then(|| crate::model::Instantiation {
                     info: crate::model::Info::Static(&ECHO),
                     starts: ECHO.start_values(),

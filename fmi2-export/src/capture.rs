@@ -102,3 +102,33 @@ pub fn callbacks(log: &Log) -> fmi2CallbackFunctions {
         component_environment: log as *const Log as *mut c_void,
     }
 }
+
+/// The FMI 3 logger: `logMessage(instanceEnvironment, status, category, message)`, recording
+/// into the [`Log`] that `instanceEnvironment` points to (see [`fmi3_logger`]).
+unsafe extern "C" fn record3(
+    env: fmi3_abi::fmi3InstanceEnvironment,
+    status: fmi3_abi::fmi3Status,
+    category: fmi3_abi::fmi3String,
+    message: fmi3_abi::fmi3String,
+) {
+    if env.is_null() {
+        return;
+    }
+    // SAFETY: env is the &Log given to `fmi3_logger`, alive while the instance is; the strings
+    // are NULL or NUL-terminated.
+    unsafe {
+        let log = &*(env as *const Log);
+        log.lock().push((status, text(category), text(message)));
+    }
+}
+
+/// The `instanceEnvironment` and `logMessage` to instantiate an FMI 3 instance with, so that
+/// its messages land in `log` (which must outlive the instance).
+pub fn fmi3_logger(
+    log: &Log,
+) -> (
+    fmi3_abi::fmi3InstanceEnvironment,
+    Option<fmi3_abi::fmi3LogMessageCallback>,
+) {
+    (log as *const Log as *mut c_void, Some(record3))
+}

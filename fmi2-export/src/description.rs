@@ -16,7 +16,7 @@ use crate::units;
 use crate::variables::{Causality, Initial, Kind, Variable, XmlName};
 
 /// Escapes text for an XML attribute value.
-fn esc(text: &str) -> String {
+pub(crate) fn esc(text: &str) -> String {
     let mut out = String::with_capacity(text.len());
     for ch in text.chars() {
         match ch {
@@ -48,6 +48,46 @@ pub fn start_text(v: &Variable, start: f64) -> Option<String> {
         Kind::Integer => (start as i64).to_string(),
         Kind::Boolean => (start != 0.0).to_string(),
     })
+}
+
+/// The `<UnitDefinitions>` of the units `info`'s Real variables use (empty if none): the same
+/// element in FMI 2 and FMI 3.
+pub(crate) fn unit_definitions(info: &ModelInfo) -> String {
+    let mut used: Vec<&units::Unit> = Vec::new();
+    for v in info.variables.iter() {
+        if let Some(name) = &v.unit
+            && v.kind == Kind::Real
+            && let Some(unit) = units::find(name)
+            && !used.iter().any(|u| u.name == unit.name)
+        {
+            used.push(unit);
+        }
+    }
+    let mut x = String::new();
+    if !used.is_empty() {
+        x.push_str("  <UnitDefinitions>\n");
+        for unit in &used {
+            x.push_str(&units::xml(unit));
+        }
+        x.push_str("  </UnitDefinitions>\n");
+    }
+    x
+}
+
+/// `<LogCategories>`, the descriptions naming the statuses and functions of the API whose
+/// prefix is `api` (`"fmi2"`, `"fmi3"`).
+pub(crate) fn log_categories(api: &str) -> String {
+    let mut x = String::from("  <LogCategories>\n");
+    for cat in CATEGORIES {
+        let _ = writeln!(
+            x,
+            "    <Category name=\"{}\" description=\"{}\"/>",
+            cat.name,
+            esc(&cat.description.replace("fmi2", api))
+        );
+    }
+    x.push_str("  </LogCategories>\n");
+    x
 }
 
 /// One `<ScalarVariable>` element.
@@ -85,7 +125,7 @@ fn scalar_variable(v: &Variable, start: f64) -> String {
 
 /// The whole description, with `starts` (indexed by value reference) as start values and `guid`
 /// in the header.
-fn render(info: &ModelInfo, starts: &[f64], guid: &str) -> String {
+pub(crate) fn render(info: &ModelInfo, starts: &[f64], guid: &str) -> String {
     let id = &info.model_identifier;
     let mut x = String::with_capacity(8192);
     x.push_str("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n");
@@ -107,34 +147,8 @@ fn render(info: &ModelInfo, starts: &[f64], guid: &str) -> String {
         info.variable_step
     );
 
-    let mut used: Vec<&units::Unit> = Vec::new();
-    for v in info.variables.iter() {
-        if let Some(name) = &v.unit
-            && v.kind == Kind::Real
-            && let Some(unit) = units::find(name)
-            && !used.iter().any(|u| u.name == unit.name)
-        {
-            used.push(unit);
-        }
-    }
-    if !used.is_empty() {
-        x.push_str("  <UnitDefinitions>\n");
-        for unit in &used {
-            x.push_str(&units::xml(unit));
-        }
-        x.push_str("  </UnitDefinitions>\n");
-    }
-
-    x.push_str("  <LogCategories>\n");
-    for cat in CATEGORIES {
-        let _ = writeln!(
-            x,
-            "    <Category name=\"{}\" description=\"{}\"/>",
-            cat.name,
-            esc(cat.description)
-        );
-    }
-    x.push_str("  </LogCategories>\n");
+    x.push_str(&unit_definitions(info));
+    x.push_str(&log_categories("fmi2"));
     let _ = writeln!(
         x,
         "  <DefaultExperiment startTime=\"0\" stopTime=\"{}\" stepSize=\"{}\"/>",
@@ -191,7 +205,13 @@ fn render(info: &ModelInfo, starts: &[f64], guid: &str) -> String {
 
 /// The GUID for a description with the given start values: `{8-4-4-4-12}` hex of SHA-256.
 pub fn guid_for(info: &ModelInfo, starts: &[f64]) -> String {
-    let digest = Sha256::digest(render(info, starts, "").as_bytes());
+    hash_key(&render(info, starts, ""))
+}
+
+/// `{8-4-4-4-12}` hex of the SHA-256 of `text`: the GUID of an FMI 2 description, the
+/// instantiation token of an FMI 3 one (each written with the key left empty).
+pub(crate) fn hash_key(text: &str) -> String {
+    let digest = Sha256::digest(text.as_bytes());
     let h: String = digest.iter().take(16).map(|b| format!("{b:02x}")).collect();
     format!(
         "{{{}-{}-{}-{}-{}}}",
@@ -208,12 +228,17 @@ pub use crate::model::GUID_LEN;
 
 /// The GUID for the declared start values (cached, see [`ModelInfo::guid_cache`]).
 pub fn default_guid(info: &ModelInfo) -> &str {
-    let bytes = info.guid_cache.get_or_init(|| {
+    cached_key(&info.guid_cache, || guid_for(info, &info.start_values()))
+}
+
+/// A key of [`GUID_LEN`] bytes, computed once into `cache`.
+pub(crate) fn cached_key(
+    cache: &std::sync::OnceLock<[u8; GUID_LEN]>,
+    compute: impl FnOnce() -> String,
+) -> &str {
+    let bytes = cache.get_or_init(|| {
         let mut cached = [0u8; GUID_LEN];
-        for (slot, byte) in cached
-            .iter_mut()
-            .zip(guid_for(info, &info.start_values()).bytes())
-        {
+        for (slot, byte) in cached.iter_mut().zip(compute().bytes()) {
             *slot = byte;
         }
         cached

@@ -60,6 +60,9 @@ pub struct Instance {
     configured: bool,
     state_initialized: bool,
     outputs_fresh: bool,
+    /// Whether an input was set in step mode since the last DoStep (the FMI 3 rule "no Get after
+    /// Set without DoStep in between" reads it; FMI 2 has no such rule).
+    inputs_set_in_step: bool,
     time: f64,
     start_time: f64,
     stop_time: Option<f64>,
@@ -86,7 +89,14 @@ impl Instance {
         } else {
             description::guid_for(&info, &starts)
         };
+        Self::keyed(info, logger, starts, guid)
+    }
+
+    /// [`Instance::new`] with the key its snapshots carry given: the GUID or the FMI 3
+    /// instantiation token of the description the master instantiated it from.
+    pub fn keyed(info: Info, logger: Logger, starts: Vec<f64>, guid: String) -> Self {
         Instance {
+            inputs_set_in_step: false,
             logger,
             guid,
             phase: Instantiated,
@@ -120,7 +130,13 @@ impl Instance {
         self.phase = phase;
     }
 
-    /// The GUID this instance was created for.
+    /// Whether an input was set in phase StepComplete since the last step (see the FMI 3
+    /// legal-call table, [`crate::fmi3::legality`]).
+    pub fn inputs_set_in_step(&self) -> bool {
+        self.inputs_set_in_step
+    }
+
+    /// The GUID (or FMI 3 token) this instance was created for.
     pub fn guid(&self) -> &str {
         &self.guid
     }
@@ -227,17 +243,28 @@ impl Instance {
                 }
             }
             *slot = x;
+            if initialized && self.info.variables[vr as usize].causality == Causality::Input {
+                self.inputs_set_in_step = true;
+            }
         }
         self.outputs_fresh = false;
         Ok(FMI2_OK)
     }
 
-    /// fmi2Get{Real,Integer,Boolean}.
+    /// fmi2Get{Real,Integer,Boolean}. In phase Instantiated (reachable through FMI 3 only) the
+    /// start values, as set so far: nothing is computed yet, so a variable without a start
+    /// value cannot be read there.
     pub fn get(&mut self, kind: Kind, vrs: &[u32], out: &mut [f64]) -> Outcome {
         for &vr in vrs {
-            self.lookup(kind, vr)?;
+            let v = self.lookup(kind, vr)?;
+            if self.phase == Instantiated && description::start_text(v, 0.0).is_none() {
+                return fail(format!(
+                    "`{}` (vr {vr}) has no start value; it is known after initialization",
+                    v.name
+                ));
+            }
         }
-        if self.phase != Error {
+        if !matches!(self.phase, Error | Instantiated) {
             self.refresh()?;
         }
         for (&vr, o) in vrs.iter().zip(out.iter_mut()) {
@@ -308,6 +335,7 @@ impl Instance {
             return fail(format!("step from t = {t} with h = {h} failed: {e}"));
         }
         self.time = t + h;
+        self.inputs_set_in_step = false;
         self.outputs_fresh = false;
         self.refresh()?;
         Ok(FMI2_OK)
@@ -329,6 +357,7 @@ impl Instance {
         self.time = 0.0;
         self.start_time = 0.0;
         self.stop_time = None;
+        self.inputs_set_in_step = false;
         self.set_phase(Instantiated);
         Ok(FMI2_OK)
     }
@@ -398,6 +427,7 @@ impl Instance {
     /// The time bookkeeping and phase of a restored snapshot.
     fn finish_restore(&mut self, s: &Snapshot) -> Outcome {
         self.outputs_fresh = false;
+        self.inputs_set_in_step = false;
         self.time = s.time;
         self.start_time = s.start_time;
         self.stop_time = s.stop_time;

@@ -5,6 +5,8 @@
 //! [`model::Family`] that finds the model a master asks for by GUID. Everything FMI-specific is
 //! here, once:
 //!
+//! - [`fmi3`]: the same models as FMI 3.0 Co-Simulation FMUs (description, token, legal-call
+//!   table, the `fmi3*` functions exported through [`export_fmi3!`]);
 //! - [`capi`]: the `fmi2*` functions, exported by the family's cdylib through
 //!   [`export_fmi2!`]: pointer checks, panic containment, logging;
 //! - [`legality`]: the one table of which call is legal in which phase, checked in one place;
@@ -27,6 +29,7 @@ pub mod capture;
 pub mod description;
 pub mod error;
 mod export;
+pub mod fmi3;
 pub mod instance;
 pub mod legality;
 pub mod logging;
@@ -37,6 +40,7 @@ pub mod phase;
 pub mod reference;
 pub mod resources;
 pub mod snapshot;
+mod state_calls;
 pub mod units;
 pub mod variables;
 

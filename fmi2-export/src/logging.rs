@@ -1,8 +1,8 @@
-//! Log categories and the call into the master's variadic logger.
+//! Log categories and the call into the master's logger.
 //!
-//! The logger is a C variadic function that interprets its format string: a message is always
-//! passed as the argument of `"%s"`, so a `%` or `#` in a variable name or path can never be read
-//! as a conversion. Errors, warnings and fatal messages are always reported (a master must learn
+//! The FMI 2 logger is a C variadic function that interprets its format string: a message is
+//! always passed as the argument of `"%s"`, so a `%` or `#` in a variable name or path can never
+//! be read as a conversion. The FMI 3 logger takes the message as it is ([`Sink::Fmi3`]). Errors, warnings and fatal messages are always reported (a master must learn
 //! why a call failed even if it never enabled debug logging); the other categories only after
 //! `fmi2SetDebugLogging` or `loggingOn` at instantiation.
 
@@ -11,6 +11,23 @@ use std::ffi::{CString, c_char};
 use crate::fmi2::{
     FMI2_ERROR, FMI2_FATAL, FMI2_OK, FMI2_WARNING, fmi2CallbackFunctions, fmi2Status,
 };
+use fmi3_abi::{fmi3InstanceEnvironment, fmi3LogMessageCallback};
+
+/// Where an instance's messages go: the master's logger of the FMI version it was instantiated
+/// through.
+#[derive(Debug, Clone, Copy)]
+pub enum Sink {
+    /// The FMI 2 callbacks (the variadic logger and its component environment).
+    Fmi2(fmi2CallbackFunctions),
+    /// The FMI 3 `logMessage` callback and its `instanceEnvironment` (a NULL callback logs
+    /// nothing).
+    Fmi3 {
+        /// `instanceEnvironment`, handed back to every call.
+        environment: fmi3InstanceEnvironment,
+        /// `logMessage`.
+        log_message: Option<fmi3LogMessageCallback>,
+    },
+}
 
 /// A declared log category.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -64,16 +81,21 @@ pub fn category_index(name: &str) -> Option<usize> {
 /// The master's logger plus the per-category switches of one instance.
 #[derive(Debug)]
 pub struct Logger {
-    callbacks: Option<fmi2CallbackFunctions>,
+    sink: Option<Sink>,
     instance_name: CString,
     enabled: [bool; CATEGORIES.len()],
 }
 
 impl Logger {
-    /// A logger for `instance_name`; `callbacks` may be absent (nothing is then logged).
+    /// An FMI 2 logger for `instance_name`; `callbacks` may be absent (nothing is then logged).
     pub fn new(callbacks: Option<fmi2CallbackFunctions>, instance_name: CString, on: bool) -> Self {
+        Self::to(callbacks.map(Sink::Fmi2), instance_name, on)
+    }
+
+    /// A logger for `instance_name` into `sink` (none: nothing is logged).
+    pub fn to(sink: Option<Sink>, instance_name: CString, on: bool) -> Self {
         Logger {
-            callbacks,
+            sink,
             instance_name,
             enabled: [on; CATEGORIES.len()],
         }
@@ -117,14 +139,36 @@ impl Logger {
             .get(category)
             .map(|c| c.name)
             .unwrap_or("logEvents");
-        emit(
-            self.callbacks.as_ref(),
-            &self.instance_name,
-            status,
-            name,
-            message,
-        );
+        match self.sink {
+            Some(Sink::Fmi2(callbacks)) => {
+                emit(Some(&callbacks), &self.instance_name, status, name, message);
+            }
+            Some(Sink::Fmi3 {
+                environment,
+                log_message,
+            }) => emit3(environment, log_message, status, name, message),
+            None => {}
+        }
     }
+}
+
+/// Passes one message to an FMI 3 master's `logMessage`, if there is one. The status values of
+/// FMI 2 and FMI 3 are the same integers.
+pub(crate) fn emit3(
+    environment: fmi3InstanceEnvironment,
+    log_message: Option<fmi3LogMessageCallback>,
+    status: fmi2Status,
+    category: &str,
+    message: &str,
+) {
+    let Some(log_message) = log_message else {
+        return;
+    };
+    let message = CString::new(message.replace('\0', "\\0")).unwrap_or_default();
+    let category = CString::new(category).unwrap_or_default();
+    // SAFETY: the master promised a valid callback; both strings are NUL-terminated and outlive
+    // the call.
+    unsafe { log_message(environment, status, category.as_ptr(), message.as_ptr()) };
 }
 
 /// Passes one message to the master's logger, if there is one.

@@ -127,6 +127,12 @@ pub struct ModelInfo {
     /// static of this library would leak each time a master unloads it (dlclose), which
     /// valgrind reports as definitely lost.
     pub guid_cache: OnceLock<[u8; GUID_LEN]>,
+    /// Cache of the FMI 3 `instantiationToken` for the declared start values, as
+    /// [`ModelInfo::guid_cache`] is of the GUID.
+    pub token_cache: OnceLock<[u8; GUID_LEN]>,
+    /// The model's own fixed integration step, if it has one (a plant's MuJoCo timestep): the
+    /// FMI 3 description declares it as `fixedInternalStepSize`.
+    pub fixed_internal_step: Option<f64>,
 }
 
 /// Length of a GUID as [`crate::description::guid_for`] writes it, `{8-4-4-4-12}`: the size of
@@ -205,6 +211,72 @@ impl std::ops::Deref for Info {
     }
 }
 
+/// The FMI version an archive, a description or an instance follows.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FmiVersion {
+    /// FMI 2.0: `guid`, `binaries/linux64`, the `fmi2*` functions.
+    Fmi2,
+    /// FMI 3.0: `instantiationToken`, `binaries/x86_64-linux`, the `fmi3*` functions.
+    Fmi3,
+}
+
+impl FmiVersion {
+    /// The archive folder of the x86-64 Linux binary.
+    pub fn binaries_dir(self) -> &'static str {
+        match self {
+            FmiVersion::Fmi2 => "binaries/linux64",
+            FmiVersion::Fmi3 => "binaries/x86_64-linux",
+        }
+    }
+
+    /// What the master passes to instantiate, for messages.
+    pub fn key_name(self) -> &'static str {
+        match self {
+            FmiVersion::Fmi2 => "fmuGUID",
+            FmiVersion::Fmi3 => "instantiationToken",
+        }
+    }
+}
+
+/// What a master identifies the model by when it instantiates: the FMI 2 GUID or the FMI 3
+/// instantiation token of the description it read. Both are hashes of that version's
+/// description, so a GUID never matches as a token and the reverse.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Key<'a> {
+    /// Which version's description the value comes from.
+    pub fmi: FmiVersion,
+    /// The GUID or token as the master passed it.
+    pub value: &'a str,
+}
+
+impl Key<'_> {
+    /// The key of `info`'s description for this version with the start values `starts`.
+    pub fn of(&self, info: &ModelInfo, starts: &[f64]) -> String {
+        match self.fmi {
+            FmiVersion::Fmi2 => crate::description::guid_for(info, starts),
+            FmiVersion::Fmi3 => crate::fmi3::description::token_for(info, starts),
+        }
+    }
+
+    /// The key of `info`'s description with its declared start values (cached).
+    pub fn default_of<'i>(&self, info: &'i ModelInfo) -> &'i str {
+        match self.fmi {
+            FmiVersion::Fmi2 => crate::description::default_guid(info),
+            FmiVersion::Fmi3 => crate::fmi3::description::default_token(info),
+        }
+    }
+
+    /// Whether the master asks for `info` with `starts`; `overridden` says whether `starts`
+    /// differ from the declared ones (then the key is computed, else the cached one is used).
+    pub fn matches(&self, info: &ModelInfo, starts: &[f64], overridden: bool) -> bool {
+        if overridden {
+            self.of(info, starts) == self.value
+        } else {
+            self.default_of(info) == self.value
+        }
+    }
+}
+
 /// What a family hands `fmi2Instantiate`: the model, its start values, and anything the master
 /// should be warned about.
 #[derive(Debug)]
@@ -217,14 +289,15 @@ pub struct Instantiation {
     pub warnings: Vec<String>,
 }
 
-/// One FMU family: the set of models one shared library serves. `fmi2Instantiate` asks it for
-/// the model whose description has the GUID the master passes.
+/// One FMU family: the set of models one shared library serves. `fmi2Instantiate` and
+/// `fmi3InstantiateCoSimulation` ask it for the model whose description has the GUID or
+/// instantiation token the master passes.
 pub trait Family {
     /// Why no model fits; `fmi2Instantiate` logs its message.
     type Error: std::error::Error;
 
-    /// The model whose description has `guid`, given the unpacked `resources/` folder (`None`
-    /// when the master passed no usable `fmuResourceLocation`). The error says what the binary
-    /// provides and how to fix the mismatch.
-    fn instantiate(guid: &str, resources: Option<&Path>) -> Result<Instantiation, Self::Error>;
+    /// The model whose description has `key` (see [`Key::matches`]), given the unpacked
+    /// `resources/` folder (`None` when the master passed no usable resource location). The
+    /// error says what the binary provides and how to fix the mismatch.
+    fn instantiate(key: Key<'_>, resources: Option<&Path>) -> Result<Instantiation, Self::Error>;
 }

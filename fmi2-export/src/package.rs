@@ -1,8 +1,9 @@
 //! Writing `<modelIdentifier>.fmu` archives.
 //!
 //! An archive holds `modelDescription.xml`, the family's shared library as
-//! `binaries/linux64/<modelIdentifier>.so` (the same library for every model of the family: it
-//! selects the model by GUID), `documentation/index.html` generated from the variable table, and
+//! `binaries/linux64/<modelIdentifier>.so` (FMI 2) or `binaries/x86_64-linux/…` (FMI 3): the
+//! same library for every model of the family and both versions (it selects the model by GUID or
+//! token), `documentation/index.html` generated from the variable table, and
 //! whatever else the family adds: `resources/start_values.txt` for tuned parameters (see
 //! [`crate::resources`]), model files, bundled libraries. Entries use forward slashes and a fixed
 //! timestamp, so the same inputs give the same bytes.
@@ -15,7 +16,8 @@ use zip::write::SimpleFileOptions;
 
 use crate::description;
 use crate::error::ModelError;
-use crate::model::ModelInfo;
+use crate::fmi3;
+use crate::model::{FmiVersion, ModelInfo};
 use crate::reference;
 use crate::resources::{self, START_VALUES_FILE};
 
@@ -80,11 +82,84 @@ pub fn locate_cdylib(file_name: &str, package: &str) -> Result<PathBuf, PackageE
         })
 }
 
-/// Loads `library` and checks that its `fmi2Instantiate` accepts the GUID of `info`'s
-/// description (given the `resources` folder the FMU will carry, if the family needs one), i.e.
+/// Loads `library` and checks that its `fmi2Instantiate` (or `fmi3InstantiateCoSimulation`)
+/// accepts the GUID (token) of `info`'s description (given the `resources` folder the FMU will carry, if the family needs one), i.e.
 /// that the binary was built from the same interface as this packager. A stale library is the
 /// classic way to ship an FMU that every importer rejects.
 pub fn verify_library(
+    library: &Path,
+    info: &ModelInfo,
+    resources: Option<&Path>,
+    fmi: FmiVersion,
+) -> Result<(), PackageError> {
+    match fmi {
+        FmiVersion::Fmi2 => verify_fmi2(library, info, resources),
+        FmiVersion::Fmi3 => verify_fmi3(library, info, resources),
+    }
+}
+
+/// The error of a library that rejects the key of `info`.
+fn stale(library: &Path, info: &ModelInfo, key: &str) -> PackageError {
+    err(format!(
+        "{}: it does not accept the {key} of `{}`: it is stale; rebuild it (`cargo fmu` does)",
+        library.display(),
+        info.model_identifier
+    ))
+}
+
+/// [`verify_library`] through `fmi3InstantiateCoSimulation`, with the token and the plain
+/// resource path an FMI 3 master passes.
+fn verify_fmi3(
+    library: &Path,
+    info: &ModelInfo,
+    resources: Option<&Path>,
+) -> Result<(), PackageError> {
+    use fmi3_abi::{fmi3FreeInstanceTYPE, fmi3InstantiateCoSimulationTYPE};
+    let fail = |what: String| err(format!("{}: {what}", library.display()));
+    // SAFETY: the library is our own cdylib; loading it runs no initializers besides Rust's.
+    let lib = unsafe { libloading::Library::new(library) }.map_err(|e| fail(e.to_string()))?;
+    // SAFETY: the symbol types match the definitions in `fmi3::capi`.
+    let (instantiate, free) = unsafe {
+        (
+            lib.get::<fmi3InstantiateCoSimulationTYPE>(b"fmi3InstantiateCoSimulation\0")
+                .map_err(|e| fail(e.to_string()))?,
+            lib.get::<fmi3FreeInstanceTYPE>(b"fmi3FreeInstance\0")
+                .map_err(|e| fail(e.to_string()))?,
+        )
+    };
+    let token = std::ffi::CString::new(fmi3::description::default_token(info))
+        .map_err(|e| fail(e.to_string()))?;
+    let location = resources
+        .map(|dir| std::ffi::CString::new(format!("{}/", dir.display())))
+        .transpose()
+        .map_err(|e| fail(e.to_string()))?;
+    // SAFETY: valid NUL-terminated strings; no callbacks.
+    let c = unsafe {
+        instantiate(
+            c"packager-check".as_ptr(),
+            token.as_ptr(),
+            location.as_ref().map_or(std::ptr::null(), |l| l.as_ptr()),
+            false,
+            false,
+            false,
+            false,
+            std::ptr::null(),
+            0,
+            std::ptr::null_mut(),
+            None,
+            None,
+        )
+    };
+    if c.is_null() {
+        return Err(stale(library, info, "instantiationToken"));
+    }
+    // SAFETY: `c` was just returned by this library's fmi3InstantiateCoSimulation.
+    unsafe { free(c) };
+    Ok(())
+}
+
+/// [`verify_library`] through `fmi2Instantiate`.
+fn verify_fmi2(
     library: &Path,
     info: &ModelInfo,
     resources: Option<&Path>,
@@ -130,10 +205,7 @@ pub fn verify_library(
         )
     };
     if c.is_null() {
-        return Err(fail(format!(
-            "it does not accept the GUID of `{}`: it is stale; rebuild it (`cargo fmu` does)",
-            info.model_identifier
-        )));
+        return Err(stale(library, info, "GUID"));
     }
     // SAFETY: `c` was just returned by this library's fmi2Instantiate.
     unsafe { free(c) };
@@ -152,6 +224,8 @@ pub struct Archive<'a> {
     /// Further entries after the description, the binary and the documentation:
     /// (path in the archive, bytes, unix mode).
     pub extra: Vec<(String, Vec<u8>, u32)>,
+    /// The FMI version of the description and the binary folder.
+    pub fmi: FmiVersion,
 }
 
 /// The `resources/start_values.txt` entry for `overrides` (none when there are none).
@@ -174,6 +248,7 @@ pub fn write_fmu(archive: Archive<'_>, out_dir: &Path) -> Result<PathBuf, Packag
         starts,
         library,
         extra,
+        fmi,
     } = archive;
     let id = &info.model_identifier;
     let so = std::fs::read(library).map_err(|e| err(format!("{}: {e}", library.display())))?;
@@ -181,13 +256,17 @@ pub fn write_fmu(archive: Archive<'_>, out_dir: &Path) -> Result<PathBuf, Packag
     let path = out_dir.join(format!("{id}.fmu"));
     let tmp = out_dir.join(format!(".{id}.fmu.tmp"));
 
+    let description = match fmi {
+        FmiVersion::Fmi2 => description::model_description(info, starts),
+        FmiVersion::Fmi3 => fmi3::description::model_description(info, starts),
+    };
     let mut entries: Vec<(String, Vec<u8>, u32)> = vec![
         (
             "modelDescription.xml".into(),
-            description::model_description(info, starts).into_bytes(),
+            description.into_bytes(),
             0o644,
         ),
-        (format!("binaries/linux64/{id}.so"), so, 0o755),
+        (format!("{}/{id}.so", fmi.binaries_dir()), so, 0o755),
         (
             "documentation/index.html".into(),
             reference::html(info, starts).into_bytes(),

@@ -2,7 +2,7 @@
 //! argument syntax and one flow, so `cargo fmu` can drive any family the same way.
 //!
 //! ```text
-//! <packager> [MODEL_IDENTIFIER ...] [--out DIR] [--lib PATH] [--set NAME=VALUE ...] [family options]
+//! <packager> [MODEL_IDENTIFIER ...] [--fmi 2|3] [--out DIR] [--lib PATH] [--set NAME=VALUE ...] [family options]
 //! <packager> [MODEL_IDENTIFIER ...] --markdown PATH
 //! <packager> --list
 //! ```
@@ -12,7 +12,7 @@
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
-use crate::model::{Info, ModelInfo};
+use crate::model::{FmiVersion, Info, ModelInfo};
 use crate::package::PackageError;
 use crate::reference::{self, Document};
 
@@ -36,13 +36,15 @@ pub trait Packager {
     /// The family's release shared library (when `--lib` is not given).
     fn locate_cdylib() -> Result<PathBuf, PackageError>;
 
-    /// Writes `<out>/<id>.fmu` with `overrides` and the shared library `lib`; returns its path.
+    /// Writes `<out>/<id>.fmu` of FMI version `fmi` with `overrides` and the shared library
+    /// `lib`; returns its path.
     fn package(
         id: &str,
         overrides: &[(String, f64)],
         lib: &Path,
         options: &Options,
         out: &Path,
+        fmi: FmiVersion,
     ) -> Result<PathBuf, PackageError>;
 }
 
@@ -70,6 +72,7 @@ struct Request {
     markdown: Option<PathBuf>,
     overrides: Vec<(String, f64)>,
     options: Options,
+    fmi: Option<FmiVersion>,
     list: bool,
     help: bool,
 }
@@ -87,13 +90,25 @@ fn parse_set(value: &str) -> Result<(String, f64), PackageError> {
         })
 }
 
+/// `2` or `3`.
+fn parse_fmi(value: &str) -> Result<FmiVersion, PackageError> {
+    match value {
+        "2" => Ok(FmiVersion::Fmi2),
+        "3" => Ok(FmiVersion::Fmi3),
+        _ => Err(PackageError(format!(
+            "--fmi {value}: expected 2 (FMI 2.0) or 3 (FMI 3.0)"
+        ))),
+    }
+}
+
 fn usage<P: Packager>() -> String {
     let name = P::NAME;
     let mut u = format!(
-        "usage: {name} [MODEL_IDENTIFIER ...] [--out DIR] [--lib PATH] [--set NAME=VALUE ...]\n\
+        "usage: {name} [MODEL_IDENTIFIER ...] [--fmi 2|3] [--out DIR] [--lib PATH] [--set NAME=VALUE ...]\n\
          \x20      {name} [MODEL_IDENTIFIER ...] --markdown PATH\n\
          \x20      {name} --list\n\
-         \x20 Writes DIR/<MODEL_IDENTIFIER>.fmu (default DIR: <target dir>/fmu) for the named {what}\n\
+         \x20 Writes DIR/<MODEL_IDENTIFIER>.fmu (default DIR: <target dir>/fmu, or <target dir>/fmu/fmi3\n\
+         \x20 with --fmi 3: FMI 3.0 archives of the same library) for the named {what}\n\
          \x20 (default: all). --lib overrides the shared library (default: the release build next\n\
          \x20 to this executable). --set gives a parameter another start value (repeatable; the\n\
          \x20 FMU then carries it in its description and in resources/start_values.txt).\n\
@@ -122,6 +137,7 @@ fn parse<P: Packager>(args: impl IntoIterator<Item = String>) -> Result<Request,
             "--out" => r.out = Some(value()?.into()),
             "--lib" => r.lib = Some(value()?.into()),
             "--markdown" => r.markdown = Some(value()?.into()),
+            "--fmi" => r.fmi = Some(parse_fmi(&value()?)?),
             s if P::PATH_OPTIONS.iter().any(|(o, _)| *o == s) => {
                 let v = value()?;
                 r.options.0.push((arg, v.into()));
@@ -138,11 +154,15 @@ fn parse<P: Packager>(args: impl IntoIterator<Item = String>) -> Result<Request,
     Ok(r)
 }
 
-/// `<target>/release/<packager>` → `<target>/fmu`.
-fn default_out_dir() -> Result<PathBuf, PackageError> {
+/// `<target>/release/<packager>` → `<target>/fmu` (FMI 2) or `<target>/fmu/fmi3`.
+fn default_out_dir(fmi: FmiVersion) -> Result<PathBuf, PackageError> {
     std::env::current_exe()
         .ok()
         .and_then(|exe| Some(exe.parent()?.parent()?.join("fmu")))
+        .map(|fmu| match fmi {
+            FmiVersion::Fmi2 => fmu,
+            FmiVersion::Fmi3 => fmu.join("fmi3"),
+        })
         .ok_or_else(|| PackageError("cannot locate the target directory; pass --out DIR".into()))
 }
 
@@ -186,12 +206,13 @@ fn run<P: Packager>(args: impl IntoIterator<Item = String>) -> Result<(), Packag
         Some(p) => p,
         None => P::locate_cdylib()?,
     };
+    let fmi = r.fmi.unwrap_or(FmiVersion::Fmi2);
     let out = match r.out {
         Some(p) => p,
-        None => default_out_dir()?,
+        None => default_out_dir(fmi)?,
     };
     for id in ids {
-        let path = P::package(id, &r.overrides, &lib, &r.options, &out)?;
+        let path = P::package(id, &r.overrides, &lib, &r.options, &out, fmi)?;
         println!("{}", path.display());
     }
     Ok(())

@@ -13,7 +13,12 @@
 //! cargo fmu --out dist/            # elsewhere
 //! cargo fmu pi --set Kp=3          # a tuned controller (parameter start values)
 //! cargo fmu --docs                 # regenerate controller-fmu/ and plant-fmu/VARIABLES.md
+//! cargo fmu --fmi 3                # FMI 3.0 archives into target/fmu/fmi3/
+//! cargo fmu --fmi all              # both: target/fmu/ and target/fmu/fmi3/
 //! ```
+//!
+//! The FMI 3 archives carry the same shared library as the FMI 2 ones (it exports both symbol
+//! sets), so `--fmi all` costs one more zip per FMU, not another build.
 
 use std::ffi::OsString;
 use std::path::{Path, PathBuf};
@@ -29,10 +34,12 @@ const FAMILIES: [(&str, &str, &str); 2] = [
     ("plant-fmu", "package-plants", "plant-fmu/VARIABLES.md"),
 ];
 
-const USAGE: &str = "usage: cargo fmu [MODEL_IDENTIFIER ...] [--out DIR] [--set NAME=VALUE ...]\n\
+const USAGE: &str = "usage: cargo fmu [MODEL_IDENTIFIER ...] [--fmi 2|3|all] [--out DIR] [--set NAME=VALUE ...]\n\
        cargo fmu --docs\n\
   Builds the controller and plant FMU libraries (release) and writes\n\
   DIR/<MODEL_IDENTIFIER>.fmu (default DIR: target/fmu) for the named FMUs (default: all).\n\
+  --fmi 3 writes FMI 3.0 archives instead, into DIR/fmi3 (default: target/fmu/fmi3);\n\
+  --fmi all writes both (default: 2).\n\
   --set gives a parameter of the named FMUs another start value (repeatable).\n\
   --docs regenerates controller-fmu/VARIABLES.md and plant-fmu/VARIABLES.md instead.";
 
@@ -64,6 +71,9 @@ enum BuildError {
         name: String,
         available: Vec<String>,
     },
+    /// An `--fmi` value that is no FMI version.
+    #[error("--fmi {value}: expected 2, 3 or all\n{}", USAGE)]
+    BadFmi { value: String },
     /// `--set` without the FMUs it is for.
     #[error("--set needs the FMUs it applies to: name them, e.g. `cargo fmu pi --set Kp=3`")]
     SetWithoutFmus,
@@ -98,6 +108,8 @@ fn main_inner() -> Result<(), BuildError> {
     let mut ids: Vec<String> = Vec::new();
     let mut forwarded: Vec<String> = Vec::new();
     let mut docs = false;
+    let mut versions: Vec<&str> = vec!["2"];
+    let mut out: Option<PathBuf> = None;
     let mut args = std::env::args().skip(1);
     while let Some(arg) = args.next() {
         match arg.as_str() {
@@ -106,7 +118,24 @@ fn main_inner() -> Result<(), BuildError> {
                 return Ok(());
             }
             "--docs" => docs = true,
-            "--out" | "--set" => {
+            "--fmi" => {
+                let Some(value) = args.next() else {
+                    return Err(BuildError::MissingValue { option: arg });
+                };
+                versions = match value.as_str() {
+                    "2" => vec!["2"],
+                    "3" => vec!["3"],
+                    "all" => vec!["2", "3"],
+                    _ => return Err(BuildError::BadFmi { value }),
+                };
+            }
+            "--out" => {
+                let Some(value) = args.next() else {
+                    return Err(BuildError::MissingValue { option: arg });
+                };
+                out = Some(value.into());
+            }
+            "--set" => {
                 let Some(value) = args.next() else {
                     return Err(BuildError::MissingValue { option: arg });
                 };
@@ -169,12 +198,25 @@ fn main_inner() -> Result<(), BuildError> {
     if overrides && ids.is_empty() {
         return Err(BuildError::SetWithoutFmus);
     }
-    for ((_, exe, _), mine) in FAMILIES.iter().zip(&owned) {
-        let wanted: Vec<&String> = ids.iter().filter(|id| mine.contains(id)).collect();
-        if !ids.is_empty() && wanted.is_empty() {
-            continue;
+    for version in versions {
+        // FMI 3 archives go to <DIR>/fmi3 (the packager's default is <target>/fmu/fmi3).
+        let out_args: Vec<OsString> = match (&out, version) {
+            (Some(dir), "3") => vec!["--out".into(), dir.join("fmi3").into()],
+            (Some(dir), _) => vec!["--out".into(), dir.into()],
+            (None, _) => Vec::new(),
+        };
+        for ((_, exe, _), mine) in FAMILIES.iter().zip(&owned) {
+            let wanted: Vec<&String> = ids.iter().filter(|id| mine.contains(id)).collect();
+            if !ids.is_empty() && wanted.is_empty() {
+                continue;
+            }
+            let mut cmd = packager(exe);
+            cmd.args(wanted)
+                .args(["--fmi", version])
+                .args(&out_args)
+                .args(&forwarded);
+            print!("{}", run(&mut cmd, exe)?);
         }
-        print!("{}", run(packager(exe).args(wanted).args(&forwarded), exe)?);
     }
     Ok(())
 }

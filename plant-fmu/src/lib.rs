@@ -20,3 +20,4 @@ pub mod registry;
 pub use fmi2_export::fmi2;
 
 fmi2_export::export_fmi2!(crate::registry::Plants);
+fmi2_export::export_fmi3!(crate::registry::Plants);

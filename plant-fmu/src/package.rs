@@ -3,6 +3,7 @@
 
 use std::path::{Path, PathBuf};
 
+use fmi2_export::model::FmiVersion;
 pub use fmi2_export::package::PackageError;
 use fmi2_export::package::{self as export, Archive};
 
@@ -11,7 +12,8 @@ use crate::registry::{self, PlantSpec};
 /// File name of the shared library cargo builds for this crate.
 pub const CDYLIB_NAME: &str = "libplant_fmu.so";
 
-/// MuJoCo's library as the FMU binary links it (its soname), bundled in `binaries/linux64/`.
+/// MuJoCo's library as the FMU binary links it (its soname), bundled beside it (in
+/// `binaries/linux64/` or, FMI 3, `binaries/x86_64-linux/`).
 pub const MUJOCO_LIBRARY: &str = "libmujoco.so.3.17.0";
 
 /// The release build of this crate's shared library.
@@ -40,8 +42,10 @@ pub fn locate_mujoco() -> Result<PathBuf, PackageError> {
 }
 
 /// Writes `<out_dir>/<id>.fmu` for `spec` with the model files of `models_dir`, the plant
-/// library `library` and the MuJoCo library `mujoco`. Returns the archive's path.
+/// library `library` and the MuJoCo library `mujoco`, as an archive of FMI version `fmi`.
+/// Returns the archive's path.
 pub fn package_plant(
+    fmi: FmiVersion,
     spec: &PlantSpec,
     overrides: &[(String, f64)],
     models_dir: &Path,
@@ -51,7 +55,7 @@ pub fn package_plant(
 ) -> Result<PathBuf, PackageError> {
     let info = registry::describe(spec, models_dir)?;
     let starts = info.apply_overrides(overrides)?;
-    export::verify_library(library, &info, Some(models_dir))?;
+    export::verify_library(library, &info, Some(models_dir), fmi)?;
     let read =
         |p: &Path| std::fs::read(p).map_err(|e| PackageError(format!("{}: {e}", p.display())));
     let mut extra = Vec::new();
@@ -64,7 +68,7 @@ pub fn package_plant(
     }
     extra.extend(export::start_values_entry(overrides));
     extra.push((
-        format!("binaries/linux64/{MUJOCO_LIBRARY}"),
+        format!("{}/{MUJOCO_LIBRARY}", fmi.binaries_dir()),
         read(mujoco)?,
         0o755,
     ));
@@ -74,6 +78,7 @@ pub fn package_plant(
             starts: &starts,
             library,
             extra,
+            fmi,
         },
         out_dir,
     )

@@ -10,8 +10,7 @@ use std::path::{Path, PathBuf};
 use std::sync::{Arc, OnceLock};
 
 use fmi2_export::ModelError;
-use fmi2_export::description;
-use fmi2_export::model::{Factory, Family, Info, Instantiation, ModelInfo};
+use fmi2_export::model::{Factory, Family, Info, Instantiation, Key, ModelInfo};
 use fmi2_export::package::PackageError;
 use fmi2_export::reference;
 use fmi2_export::resources;
@@ -95,7 +94,7 @@ pub enum InstantiateError {
     /// No usable `fmuResourceLocation`.
     #[error(
         "a plant FMU needs its resources/ folder (the MuJoCo model), but \
-         fmuResourceLocation is missing or not a file: URI"
+         the resource location is missing or unusable (FMI 2: a file: URI, FMI 3: a path)"
     )]
     NoResources,
     /// `resources/start_values.txt` cannot be read.
@@ -117,13 +116,15 @@ pub enum InstantiateError {
     },
     /// No model file of `resources/` has a description with this GUID.
     #[error(
-        "fmuGUID {guid} matches no plant: {} holds {}. The modelDescription, binary and \
+        "{key_name} {guid} matches no plant: {} holds {}. The modelDescription, binary and \
          resources come from different builds: rebuild the FMU with `cargo fmu`.",
         dir.display(),
         seen.join(", ")
     )]
     UnknownGuid {
-        /// The GUID the master passed.
+        /// What the master passed (`fmuGUID`, `instantiationToken`).
+        key_name: &'static str,
+        /// The GUID or token the master passed.
         guid: String,
         /// The resources folder.
         dir: PathBuf,
@@ -164,6 +165,8 @@ pub fn describe(spec: &PlantSpec, dir: &Path) -> Result<ModelInfo, DescribeError
             Box::new(PlantModel::new(path.clone(), Arc::clone(&factory_layout)))
         })),
         guid_cache: OnceLock::new(),
+        token_cache: OnceLock::new(),
+        fixed_internal_step: Some(plant.timestep()),
     })
 }
 
@@ -177,7 +180,7 @@ impl Family for Plants {
     type Error = InstantiateError;
 
     fn instantiate(
-        guid: &str,
+        key: Key<'_>,
         resources: Option<&Path>,
     ) -> Result<Instantiation, InstantiateError> {
         let Some(dir) = resources else {
@@ -189,11 +192,11 @@ impl Family for Plants {
             let info = describe(spec, dir)?;
             let starts = info.apply_overrides(&overrides)?;
             let own = if overrides.is_empty() {
-                description::default_guid(&info).to_owned()
+                key.default_of(&info).to_owned()
             } else {
-                description::guid_for(&info, &starts)
+                key.of(&info, &starts)
             };
-            if own == guid {
+            if own == key.value {
                 return Ok(Instantiation {
                     info: Info::Shared(Arc::new(info)),
                     starts,
@@ -209,7 +212,8 @@ impl Family for Plants {
             });
         }
         Err(InstantiateError::UnknownGuid {
-            guid: guid.to_owned(),
+            key_name: key.fmi.key_name(),
+            guid: key.value.to_owned(),
             dir: dir.to_owned(),
             seen,
         })

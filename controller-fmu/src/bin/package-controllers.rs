@@ -12,7 +12,7 @@ use std::process::ExitCode;
 
 use controller_fmu::package::{self, PackageError};
 use controller_fmu::registry;
-use fmi2_export::model::Info;
+use fmi2_export::model::{FmiVersion, Info};
 use fmi2_export::packager::{self, Options, Packager};
 
 struct Controllers;
@@ -45,8 +45,9 @@ impl Packager for Controllers {
         lib: &Path,
         _: &Options,
         out: &Path,
+        fmi: FmiVersion,
     ) -> Result<PathBuf, PackageError> {
-        package::package_controller(id, overrides, Some(lib), out)
+        package::package_controller_as(fmi, id, overrides, Some(lib), out)
     }
 }
 

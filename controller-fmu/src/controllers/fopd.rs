@@ -127,6 +127,8 @@ pub static INFO: ControllerInfo = ControllerInfo {
     variable_step: false,
     new: Factory::Fn(|| Box::new(Fopd::default())),
     guid_cache: OnceLock::new(),
+    token_cache: OnceLock::new(),
+    fixed_internal_step: None,
 };
 
 /// Grünwald–Letnikov state: the last L − 1 inputs.

@@ -108,6 +108,8 @@ pub static INFO: ControllerInfo = ControllerInfo {
     variable_step: true,
     new: Factory::Fn(|| Box::new(LinearController::<Fopi>::default())),
     guid_cache: OnceLock::new(),
+    token_cache: OnceLock::new(),
+    fixed_internal_step: None,
 };
 
 /// The law: `Kp + Ki s^{−α}` on the error, the Oustaloup states held by anti-windup.

@@ -96,6 +96,8 @@ pub static INFO: ControllerInfo = ControllerInfo {
     variable_step: true,
     new: Factory::Fn(|| Box::new(LinearController::<Pd>::default())),
     guid_cache: OnceLock::new(),
+    token_cache: OnceLock::new(),
+    fixed_internal_step: None,
 };
 
 /// The law: a filtered PD on the error around `u_bias`, nothing held (a pure clamp).

@@ -95,6 +95,8 @@ pub static INFO: ControllerInfo = ControllerInfo {
     variable_step: true,
     new: Factory::Fn(|| Box::new(LinearController::<Pid>::default())),
     guid_cache: OnceLock::new(),
+    token_cache: OnceLock::new(),
+    fixed_internal_step: None,
 };
 
 /// The law: the realization below, the integral (state 0) held by anti-windup.

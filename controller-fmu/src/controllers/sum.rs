@@ -42,6 +42,8 @@ pub static INFO: ControllerInfo = ControllerInfo {
     variable_step: true,
     new: Factory::Fn(|| Box::new(Sum::default())),
     guid_cache: OnceLock::new(),
+    token_cache: OnceLock::new(),
+    fixed_internal_step: None,
 };
 
 /// Run-time state: only the gains.

@@ -129,6 +129,8 @@ pub static INFO: ControllerInfo = ControllerInfo {
     variable_step: true,
     new: Factory::Fn(|| Box::new(Source::default())),
     guid_cache: OnceLock::new(),
+    token_cache: OnceLock::new(),
+    fixed_internal_step: None,
 };
 
 /// The waveform the parameters in `v` describe.

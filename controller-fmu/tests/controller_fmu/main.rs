@@ -5,6 +5,7 @@ mod behaviour;
 mod catalog;
 mod common;
 mod descriptions;
+mod fmi3;
 mod frequency;
 mod fuzz;
 mod limits;

@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::sync::Arc;
 
-use fmi2_export::model::Info;
+use fmi2_export::model::{FmiVersion, Info};
 use fmi2_export::packager::{self, Options, Packager};
 use plant_fmu::package::{self, PackageError};
 use plant_fmu::registry::{self, PlantSpec};
@@ -56,9 +56,18 @@ impl Packager for Plants {
         lib: &Path,
         options: &Options,
         out: &Path,
+        fmi: FmiVersion,
     ) -> Result<PathBuf, PackageError> {
         let mujoco = package::locate_mujoco()?;
-        package::package_plant(spec(id)?, overrides, models(options), lib, &mujoco, out)
+        package::package_plant(
+            fmi,
+            spec(id)?,
+            overrides,
+            models(options),
+            lib,
+            &mujoco,
+            out,
+        )
     }
 }
 
