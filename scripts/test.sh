@@ -29,7 +29,7 @@ setup_log=$(mktemp)
 # whose artifacts its own build reuses.
 { bash scripts/setup-system.sh && bash scripts/setup-python.sh --tools-only; } >"$setup_log" 2>&1 &
 setup_pid=$!
-cargo fmu
+cargo fmu --fmi all
 stage "FMUs built (target/fmu)"
 # Builds every test binary, target/$out_dir/cosim and the examples, which the Python tests
 # drive, and the benchmarks (built, so they cannot rot, and linted under CI's clippy wrapper;
