@@ -16,10 +16,10 @@ ROOT = Path(__file__).resolve().parents[2]
 SECTION = "## Using our plants in your simulator"
 
 
-def snippets():
+def snippets(section=SECTION):
     text = (ROOT / "README.md").read_text()
-    start = text.index(SECTION)
-    end = text.find("\n## ", start + len(SECTION))
+    start = text.index(section)
+    end = text.find("\n## ", start + len(section))
     return re.findall(r"```python\n(.*?)```", text[start:end], re.S)
 
 
@@ -47,3 +47,14 @@ def test_libcosimpy_snippet():
     x = float(re.search(r"x\(10 s\) = (\S+) m", out).group(1))
     # The PI loop settles on the 0.27 m reference (paper 002's experiment without disturbance).
     assert x == pytest.approx(0.27, rel=0.02), out
+
+
+def test_fmi3_snippet():
+    """The FMI 3 section's FMPy snippet gives the FMI 2 snippet's result exactly (the same
+    library through the other API)."""
+    (code,) = snippets("## FMI 3.0 archives")
+    out = run(code)
+    assert "FMI 3.0, fixedInternalStepSize = 0.001 s" in out, out
+    x3 = re.search(r"x\(2 s\) = (\S+) m", out).group(1)
+    x2 = re.search(r"x\(2 s\) = (\S+) m", run(snippets()[0])).group(1)
+    assert x3 == x2, out

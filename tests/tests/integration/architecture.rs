@@ -22,6 +22,7 @@ use std::process::Command;
 const LAYERS: &[&str] = &[
     "workspace-hack",
     "fmi2-abi",
+    "fmi3-abi",
     "fmi2-export",
     "control-math",
     "mujoco-plant",
