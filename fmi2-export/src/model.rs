@@ -249,34 +249,6 @@ pub struct Key<'a> {
     pub value: &'a str,
 }
 
-impl Key<'_> {
-    /// The key of `info`'s description for this version with the start values `starts`.
-    pub fn of(&self, info: &ModelInfo, starts: &[f64]) -> String {
-        match self.fmi {
-            FmiVersion::Fmi2 => crate::description::guid_for(info, starts),
-            FmiVersion::Fmi3 => crate::fmi3::description::token_for(info, starts),
-        }
-    }
-
-    /// The key of `info`'s description with its declared start values (cached).
-    pub fn default_of<'i>(&self, info: &'i ModelInfo) -> &'i str {
-        match self.fmi {
-            FmiVersion::Fmi2 => crate::description::default_guid(info),
-            FmiVersion::Fmi3 => crate::fmi3::description::default_token(info),
-        }
-    }
-
-    /// Whether the master asks for `info` with `starts`; `overridden` says whether `starts`
-    /// differ from the declared ones (then the key is computed, else the cached one is used).
-    pub fn matches(&self, info: &ModelInfo, starts: &[f64], overridden: bool) -> bool {
-        if overridden {
-            self.of(info, starts) == self.value
-        } else {
-            self.default_of(info) == self.value
-        }
-    }
-}
-
 /// What a family hands `fmi2Instantiate`: the model, its start values, and anything the master
 /// should be warned about.
 #[derive(Debug)]

@@ -6,9 +6,9 @@
 
 use std::ffi::c_void;
 
-use crate::capi::{slice, slice_mut};
 use crate::fmi2::FMI2_OK;
 use crate::instance::{Instance, Outcome, fail};
+use crate::pointers::{slice, slice_mut};
 use crate::snapshot::Snapshot;
 
 /// Get FMU state: a new snapshot, or an update of `*state` if it is one of ours.

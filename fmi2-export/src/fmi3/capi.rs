@@ -20,10 +20,11 @@ use std::path::PathBuf;
 
 use fmi3_abi::*;
 
-use crate::capi::{Api, get_converted, guarded, set_debug_logging, slice, slice_mut, text};
+use crate::capi::{Api, get_converted, guarded, set_debug_logging};
 use crate::instance::{Instance, Outcome, fail};
 use crate::logging::{self, Logger, Sink};
 use crate::model::{Family, FmiVersion, Key};
+use crate::pointers::{slice, slice_mut, text};
 use crate::state_calls;
 use crate::variables::Kind;
 
