@@ -53,7 +53,7 @@ pub(crate) static FMI2: Version = Version {
 };
 
 pub(crate) static FMI3: Version = Version {
-    status_name: crate::fmi3::abi::status_name,
+    status_name: crate::fmi3_status_name,
     state_functions: [
         "fmi3GetFMUState",
         "fmi3SetFMUState",

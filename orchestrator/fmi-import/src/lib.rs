@@ -37,6 +37,18 @@ pub(crate) fn status_name(status: fmi2_abi::fmi2Status) -> &'static str {
     fmi2_abi::status_name(status).unwrap_or("an unknown fmi2Status")
 }
 
+/// The name of an `fmi3Status` (FMI 3 keeps FMI 2's values, OK = 0 … Fatal = 4).
+pub(crate) fn fmi3_status_name(status: i32) -> &'static str {
+    match status {
+        0 => "fmi3OK",
+        1 => "fmi3Warning",
+        2 => "fmi3Discard",
+        3 => "fmi3Error",
+        4 => "fmi3Fatal",
+        _ => "an unknown fmi3Status",
+    }
+}
+
 /// Errors of the FMI importer. Each names the FMU file and what to do about it.
 #[derive(Debug, thiserror::Error)]
 pub enum FmiError {

@@ -23,20 +23,7 @@ pub type fmi3Status = c_int;
 pub const FMI3_OK: fmi3Status = 0;
 pub const FMI3_WARNING: fmi3Status = 1;
 pub const FMI3_DISCARD: fmi3Status = 2;
-pub const FMI3_ERROR: fmi3Status = 3;
-pub const FMI3_FATAL: fmi3Status = 4;
-
-/// The C name of a status, for messages.
-pub fn status_name(status: fmi3Status) -> &'static str {
-    match status {
-        FMI3_OK => "fmi3OK",
-        FMI3_WARNING => "fmi3Warning",
-        FMI3_DISCARD => "fmi3Discard",
-        FMI3_ERROR => "fmi3Error",
-        FMI3_FATAL => "fmi3Fatal",
-        _ => "an unknown fmi3Status",
-    }
-}
+// fmi3Error = 3 and fmi3Fatal = 4 are named by `crate::fmi3_status_name`.
 
 /// `fmi3LogMessageCallback`: not variadic, unlike FMI 2's logger.
 pub type fmi3LogMessageCallback =
